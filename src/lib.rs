@@ -1,0 +1,13 @@
+//! hysph: an offline SPH pipeline from scene files to render caches.
+//!
+//! - [`scene`]: TOML scenes, validation, particle sampling.
+//! - [`sph`]: the SPH core — kernel, neighbour search, the HYSPH, DFSPH and WCSPH pressure solvers.
+//! - [`io`]: PLY frames, stats.csv, atomic writes.
+//! - [`pipeline`]: the stages (so far: simulate).
+//! - [`bench`]: `hysph bench`.
+
+pub mod bench;
+pub mod io;
+pub mod pipeline;
+pub mod scene;
+pub mod sph;

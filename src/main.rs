@@ -1,0 +1,183 @@
+//! The `hysph` command line: one subcommand per stage, `run` for all of them, and `bench`.
+
+use anyhow::Context;
+use clap::{Parser, Subcommand};
+use hysph::{bench, pipeline::simulate, scene};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(name = "hysph", version, about = "Offline SPH ocean pipeline: scene files to particle, mesh and volume caches.")]
+struct Cli {
+    /// Worker threads (default: RAYON_NUM_THREADS or all cores). Results are identical on any count.
+    #[arg(long, global = true)]
+    threads: Option<usize>,
+    #[command(subcommand)]
+    command: Command,
+}
+
+/// A scene file and its overrides.
+#[derive(clap::Args)]
+struct SceneArgs {
+    /// Scene file (TOML), e.g. assets/scenes/dam_break_12k.toml.
+    scene: PathBuf,
+    /// Override a scene field by its dotted path, e.g. --set simulation.end_time=0.5 --set simulation.solver=dfsph.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    sets: Vec<String>,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run every stage of the pipeline for a scene (so far the simulation stage) into OUT/<scene name>/.
+    Run {
+        #[command(flatten)]
+        scene: SceneArgs,
+        /// Cache root folder.
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+    },
+    /// Simulation stage: particle frames OUT/<scene>/sim/frame_0001.ply … (frame F at t = (F−1)/fps) and stats.csv.
+    Simulate {
+        #[command(flatten)]
+        scene: SceneArgs,
+        /// Cache root folder.
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+    },
+    /// Check a scene file (and overrides) without running anything; prints the resolved scene.
+    Check {
+        #[command(flatten)]
+        scene: SceneArgs,
+    },
+    /// Benchmark: run a dam break with each solver in one process, print the figures, write docs/benchmarks.md.
+    Bench {
+        /// Scene to run.
+        #[arg(long, default_value = "assets/scenes/dam_break_59k.toml")]
+        scene: PathBuf,
+        /// Simulated seconds per solver.
+        #[arg(long, default_value_t = 0.5)]
+        end_time: f64,
+        /// Solvers to compare, in order.
+        #[arg(long, value_delimiter = ',', default_value = "dfsph,hysph")]
+        solvers: Vec<String>,
+        /// Markdown report to write ("-" for none).
+        #[arg(long, default_value = "docs/benchmarks.md")]
+        report: PathBuf,
+        /// More overrides for every run.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        sets: Vec<String>,
+    },
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    if let Some(n) = cli.threads {
+        if let Err(e) = rayon::ThreadPoolBuilder::new().num_threads(n).build_global() {
+            eprintln!("error: cannot start {n} threads: {e}");
+            return ExitCode::FAILURE;
+        }
+    }
+    match run(cli.command) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run(command: Command) -> anyhow::Result<()> {
+    match command {
+        Command::Run { scene, out } | Command::Simulate { scene, out } => {
+            let loaded = scene::load(&scene.scene, &scene.sets)?;
+            simulate_stage(&loaded, &out)
+        }
+        Command::Check { scene } => {
+            let loaded = scene::load(&scene.scene, &scene.sets)?;
+            print!("{}", loaded.resolved_toml());
+            Ok(())
+        }
+        Command::Bench { scene, end_time, solvers, report, sets } => bench_command(&scene, end_time, &solvers, &report, &sets),
+    }
+}
+
+fn simulate_stage(loaded: &scene::LoadedScene, out: &Path) -> anyhow::Result<()> {
+    let s = &loaded.scene.simulation;
+    eprintln!("[simulate] {} with {}, {} s at {} fps", loaded.name, s.solver.name(), s.end_time, s.fps);
+    let summary = simulate::run(loaded, out, |p| {
+        let n = p.steps.len().max(1) as f64;
+        let dt = p.steps.iter().map(|s| s.dt).sum::<f64>() / n;
+        let it = p.steps.iter().map(|s| s.pressure.iterations as f64).sum::<f64>() / n;
+        let itv = p.steps.iter().map(|s| s.divergence.iterations as f64).sum::<f64>() / n;
+        let err = p.steps.iter().map(|s| s.pressure.avg_density_error).sum::<f64>() / n * 100.0;
+        eprintln!(
+            "[simulate] frame {:>4}/{} t = {:.3} s  {:>3} steps  Δt {:.3} ms  iterations {:.1} + {:.1}  density error {:.4} %  {:.1} s",
+            p.frame,
+            p.frames,
+            p.time,
+            p.steps.len(),
+            dt * 1e3,
+            it,
+            itv,
+            err,
+            p.wall_seconds
+        );
+    })?;
+    println!(
+        "{} fluid and {} boundary particles, {} steps, {} frames in {} ({:.1} s)",
+        summary.fluid_particles,
+        summary.boundary_particles,
+        summary.stats.len(),
+        summary.frames,
+        summary.dir.display(),
+        summary.wall_seconds
+    );
+    Ok(())
+}
+
+fn bench_command(scene: &Path, end_time: f64, solvers: &[String], report: &Path, sets: &[String]) -> anyhow::Result<()> {
+    let mut figs = Vec::new();
+    for solver in solvers {
+        let mut all = sets.to_vec();
+        all.push(format!("simulation.solver={solver}"));
+        all.push(format!("simulation.end_time={end_time}"));
+        let loaded = scene::load(scene, &all)?;
+        eprintln!("[bench] {} with {solver} for {end_time} s …", loaded.name);
+        let mut next = 0.1;
+        let f = bench::run_solver(&loaded, |st| {
+            if st.time >= next {
+                eprintln!("[bench]   t = {:.2} s, {} steps", st.time, st.step);
+                next += 0.1;
+            }
+        })
+        .with_context(|| format!("bench run with {solver}"))?;
+        figs.push(f);
+    }
+    let lines = bench::figure_lines(&figs);
+    for l in &lines {
+        println!("{l}");
+    }
+    if report != Path::new("-") {
+        let cores = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
+        let threads = rayon::current_num_threads();
+        let mut md = String::new();
+        md.push_str("# Benchmarks\n\nWritten by `hysph bench`; re-run it to refresh. Ratios are measured in one run; absolute times\non shared machines are noisy.\n\n");
+        md.push_str(&format!(
+            "## Solvers: {} for {end_time} simulated seconds\n\nMachine: {cores} cores, {threads} worker threads. Settings as SPlisHSPlasH's defaults: CFL Δt = 0.4 · 0.5 · 2r / v_max,\nat most 5 ms; η_ρ = 0.01 %, η_div = 0.1 %; 2 to 100 iterations.\n\n",
+            scene.display()
+        ));
+        md.push_str(&bench::table(&figs));
+        md.push_str("\nFigure lines:\n\n```\n");
+        for l in &lines {
+            md.push_str(l);
+            md.push('\n');
+        }
+        md.push_str("```\n");
+        if let Some(parent) = report.parent() {
+            std::fs::create_dir_all(parent)?;
+        }
+        hysph::io::atomic::write_bytes(report, md.as_bytes()).with_context(|| format!("cannot write {}", report.display()))?;
+        eprintln!("[bench] wrote {}", report.display());
+    }
+    Ok(())
+}

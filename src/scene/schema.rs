@@ -1,0 +1,106 @@
+//! The scene file's schema (TOML via serde). Every field has a default except the container; unknown keys
+//! are rejected. docs/scene-format.md documents each field.
+
+use crate::sph::pressure::SolverKind;
+use serde::{Deserialize, Serialize};
+
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    /// Name of the cache folder `OUT/<name>/`; default: the scene file's stem.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    #[serde(default)]
+    pub simulation: SimulationSettings,
+    /// The closed tank: boundary particles on all six faces.
+    pub container: BoxSpec,
+    /// Water blocks, filled with particles on a lattice of spacing 2r.
+    #[serde(default)]
+    pub fluid: Vec<FluidBlock>,
+    /// Static boxes inside the container (baffles, obstacles), sampled with boundary particles.
+    #[serde(default)]
+    pub obstacle: Vec<BoxSpec>,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct SimulationSettings {
+    /// Pressure solver: "hysph", "dfsph" or "wcsph".
+    pub solver: SolverKind,
+    /// Particle radius r, m; spacing 2r.
+    pub particle_radius: f64,
+    /// Kernel support h in multiples of r.
+    pub support_factor: f64,
+    /// ρ_0, kg/m³.
+    pub rest_density: f64,
+    /// m/s².
+    pub gravity: [f64; 3],
+    /// Simulated seconds.
+    pub end_time: f64,
+    /// Frames per second of the output.
+    pub fps: f64,
+    /// λ_cfl in Δt = λ_cfl · 2r / v_max (0.2 = SPlisHSPlasH's 0.4 · 0.5).
+    pub cfl: f64,
+    pub dt_min: f64,
+    pub dt_max: f64,
+    /// η_ρ: average density error tolerance, percent.
+    pub density_tolerance_pct: f64,
+    /// η_div: divergence error tolerance, percent.
+    pub divergence_tolerance_pct: f64,
+    pub min_iterations: u32,
+    pub max_iterations: u32,
+    pub divergence_min_iterations: u32,
+    pub divergence_max_iterations: u32,
+    pub warm_start: bool,
+    /// Steps between z-order re-sorts of the fluid particles (0: never).
+    pub sort_interval: u32,
+    /// WCSPH only: numerical speed of sound c, m/s.
+    pub speed_of_sound: f64,
+    /// WCSPH only: Tait exponent γ.
+    pub tait_gamma: f64,
+}
+
+impl Default for SimulationSettings {
+    fn default() -> Self {
+        Self {
+            solver: SolverKind::Hysph,
+            particle_radius: 0.025,
+            support_factor: 4.0,
+            rest_density: 1000.0,
+            gravity: [0.0, -9.81, 0.0],
+            end_time: 2.0,
+            fps: 30.0,
+            cfl: 0.2,
+            dt_min: 1e-5,
+            dt_max: 5e-3,
+            density_tolerance_pct: 0.01,
+            divergence_tolerance_pct: 0.1,
+            min_iterations: 2,
+            max_iterations: 100,
+            divergence_min_iterations: 1,
+            divergence_max_iterations: 100,
+            warm_start: true,
+            sort_interval: 16,
+            speed_of_sound: 40.0,
+            tait_gamma: 7.0,
+        }
+    }
+}
+
+/// An axis-aligned box from `min` to `max`, m.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct BoxSpec {
+    pub min: [f64; 3],
+    pub max: [f64; 3],
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct FluidBlock {
+    pub min: [f64; 3],
+    pub max: [f64; 3],
+    /// Initial velocity, m/s.
+    #[serde(default)]
+    pub velocity: [f64; 3],
+}

@@ -1,0 +1,13 @@
+//! The SPH core: kernel, neighbour search, particle state, shared neighbour sums, pressure solvers,
+//! non-pressure forces and the time step. No I/O here (DESIGN.md).
+
+pub mod fields;
+pub mod forces;
+pub mod kernel;
+pub mod neighbours;
+pub mod particles;
+pub mod pressure;
+pub mod reduce;
+pub mod simulation;
+
+pub use simulation::{SimConfig, SimError, Simulation, StepStats};

@@ -1,0 +1,242 @@
+//! Neighbour search on a uniform grid with cell size = support radius (DESIGN.md): particles are binned by a
+//! counting sort, each query visits the 27 cells around it, and the result is a flat CSR list. Lists are
+//! ordered (cells in z, y, x order, particles by index inside a cell), so every neighbour sum is reproducible.
+
+use glam::Vec3A;
+use rayon::prelude::*;
+
+/// Neighbour lists in compressed sparse row form: the neighbours of i are `indices[offsets[i]..offsets[i+1]]`.
+#[derive(Clone, Debug, Default)]
+pub struct Csr {
+    pub offsets: Vec<u32>,
+    pub indices: Vec<u32>,
+}
+
+impl Csr {
+    /// The neighbours of particle `i`.
+    #[inline(always)]
+    pub fn of(&self, i: usize) -> &[u32] {
+        &self.indices[self.offsets[i] as usize..self.offsets[i + 1] as usize]
+    }
+
+    /// Number of particles the lists are for.
+    pub fn len(&self) -> usize {
+        self.offsets.len().saturating_sub(1)
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Total number of (i, j) pairs.
+    pub fn pairs(&self) -> usize {
+        self.indices.len()
+    }
+}
+
+/// A dense uniform grid over a fixed box, binning one point set.
+#[derive(Clone, Debug)]
+pub struct UniformGrid {
+    origin: Vec3A,
+    inv_cell: f32,
+    dims: [u32; 3],
+    /// `cell_start[c]..cell_start[c + 1]` indexes `sorted` for cell c.
+    cell_start: Vec<u32>,
+    /// Point indices, grouped by cell, ascending inside a cell.
+    sorted: Vec<u32>,
+}
+
+/// Query points per parallel task: large enough to amortise, small enough to balance two cores.
+const CHUNK: usize = 512;
+
+impl UniformGrid {
+    /// A grid covering `[min, max]` with cubic cells of edge `cell`. Points outside are clamped to the border
+    /// cells (they are still found, only less efficiently).
+    pub fn new(min: Vec3A, max: Vec3A, cell: f32) -> Self {
+        let ext = ((max - min) / cell).ceil().max(Vec3A::ONE);
+        let dims = [ext.x as u32, ext.y as u32, ext.z as u32];
+        let n = dims.iter().map(|&d| d as usize).product::<usize>();
+        Self { origin: min, inv_cell: 1.0 / cell, dims, cell_start: vec![0; n + 1], sorted: Vec::new() }
+    }
+
+    /// Integer cell coordinates of a point, clamped into the grid.
+    #[inline(always)]
+    pub fn cell_of(&self, p: Vec3A) -> [u32; 3] {
+        let c = ((p - self.origin) * self.inv_cell).floor();
+        [
+            (c.x.max(0.0) as u32).min(self.dims[0] - 1),
+            (c.y.max(0.0) as u32).min(self.dims[1] - 1),
+            (c.z.max(0.0) as u32).min(self.dims[2] - 1),
+        ]
+    }
+
+    #[inline(always)]
+    fn linear(&self, c: [u32; 3]) -> usize {
+        (c[2] as usize * self.dims[1] as usize + c[1] as usize) * self.dims[0] as usize + c[0] as usize
+    }
+
+    /// Bins `points` (counting sort by cell; deterministic).
+    pub fn build(&mut self, points: &[Vec3A]) {
+        let cells: Vec<u32> = points.par_iter().map(|&p| self.linear(self.cell_of(p)) as u32).collect();
+        self.cell_start.iter_mut().for_each(|c| *c = 0);
+        for &c in &cells {
+            self.cell_start[c as usize + 1] += 1;
+        }
+        for c in 1..self.cell_start.len() {
+            self.cell_start[c] += self.cell_start[c - 1];
+        }
+        let mut fill = self.cell_start.clone();
+        self.sorted.resize(points.len(), 0);
+        for (i, &c) in cells.iter().enumerate() {
+            let slot = &mut fill[c as usize];
+            self.sorted[*slot as usize] = i as u32;
+            *slot += 1;
+        }
+    }
+
+    /// Calls `f(j)` for every binned point j in the 27 cells around `p` (a superset of the neighbours).
+    #[inline(always)]
+    fn for_each_candidate(&self, p: Vec3A, mut f: impl FnMut(u32)) {
+        let c = self.cell_of(p);
+        let lo = |a: u32| a.saturating_sub(1);
+        let hi = |a: u32, d: u32| (a + 1).min(d - 1);
+        for z in lo(c[2])..=hi(c[2], self.dims[2]) {
+            for y in lo(c[1])..=hi(c[1], self.dims[1]) {
+                let row = self.linear([0, y, z]);
+                let start = self.cell_start[row + lo(c[0]) as usize] as usize;
+                let end = self.cell_start[row + hi(c[0], self.dims[0]) as usize + 1] as usize;
+                for &j in &self.sorted[start..end] {
+                    f(j);
+                }
+            }
+        }
+    }
+
+    /// Neighbour lists of `queries` among the binned `points` (the ones the grid was built from) within
+    /// `radius` (strictly closer). With `skip_self`, query i never lists point i (queries == points).
+    pub fn neighbours(&self, points: &[Vec3A], queries: &[Vec3A], radius: f32, skip_self: bool, out: &mut Csr) {
+        let r2 = radius * radius;
+        let chunks: Vec<(Vec<u32>, Vec<u32>)> = queries
+            .par_chunks(CHUNK)
+            .enumerate()
+            .map(|(ci, chunk)| {
+                let mut counts = Vec::with_capacity(chunk.len());
+                let mut idx = Vec::with_capacity(chunk.len() * 40);
+                for (k, &p) in chunk.iter().enumerate() {
+                    let i = (ci * CHUNK + k) as u32;
+                    let before = idx.len();
+                    self.for_each_candidate(p, |j| {
+                        if (skip_self && j == i) || (points[j as usize] - p).length_squared() >= r2 {
+                            return;
+                        }
+                        idx.push(j);
+                    });
+                    counts.push((idx.len() - before) as u32);
+                }
+                (counts, idx)
+            })
+            .collect();
+        out.offsets.clear();
+        out.offsets.reserve(queries.len() + 1);
+        out.offsets.push(0);
+        out.indices.clear();
+        let mut total = 0u32;
+        for (counts, idx) in &chunks {
+            for &c in counts {
+                total += c;
+                out.offsets.push(total);
+            }
+            out.indices.extend_from_slice(idx);
+        }
+    }
+}
+
+/// Interleaves the low 10 bits of x, y, z into a 30-bit Morton (z-order) code.
+pub fn morton(c: [u32; 3]) -> u32 {
+    fn spread(mut v: u32) -> u32 {
+        v &= 0x3ff;
+        v = (v | (v << 16)) & 0x030000ff;
+        v = (v | (v << 8)) & 0x0300f00f;
+        v = (v | (v << 4)) & 0x030c30c3;
+        v = (v | (v << 2)) & 0x09249249;
+        v
+    }
+    spread(c[0]) | (spread(c[1]) << 1) | (spread(c[2]) << 2)
+}
+
+/// The permutation that orders `points` along a z-order curve of the grid's cells (ties by index, so the
+/// order is unique): `perm[new] = old`.
+pub fn z_order(grid: &UniformGrid, points: &[Vec3A]) -> Vec<u32> {
+    let mut keys: Vec<(u32, u32)> =
+        points.par_iter().enumerate().map(|(i, &p)| (morton(grid.cell_of(p)), i as u32)).collect();
+    keys.par_sort_unstable();
+    keys.into_iter().map(|(_, i)| i).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    fn brute(points: &[Vec3A], queries: &[Vec3A], r: f32, skip_self: bool) -> Vec<Vec<u32>> {
+        queries
+            .iter()
+            .enumerate()
+            .map(|(i, q)| {
+                let mut v: Vec<u32> = (0..points.len() as u32)
+                    .filter(|&j| !(skip_self && j as usize == i) && (points[j as usize] - *q).length_squared() < r * r)
+                    .collect();
+                v.sort();
+                v
+            })
+            .collect()
+    }
+
+    fn sorted_lists(csr: &Csr) -> Vec<Vec<u32>> {
+        (0..csr.len()).map(|i| {
+            let mut v = csr.of(i).to_vec();
+            v.sort();
+            v
+        }).collect()
+    }
+
+    #[test]
+    fn grid_search_equals_brute_force() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let min = Vec3A::new(-1.0, 0.0, -0.5);
+        let max = Vec3A::new(1.0, 1.0, 0.5);
+        let r = 0.13;
+        let pts: Vec<Vec3A> = (0..3000)
+            .map(|_| Vec3A::new(rng.gen_range(-1.0..1.0), rng.gen_range(0.0..1.0), rng.gen_range(-0.5..0.5)))
+            .collect();
+        let others: Vec<Vec3A> = (0..700)
+            .map(|_| Vec3A::new(rng.gen_range(-1.1..1.1), rng.gen_range(-0.1..1.1), rng.gen_range(-0.6..0.6)))
+            .collect();
+        let mut grid = UniformGrid::new(min, max, r);
+        grid.build(&pts);
+        let mut csr = Csr::default();
+        grid.neighbours(&pts, &pts, r, true, &mut csr);
+        assert_eq!(sorted_lists(&csr), brute(&pts, &pts, r, true));
+        // Queries from another set (fluid → boundary), some outside the grid box.
+        grid.neighbours(&pts, &others, r, false, &mut csr);
+        assert_eq!(sorted_lists(&csr), brute(&pts, &others, r, false));
+
+        // After a z-order re-sort the lists are the same sets, relabelled.
+        let perm = z_order(&grid, &pts);
+        let resorted: Vec<Vec3A> = perm.iter().map(|&o| pts[o as usize]).collect();
+        grid.build(&resorted);
+        grid.neighbours(&resorted, &resorted, r, true, &mut csr);
+        assert_eq!(sorted_lists(&csr), brute(&resorted, &resorted, r, true));
+        let mut seen = vec![false; pts.len()];
+        perm.iter().for_each(|&o| seen[o as usize] = true);
+        assert!(seen.iter().all(|&s| s), "z_order is a permutation");
+    }
+
+    #[test]
+    fn morton_interleaves() {
+        assert_eq!(morton([1, 0, 0]), 1);
+        assert_eq!(morton([0, 1, 0]), 2);
+        assert_eq!(morton([0, 0, 1]), 4);
+        assert_eq!(morton([3, 3, 3]), 63);
+    }
+}

@@ -1,0 +1,76 @@
+//! Particle state as structure of arrays (DESIGN.md): fluid particles that move, and static boundary
+//! particles with their Akinci et al. 2012 volumes ψ_b / ρ_0.
+
+use glam::Vec3A;
+
+/// Fluid particles. Every per-particle array has the same length and order; `id` maps the current (z-order
+/// sorted) slot back to the particle's index in the scene, which is the order frames are written in.
+#[derive(Clone, Debug, Default)]
+pub struct Fluid {
+    pub x: Vec<Vec3A>,
+    pub v: Vec<Vec3A>,
+    /// ρ_i (Eq. 6) at the start of the step, kg/m³.
+    pub density: Vec<f32>,
+    /// DFSPH factor α_i (Eq. 12 with the sign taken positive; volumes instead of masses, see docs/solvers.md).
+    pub alpha: Vec<f32>,
+    /// Warm start of the constant-density solver: last step's summed stiffness κ_i.
+    pub kappa: Vec<f32>,
+    /// Warm start of the divergence-free solver: last step's summed κ_i^v.
+    pub kappa_v: Vec<f32>,
+    pub id: Vec<u32>,
+}
+
+impl Fluid {
+    /// Particles at rest positions `x` with velocities `v`.
+    pub fn new(x: Vec<Vec3A>, v: Vec<Vec3A>) -> Self {
+        let n = x.len();
+        assert_eq!(n, v.len());
+        Self {
+            x,
+            v,
+            density: vec![0.0; n],
+            alpha: vec![0.0; n],
+            kappa: vec![0.0; n],
+            kappa_v: vec![0.0; n],
+            id: (0..n as u32).collect(),
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        self.x.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.x.is_empty()
+    }
+
+    /// Reorders every array by `perm` (`perm[new] = old`).
+    pub fn permute(&mut self, perm: &[u32]) {
+        fn apply<T: Copy>(v: &mut Vec<T>, perm: &[u32]) {
+            *v = perm.iter().map(|&o| v[o as usize]).collect();
+        }
+        apply(&mut self.x, perm);
+        apply(&mut self.v, perm);
+        apply(&mut self.density, perm);
+        apply(&mut self.alpha, perm);
+        apply(&mut self.kappa, perm);
+        apply(&mut self.kappa_v, perm);
+        apply(&mut self.id, perm);
+    }
+
+    /// `values` (in slot order) rearranged into scene order, via `id`.
+    pub fn in_scene_order<T: Copy + Default>(&self, values: &[T]) -> Vec<T> {
+        let mut out = vec![T::default(); values.len()];
+        for (slot, &id) in self.id.iter().enumerate() {
+            out[id as usize] = values[slot];
+        }
+        out
+    }
+}
+
+/// Static boundary particles: positions and volumes V_b = ψ_b / ρ_0 = 1 / Σ_k W_bk (Akinci et al. 2012).
+#[derive(Clone, Debug, Default)]
+pub struct Boundary {
+    pub x: Vec<Vec3A>,
+    pub volume: Vec<f32>,
+}

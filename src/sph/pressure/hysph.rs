@@ -1,0 +1,73 @@
+//! HYSPH's nonlinear density-constraint solver (paper Section 2.2, Algorithm 1's first loop). Positions are
+//! predicted, x*_i = x_i + Δt v*_i, then projected onto C_i(x*) = ρ_i(x*)/ρ_0 − 1 ≤ 0 (Eq. 15) by Jacobi
+//! iterations: densities are re-evaluated at x* every iteration (the nonlinear part), λ_i = −α_i C_i for
+//! C_i > 0 (Eq. 19, in volume form: the paper's ρ_0² α_i with its negative α_i), Δx_i = g_i(λ) (Eq. 20).
+//! The velocity then follows the corrected positions, v_i = (x*_i − x_i)/Δt, as in position-based fluids;
+//! the divergence-free solve of the next step's start is Algorithm 1's second loop. See docs/solvers.md.
+
+use super::{compression_error, PressureReport, PressureSolver, Tolerances};
+use crate::sph::fields::Pairs;
+use crate::sph::particles::Fluid;
+use glam::Vec3A;
+
+pub struct Hysph {
+    tol: Tolerances,
+    predicted_x: Vec<Vec3A>,
+    density: Vec<f32>,
+    lambda: Vec<f32>,
+    dx: Vec<Vec3A>,
+}
+
+impl Hysph {
+    pub fn new(tol: Tolerances) -> Self {
+        Self { tol, predicted_x: Vec::new(), density: Vec::new(), lambda: Vec::new(), dx: Vec::new() }
+    }
+}
+
+impl PressureSolver for Hysph {
+    fn name(&self) -> &'static str {
+        "hysph"
+    }
+
+    fn uses_divergence_solver(&self) -> bool {
+        true
+    }
+
+    fn solve(&mut self, pairs: &Pairs, fluid: &mut Fluid, dt: f32) -> PressureReport {
+        let n = fluid.len();
+        let tol = self.tol;
+        self.density.resize(n, 0.0);
+        self.lambda.resize(n, 0.0);
+        self.dx.resize(n, Vec3A::ZERO);
+        self.predicted_x.clear();
+        self.predicted_x.extend(fluid.x.iter().zip(&fluid.v).map(|(x, v)| *x + dt * *v));
+        let inv_rho0 = 1.0 / pairs.rest_density;
+        let mut iterations = 0;
+        let (mut avg, mut max);
+        loop {
+            pairs.density(&self.predicted_x, &mut self.density);
+            for d in self.density.iter_mut() {
+                *d *= inv_rho0;
+            }
+            (avg, max) = compression_error(&self.density);
+            if (iterations >= tol.min_iterations && avg <= tol.density as f64) || iterations >= tol.max_iterations {
+                break;
+            }
+            // −λ_i = α_i C_i for C_i > 0 (Eq. 19); Δx_i = −g_i(−λ) (Eq. 20).
+            for i in 0..n {
+                self.lambda[i] = (self.density[i] - 1.0).max(0.0) * fluid.alpha[i];
+            }
+            pairs.symmetric_gradient(&self.predicted_x, &self.lambda, &mut self.dx);
+            for (x, dx) in self.predicted_x.iter_mut().zip(&self.dx) {
+                *x -= *dx;
+            }
+            iterations += 1;
+        }
+        let inv_dt = 1.0 / dt;
+        for i in 0..n {
+            fluid.v[i] = (self.predicted_x[i] - fluid.x[i]) * inv_dt;
+            fluid.x[i] = self.predicted_x[i];
+        }
+        PressureReport { iterations, avg_density_error: avg, max_density_error: max }
+    }
+}

@@ -1,0 +1,75 @@
+//! Pressure solvers, one per file, behind one interface. All of them share the kernel, the neighbour sums of
+//! [`crate::sph::fields`] and (DFSPH, HYSPH) the divergence-free pass of [`divergence`].
+
+pub mod dfsph;
+pub mod divergence;
+pub mod hysph;
+pub mod wcsph;
+
+use super::fields::Pairs;
+use super::particles::Fluid;
+use super::reduce;
+
+/// Convergence settings shared by the iterative solvers.
+#[derive(Clone, Copy, Debug)]
+pub struct Tolerances {
+    /// η_ρ: allowed average density error, as a fraction (0.0001 = 0.01 %).
+    pub density: f32,
+    /// η_div: allowed average density change per step from divergence, as a fraction.
+    pub divergence: f32,
+    pub min_iterations: u32,
+    pub max_iterations: u32,
+    pub divergence_min_iterations: u32,
+    pub divergence_max_iterations: u32,
+    /// Start each solve from half of the previous step's summed stiffness (DFSPH's warm start).
+    pub warm_start: bool,
+}
+
+/// What a pressure solve reports for stats.csv.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct PressureReport {
+    pub iterations: u32,
+    /// Mean over fluid particles of max(ρ_i/ρ_0 − 1, 0) after the solve, as a fraction.
+    pub avg_density_error: f64,
+    /// Largest ρ_i/ρ_0 − 1 after the solve (0 if none is compressed), as a fraction.
+    pub max_density_error: f64,
+}
+
+/// One pressure solver. On entry `fluid.v` holds v* = v + Δt a_non-pressure and `fluid.x`, `density`,
+/// `alpha` are those of the start of the step; on exit `x` and `v` are the end-of-step state.
+pub trait PressureSolver: Send {
+    fn name(&self) -> &'static str;
+    /// Whether the step begins with DFSPH's divergence-free solve (Bender & Koschier 2017).
+    fn uses_divergence_solver(&self) -> bool;
+    /// A time-step bound of the method besides CFL (WCSPH's acoustic limit).
+    fn max_time_step(&self) -> Option<f32> {
+        None
+    }
+    fn solve(&mut self, pairs: &Pairs, fluid: &mut Fluid, dt: f32) -> PressureReport;
+}
+
+/// Average and maximum of max(ρ_i/ρ_0 − 1, 0) over the given relative densities ρ_i/ρ_0.
+pub fn compression_error(relative_density: &[f32]) -> (f64, f64) {
+    let n = relative_density.len();
+    let err = |i: usize| (relative_density[i] as f64 - 1.0).max(0.0);
+    (reduce::mean(n, err), reduce::max(n, err))
+}
+
+/// The solver a scene names.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SolverKind {
+    Hysph,
+    Dfsph,
+    Wcsph,
+}
+
+impl SolverKind {
+    pub fn name(self) -> &'static str {
+        match self {
+            SolverKind::Hysph => "hysph",
+            SolverKind::Dfsph => "dfsph",
+            SolverKind::Wcsph => "wcsph",
+        }
+    }
+}

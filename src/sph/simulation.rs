@@ -1,0 +1,292 @@
+//! The time step shared by every solver (Algorithm 1 / DFSPH's step):
+//! neighbour search → ρ_i, α_i → divergence-free solve (dfsph, hysph) → non-pressure forces → CFL Δt →
+//! v* = v + Δt a → pressure solver (updates x, v) → blow-up check.
+
+use super::fields::Pairs;
+use super::forces;
+use super::kernel::CubicSpline;
+use super::neighbours::{z_order, Csr, UniformGrid};
+use super::particles::{Boundary, Fluid};
+use super::pressure::{
+    dfsph::Dfsph, divergence::DivergenceSolver, hysph::Hysph, wcsph::Wcsph, PressureReport, PressureSolver,
+    SolverKind, Tolerances,
+};
+use super::reduce;
+use glam::Vec3A;
+use std::time::Instant;
+
+/// Physical and numerical settings of a run (the scene's `[simulation]`, in solver units).
+#[derive(Clone, Debug)]
+pub struct SimConfig {
+    pub solver: SolverKind,
+    pub particle_radius: f32,
+    /// Kernel support h (DESIGN.md: 4 r).
+    pub support: f32,
+    pub rest_density: f32,
+    pub gravity: Vec3A,
+    /// λ_cfl in Δt = λ_cfl · 2r / v_max.
+    pub cfl: f32,
+    pub dt_min: f32,
+    pub dt_max: f32,
+    pub tolerances: Tolerances,
+    /// Re-sort fluid particles along a z-order curve every this many steps (0: never).
+    pub sort_interval: u32,
+    /// The container; a fluid particle more than one diameter outside it ends the run.
+    pub domain_min: Vec3A,
+    pub domain_max: Vec3A,
+    pub wcsph_speed_of_sound: f32,
+    pub wcsph_gamma: f32,
+}
+
+/// Figures of one time step, as stats.csv records them.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct StepStats {
+    pub step: u64,
+    /// Time at the end of the step, s.
+    pub time: f64,
+    pub dt: f64,
+    /// Mean of max(ρ_i/ρ_0 − 1, 0) of the actual densities at the start of the step (fraction).
+    pub start_density_error: f64,
+    pub pressure: PressureReport,
+    pub divergence: PressureReport,
+    pub max_speed: f64,
+    pub neighbours: usize,
+    pub ms_neighbours: f64,
+    pub ms_density_alpha: f64,
+    pub ms_divergence: f64,
+    pub ms_forces: f64,
+    pub ms_pressure: f64,
+}
+
+/// A run that blew up: which step, when and which particle (its index in the scene).
+#[derive(Debug, thiserror::Error)]
+#[error("simulation stopped at step {step}, t = {time:.6} s: fluid particle {particle} {what}")]
+pub struct SimError {
+    pub step: u64,
+    pub time: f64,
+    pub particle: u32,
+    pub what: String,
+}
+
+pub struct Simulation {
+    pub config: SimConfig,
+    pub kernel: CubicSpline,
+    /// Fluid particle volume V = m / ρ_0.
+    pub volume: f32,
+    pub fluid: Fluid,
+    pub boundary: Boundary,
+    pub time: f64,
+    pub steps: u64,
+    dt_prev: f32,
+    grid: UniformGrid,
+    fluid_lists: Csr,
+    boundary_lists: Csr,
+    boundary_grid: UniformGrid,
+    solver: Box<dyn PressureSolver>,
+    divergence: DivergenceSolver,
+    acc: Vec<Vec3A>,
+}
+
+/// The volume that puts a particle inside a perfect lattice of spacing 2r at exactly ρ_0:
+/// V = 1 / Σ_lattice W. (SPlisHSPlasH's fixed 0.8·(2r)³ is the same idea, rounded.)
+pub fn lattice_volume(kernel: &CubicSpline, spacing: f32) -> f32 {
+    let reach = (kernel.support() / spacing).ceil() as i32;
+    let mut sum = 0.0f64;
+    for i in -reach..=reach {
+        for j in -reach..=reach {
+            for k in -reach..=reach {
+                let p = Vec3A::new(i as f32, j as f32, k as f32) * spacing;
+                sum += kernel.w(p.length()) as f64;
+            }
+        }
+    }
+    (1.0 / sum) as f32
+}
+
+impl Simulation {
+    /// A simulation of fluid particles at `x` with velocities `v` in a domain with static boundary particles
+    /// at `boundary_x`. Boundary volumes ψ_b/ρ_0 follow Akinci et al. 2012.
+    pub fn new(config: SimConfig, x: Vec<Vec3A>, v: Vec<Vec3A>, boundary_x: Vec<Vec3A>) -> Self {
+        let kernel = CubicSpline::new(config.support);
+        let volume = lattice_volume(&kernel, 2.0 * config.particle_radius);
+        let margin = Vec3A::splat(config.support);
+        let (lo, hi) = (config.domain_min - margin, config.domain_max + margin);
+
+        let mut boundary_grid = UniformGrid::new(lo, hi, config.support);
+        boundary_grid.build(&boundary_x);
+        let mut bb = Csr::default();
+        boundary_grid.neighbours(&boundary_x, &boundary_x, config.support, false, &mut bb);
+        let boundary_volume = (0..boundary_x.len())
+            .map(|b| {
+                let s: f32 = bb.of(b).iter().map(|&k| kernel.w((boundary_x[b] - boundary_x[k as usize]).length())).sum();
+                1.0 / s
+            })
+            .collect();
+
+        let tol = config.tolerances;
+        let solver: Box<dyn PressureSolver> = match config.solver {
+            SolverKind::Hysph => Box::new(Hysph::new(tol)),
+            SolverKind::Dfsph => Box::new(Dfsph::new(tol)),
+            SolverKind::Wcsph => Box::new(Wcsph::new(config.wcsph_speed_of_sound, config.wcsph_gamma, config.support)),
+        };
+        let n = x.len();
+        Self {
+            kernel,
+            volume,
+            fluid: Fluid::new(x, v),
+            boundary: Boundary { x: boundary_x, volume: boundary_volume },
+            time: 0.0,
+            steps: 0,
+            dt_prev: config.dt_max,
+            grid: UniformGrid::new(lo, hi, config.support),
+            fluid_lists: Csr::default(),
+            boundary_lists: Csr::default(),
+            boundary_grid,
+            solver,
+            divergence: DivergenceSolver::default(),
+            acc: vec![Vec3A::ZERO; n],
+            config,
+        }
+    }
+
+    /// Mass of one fluid particle, kg.
+    pub fn particle_mass(&self) -> f32 {
+        self.volume * self.config.rest_density
+    }
+
+    pub fn solver_name(&self) -> &'static str {
+        self.solver.name()
+    }
+
+    /// Neighbour search at the current positions (re-sorting along the z-order curve when due).
+    fn search_neighbours(&mut self) {
+        if self.config.sort_interval > 0 && self.steps % self.config.sort_interval as u64 == 0 {
+            let perm = z_order(&self.grid, &self.fluid.x);
+            self.fluid.permute(&perm);
+        }
+        self.build_lists();
+    }
+
+    fn build_lists(&mut self) {
+        let (x, support) = (&self.fluid.x, self.config.support);
+        self.grid.build(x);
+        self.grid.neighbours(x, x, support, true, &mut self.fluid_lists);
+        self.boundary_grid.neighbours(&self.boundary.x, x, support, false, &mut self.boundary_lists);
+    }
+
+    /// ρ_i at the current positions (slot order), e.g. for a frame written between steps.
+    pub fn current_density(&mut self) -> Vec<f32> {
+        self.build_lists();
+        let mut density = vec![0.0; self.fluid.len()];
+        self.pairs().density(&self.fluid.x, &mut density);
+        density
+    }
+
+    fn pairs(&self) -> Pairs<'_> {
+        Pairs {
+            kernel: &self.kernel,
+            volume: self.volume,
+            rest_density: self.config.rest_density,
+            fluid: &self.fluid_lists,
+            boundary_lists: &self.boundary_lists,
+            boundary: &self.boundary,
+        }
+    }
+
+    /// Advances by one time step of at most `max_dt` seconds (the caller's distance to the next frame).
+    pub fn step(&mut self, max_dt: f64) -> Result<StepStats, SimError> {
+        let mut st = StepStats { step: self.steps + 1, ..Default::default() };
+        let t0 = Instant::now();
+        self.search_neighbours();
+        st.neighbours = self.fluid_lists.pairs() + self.boundary_lists.pairs();
+        let t1 = Instant::now();
+
+        let pairs = Pairs {
+            kernel: &self.kernel,
+            volume: self.volume,
+            rest_density: self.config.rest_density,
+            fluid: &self.fluid_lists,
+            boundary_lists: &self.boundary_lists,
+            boundary: &self.boundary,
+        };
+        let fluid = &mut self.fluid;
+        pairs.density_and_alpha(&fluid.x, &mut fluid.density, &mut fluid.alpha);
+        let rho0 = self.config.rest_density as f64;
+        let density = &fluid.density;
+        st.start_density_error = reduce::mean(density.len(), |i| (density[i] as f64 / rho0 - 1.0).max(0.0));
+        let t2 = Instant::now();
+
+        if self.solver.uses_divergence_solver() {
+            st.divergence = self.divergence.solve(&pairs, fluid, self.dt_prev, &self.config.tolerances);
+        }
+        let t3 = Instant::now();
+
+        forces::gravity(self.config.gravity, &mut self.acc);
+        let dt = time_step(&self.config, &*self.solver, &fluid.v, &self.acc, self.dt_prev, max_dt);
+        for (v, a) in fluid.v.iter_mut().zip(&self.acc) {
+            *v += dt * *a;
+        }
+        let t4 = Instant::now();
+
+        st.pressure = self.solver.solve(&pairs, fluid, dt);
+        let t5 = Instant::now();
+
+        self.steps += 1;
+        self.time += dt as f64;
+        self.dt_prev = dt;
+        st.time = self.time;
+        st.dt = dt as f64;
+        let v = &self.fluid.v;
+        st.max_speed = reduce::max(v.len(), |i| v[i].length() as f64);
+        let ms = |a: Instant, b: Instant| (b - a).as_secs_f64() * 1e3;
+        st.ms_neighbours = ms(t0, t1);
+        st.ms_density_alpha = ms(t1, t2);
+        st.ms_divergence = ms(t2, t3);
+        st.ms_forces = ms(t3, t4);
+        st.ms_pressure = ms(t4, t5);
+        self.check()?;
+        Ok(st)
+    }
+
+    /// Stops the run on a non-finite state or a particle more than one diameter outside the container.
+    fn check(&self) -> Result<(), SimError> {
+        let margin = Vec3A::splat(2.0 * self.config.particle_radius);
+        let (lo, hi) = (self.config.domain_min - margin, self.config.domain_max + margin);
+        let bad = (0..self.fluid.len()).find(|&i| {
+            let (x, v) = (self.fluid.x[i], self.fluid.v[i]);
+            !x.is_finite() || !v.is_finite() || x.cmplt(lo).any() || x.cmpgt(hi).any()
+        });
+        match bad {
+            None => Ok(()),
+            Some(i) => {
+                let (x, v) = (self.fluid.x[i], self.fluid.v[i]);
+                let what = if !x.is_finite() || !v.is_finite() {
+                    format!("has a non-finite state (x = {x}, v = {v})")
+                } else {
+                    format!("left the container (x = {x}, container {lo} .. {hi} with one diameter margin)")
+                };
+                Err(SimError { step: self.steps, time: self.time, particle: self.fluid.id[i], what })
+            }
+        }
+    }
+}
+
+/// Δt = λ_cfl · 2r / v_max (v_max of v + Δt_prev a), within [dt_min, dt_max] and the solver's bound, and
+/// never past `max_dt`; a remainder below two steps is split evenly so frames land exactly.
+fn time_step(c: &SimConfig, solver: &dyn PressureSolver, v: &[Vec3A], acc: &[Vec3A], dt_prev: f32, max_dt: f64) -> f32 {
+    let vmax = reduce::max(v.len(), |i| (v[i] + dt_prev * acc[i]).length() as f64) as f32;
+    let mut dt = if vmax > 0.0 { c.cfl * 2.0 * c.particle_radius / vmax } else { c.dt_max };
+    dt = dt.clamp(c.dt_min, c.dt_max);
+    if let Some(limit) = solver.max_time_step() {
+        dt = dt.min(limit);
+    }
+    let dt = dt as f64;
+    let dt = if max_dt <= dt {
+        max_dt
+    } else if max_dt < 2.0 * dt {
+        0.5 * max_dt
+    } else {
+        dt
+    };
+    dt as f32
+}
