@@ -45,7 +45,10 @@ fn reset_peak_memory() {
 }
 
 /// Runs `scene` (no frame output) until its end time and gathers the figures.
-pub fn run_solver(scene: &LoadedScene, mut progress: impl FnMut(&StepStats)) -> anyhow::Result<SolverFigures> {
+pub fn run_solver(
+    scene: &LoadedScene,
+    mut progress: impl FnMut(&StepStats),
+) -> anyhow::Result<SolverFigures> {
     reset_peak_memory();
     let start = Instant::now();
     let mut sim: Simulation = scene.build();
@@ -59,11 +62,16 @@ pub fn run_solver(scene: &LoadedScene, mut progress: impl FnMut(&StepStats)) -> 
     let wall = start.elapsed().as_secs_f64();
     let n = stats.len().max(1) as f64;
     let mean = |f: &dyn Fn(&StepStats) -> f64| stats.iter().map(f).sum::<f64>() / n;
-    let step_wall: f64 = stats.iter().map(|s| s.ms_neighbours + s.ms_density_alpha + s.ms_divergence + s.ms_forces + s.ms_pressure).sum();
+    let step_wall: f64 = stats
+        .iter()
+        .map(|s| {
+            s.ms_neighbours + s.ms_density_alpha + s.ms_divergence + s.ms_forces + s.ms_pressure
+        })
+        .sum();
     Ok(SolverFigures {
         solver: sim.solver_name().to_string(),
         particles: sim.fluid.len(),
-        boundary_particles: sim.boundary.x.len(),
+        boundary_particles: sim.space.boundary.x.len(),
         steps: stats.len(),
         simulated_seconds: sim.time,
         wall_seconds: wall,
@@ -111,7 +119,11 @@ pub fn table(figs: &[SolverFigures]) -> String {
     t.push_str("\nMean ms per step by phase:\n\n| solver | neighbours | density + α | divergence-free | forces + Δt | pressure |\n|---|---|---|---|---|---|\n");
     for f in figs {
         let p = f.phase_ms;
-        let _ = writeln!(t, "| {} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} |", f.solver, p[0], p[1], p[2], p[3], p[4]);
+        let _ = writeln!(
+            t,
+            "| {} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} |",
+            f.solver, p[0], p[1], p[2], p[3], p[4]
+        );
     }
     t
 }
@@ -137,7 +149,10 @@ pub fn figure_lines(figs: &[SolverFigures]) -> Vec<String> {
             )
         })
         .collect();
-    if let (Some(d), Some(h)) = (figs.iter().find(|f| f.solver == "dfsph"), figs.iter().find(|f| f.solver == "hysph")) {
+    if let (Some(d), Some(h)) = (
+        figs.iter().find(|f| f.solver == "dfsph"),
+        figs.iter().find(|f| f.solver == "hysph"),
+    ) {
         lines.push(format!(
             "ratio hysph/dfsph: {:.2} wall per simulated second, {:.2} per step",
             h.s_per_simulated_second / d.s_per_simulated_second,

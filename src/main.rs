@@ -7,7 +7,11 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 #[derive(Parser)]
-#[command(name = "hysph", version, about = "Offline SPH ocean pipeline: scene files to particle, mesh and volume caches.")]
+#[command(
+    name = "hysph",
+    version,
+    about = "Offline SPH ocean pipeline: scene files to particle, mesh and volume caches."
+)]
 struct Cli {
     /// Worker threads (default: RAYON_NUM_THREADS or all cores). Results are identical on any count.
     #[arg(long, global = true)]
@@ -72,7 +76,10 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     if let Some(n) = cli.threads {
-        if let Err(e) = rayon::ThreadPoolBuilder::new().num_threads(n).build_global() {
+        if let Err(e) = rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build_global()
+        {
             eprintln!("error: cannot start {n} threads: {e}");
             return ExitCode::FAILURE;
         }
@@ -97,19 +104,47 @@ fn run(command: Command) -> anyhow::Result<()> {
             print!("{}", loaded.resolved_toml());
             Ok(())
         }
-        Command::Bench { scene, end_time, solvers, report, sets } => bench_command(&scene, end_time, &solvers, &report, &sets),
+        Command::Bench {
+            scene,
+            end_time,
+            solvers,
+            report,
+            sets,
+        } => bench_command(&scene, end_time, &solvers, &report, &sets),
     }
 }
 
 fn simulate_stage(loaded: &scene::LoadedScene, out: &Path) -> anyhow::Result<()> {
     let s = &loaded.scene.simulation;
-    eprintln!("[simulate] {} with {}, {} s at {} fps", loaded.name, s.solver.name(), s.end_time, s.fps);
+    eprintln!(
+        "[simulate] {} with {}, {} s at {} fps",
+        loaded.name,
+        s.solver.name(),
+        s.end_time,
+        s.fps
+    );
     let summary = simulate::run(loaded, out, |p| {
         let n = p.steps.len().max(1) as f64;
         let dt = p.steps.iter().map(|s| s.dt).sum::<f64>() / n;
-        let it = p.steps.iter().map(|s| s.pressure.iterations as f64).sum::<f64>() / n;
-        let itv = p.steps.iter().map(|s| s.divergence.iterations as f64).sum::<f64>() / n;
-        let err = p.steps.iter().map(|s| s.pressure.avg_density_error).sum::<f64>() / n * 100.0;
+        let it = p
+            .steps
+            .iter()
+            .map(|s| s.pressure.iterations as f64)
+            .sum::<f64>()
+            / n;
+        let itv = p
+            .steps
+            .iter()
+            .map(|s| s.divergence.iterations as f64)
+            .sum::<f64>()
+            / n;
+        let err = p
+            .steps
+            .iter()
+            .map(|s| s.pressure.avg_density_error)
+            .sum::<f64>()
+            / n
+            * 100.0;
         eprintln!(
             "[simulate] frame {:>4}/{} t = {:.3} s  {:>3} steps  Δt {:.3} ms  iterations {:.1} + {:.1}  density error {:.4} %  {:.1} s",
             p.frame,
@@ -135,7 +170,13 @@ fn simulate_stage(loaded: &scene::LoadedScene, out: &Path) -> anyhow::Result<()>
     Ok(())
 }
 
-fn bench_command(scene: &Path, end_time: f64, solvers: &[String], report: &Path, sets: &[String]) -> anyhow::Result<()> {
+fn bench_command(
+    scene: &Path,
+    end_time: f64,
+    solvers: &[String],
+    report: &Path,
+    sets: &[String],
+) -> anyhow::Result<()> {
     let mut figs = Vec::new();
     for solver in solvers {
         let mut all = sets.to_vec();
@@ -158,7 +199,9 @@ fn bench_command(scene: &Path, end_time: f64, solvers: &[String], report: &Path,
         println!("{l}");
     }
     if report != Path::new("-") {
-        let cores = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
+        let cores = std::thread::available_parallelism()
+            .map(|n| n.get())
+            .unwrap_or(1);
         let threads = rayon::current_num_threads();
         let mut md = String::new();
         md.push_str("# Benchmarks\n\nWritten by `hysph bench`; re-run it to refresh. Ratios are measured in one run; absolute times\non shared machines are noisy.\n\n");
@@ -176,7 +219,8 @@ fn bench_command(scene: &Path, end_time: f64, solvers: &[String], report: &Path,
         if let Some(parent) = report.parent() {
             std::fs::create_dir_all(parent)?;
         }
-        hysph::io::atomic::write_bytes(report, md.as_bytes()).with_context(|| format!("cannot write {}", report.display()))?;
+        hysph::io::atomic::write_bytes(report, md.as_bytes())
+            .with_context(|| format!("cannot write {}", report.display()))?;
         eprintln!("[bench] wrote {}", report.display());
     }
     Ok(())

@@ -3,7 +3,9 @@
 
 use super::atomic;
 use glam::Vec3A;
-use ply_rs_bw::ply::{Addable, ElementDef, Encoding, Header, PropertyAccess, PropertyDef, PropertyType, ScalarType};
+use ply_rs_bw::ply::{
+    Addable, ElementDef, Encoding, Header, PropertyAccess, PropertyDef, PropertyType, ScalarType,
+};
 use ply_rs_bw::writer::Writer;
 use std::io;
 use std::path::Path;
@@ -21,18 +23,30 @@ impl PropertyAccess for ParticleRecord {
     }
 
     fn get_float(&self, name: &str) -> Option<f32> {
-        PARTICLE_PROPERTIES.iter().position(|p| *p == name).map(|i| self.0[i])
+        PARTICLE_PROPERTIES
+            .iter()
+            .position(|p| *p == name)
+            .map(|i| self.0[i])
     }
 }
 
 /// Writes a particle frame to `path` (atomically). Slices are in scene order and of equal length.
-pub fn write_particles(path: &Path, x: &[Vec3A], v: &[Vec3A], density: &[f32], comment: &str) -> io::Result<()> {
+pub fn write_particles(
+    path: &Path,
+    x: &[Vec3A],
+    v: &[Vec3A],
+    density: &[f32],
+    comment: &str,
+) -> io::Result<()> {
     let mut header = Header::new();
     header.encoding = Encoding::BinaryLittleEndian;
     header.comments.push(comment.to_string());
     let mut vertex = ElementDef::new("vertex".to_string());
     for p in PARTICLE_PROPERTIES {
-        vertex.properties.add(PropertyDef::new(p.to_string(), PropertyType::Scalar(ScalarType::Float)));
+        vertex.properties.add(PropertyDef::new(
+            p.to_string(),
+            PropertyType::Scalar(ScalarType::Float),
+        ));
     }
     vertex.count = x.len();
     header.elements.add(vertex.clone());

@@ -5,13 +5,15 @@
 use crate::sph::StepStats;
 use std::fmt::Write;
 
-pub const HEADER: &str = "step,time,dt,avg_density_error_pct,max_density_error_pct,start_density_error_pct,\
+pub const HEADER: &str =
+    "step,time,dt,avg_density_error_pct,max_density_error_pct,start_density_error_pct,\
 density_iterations,divergence_iterations,divergence_error_pct,max_speed,neighbour_pairs,\
 ms_neighbours,ms_density_alpha,ms_divergence,ms_forces,ms_pressure,ms_step";
 
 /// Appends one row (with a trailing newline) to `out`.
 pub fn write_row(out: &mut String, s: &StepStats) {
-    let total = s.ms_neighbours + s.ms_density_alpha + s.ms_divergence + s.ms_forces + s.ms_pressure;
+    let total =
+        s.ms_neighbours + s.ms_density_alpha + s.ms_divergence + s.ms_forces + s.ms_pressure;
     writeln!(
         out,
         "{},{:.9},{:.9},{:.6},{:.6},{:.6},{},{},{:.6},{:.6},{},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3}",

@@ -40,16 +40,32 @@ pub fn frame_name(frame: usize) -> String {
 }
 
 /// Runs the simulation of `scene`, writing into `out/<scene name>/`.
-pub fn run(scene: &LoadedScene, out: &Path, mut progress: impl FnMut(&FrameProgress)) -> anyhow::Result<RunSummary> {
+pub fn run(
+    scene: &LoadedScene,
+    out: &Path,
+    mut progress: impl FnMut(&FrameProgress),
+) -> anyhow::Result<RunSummary> {
     let root = out.join(&scene.name);
     let dir = root.join("sim");
-    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create the output folder {}", dir.display()))?;
-    atomic::write_bytes(&root.join("scene.resolved.toml"), scene.resolved_toml().as_bytes())
-        .with_context(|| format!("cannot write {}", root.join("scene.resolved.toml").display()))?;
+    std::fs::create_dir_all(&dir)
+        .with_context(|| format!("cannot create the output folder {}", dir.display()))?;
+    atomic::write_bytes(
+        &root.join("scene.resolved.toml"),
+        scene.resolved_toml().as_bytes(),
+    )
+    .with_context(|| {
+        format!(
+            "cannot write {}",
+            root.join("scene.resolved.toml").display()
+        )
+    })?;
     // A re-run replaces the previous frames; none of another run may stay beside the new ones.
     for entry in std::fs::read_dir(&dir)? {
         let path = entry?.path();
-        let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        let name = path
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
         if name.starts_with("frame_") && name.ends_with(".ply") {
             std::fs::remove_file(&path)?;
         }
@@ -76,7 +92,8 @@ pub fn run(scene: &LoadedScene, out: &Path, mut progress: impl FnMut(&FrameProgr
         }
         sim.time = target;
         write_frame(&mut sim, &dir.join(frame_name(frame)), frame)?;
-        atomic::write_bytes(&stats_path, csv.as_bytes()).with_context(|| format!("cannot write {}", stats_path.display()))?;
+        atomic::write_bytes(&stats_path, csv.as_bytes())
+            .with_context(|| format!("cannot write {}", stats_path.display()))?;
         progress(&FrameProgress {
             frame,
             frames,
@@ -89,7 +106,7 @@ pub fn run(scene: &LoadedScene, out: &Path, mut progress: impl FnMut(&FrameProgr
         dir,
         frames,
         fluid_particles: sim.fluid.len(),
-        boundary_particles: sim.boundary.x.len(),
+        boundary_particles: sim.space.boundary.x.len(),
         stats: all,
         wall_seconds: start.elapsed().as_secs_f64(),
     })
@@ -107,7 +124,18 @@ fn stopped(e: SimError, stats_path: &Path, csv: &str, last_frame: usize) -> anyh
 fn write_frame(sim: &mut Simulation, path: &Path, frame: usize) -> anyhow::Result<()> {
     let density = sim.current_density();
     let f = &sim.fluid;
-    let comment = format!("hysph {} frame {frame} t={:.9} solver={}", env!("CARGO_PKG_VERSION"), sim.time, sim.solver_name());
-    ply::write_particles(path, &f.in_scene_order(&f.x), &f.in_scene_order(&f.v), &f.in_scene_order(&density), &comment)
-        .with_context(|| format!("cannot write {}", path.display()))
+    let comment = format!(
+        "hysph {} frame {frame} t={:.9} solver={}",
+        env!("CARGO_PKG_VERSION"),
+        sim.time,
+        sim.solver_name()
+    );
+    ply::write_particles(
+        path,
+        &f.in_scene_order(&f.x),
+        &f.in_scene_order(&f.v),
+        &f.in_scene_order(&density),
+        &comment,
+    )
+    .with_context(|| format!("cannot write {}", path.display()))
 }

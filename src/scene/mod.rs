@@ -18,7 +18,12 @@ pub enum SceneError {
     #[error("{file}: cannot read the scene file: {message}")]
     Read { file: String, message: String },
     #[error("{file}:{line}:{column}: {message}")]
-    At { file: String, line: usize, column: usize, message: String },
+    At {
+        file: String,
+        line: usize,
+        column: usize,
+        message: String,
+    },
     #[error("{file}: {message}")]
     File { file: String, message: String },
     #[error("--set {arg}: {message}")]
@@ -84,52 +89,88 @@ pub struct LoadedScene {
 /// Reads `file`, applies `KEY=VALUE` overrides and validates. Nothing is written.
 pub fn load(file: &Path, sets: &[String]) -> Result<LoadedScene, SceneError> {
     let fname = file.display().to_string();
-    let source = std::fs::read_to_string(file).map_err(|e| SceneError::Read { file: fname.clone(), message: e.to_string() })?;
+    let source = std::fs::read_to_string(file).map_err(|e| SceneError::Read {
+        file: fname.clone(),
+        message: e.to_string(),
+    })?;
     parse(&source, &fname, file, sets)
 }
 
 /// [`load`] from text (`fname` names it in errors).
-pub fn parse(source: &str, fname: &str, file: &Path, sets: &[String]) -> Result<LoadedScene, SceneError> {
+pub fn parse(
+    source: &str,
+    fname: &str,
+    file: &Path,
+    sets: &[String],
+) -> Result<LoadedScene, SceneError> {
     let at = |span: Option<std::ops::Range<usize>>, message: String| match span {
         Some(s) => {
             let (line, column) = line_col(source, s.start);
-            SceneError::At { file: fname.to_string(), line, column, message }
+            SceneError::At {
+                file: fname.to_string(),
+                line,
+                column,
+                message,
+            }
         }
-        None => SceneError::File { file: fname.to_string(), message },
+        None => SceneError::File {
+            file: fname.to_string(),
+            message,
+        },
     };
     // The file alone first, so schema errors point at its lines.
-    let mut scene: Scene = toml::from_str(source).map_err(|e| at(e.span(), e.message().to_string()))?;
+    let mut scene: Scene =
+        toml::from_str(source).map_err(|e| at(e.span(), e.message().to_string()))?;
     let mut overridden = Vec::new();
     if !sets.is_empty() {
-        let mut table: toml::Table = toml::from_str(source).map_err(|e| at(e.span(), e.message().to_string()))?;
+        let mut table: toml::Table =
+            toml::from_str(source).map_err(|e| at(e.span(), e.message().to_string()))?;
         for arg in sets {
             let path = apply_set(&mut table, arg)?;
             overridden.push((path, arg.clone()));
         }
-        scene = toml::Value::Table(table).try_into().map_err(|e: toml::de::Error| SceneError::Set {
-            arg: sets.join(" "),
-            message: e.message().to_string(),
-        })?;
+        scene = toml::Value::Table(table)
+            .try_into()
+            .map_err(|e: toml::de::Error| SceneError::Set {
+                arg: sets.join(" "),
+                message: e.message().to_string(),
+            })?;
     }
     let name = match &scene.name {
         Some(n) => n.clone(),
-        None => file.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "scene".into()),
+        None => file
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "scene".into()),
     };
     if let Some((path, message)) = validate(&scene, &name).into_iter().next() {
-        if let Some((_, arg)) = overridden.iter().find(|(p, _)| path.starts_with(p.as_str())) {
-            return Err(SceneError::Set { arg: arg.clone(), message: format!("{path}: {message}") });
+        if let Some((_, arg)) = overridden
+            .iter()
+            .find(|(p, _)| path.starts_with(p.as_str()))
+        {
+            return Err(SceneError::Set {
+                arg: arg.clone(),
+                message: format!("{path}: {message}"),
+            });
         }
         let segs = parse_path(&path).expect("validation paths are well formed");
         return Err(at(locate(source, &segs.0), format!("{path}: {message}")));
     }
-    Ok(LoadedScene { scene, name, file: file.to_path_buf() })
+    Ok(LoadedScene {
+        scene,
+        name,
+        file: file.to_path_buf(),
+    })
 }
 
 /// 1-based line and column of a byte offset.
 fn line_col(source: &str, offset: usize) -> (usize, usize) {
     let before = &source[..offset.min(source.len())];
     let line = before.matches('\n').count() + 1;
-    let column = before.rfind('\n').map_or(before.len(), |p| before.len() - p - 1) + 1;
+    let column = before
+        .rfind('\n')
+        .map_or(before.len(), |p| before.len() - p - 1)
+        + 1;
     (line, column)
 }
 
@@ -142,11 +183,15 @@ fn locate(source: &str, path: &[Seg]) -> Option<std::ops::Range<usize>> {
     let mut segs = path.iter().peekable();
     while let Some(seg) = segs.next() {
         let Seg::Key(k) = seg else { return best };
-        let Some((key, value)) = table.get_key_value(k) else { return best };
+        let Some((key, value)) = table.get_key_value(k) else {
+            return best;
+        };
         best = key.span().or(best);
         if let Some(Seg::Index(n)) = segs.peek() {
             segs.next();
-            let Some(t) = value.as_array_of_tables().and_then(|a| a.get(*n)) else { return best };
+            let Some(t) = value.as_array_of_tables().and_then(|a| a.get(*n)) else {
+                return best;
+            };
             best = t.span().or(best);
             table = t;
             continue;
@@ -162,9 +207,18 @@ fn locate(source: &str, path: &[Seg]) -> Option<std::ops::Range<usize>> {
 /// Applies one `KEY=VALUE` to the parsed document; VALUE is TOML (`0.5`, `[0, -9.81, 0]`, `true`) or, if it
 /// does not parse as TOML, a plain string (`dfsph`). Returns the key path.
 fn apply_set(table: &mut toml::Table, arg: &str) -> Result<String, SceneError> {
-    let err = |message: String| SceneError::Set { arg: arg.to_string(), message };
-    let (key, value) = arg.split_once('=').ok_or_else(|| err("expected KEY=VALUE, e.g. simulation.end_time=0.5".into()))?;
-    let path = parse_path(key.trim()).ok_or_else(|| err(format!("`{key}` is not a key path like simulation.end_time or fluid[0].min")))?;
+    let err = |message: String| SceneError::Set {
+        arg: arg.to_string(),
+        message,
+    };
+    let (key, value) = arg
+        .split_once('=')
+        .ok_or_else(|| err("expected KEY=VALUE, e.g. simulation.end_time=0.5".into()))?;
+    let path = parse_path(key.trim()).ok_or_else(|| {
+        err(format!(
+            "`{key}` is not a key path like simulation.end_time or fluid[0].min"
+        ))
+    })?;
     let value = value.trim();
     let value = match toml::from_str::<toml::Table>(&format!("v = {value}")) {
         Ok(mut t) => t.remove("v").expect("parsed"),
@@ -180,15 +234,21 @@ fn apply_set(table: &mut toml::Table, arg: &str) -> Result<String, SceneError> {
                 return Ok(path.to_string());
             }
             Seg::Key(k) => {
-                let entry = cur.entry(k.clone()).or_insert_with(|| toml::Value::Table(toml::Table::new()));
+                let entry = cur
+                    .entry(k.clone())
+                    .or_insert_with(|| toml::Value::Table(toml::Table::new()));
                 match (entry, &segs[n + 1]) {
                     (toml::Value::Array(a), Seg::Index(i)) => {
                         let len = a.len();
                         let Some(toml::Value::Table(t)) = a.get_mut(*i) else {
-                            return Err(err(format!("`{k}` has {len} entries, so [{i}] does not exist")));
+                            return Err(err(format!(
+                                "`{k}` has {len} entries, so [{i}] does not exist"
+                            )));
                         };
                         if n + 2 == segs.len() {
-                            return Err(err("cannot replace a whole table entry; set one of its keys".into()));
+                            return Err(err(
+                                "cannot replace a whole table entry; set one of its keys".into(),
+                            ));
                         }
                         cur = t;
                     }
@@ -211,48 +271,135 @@ fn validate(s: &Scene, name: &str) -> Vec<(String, String)> {
         }
     };
     check(
-        !name.is_empty() && name.chars().all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c)) && !name.starts_with('.'),
+        !name.is_empty()
+            && name
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c))
+            && !name.starts_with('.'),
         "name".into(),
         "must be a non-empty folder name of letters, digits, '-', '_' and '.'",
     );
     let sim = &s.simulation;
     let pos = |v: f64| v.is_finite() && v > 0.0;
-    check(pos(sim.particle_radius), "simulation.particle_radius".into(), "must be a finite number > 0 (metres)");
+    check(
+        pos(sim.particle_radius),
+        "simulation.particle_radius".into(),
+        "must be a finite number > 0 (metres)",
+    );
     check(
         sim.support_factor.is_finite() && (2.0..=8.0).contains(&sim.support_factor),
         "simulation.support_factor".into(),
         "must be between 2 and 8 (kernel support in particle radii; 4 is standard)",
     );
-    check(pos(sim.rest_density), "simulation.rest_density".into(), "must be a finite number > 0 (kg/m³)");
-    check(sim.gravity.iter().all(|g| g.is_finite()), "simulation.gravity".into(), "must be three finite numbers (m/s²)");
-    check(pos(sim.end_time), "simulation.end_time".into(), "must be a finite number > 0 (seconds)");
-    check(pos(sim.fps) && sim.fps <= 10000.0, "simulation.fps".into(), "must be a finite number in (0, 10000]");
-    check(pos(sim.cfl) && sim.cfl <= 1.0, "simulation.cfl".into(), "must be in (0, 1]");
-    check(pos(sim.dt_min), "simulation.dt_min".into(), "must be a finite number > 0 (seconds)");
-    check(pos(sim.dt_max) && sim.dt_max >= sim.dt_min, "simulation.dt_max".into(), "must be finite and ≥ dt_min");
-    check(pos(sim.density_tolerance_pct), "simulation.density_tolerance_pct".into(), "must be a finite number > 0 (percent)");
-    check(pos(sim.divergence_tolerance_pct), "simulation.divergence_tolerance_pct".into(), "must be a finite number > 0 (percent)");
-    check(sim.max_iterations >= 1 && sim.min_iterations <= sim.max_iterations, "simulation.max_iterations".into(), "must be ≥ 1 and ≥ min_iterations");
     check(
-        sim.divergence_max_iterations >= 1 && sim.divergence_min_iterations <= sim.divergence_max_iterations,
+        pos(sim.rest_density),
+        "simulation.rest_density".into(),
+        "must be a finite number > 0 (kg/m³)",
+    );
+    check(
+        sim.gravity.iter().all(|g| g.is_finite()),
+        "simulation.gravity".into(),
+        "must be three finite numbers (m/s²)",
+    );
+    check(
+        sim.viscosity.is_finite() && sim.viscosity >= 0.0,
+        "simulation.viscosity".into(),
+        "must be a finite number ≥ 0 (m²/s)",
+    );
+    check(
+        pos(sim.end_time),
+        "simulation.end_time".into(),
+        "must be a finite number > 0 (seconds)",
+    );
+    check(
+        pos(sim.fps) && sim.fps <= 10000.0,
+        "simulation.fps".into(),
+        "must be a finite number in (0, 10000]",
+    );
+    check(
+        pos(sim.cfl) && sim.cfl <= 1.0,
+        "simulation.cfl".into(),
+        "must be in (0, 1]",
+    );
+    check(
+        pos(sim.dt_min),
+        "simulation.dt_min".into(),
+        "must be a finite number > 0 (seconds)",
+    );
+    check(
+        pos(sim.dt_max) && sim.dt_max >= sim.dt_min,
+        "simulation.dt_max".into(),
+        "must be finite and ≥ dt_min",
+    );
+    check(
+        pos(sim.density_tolerance_pct),
+        "simulation.density_tolerance_pct".into(),
+        "must be a finite number > 0 (percent)",
+    );
+    check(
+        pos(sim.divergence_tolerance_pct),
+        "simulation.divergence_tolerance_pct".into(),
+        "must be a finite number > 0 (percent)",
+    );
+    check(
+        sim.max_iterations >= 1 && sim.min_iterations <= sim.max_iterations,
+        "simulation.max_iterations".into(),
+        "must be ≥ 1 and ≥ min_iterations",
+    );
+    check(
+        sim.divergence_max_iterations >= 1
+            && sim.divergence_min_iterations <= sim.divergence_max_iterations,
         "simulation.divergence_max_iterations".into(),
         "must be ≥ 1 and ≥ divergence_min_iterations",
     );
-    check(pos(sim.speed_of_sound), "simulation.speed_of_sound".into(), "must be a finite number > 0 (m/s)");
-    check(sim.tait_gamma.is_finite() && sim.tait_gamma >= 1.0, "simulation.tait_gamma".into(), "must be a finite number ≥ 1");
+    check(
+        pos(sim.speed_of_sound),
+        "simulation.speed_of_sound".into(),
+        "must be a finite number > 0 (m/s)",
+    );
+    check(
+        sim.tait_gamma.is_finite() && sim.tait_gamma >= 1.0,
+        "simulation.tait_gamma".into(),
+        "must be a finite number ≥ 1",
+    );
 
     let c = &s.container;
     let finite = |v: &[f64; 3]| v.iter().all(|x| x.is_finite());
-    let box_ok = |b: &BoxSpec| finite(&b.min) && finite(&b.max) && (0..3).all(|a| b.min[a] < b.max[a]);
-    check(box_ok(c), "container.max".into(), "container min and max must be finite with min < max on every axis");
-    let inside = |min: &[f64; 3], max: &[f64; 3]| (0..3).all(|a| min[a] >= c.min[a] && max[a] <= c.max[a]);
-    check(!s.fluid.is_empty(), "fluid".into(), "the scene has no fluid: add at least one [[fluid]] block with min and max");
+    let box_ok =
+        |b: &BoxSpec| finite(&b.min) && finite(&b.max) && (0..3).all(|a| b.min[a] < b.max[a]);
+    check(
+        box_ok(c),
+        "container.max".into(),
+        "container min and max must be finite with min < max on every axis",
+    );
+    let inside =
+        |min: &[f64; 3], max: &[f64; 3]| (0..3).all(|a| min[a] >= c.min[a] && max[a] <= c.max[a]);
+    check(
+        !s.fluid.is_empty(),
+        "fluid".into(),
+        "the scene has no fluid: add at least one [[fluid]] block with min and max",
+    );
     let d = 2.0 * sim.particle_radius;
     for (i, f) in s.fluid.iter().enumerate() {
-        let b = BoxSpec { min: f.min, max: f.max };
-        check(box_ok(&b), format!("fluid[{i}].max"), "fluid min and max must be finite with min < max on every axis");
-        check(finite(&f.velocity), format!("fluid[{i}].velocity"), "must be three finite numbers (m/s)");
-        check(inside(&f.min, &f.max), format!("fluid[{i}].min"), "the fluid block must lie inside the container");
+        let b = BoxSpec {
+            min: f.min,
+            max: f.max,
+        };
+        check(
+            box_ok(&b),
+            format!("fluid[{i}].max"),
+            "fluid min and max must be finite with min < max on every axis",
+        );
+        check(
+            finite(&f.velocity),
+            format!("fluid[{i}].velocity"),
+            "must be three finite numbers (m/s)",
+        );
+        check(
+            inside(&f.min, &f.max),
+            format!("fluid[{i}].min"),
+            "the fluid block must lie inside the container",
+        );
         if box_ok(&b) && pos(sim.particle_radius) {
             check(
                 (0..3).all(|a| sampling::lattice_count(f.max[a] - f.min[a], d) >= 1),
@@ -264,16 +411,36 @@ fn validate(s: &Scene, name: &str) -> Vec<(String, String)> {
     for (i, a) in s.fluid.iter().enumerate() {
         for (j, b) in s.fluid.iter().enumerate().skip(i + 1) {
             let overlap = (0..3).all(|k| a.min[k] < b.max[k] && b.min[k] < a.max[k]);
-            check(!overlap, format!("fluid[{j}].min"), &format!("fluid blocks {i} and {j} overlap; blocks must be disjoint"));
+            check(
+                !overlap,
+                format!("fluid[{j}].min"),
+                &format!("fluid blocks {i} and {j} overlap; blocks must be disjoint"),
+            );
         }
     }
     for (i, o) in s.obstacle.iter().enumerate() {
-        check(box_ok(o), format!("obstacle[{i}].max"), "obstacle min and max must be finite with min < max on every axis");
-        check(inside(&o.min, &o.max), format!("obstacle[{i}].min"), "the obstacle must lie inside the container");
+        check(
+            box_ok(o),
+            format!("obstacle[{i}].max"),
+            "obstacle min and max must be finite with min < max on every axis",
+        );
+        check(
+            inside(&o.min, &o.max),
+            format!("obstacle[{i}].min"),
+            "the obstacle must lie inside the container",
+        );
     }
     if pos(sim.particle_radius) && box_ok(c) {
-        let cells: f64 = (0..3).map(|a| (c.max[a] - c.min[a]) / (sim.particle_radius * sim.support_factor.max(2.0)) + 3.0).product();
-        check(cells < 2e8, "simulation.particle_radius".into(), "too small for this container: the neighbour grid would exceed 2·10⁸ cells");
+        let cells: f64 = (0..3)
+            .map(|a| {
+                (c.max[a] - c.min[a]) / (sim.particle_radius * sim.support_factor.max(2.0)) + 3.0
+            })
+            .product();
+        check(
+            cells < 2e8,
+            "simulation.particle_radius".into(),
+            "too small for this container: the neighbour grid would exceed 2·10⁸ cells",
+        );
     }
     errs
 }
@@ -301,6 +468,7 @@ impl LoadedScene {
             support: (s.support_factor * s.particle_radius) as f32,
             rest_density: s.rest_density as f32,
             gravity: v(s.gravity),
+            viscosity: s.viscosity as f32,
             cfl: s.cfl as f32,
             dt_min: s.dt_min as f32,
             dt_max: s.dt_max as f32,
@@ -324,8 +492,8 @@ impl LoadedScene {
     /// The simulation at t = 0: fluid particles, velocities and boundary particles.
     pub fn build(&self) -> crate::sph::Simulation {
         let (x, v) = sampling::fluid_particles(&self.scene);
-        let b = sampling::boundary_particles(&self.scene);
-        crate::sph::Simulation::new(self.sim_config(), x, v, b)
+        let (b, cell) = sampling::boundary_particles(&self.scene);
+        crate::sph::Simulation::new(self.sim_config(), x, v, b, &cell)
     }
 }
 
@@ -335,8 +503,14 @@ mod tests {
 
     #[test]
     fn key_paths_parse() {
-        assert_eq!(parse_path("fluid[1].min").unwrap().to_string(), "fluid[1].min");
-        assert_eq!(parse_path("fluid.1.min").unwrap().to_string(), "fluid[1].min");
+        assert_eq!(
+            parse_path("fluid[1].min").unwrap().to_string(),
+            "fluid[1].min"
+        );
+        assert_eq!(
+            parse_path("fluid.1.min").unwrap().to_string(),
+            "fluid[1].min"
+        );
         assert!(parse_path("").is_none());
         assert!(parse_path("a[x]").is_none());
     }

@@ -13,12 +13,18 @@ pub fn lattice_count(len: f64, d: f64) -> i64 {
 /// Lattice positions filling the box `[min, max]`, centred in it.
 fn lattice(min: [f64; 3], max: [f64; 3], d: f64) -> Vec<[f64; 3]> {
     let n: Vec<i64> = (0..3).map(|a| lattice_count(max[a] - min[a], d)).collect();
-    let first: Vec<f64> = (0..3).map(|a| min[a] + 0.5 * ((max[a] - min[a]) - (n[a] - 1) as f64 * d)).collect();
+    let first: Vec<f64> = (0..3)
+        .map(|a| min[a] + 0.5 * ((max[a] - min[a]) - (n[a] - 1) as f64 * d))
+        .collect();
     let mut out = Vec::with_capacity((n[0] * n[1] * n[2]).max(0) as usize);
     for k in 0..n[2] {
         for j in 0..n[1] {
             for i in 0..n[0] {
-                out.push([first[0] + i as f64 * d, first[1] + j as f64 * d, first[2] + k as f64 * d]);
+                out.push([
+                    first[0] + i as f64 * d,
+                    first[1] + j as f64 * d,
+                    first[2] + k as f64 * d,
+                ]);
             }
         }
     }
@@ -51,37 +57,65 @@ pub fn fluid_particles(scene: &Scene) -> (Vec<Vec3A>, Vec<Vec3A>) {
     (x, v)
 }
 
-/// Points on the six faces of `b`, spaced `d` apart (the spacing is adjusted per axis to fit the side exactly).
-pub fn box_surface(b: &BoxSpec, d: f64) -> Vec<Vec3A> {
-    let n: Vec<i64> = (0..3).map(|a| (((b.max[a] - b.min[a]) / d).round() as i64).max(1)).collect();
-    let step: Vec<f64> = (0..3).map(|a| (b.max[a] - b.min[a]) / n[a] as f64).collect();
+/// A box's boundary shell on the fluid lattice: its faces plus `layers − 1` more lattice layers outside it
+/// (`outward`, a container holding fluid) or inside it (an obstacle surrounded by fluid). Spacing is adjusted
+/// per axis to fit the side exactly. Returns the points and the volume of the lattice cell each stands for.
+pub fn box_shell(b: &BoxSpec, d: f64, layers: i64, outward: bool) -> (Vec<Vec3A>, f32) {
+    let n: Vec<i64> = (0..3)
+        .map(|a| (((b.max[a] - b.min[a]) / d).round() as i64).max(1))
+        .collect();
+    let step: Vec<f64> = (0..3)
+        .map(|a| (b.max[a] - b.min[a]) / n[a] as f64)
+        .collect();
+    let (lo, hi): (Vec<i64>, Vec<i64>) = if outward {
+        (
+            vec![1 - layers; 3],
+            (0..3).map(|a| n[a] + layers - 1).collect(),
+        )
+    } else {
+        (vec![0; 3], n.clone())
+    };
+    let keep = |idx: [i64; 3]| {
+        if outward {
+            (0..3).any(|a| idx[a] <= 0 || idx[a] >= n[a])
+        } else {
+            (0..3).any(|a| idx[a].min(n[a] - idx[a]) < layers)
+        }
+    };
     let mut out = Vec::new();
-    for k in 0..=n[2] {
-        for j in 0..=n[1] {
-            let on_side = k == 0 || k == n[2] || j == 0 || j == n[1];
-            let mut i = 0;
-            while i <= n[0] {
-                out.push(Vec3A::new(
-                    (b.min[0] + i as f64 * step[0]) as f32,
-                    (b.min[1] + j as f64 * step[1]) as f32,
-                    (b.min[2] + k as f64 * step[2]) as f32,
-                ));
-                // Interior rows only need their two ends.
-                i = if on_side || i == n[0] { i + 1 } else { n[0] };
+    for k in lo[2]..=hi[2] {
+        for j in lo[1]..=hi[1] {
+            for i in lo[0]..=hi[0] {
+                if keep([i, j, k]) {
+                    out.push(Vec3A::new(
+                        (b.min[0] + i as f64 * step[0]) as f32,
+                        (b.min[1] + j as f64 * step[1]) as f32,
+                        (b.min[2] + k as f64 * step[2]) as f32,
+                    ));
+                }
             }
         }
     }
-    out
+    (out, (step[0] * step[1] * step[2]) as f32)
 }
 
-/// Boundary particles of the container and every obstacle.
-pub fn boundary_particles(scene: &Scene) -> Vec<Vec3A> {
+/// Boundary layers: enough lattice layers to fill a kernel support behind a wall, ⌈h / 2r⌉.
+pub fn boundary_layers(scene: &Scene) -> i64 {
+    (scene.simulation.support_factor / 2.0).ceil() as i64
+}
+
+/// Boundary particles of the container and every obstacle, with the lattice-cell volume each stands for.
+pub fn boundary_particles(scene: &Scene) -> (Vec<Vec3A>, Vec<f32>) {
     let d = 2.0 * scene.simulation.particle_radius;
-    let mut out = box_surface(&scene.container, d);
+    let layers = boundary_layers(scene);
+    let (mut x, cell) = box_shell(&scene.container, d, layers, true);
+    let mut volume = vec![cell; x.len()];
     for o in &scene.obstacle {
-        out.extend(box_surface(o, d));
+        let (ox, cell) = box_shell(o, d, layers, false);
+        volume.extend(std::iter::repeat_n(cell, ox.len()));
+        x.extend(ox);
     }
-    out
+    (x, volume)
 }
 
 #[cfg(test)]
@@ -99,14 +133,35 @@ mod tests {
     }
 
     #[test]
-    fn box_surface_has_every_face_point_once() {
-        let b = BoxSpec { min: [0.0, 0.0, 0.0], max: [1.0, 0.5, 0.25] };
-        let pts = box_surface(&b, 0.05);
+    fn box_shells_have_the_right_layers() {
+        let b = BoxSpec {
+            min: [0.0, 0.0, 0.0],
+            max: [1.0, 0.5, 0.25],
+        };
         let (nx, ny, nz) = (21usize, 11usize, 6usize);
-        assert_eq!(pts.len(), nx * ny * nz - (nx - 2) * (ny - 2) * (nz - 2));
+        // Container: faces plus one layer outside.
+        let (pts, cell) = box_shell(&b, 0.05, 2, true);
+        assert_eq!(
+            pts.len(),
+            (nx + 2) * (ny + 2) * (nz + 2) - (nx - 2) * (ny - 2) * (nz - 2)
+        );
+        assert!((cell - 0.05f32.powi(3)).abs() < 1e-9);
         for p in &pts {
-            let on = |v: f32, lo: f32, hi: f32| (v - lo).abs() < 1e-6 || (v - hi).abs() < 1e-6;
-            assert!(on(p.x, 0.0, 1.0) || on(p.y, 0.0, 0.5) || on(p.z, 0.0, 0.25), "{p} is not on a face");
+            let inside = p.x > 1e-6
+                && p.x < 1.0 - 1e-6
+                && p.y > 1e-6
+                && p.y < 0.5 - 1e-6
+                && p.z > 1e-6
+                && p.z < 0.25 - 1e-6;
+            assert!(!inside, "{p} is inside the container");
         }
+        // Obstacle: faces plus one layer inside; a box two layers thick is solid.
+        let (pts, _) = box_shell(&b, 0.05, 2, false);
+        assert_eq!(pts.len(), nx * ny * nz - (nx - 4) * (ny - 4) * (nz - 4));
+        let thin = BoxSpec {
+            min: [0.0, 0.0, 0.0],
+            max: [0.05, 0.5, 0.5],
+        };
+        assert_eq!(box_shell(&thin, 0.05, 2, false).0.len(), 2 * 11 * 11);
     }
 }

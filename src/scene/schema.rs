@@ -35,6 +35,8 @@ pub struct SimulationSettings {
     pub rest_density: f64,
     /// m/s².
     pub gravity: [f64; 3],
+    /// Kinematic viscosity ν (explicit Laplacian form), m²/s; 0 = inviscid sea water, as in the paper.
+    pub viscosity: f64,
     /// Simulated seconds.
     pub end_time: f64,
     /// Frames per second of the output.
@@ -68,6 +70,7 @@ impl Default for SimulationSettings {
             support_factor: 4.0,
             rest_density: 1000.0,
             gravity: [0.0, -9.81, 0.0],
+            viscosity: 0.0,
             end_time: 2.0,
             fps: 30.0,
             cfl: 0.2,

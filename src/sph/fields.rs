@@ -9,6 +9,24 @@ use super::particles::Boundary;
 use glam::Vec3A;
 use rayon::prelude::*;
 
+/// ∇W_ij = (x_i − x_j) F_ij at fixed positions: the scalar factor F of every fluid and boundary pair,
+/// computed by the density pass (4 bytes a pair), so the sums that follow at the same positions (the
+/// divergence-free and DFSPH iterations, HYSPH's Δx after its density) need no square root or division.
+#[derive(Clone, Debug, Default)]
+pub struct GradientCache {
+    pub fluid: Vec<f32>,
+    pub boundary: Vec<f32>,
+}
+
+/// Which positions a sum is evaluated at.
+#[derive(Clone, Copy)]
+pub enum At<'x> {
+    /// The positions the cache was built at.
+    Cached(&'x [Vec3A]),
+    /// Other positions: gradients are computed afresh.
+    Fresh(&'x [Vec3A]),
+}
+
 /// Everything a neighbour sum needs besides the per-particle fields.
 #[derive(Clone, Copy)]
 pub struct Pairs<'a> {
@@ -19,12 +37,14 @@ pub struct Pairs<'a> {
     pub fluid: &'a Csr,
     pub boundary_lists: &'a Csr,
     pub boundary: &'a Boundary,
+    /// Gradient factors at the positions of [`At::Cached`], once computed.
+    pub cache: Option<&'a GradientCache>,
 }
 
 /// α_i is left at 0 where its denominator is below this (isolated particles; SPlisHSPlasH uses 1e-5 too).
 const ALPHA_EPS: f32 = 1e-5;
 
-impl Pairs<'_> {
+impl<'a> Pairs<'a> {
     /// Number of fluid plus boundary neighbours of i.
     pub fn neighbour_count(&self, i: usize) -> usize {
         self.fluid.of(i).len() + self.boundary_lists.of(i).len()
@@ -48,69 +68,222 @@ impl Pairs<'_> {
     }
 
     /// ρ_i (Eq. 6) and the factor α_i = 1 / (|Σ_j V_j ∇W_ij + Σ_b V_b ∇W_ib|² + Σ_j |V_j ∇W_ij|²) in one pass.
-    /// This is Eq. 12's α_i with volumes for masses and the sign made positive (docs/solvers.md).
-    pub fn density_and_alpha(&self, x: &[Vec3A], density: &mut [f32], alpha: &mut [f32]) {
-        density.par_iter_mut().zip(alpha.par_iter_mut()).enumerate().for_each(|(i, (rho, a))| {
-            let xi = x[i];
-            let (mut s, mut sb) = (0.0, 0.0);
-            let mut grad_sum = Vec3A::ZERO;
-            let mut grad_sq = 0.0;
-            for &j in self.fluid.of(i) {
-                let xij = xi - x[j as usize];
-                s += self.kernel.w(xij.length());
-                let g = self.volume * self.kernel.grad_w(xij);
-                grad_sum += g;
-                grad_sq += g.length_squared();
-            }
-            for &b in self.boundary_lists.of(i) {
-                let b = b as usize;
-                let xib = xi - self.boundary.x[b];
-                let vb = self.boundary.volume[b];
-                sb += vb * self.kernel.w(xib.length());
-                grad_sum += vb * self.kernel.grad_w(xib);
-            }
-            *rho = self.rest_density * (self.volume * (self.kernel.w_zero() + s) + sb);
-            let denom = grad_sum.length_squared() + grad_sq;
-            *a = if denom > ALPHA_EPS { 1.0 / denom } else { 0.0 };
-        });
+    /// This is Eq. 12's α_i with volumes for masses and the sign made positive (docs/solvers.md). Fills
+    /// `cache` with the gradient factors at `x`; without `alpha`, only ρ_i and the cache.
+    pub fn density_and_alpha(
+        &self,
+        x: &[Vec3A],
+        density: &mut [f32],
+        alpha: Option<&mut [f32]>,
+        cache: &mut GradientCache,
+    ) {
+        match alpha {
+            Some(a) => self.density_pass::<true>(x, density, a, cache),
+            None => self.density_pass::<false>(x, density, &mut [], cache),
+        }
+    }
+
+    fn density_pass<const ALPHA: bool>(
+        &self,
+        x: &[Vec3A],
+        density: &mut [f32],
+        alpha: &mut [f32],
+        cache: &mut GradientCache,
+    ) {
+        cache.fluid.resize(self.fluid.pairs(), 0.0);
+        cache.boundary.resize(self.boundary_lists.pairs(), 0.0);
+        let blocks = Blocks::new(density.len());
+        let ff = blocks.split(&mut cache.fluid, self.fluid);
+        let fb = blocks.split(&mut cache.boundary, self.boundary_lists);
+        let rho = blocks.split_even(density);
+        let al = if ALPHA {
+            blocks.split_even(alpha)
+        } else {
+            (0..blocks.count()).map(|_| &mut [][..]).collect()
+        };
+        ff.into_par_iter()
+            .zip(fb)
+            .zip(rho)
+            .zip(al)
+            .enumerate()
+            .for_each(|(blk, (((ff, fb), rho), al))| {
+                let first = blk * BLOCK;
+                for (k, r) in rho.iter_mut().enumerate() {
+                    let i = first + k;
+                    let xi = x[i];
+                    let (o, ob) = (
+                        self.fluid.offsets[i] - self.fluid.offsets[first],
+                        self.boundary_lists.offsets[i] - self.boundary_lists.offsets[first],
+                    );
+                    let (mut s, mut sb) = (0.0, 0.0);
+                    let mut grad_sum = Vec3A::ZERO;
+                    let mut grad_sq = 0.0;
+                    let ffi = &mut ff[o as usize..o as usize + self.fluid.of(i).len()];
+                    for (&j, f) in self.fluid.of(i).iter().zip(ffi) {
+                        let xij = xi - x[j as usize];
+                        let (w, fac) = self.kernel.w_and_factor(xij.length());
+                        s += w;
+                        *f = fac;
+                        if ALPHA {
+                            let g = (self.volume * fac) * xij;
+                            grad_sum += g;
+                            grad_sq += g.length_squared();
+                        }
+                    }
+                    let fbi = &mut fb[ob as usize..ob as usize + self.boundary_lists.of(i).len()];
+                    for (&b, f) in self.boundary_lists.of(i).iter().zip(fbi) {
+                        let b = b as usize;
+                        let xib = xi - self.boundary.x[b];
+                        let vb = self.boundary.volume[b];
+                        let (w, fac) = self.kernel.w_and_factor(xib.length());
+                        sb += vb * w;
+                        *f = fac;
+                        if ALPHA {
+                            grad_sum += (vb * fac) * xib;
+                        }
+                    }
+                    *r = self.rest_density * (self.volume * (self.kernel.w_zero() + s) + sb);
+                    if ALPHA {
+                        let denom = grad_sum.length_squared() + grad_sq;
+                        al[k] = if denom > ALPHA_EPS { 1.0 / denom } else { 0.0 };
+                    }
+                }
+            });
+    }
+
+    /// The positions and, where they are the start-of-step ones, the cached gradient factors.
+    fn resolve<'x>(&self, at: At<'x>) -> (&'x [Vec3A], Option<&'a GradientCache>) {
+        match at {
+            At::Cached(x) => (x, self.cache),
+            At::Fresh(x) => (x, None),
+        }
     }
 
     /// (Dρ_i/Dt) / ρ_0 = Σ_j V_j (u_i − u_j)·∇W_ij + Σ_b V_b u_i·∇W_ib  (Eq. 11; static boundaries), for a
-    /// velocity field `u` at positions `x`.
-    pub fn density_rate(&self, x: &[Vec3A], u: &[Vec3A], out: &mut [f32]) {
+    /// velocity field `u`.
+    pub fn density_rate(&self, at: At, u: &[Vec3A], out: &mut [f32]) {
+        let (x, cache) = self.resolve(at);
         out.par_iter_mut().enumerate().for_each(|(i, d)| {
             let (xi, ui) = (x[i], u[i]);
+            let (o, ob) = (
+                self.fluid.offsets[i] as usize,
+                self.boundary_lists.offsets[i] as usize,
+            );
             let mut s = 0.0;
-            for &j in self.fluid.of(i) {
+            for (k, &j) in self.fluid.of(i).iter().enumerate() {
                 let j = j as usize;
-                s += (ui - u[j]).dot(self.kernel.grad_w(xi - x[j]));
+                s += (ui - u[j]).dot(self.grad(cache.map(|c| c.fluid[o + k]), xi - x[j]));
             }
             let mut sb = 0.0;
-            for &b in self.boundary_lists.of(i) {
+            for (k, &b) in self.boundary_lists.of(i).iter().enumerate() {
                 let b = b as usize;
-                sb += self.boundary.volume[b] * ui.dot(self.kernel.grad_w(xi - self.boundary.x[b]));
+                let g = self.grad(cache.map(|c| c.boundary[ob + k]), xi - self.boundary.x[b]);
+                sb += self.boundary.volume[b] * ui.dot(g);
             }
             *d = self.volume * s + sb;
         });
     }
 
+    /// Σ_j V_j (v_ij·x_ij)/(|x_ij|² + 0.01h²) ∇W_ij + Σ_b V_b (v_i·x_ib)/(|x_ib|² + 0.01h²) ∇W_ib, the sum of
+    /// the explicit viscosity Laplacian (forces::viscosity).
+    pub fn velocity_laplacian_sum(&self, at: At, v: &[Vec3A], out: &mut [Vec3A]) {
+        let (x, cache) = self.resolve(at);
+        let eps = 0.01 * self.kernel.support() * self.kernel.support();
+        out.par_iter_mut().enumerate().for_each(|(i, l)| {
+            let (xi, vi) = (x[i], v[i]);
+            let (o, ob) = (
+                self.fluid.offsets[i] as usize,
+                self.boundary_lists.offsets[i] as usize,
+            );
+            let mut acc = Vec3A::ZERO;
+            for (k, &j) in self.fluid.of(i).iter().enumerate() {
+                let j = j as usize;
+                let xij = xi - x[j];
+                let g = self.grad(cache.map(|c| c.fluid[o + k]), xij);
+                acc += ((vi - v[j]).dot(xij) / (xij.length_squared() + eps)) * g;
+            }
+            let mut accb = Vec3A::ZERO;
+            for (k, &b) in self.boundary_lists.of(i).iter().enumerate() {
+                let b = b as usize;
+                let xib = xi - self.boundary.x[b];
+                let g = self.grad(cache.map(|c| c.boundary[ob + k]), xib);
+                accb += (self.boundary.volume[b] * vi.dot(xib) / (xib.length_squared() + eps)) * g;
+            }
+            *l = self.volume * acc + accb;
+        });
+    }
+
+    /// ∇W for x_ij from a cached factor, or computed.
+    #[inline(always)]
+    fn grad(&self, factor: Option<f32>, xij: Vec3A) -> Vec3A {
+        match factor {
+            Some(f) => f * xij,
+            None => self.kernel.grad_w(xij),
+        }
+    }
+
     /// g_i = Σ_j V_j (s_i + s_j) ∇W_ij + Σ_b V_b s_i ∇W_ib: the symmetric pressure-gradient sum of Eq. 13
     /// (s = κ), Eq. 20 (s = λ) and the WCSPH force (s = p/ρ²). Pairwise antisymmetric, so Σ_i g_i over the
     /// fluid is zero up to boundary terms: momentum is conserved.
-    pub fn symmetric_gradient(&self, x: &[Vec3A], s: &[f32], out: &mut [Vec3A]) {
+    pub fn symmetric_gradient(&self, at: At, s: &[f32], out: &mut [Vec3A]) {
+        let (x, cache) = self.resolve(at);
         out.par_iter_mut().enumerate().for_each(|(i, g)| {
             let (xi, si) = (x[i], s[i]);
+            let (o, ob) = (
+                self.fluid.offsets[i] as usize,
+                self.boundary_lists.offsets[i] as usize,
+            );
             let mut acc = Vec3A::ZERO;
-            for &j in self.fluid.of(i) {
+            for (k, &j) in self.fluid.of(i).iter().enumerate() {
                 let j = j as usize;
-                acc += (si + s[j]) * self.kernel.grad_w(xi - x[j]);
+                acc += (si + s[j]) * self.grad(cache.map(|c| c.fluid[o + k]), xi - x[j]);
             }
             let mut accb = Vec3A::ZERO;
-            for &b in self.boundary_lists.of(i) {
+            for (k, &b) in self.boundary_lists.of(i).iter().enumerate() {
                 let b = b as usize;
-                accb += self.boundary.volume[b] * self.kernel.grad_w(xi - self.boundary.x[b]);
+                accb += self.boundary.volume[b]
+                    * self.grad(cache.map(|c| c.boundary[ob + k]), xi - self.boundary.x[b]);
             }
             *g = self.volume * acc + si * accb;
         });
+    }
+}
+
+/// Particles per parallel block of the density pass.
+const BLOCK: usize = 256;
+
+/// Consecutive blocks of [`BLOCK`] particles, for handing each task its own slices of per-particle and
+/// per-pair arrays.
+struct Blocks {
+    n: usize,
+}
+
+impl Blocks {
+    fn new(n: usize) -> Self {
+        Self { n }
+    }
+
+    fn count(&self) -> usize {
+        self.n.div_ceil(BLOCK)
+    }
+
+    /// A per-particle array cut into blocks.
+    fn split_even<'v, T>(&self, values: &'v mut [T]) -> Vec<&'v mut [T]> {
+        values.chunks_mut(BLOCK).collect()
+    }
+
+    /// A per-pair array cut into the pair ranges of each block, following the CSR offsets of `lists`.
+    fn split<'v, T>(&self, mut values: &'v mut [T], lists: &Csr) -> Vec<&'v mut [T]> {
+        let mut out = Vec::with_capacity(self.count());
+        for b in 0..self.count() {
+            let (lo, hi) = (
+                lists.offsets[b * BLOCK],
+                lists.offsets[((b + 1) * BLOCK).min(self.n)],
+            );
+            let (head, tail) = values.split_at_mut((hi - lo) as usize);
+            out.push(head);
+            values = tail;
+        }
+        out
     }
 }

@@ -1,6 +1,7 @@
 //! The SPH core: kernel, neighbour search, particle state, shared neighbour sums, pressure solvers,
 //! non-pressure forces and the time step. No I/O here (DESIGN.md).
 
+pub mod boundary;
 pub mod fields;
 pub mod forces;
 pub mod kernel;

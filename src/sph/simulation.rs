@@ -2,14 +2,15 @@
 //! neighbour search → ρ_i, α_i → divergence-free solve (dfsph, hysph) → non-pressure forces → CFL Δt →
 //! v* = v + Δt a → pressure solver (updates x, v) → blow-up check.
 
-use super::fields::Pairs;
+use super::boundary;
+use super::fields::{At, GradientCache, Pairs};
 use super::forces;
 use super::kernel::CubicSpline;
 use super::neighbours::{z_order, Csr, UniformGrid};
 use super::particles::{Boundary, Fluid};
 use super::pressure::{
-    dfsph::Dfsph, divergence::DivergenceSolver, hysph::Hysph, wcsph::Wcsph, PressureReport, PressureSolver,
-    SolverKind, Tolerances,
+    dfsph::Dfsph, divergence::DivergenceSolver, hysph::Hysph, wcsph::Wcsph, PressureReport,
+    PressureSolver, SolverKind, Tolerances,
 };
 use super::reduce;
 use glam::Vec3A;
@@ -24,6 +25,8 @@ pub struct SimConfig {
     pub support: f32,
     pub rest_density: f32,
     pub gravity: Vec3A,
+    /// Kinematic viscosity ν of the explicit Laplacian viscosity, m²/s (0: off).
+    pub viscosity: f32,
     /// λ_cfl in Δt = λ_cfl · 2r / v_max.
     pub cfl: f32,
     pub dt_min: f32,
@@ -68,90 +71,118 @@ pub struct SimError {
     pub what: String,
 }
 
-pub struct Simulation {
-    pub config: SimConfig,
+/// The static side of a run and the per-step neighbour lists: kernel, particle volume, boundary particles,
+/// grids. Kept apart from the particle state so neighbour sums can read it while solvers write the fluid.
+pub struct Space {
     pub kernel: CubicSpline,
     /// Fluid particle volume V = m / ρ_0.
     pub volume: f32,
-    pub fluid: Fluid,
+    pub rest_density: f32,
     pub boundary: Boundary,
+    grid: UniformGrid,
+    boundary_grid: UniformGrid,
+    fluid_lists: Csr,
+    boundary_lists: Csr,
+}
+
+impl Space {
+    /// The neighbour sums over the current lists, with the gradient cache if given.
+    pub fn pairs<'a>(&'a self, cache: Option<&'a GradientCache>) -> Pairs<'a> {
+        Pairs {
+            kernel: &self.kernel,
+            volume: self.volume,
+            rest_density: self.rest_density,
+            fluid: &self.fluid_lists,
+            boundary_lists: &self.boundary_lists,
+            boundary: &self.boundary,
+            cache,
+        }
+    }
+
+    /// Fluid–fluid and fluid–boundary lists at positions `x`.
+    fn search(&mut self, x: &[Vec3A]) {
+        let support = self.kernel.support();
+        self.grid.build(x);
+        self.grid
+            .neighbours(x, support, true, &mut self.fluid_lists);
+        self.boundary_grid
+            .neighbours(x, support, false, &mut self.boundary_lists);
+    }
+}
+
+pub struct Simulation {
+    pub config: SimConfig,
+    pub space: Space,
+    pub fluid: Fluid,
     pub time: f64,
     pub steps: u64,
     dt_prev: f32,
-    grid: UniformGrid,
-    fluid_lists: Csr,
-    boundary_lists: Csr,
-    boundary_grid: UniformGrid,
     solver: Box<dyn PressureSolver>,
     divergence: DivergenceSolver,
+    cache: GradientCache,
     acc: Vec<Vec3A>,
-}
-
-/// The volume that puts a particle inside a perfect lattice of spacing 2r at exactly ρ_0:
-/// V = 1 / Σ_lattice W. (SPlisHSPlasH's fixed 0.8·(2r)³ is the same idea, rounded.)
-pub fn lattice_volume(kernel: &CubicSpline, spacing: f32) -> f32 {
-    let reach = (kernel.support() / spacing).ceil() as i32;
-    let mut sum = 0.0f64;
-    for i in -reach..=reach {
-        for j in -reach..=reach {
-            for k in -reach..=reach {
-                let p = Vec3A::new(i as f32, j as f32, k as f32) * spacing;
-                sum += kernel.w(p.length()) as f64;
-            }
-        }
-    }
-    (1.0 / sum) as f32
+    scratch: Vec<Vec3A>,
 }
 
 impl Simulation {
-    /// A simulation of fluid particles at `x` with velocities `v` in a domain with static boundary particles
-    /// at `boundary_x`. Boundary volumes ψ_b/ρ_0 follow Akinci et al. 2012.
-    pub fn new(config: SimConfig, x: Vec<Vec3A>, v: Vec<Vec3A>, boundary_x: Vec<Vec3A>) -> Self {
+    /// A simulation of fluid particles at `x` with velocities `v` beside static boundary particles at
+    /// `boundary_x`, each standing for a lattice cell of volume `boundary_cell` (m³); see
+    /// [`boundary::volumes`].
+    pub fn new(
+        config: SimConfig,
+        x: Vec<Vec3A>,
+        v: Vec<Vec3A>,
+        boundary_x: Vec<Vec3A>,
+        boundary_cell: &[f32],
+    ) -> Self {
         let kernel = CubicSpline::new(config.support);
-        let volume = lattice_volume(&kernel, 2.0 * config.particle_radius);
-        let margin = Vec3A::splat(config.support);
-        let (lo, hi) = (config.domain_min - margin, config.domain_max + margin);
-
-        let mut boundary_grid = UniformGrid::new(lo, hi, config.support);
+        let spacing = 2.0 * config.particle_radius;
+        let volume = boundary::lattice_volume(&kernel, spacing);
+        let mut boundary_grid = UniformGrid::new(config.support);
         boundary_grid.build(&boundary_x);
-        let mut bb = Csr::default();
-        boundary_grid.neighbours(&boundary_x, &boundary_x, config.support, false, &mut bb);
-        let boundary_volume = (0..boundary_x.len())
-            .map(|b| {
-                let s: f32 = bb.of(b).iter().map(|&k| kernel.w((boundary_x[b] - boundary_x[k as usize]).length())).sum();
-                1.0 / s
-            })
-            .collect();
+        let boundary_volume = boundary::volumes(volume, spacing, boundary_cell);
 
         let tol = config.tolerances;
         let solver: Box<dyn PressureSolver> = match config.solver {
             SolverKind::Hysph => Box::new(Hysph::new(tol)),
             SolverKind::Dfsph => Box::new(Dfsph::new(tol)),
-            SolverKind::Wcsph => Box::new(Wcsph::new(config.wcsph_speed_of_sound, config.wcsph_gamma, config.support)),
+            SolverKind::Wcsph => Box::new(Wcsph::new(
+                config.wcsph_speed_of_sound,
+                config.wcsph_gamma,
+                config.support,
+            )),
         };
         let n = x.len();
         Self {
-            kernel,
-            volume,
+            space: Space {
+                kernel,
+                volume,
+                rest_density: config.rest_density,
+                boundary: Boundary {
+                    x: boundary_x,
+                    volume: boundary_volume,
+                },
+                grid: UniformGrid::new(config.support),
+                boundary_grid,
+                fluid_lists: Csr::default(),
+                boundary_lists: Csr::default(),
+            },
             fluid: Fluid::new(x, v),
-            boundary: Boundary { x: boundary_x, volume: boundary_volume },
             time: 0.0,
             steps: 0,
             dt_prev: config.dt_max,
-            grid: UniformGrid::new(lo, hi, config.support),
-            fluid_lists: Csr::default(),
-            boundary_lists: Csr::default(),
-            boundary_grid,
             solver,
             divergence: DivergenceSolver::default(),
+            cache: GradientCache::default(),
             acc: vec![Vec3A::ZERO; n],
+            scratch: Vec::new(),
             config,
         }
     }
 
     /// Mass of one fluid particle, kg.
     pub fn particle_mass(&self) -> f32 {
-        self.volume * self.config.rest_density
+        self.space.volume * self.config.rest_density
     }
 
     pub fn solver_name(&self) -> &'static str {
@@ -160,69 +191,73 @@ impl Simulation {
 
     /// Neighbour search at the current positions (re-sorting along the z-order curve when due).
     fn search_neighbours(&mut self) {
-        if self.config.sort_interval > 0 && self.steps % self.config.sort_interval as u64 == 0 {
-            let perm = z_order(&self.grid, &self.fluid.x);
+        if self.config.sort_interval > 0
+            && self.steps.is_multiple_of(self.config.sort_interval as u64)
+        {
+            self.space.grid.build(&self.fluid.x);
+            let perm = z_order(&self.space.grid, &self.fluid.x);
             self.fluid.permute(&perm);
         }
-        self.build_lists();
-    }
-
-    fn build_lists(&mut self) {
-        let (x, support) = (&self.fluid.x, self.config.support);
-        self.grid.build(x);
-        self.grid.neighbours(x, x, support, true, &mut self.fluid_lists);
-        self.boundary_grid.neighbours(&self.boundary.x, x, support, false, &mut self.boundary_lists);
+        self.space.search(&self.fluid.x);
     }
 
     /// ρ_i at the current positions (slot order), e.g. for a frame written between steps.
     pub fn current_density(&mut self) -> Vec<f32> {
-        self.build_lists();
+        self.space.search(&self.fluid.x);
         let mut density = vec![0.0; self.fluid.len()];
-        self.pairs().density(&self.fluid.x, &mut density);
+        self.space.pairs(None).density(&self.fluid.x, &mut density);
         density
-    }
-
-    fn pairs(&self) -> Pairs<'_> {
-        Pairs {
-            kernel: &self.kernel,
-            volume: self.volume,
-            rest_density: self.config.rest_density,
-            fluid: &self.fluid_lists,
-            boundary_lists: &self.boundary_lists,
-            boundary: &self.boundary,
-        }
     }
 
     /// Advances by one time step of at most `max_dt` seconds (the caller's distance to the next frame).
     pub fn step(&mut self, max_dt: f64) -> Result<StepStats, SimError> {
-        let mut st = StepStats { step: self.steps + 1, ..Default::default() };
+        let mut st = StepStats {
+            step: self.steps + 1,
+            ..Default::default()
+        };
         let t0 = Instant::now();
         self.search_neighbours();
-        st.neighbours = self.fluid_lists.pairs() + self.boundary_lists.pairs();
+        st.neighbours = self.space.fluid_lists.pairs() + self.space.boundary_lists.pairs();
         let t1 = Instant::now();
 
-        let pairs = Pairs {
-            kernel: &self.kernel,
-            volume: self.volume,
-            rest_density: self.config.rest_density,
-            fluid: &self.fluid_lists,
-            boundary_lists: &self.boundary_lists,
-            boundary: &self.boundary,
-        };
         let fluid = &mut self.fluid;
-        pairs.density_and_alpha(&fluid.x, &mut fluid.density, &mut fluid.alpha);
+        self.space.pairs(None).density_and_alpha(
+            &fluid.x,
+            &mut fluid.density,
+            Some(&mut fluid.alpha),
+            &mut self.cache,
+        );
+        let pairs = self.space.pairs(Some(&self.cache));
         let rho0 = self.config.rest_density as f64;
         let density = &fluid.density;
-        st.start_density_error = reduce::mean(density.len(), |i| (density[i] as f64 / rho0 - 1.0).max(0.0));
+        st.start_density_error =
+            reduce::mean(density.len(), |i| (density[i] as f64 / rho0 - 1.0).max(0.0));
         let t2 = Instant::now();
 
         if self.solver.uses_divergence_solver() {
-            st.divergence = self.divergence.solve(&pairs, fluid, self.dt_prev, &self.config.tolerances);
+            st.divergence =
+                self.divergence
+                    .solve(&pairs, fluid, self.dt_prev, &self.config.tolerances);
         }
         let t3 = Instant::now();
 
         forces::gravity(self.config.gravity, &mut self.acc);
-        let dt = time_step(&self.config, &*self.solver, &fluid.v, &self.acc, self.dt_prev, max_dt);
+        forces::viscosity::add(
+            &pairs,
+            At::Cached(&fluid.x),
+            &fluid.v,
+            self.config.viscosity,
+            &mut self.scratch,
+            &mut self.acc,
+        );
+        let dt = time_step(
+            &self.config,
+            &*self.solver,
+            &fluid.v,
+            &self.acc,
+            self.dt_prev,
+            max_dt,
+        );
         for (v, a) in fluid.v.iter_mut().zip(&self.acc) {
             *v += dt * *a;
         }
@@ -251,7 +286,10 @@ impl Simulation {
     /// Stops the run on a non-finite state or a particle more than one diameter outside the container.
     fn check(&self) -> Result<(), SimError> {
         let margin = Vec3A::splat(2.0 * self.config.particle_radius);
-        let (lo, hi) = (self.config.domain_min - margin, self.config.domain_max + margin);
+        let (lo, hi) = (
+            self.config.domain_min - margin,
+            self.config.domain_max + margin,
+        );
         let bad = (0..self.fluid.len()).find(|&i| {
             let (x, v) = (self.fluid.x[i], self.fluid.v[i]);
             !x.is_finite() || !v.is_finite() || x.cmplt(lo).any() || x.cmpgt(hi).any()
@@ -265,7 +303,12 @@ impl Simulation {
                 } else {
                     format!("left the container (x = {x}, container {lo} .. {hi} with one diameter margin)")
                 };
-                Err(SimError { step: self.steps, time: self.time, particle: self.fluid.id[i], what })
+                Err(SimError {
+                    step: self.steps,
+                    time: self.time,
+                    particle: self.fluid.id[i],
+                    what,
+                })
             }
         }
     }
@@ -273,9 +316,20 @@ impl Simulation {
 
 /// Δt = λ_cfl · 2r / v_max (v_max of v + Δt_prev a), within [dt_min, dt_max] and the solver's bound, and
 /// never past `max_dt`; a remainder below two steps is split evenly so frames land exactly.
-fn time_step(c: &SimConfig, solver: &dyn PressureSolver, v: &[Vec3A], acc: &[Vec3A], dt_prev: f32, max_dt: f64) -> f32 {
+fn time_step(
+    c: &SimConfig,
+    solver: &dyn PressureSolver,
+    v: &[Vec3A],
+    acc: &[Vec3A],
+    dt_prev: f32,
+    max_dt: f64,
+) -> f32 {
     let vmax = reduce::max(v.len(), |i| (v[i] + dt_prev * acc[i]).length() as f64) as f32;
-    let mut dt = if vmax > 0.0 { c.cfl * 2.0 * c.particle_radius / vmax } else { c.dt_max };
+    let mut dt = if vmax > 0.0 {
+        c.cfl * 2.0 * c.particle_radius / vmax
+    } else {
+        c.dt_max
+    };
     dt = dt.clamp(c.dt_min, c.dt_max);
     if let Some(limit) = solver.max_time_step() {
         dt = dt.min(limit);

@@ -1,5 +1,7 @@
-//! Non-pressure accelerations (Algorithm 1's F^non-pre / m). Only gravity so far; viscosity, vorticity
-//! confinement and the micropolar model each get their own file here (DESIGN.md).
+//! Non-pressure accelerations (Algorithm 1's F^non-pre / m): gravity and explicit viscosity so far;
+//! vorticity confinement and the micropolar model each get their own file here (DESIGN.md).
+
+pub mod viscosity;
 
 use glam::Vec3A;
 

@@ -2,11 +2,12 @@
 //! predicted, x*_i = x_i + Δt v*_i, then projected onto C_i(x*) = ρ_i(x*)/ρ_0 − 1 ≤ 0 (Eq. 15) by Jacobi
 //! iterations: densities are re-evaluated at x* every iteration (the nonlinear part), λ_i = −α_i C_i for
 //! C_i > 0 (Eq. 19, in volume form: the paper's ρ_0² α_i with its negative α_i), Δx_i = g_i(λ) (Eq. 20).
-//! The velocity then follows the corrected positions, v_i = (x*_i − x_i)/Δt, as in position-based fluids;
+//! The velocity then follows the corrected positions, v_i = (x*_i − x_i)/Δt = v*_i + ΣΔx_i/Δt, as in
+//! position-based fluids;
 //! the divergence-free solve of the next step's start is Algorithm 1's second loop. See docs/solvers.md.
 
 use super::{compression_error, PressureReport, PressureSolver, Tolerances};
-use crate::sph::fields::Pairs;
+use crate::sph::fields::{At, GradientCache, Pairs};
 use crate::sph::particles::Fluid;
 use glam::Vec3A;
 
@@ -15,12 +16,28 @@ pub struct Hysph {
     predicted_x: Vec<Vec3A>,
     density: Vec<f32>,
     lambda: Vec<f32>,
+    /// Σ −λ_i over this step's iterations: the next step's warm start (kept in `Fluid::kappa`).
+    total: Vec<f32>,
     dx: Vec<Vec3A>,
+    /// Σ Δx_i over the iterations, kept apart from x* so v = v* + Σ Δx / Δt does not lose the small
+    /// correction to the rounding of the absolute positions (momentum stays conserved to f32 precision).
+    correction: Vec<Vec3A>,
+    /// Kernel gradients at the current x*, from each iteration's density pass.
+    cache: GradientCache,
 }
 
 impl Hysph {
     pub fn new(tol: Tolerances) -> Self {
-        Self { tol, predicted_x: Vec::new(), density: Vec::new(), lambda: Vec::new(), dx: Vec::new() }
+        Self {
+            tol,
+            predicted_x: Vec::new(),
+            density: Vec::new(),
+            lambda: Vec::new(),
+            total: Vec::new(),
+            dx: Vec::new(),
+            correction: Vec::new(),
+            cache: GradientCache::default(),
+        }
     }
 }
 
@@ -38,36 +55,72 @@ impl PressureSolver for Hysph {
         let tol = self.tol;
         self.density.resize(n, 0.0);
         self.lambda.resize(n, 0.0);
+        self.total.resize(n, 0.0);
         self.dx.resize(n, Vec3A::ZERO);
+        self.correction.clear();
+        self.correction.resize(n, Vec3A::ZERO);
         self.predicted_x.clear();
-        self.predicted_x.extend(fluid.x.iter().zip(&fluid.v).map(|(x, v)| *x + dt * *v));
+        self.predicted_x
+            .extend(fluid.x.iter().zip(&fluid.v).map(|(x, v)| *x + dt * *v));
         let inv_rho0 = 1.0 / pairs.rest_density;
         let mut iterations = 0;
         let (mut avg, mut max);
         loop {
-            pairs.density(&self.predicted_x, &mut self.density);
+            pairs.density_and_alpha(&self.predicted_x, &mut self.density, None, &mut self.cache);
             for d in self.density.iter_mut() {
                 *d *= inv_rho0;
             }
             (avg, max) = compression_error(&self.density);
-            if (iterations >= tol.min_iterations && avg <= tol.density as f64) || iterations >= tol.max_iterations {
+            if (iterations >= tol.min_iterations && avg <= tol.density as f64)
+                || iterations >= tol.max_iterations
+            {
                 break;
             }
-            // −λ_i = α_i C_i for C_i > 0 (Eq. 19); Δx_i = −g_i(−λ) (Eq. 20).
+            // −λ_i = α_i C_i for C_i > 0 (Eq. 19); Δx_i = −g_i(−λ) (Eq. 20). With warm start the first
+            // correction also carries half of last step's summed −λ (our addition, as DFSPH's warm start;
+            // docs/solvers.md), at no extra pass.
             for i in 0..n {
                 self.lambda[i] = (self.density[i] - 1.0).max(0.0) * fluid.alpha[i];
+                if iterations == 0 {
+                    self.total[i] = 0.0;
+                    if tol.warm_start && self.lambda[i] > 0.0 {
+                        self.lambda[i] += 0.5 * fluid.kappa[i] * dt * dt;
+                    }
+                }
+                self.total[i] += self.lambda[i];
             }
-            pairs.symmetric_gradient(&self.predicted_x, &self.lambda, &mut self.dx);
-            for (x, dx) in self.predicted_x.iter_mut().zip(&self.dx) {
+            let at_star = Pairs {
+                cache: Some(&self.cache),
+                ..*pairs
+            };
+            at_star.symmetric_gradient(At::Cached(&self.predicted_x), &self.lambda, &mut self.dx);
+            for ((x, c), dx) in self
+                .predicted_x
+                .iter_mut()
+                .zip(&mut self.correction)
+                .zip(&self.dx)
+            {
                 *x -= *dx;
+                *c -= *dx;
             }
             iterations += 1;
         }
+        if iterations > 0 {
+            // Stored per Δt², as a position correction from a steady pressure grows with Δt².
+            let inv_dt2 = 1.0 / (dt * dt);
+            for (k, t) in fluid.kappa.iter_mut().zip(&self.total) {
+                *k = t * inv_dt2;
+            }
+        }
         let inv_dt = 1.0 / dt;
         for i in 0..n {
-            fluid.v[i] = (self.predicted_x[i] - fluid.x[i]) * inv_dt;
+            fluid.v[i] += self.correction[i] * inv_dt;
             fluid.x[i] = self.predicted_x[i];
         }
-        PressureReport { iterations, avg_density_error: avg, max_density_error: max }
+        PressureReport {
+            iterations,
+            avg_density_error: avg,
+            max_density_error: max,
+        }
     }
 }

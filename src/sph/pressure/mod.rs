@@ -4,6 +4,7 @@
 pub mod dfsph;
 pub mod divergence;
 pub mod hysph;
+pub mod jacobi;
 pub mod wcsph;
 
 use super::fields::Pairs;
@@ -21,7 +22,8 @@ pub struct Tolerances {
     pub max_iterations: u32,
     pub divergence_min_iterations: u32,
     pub divergence_max_iterations: u32,
-    /// Start each solve from half of the previous step's summed stiffness (DFSPH's warm start).
+    /// Start each solve from half of the previous step's summed stiffness (DFSPH's warm start; HYSPH's
+    /// first correction carries half of its last summed λ the same way).
     pub warm_start: bool,
 }
 

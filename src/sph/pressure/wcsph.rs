@@ -3,7 +3,7 @@
 //! boundary terms, integrated by symplectic Euler. Its time step is bounded by the acoustic CFL 0.4 h / c.
 
 use super::{compression_error, PressureReport, PressureSolver};
-use crate::sph::fields::Pairs;
+use crate::sph::fields::{At, Pairs};
 use crate::sph::particles::Fluid;
 use glam::Vec3A;
 
@@ -20,7 +20,13 @@ pub struct Wcsph {
 
 impl Wcsph {
     pub fn new(speed_of_sound: f32, gamma: f32, support: f32) -> Self {
-        Self { speed_of_sound, gamma, support, s: Vec::new(), acc: Vec::new() }
+        Self {
+            speed_of_sound,
+            gamma,
+            support,
+            s: Vec::new(),
+            acc: Vec::new(),
+        }
     }
 }
 
@@ -44,16 +50,20 @@ impl PressureSolver for Wcsph {
         self.s.resize(n, 0.0);
         self.acc.resize(n, Vec3A::ZERO);
         let relative: Vec<f32> = fluid.density.iter().map(|d| d / rho0).collect();
-        for i in 0..n {
-            let p = (b * (relative[i].powf(self.gamma) - 1.0)).max(0.0);
-            self.s[i] = p / (fluid.density[i] * fluid.density[i]);
+        for ((s, &r), &rho) in self.s.iter_mut().zip(&relative).zip(&fluid.density) {
+            let p = (b * (r.powf(self.gamma) - 1.0)).max(0.0);
+            *s = p / (rho * rho);
         }
-        pairs.symmetric_gradient(&fluid.x, &self.s, &mut self.acc);
+        pairs.symmetric_gradient(At::Cached(&fluid.x), &self.s, &mut self.acc);
         for i in 0..n {
             fluid.v[i] -= dt * rho0 * self.acc[i];
             fluid.x[i] += dt * fluid.v[i];
         }
         let (avg, max) = compression_error(&relative);
-        PressureReport { iterations: 0, avg_density_error: avg, max_density_error: max }
+        PressureReport {
+            iterations: 0,
+            avg_density_error: avg,
+            max_density_error: max,
+        }
     }
 }

@@ -1,0 +1,17 @@
+#!/usr/bin/env bash
+# Installs what hysph and its tests need on a fresh Debian machine with a Rust toolchain:
+# Python 3 with the plyfile package (the independent PLY reader of the tests). Idempotent, non-interactive.
+set -euo pipefail
+export DEBIAN_FRONTEND=noninteractive
+SUDO=""
+if [ "$(id -u)" != "0" ]; then SUDO="sudo"; fi
+
+if ! command -v python3 >/dev/null 2>&1 || ! python3 -m pip --version >/dev/null 2>&1; then
+  $SUDO apt-get update -qq
+  $SUDO apt-get install -y -qq python3 python3-pip >/dev/null
+fi
+if ! python3 -c "import plyfile" >/dev/null 2>&1; then
+  # Debian's own python3 refuses pip installs without --break-system-packages; other interpreters ignore it.
+  python3 -m pip install -q plyfile 2>/dev/null || python3 -m pip install -q --break-system-packages plyfile
+fi
+python3 -c "import plyfile" && echo "setup: python3 with plyfile ready"

@@ -1,0 +1,91 @@
+//! Particle volumes: the fluid particle volume V from the rest lattice, and the per-particle boundary volumes
+//! V_b = ψ_b/ρ_0 of the boundary particles (Akinci et al. 2012's ψ, with V_b as below).
+//!
+//! Walls are sampled on the fluid lattice with ⌈h/2r⌉ layers (scene::sampling), so a wall's boundary
+//! particles sit exactly where the lattice points missing from a wall-side particle's support would be.
+//! Giving each the volume of the lattice cell it stands for (V_b = V · cell / (2r)³) makes a fluid lattice at
+//! rest density next to flat walls, edges and corners alike. Akinci's normalisation ψ_b = ρ_0/Σ_k W_bk, meant
+//! for irregularly sampled surfaces, leaves water 0.2–1 % under- or over-dense at the edges and corners of a
+//! one-layer box and let falling water through it in our tests (docs/solvers.md).
+
+use super::kernel::CubicSpline;
+use glam::Vec3A;
+
+/// Σ W over lattice points (i, j, k)·spacing with j in `layers`, as seen from the origin.
+fn lattice_sum(kernel: &CubicSpline, spacing: f32, layers: std::ops::RangeInclusive<i32>) -> f64 {
+    let reach = (kernel.support() / spacing).ceil() as i32 + 1;
+    let mut sum = 0.0f64;
+    for i in -reach..=reach {
+        for j in layers.clone() {
+            for k in -reach..=reach {
+                let p = Vec3A::new(i as f32, j as f32, k as f32) * spacing;
+                sum += kernel.w(p.length()) as f64;
+            }
+        }
+    }
+    sum
+}
+
+/// The volume that puts a particle inside a perfect lattice of spacing 2r at exactly ρ_0:
+/// V = 1 / Σ_lattice W (≈ (2r)³ for the cubic spline with h = 4r).
+pub fn lattice_volume(kernel: &CubicSpline, spacing: f32) -> f32 {
+    let reach = (kernel.support() / spacing).ceil() as i32 + 1;
+    (1.0 / lattice_sum(kernel, spacing, -reach..=reach)) as f32
+}
+
+/// V_b for boundary particles standing for lattice cells of the given volumes (m³), with fluid volume `v`
+/// at lattice spacing `spacing`.
+pub fn volumes(v: f32, spacing: f32, cell: &[f32]) -> Vec<f32> {
+    let scale = v / (spacing * spacing * spacing);
+    cell.iter().map(|c| c * scale).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::sampling::box_shell;
+    use crate::scene::BoxSpec;
+
+    /// Fluid lattice points filling a container sampled by `box_shell` are at rest density everywhere:
+    /// in the middle, next to a face, along an edge and in a corner.
+    #[test]
+    fn fluid_in_a_sampled_box_is_at_rest_density() {
+        let d = 0.05f32;
+        let kernel = CubicSpline::new(2.0 * d);
+        let v = lattice_volume(&kernel, d);
+        let b = BoxSpec {
+            min: [0.0; 3],
+            max: [0.6, 0.6, 0.6],
+        };
+        let (wall, cell) = box_shell(&b, d as f64, 2, true);
+        let vb = volumes(v, d, &vec![cell; wall.len()]);
+        let fluid: Vec<Vec3A> = (1..12)
+            .flat_map(|i| {
+                (1..12).flat_map(move |j| {
+                    (1..12).map(move |k| Vec3A::new(i as f32, j as f32, k as f32) * d)
+                })
+            })
+            .collect();
+        let density = |p: Vec3A| {
+            let f: f64 = fluid
+                .iter()
+                .map(|q| v as f64 * kernel.w((p - *q).length()) as f64)
+                .sum();
+            let w: f64 = wall
+                .iter()
+                .zip(&vb)
+                .map(|(q, &vol)| vol as f64 * kernel.w((p - *q).length()) as f64)
+                .sum();
+            f + w
+        };
+        for (what, p) in [
+            ("middle", [6, 6, 6]),
+            ("face", [1, 6, 6]),
+            ("edge", [1, 1, 6]),
+            ("corner", [1, 1, 1]),
+        ] {
+            let rho = density(Vec3A::new(p[0] as f32, p[1] as f32, p[2] as f32) * d);
+            assert!((rho - 1.0).abs() < 1e-4, "{what}: ρ/ρ0 = {rho}");
+        }
+    }
+}

@@ -1,0 +1,296 @@
+//! The command line as a user meets it: frames byte-identical on 1 and 2 threads and across re-runs, read
+//! back by an independent PLY reader, frames landing on frame times, and every bad input rejected with a
+//! clear error, a non-zero exit and nothing written.
+
+mod common;
+use common::{hysph, run};
+use std::fs;
+use std::path::Path;
+
+/// A small, fast dam break: 9 × 9 × 9 = 729 particles.
+const SMALL: &str = r#"
+name = "small"
+[simulation]
+particle_radius = 0.02
+end_time = 0.2
+fps = 30.0
+[container]
+min = [-0.5, 0.0, -0.25]
+max = [0.5, 0.8, 0.25]
+[[fluid]]
+min = [-0.5, 0.0, -0.2]
+max = [-0.1, 0.4, 0.2]
+"#;
+
+fn write_scene(dir: &Path, text: &str) -> std::path::PathBuf {
+    let p = dir.join("scene.toml");
+    fs::write(&p, text).unwrap();
+    p
+}
+
+fn frames(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut v: Vec<(String, Vec<u8>)> = fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "ply"))
+        .map(|p| {
+            (
+                p.file_name().unwrap().to_string_lossy().into_owned(),
+                fs::read(&p).unwrap(),
+            )
+        })
+        .collect();
+    v.sort();
+    v
+}
+
+fn simulate(scene: &Path, out: &Path, threads: &str, solver: &str) {
+    let o = run(hysph()
+        .env("RAYON_NUM_THREADS", threads)
+        .args(["simulate"])
+        .arg(scene)
+        .arg("--out")
+        .arg(out)
+        .args(["--set", &format!("simulation.solver={solver}")]));
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+#[test]
+fn frames_are_deterministic_on_any_thread_count_and_rerun() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = write_scene(tmp.path(), SMALL);
+    for solver in ["hysph", "dfsph"] {
+        let (a, b, c) = (
+            tmp.path().join(format!("{solver}1")),
+            tmp.path().join(format!("{solver}2")),
+            tmp.path().join(format!("{solver}r")),
+        );
+        simulate(&scene, &a, "1", solver);
+        simulate(&scene, &b, "2", solver);
+        simulate(&scene, &c, "2", solver);
+        let fa = frames(&a.join("small/sim"));
+        assert_eq!(fa.len(), 7, "t = 0, 1/30, …, 0.2 s");
+        assert_eq!(fa, frames(&b.join("small/sim")), "{solver}: 1 vs 2 threads");
+        assert_eq!(fa, frames(&c.join("small/sim")), "{solver}: re-run");
+        // Particles moved: the frames are not all the same.
+        assert_ne!(fa[0].1, fa[6].1);
+    }
+}
+
+#[test]
+fn frames_read_back_by_plyfile_and_land_on_frame_times() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = write_scene(tmp.path(), SMALL);
+    let out = tmp.path().join("out");
+    simulate(&scene, &out, "2", "hysph");
+    let sim = out.join("small/sim");
+    let loaded = common::scene(SMALL, &[]);
+    let initial = loaded.build();
+
+    let first = common::read_ply_outside(&sim.join("frame_0001.ply"));
+    assert_eq!(first["format"], "format binary_little_endian 1.0");
+    let props: Vec<(String, String)> = serde_json::from_value(first["properties"].clone()).unwrap();
+    let names: Vec<&str> = props.iter().map(|(n, _)| n.as_str()).collect();
+    assert_eq!(names, ["x", "y", "z", "vx", "vy", "vz", "density"]);
+    assert!(
+        props.iter().all(|(_, t)| t == "f4"),
+        "all float32: {props:?}"
+    );
+    assert_eq!(first["count"], 729);
+    // Frame 1 is t = 0: the sampled lattice at rest, in scene order, at about rest density.
+    let rows: Vec<Vec<f64>> = serde_json::from_value(first["rows"].clone()).unwrap();
+    for (row, x) in rows.iter().zip(&initial.fluid.x) {
+        assert_eq!(
+            [row[0] as f32, row[1] as f32, row[2] as f32],
+            [x.x, x.y, x.z]
+        );
+        assert_eq!(&row[3..6], &[0.0, 0.0, 0.0]);
+        assert!(row[6] > 500.0 && row[6] < 1010.0, "density {}", row[6]);
+    }
+    let last = common::read_ply_outside(&sim.join("frame_0007.ply"));
+    let rows: Vec<Vec<f64>> = serde_json::from_value(last["rows"].clone()).unwrap();
+    let fallen = rows.iter().map(|r| r[4]).fold(0.0f64, f64::min);
+    assert!(
+        fallen < -0.5,
+        "water is moving by t = 0.2 s (min vy {fallen})"
+    );
+
+    // stats.csv holds every step; steps end exactly on each frame time (F − 1)/30.
+    let stats = fs::read_to_string(sim.join("stats.csv")).unwrap();
+    let mut lines = stats.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert!(header.contains(&"avg_density_error_pct") && header.contains(&"density_iterations"));
+    let times: Vec<f64> = lines
+        .map(|l| l.split(',').nth(1).unwrap().parse().unwrap())
+        .collect();
+    for f in 1..7 {
+        let t = f as f64 / 30.0;
+        assert!(
+            times.iter().any(|&s| (s - t).abs() < 1e-6),
+            "no step ends at frame time {t}"
+        );
+    }
+    let resolved = fs::read_to_string(out.join("small/scene.resolved.toml")).unwrap();
+    assert!(resolved.contains("support_factor = 4.0") && resolved.contains("solver = \"hysph\""));
+}
+
+/// Runs `simulate` on `text` (plus `sets`) and expects a failure whose message contains every `needle`.
+fn rejects(text: Option<&str>, sets: &[&str], needles: &[&str]) {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = match text {
+        Some(t) => write_scene(tmp.path(), t),
+        None => tmp.path().join("missing.toml"),
+    };
+    let out = tmp.path().join("out");
+    let mut cmd = hysph();
+    cmd.arg("simulate").arg(&scene).arg("--out").arg(&out);
+    for s in sets {
+        cmd.args(["--set", s]);
+    }
+    let o = run(&mut cmd);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "accepted: {sets:?}");
+    for n in needles {
+        assert!(err.contains(n), "error does not mention {n:?}: {err}");
+    }
+    assert!(
+        !out.exists(),
+        "something was written for a bad input: {err}"
+    );
+}
+
+#[test]
+fn bad_inputs_are_rejected_with_clear_errors() {
+    rejects(
+        Some(SMALL),
+        &["simulation.particle_radius=0"],
+        &["particle_radius", "> 0"],
+    );
+    rejects(
+        Some(SMALL),
+        &["simulation.particle_radius=-0.01"],
+        &["particle_radius", "> 0"],
+    );
+    let negative = SMALL.replace("particle_radius = 0.02", "particle_radius = -0.02");
+    rejects(
+        Some(&negative),
+        &[],
+        &["scene.toml:4:", "simulation.particle_radius", "> 0"],
+    );
+    let outside = SMALL.replace("min = [-0.5, 0.0, -0.2]", "min = [-0.7, 0.0, -0.2]");
+    rejects(
+        Some(&outside),
+        &[],
+        &["scene.toml:", "fluid[0].min", "inside the container"],
+    );
+    let none: String = SMALL
+        .lines()
+        .take_while(|l| !l.starts_with("[[fluid]]"))
+        .collect::<Vec<_>>()
+        .join("\n");
+    rejects(Some(&none), &[], &["no fluid"]);
+    rejects(
+        Some(SMALL),
+        &["simulation.solver=sphx"],
+        &["sphx", "hysph", "dfsph", "wcsph"],
+    );
+    let solver = SMALL.replace("end_time = 0.2", "end_time = 0.2\nsolver = \"pcisph\"");
+    rejects(
+        Some(&solver),
+        &[],
+        &["scene.toml:6:", "pcisph", "expected one of"],
+    );
+    rejects(
+        Some(SMALL),
+        &["simulation.end_time=nan"],
+        &["end_time", "finite"],
+    );
+    let inf = SMALL.replace("max = [0.5, 0.8, 0.25]", "max = [inf, 0.8, 0.25]");
+    rejects(Some(&inf), &[], &["scene.toml:", "container", "finite"]);
+    let unknown = SMALL.replace("fps = 30.0", "fps = 30.0\nvisocity = 0.1");
+    rejects(
+        Some(&unknown),
+        &[],
+        &["scene.toml:7:", "unknown field `visocity`"],
+    );
+    rejects(
+        Some(SMALL),
+        &["simulation.fsp=3"],
+        &["--set", "unknown field `fsp`"],
+    );
+    rejects(
+        Some(SMALL),
+        &["simulation.end_time"],
+        &["--set", "KEY=VALUE"],
+    );
+    rejects(Some("this is [not toml"), &[], &["scene.toml:1:"]);
+    rejects(None, &[], &["missing.toml", "cannot read"]);
+}
+
+#[test]
+fn a_blow_up_stops_with_step_time_and_particle_and_keeps_earlier_frames() {
+    let tmp = tempfile::tempdir().unwrap();
+    // Water thrown at 1000 m/s with a fixed 1 ms step leaves the tank in the first step after frame 1.
+    let fast = SMALL.replace(
+        "max = [-0.1, 0.4, 0.2]",
+        "max = [-0.1, 0.4, 0.2]\nvelocity = [1000.0, 0.0, 0.0]",
+    );
+    let scene = write_scene(tmp.path(), &fast);
+    let out = tmp.path().join("out");
+    let o = run(hysph()
+        .arg("simulate")
+        .arg(&scene)
+        .arg("--out")
+        .arg(&out)
+        .args([
+            "--set",
+            "simulation.dt_min=0.001",
+            "--set",
+            "simulation.dt_max=0.001",
+        ]));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(
+        err.contains("step 1,")
+            && err.contains("t = 0.001")
+            && err.contains("fluid particle")
+            && err.contains("left the container"),
+        "{err}"
+    );
+    let first = out.join("small/sim/frame_0001.ply");
+    assert_eq!(
+        common::read_ply_outside(&first)["count"],
+        729,
+        "frame 1 stays valid"
+    );
+    assert!(!out.join("small/sim/frame_0002.ply").exists());
+    let stats = fs::read_to_string(out.join("small/sim/stats.csv")).unwrap();
+    assert_eq!(
+        stats.lines().count(),
+        1,
+        "only the header: no step completed"
+    );
+}
+
+#[test]
+fn check_prints_the_resolved_scene_with_overrides() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = write_scene(tmp.path(), SMALL);
+    let o = run(hysph().arg("check").arg(&scene).args([
+        "--set",
+        "simulation.solver=dfsph",
+        "--set",
+        "fluid[0].velocity=[1, 0, 0]",
+    ]));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success());
+    assert!(
+        text.contains("solver = \"dfsph\"") && text.contains("velocity = [1.0, 0.0, 0.0]"),
+        "{text}"
+    );
+    let help = run(hysph().arg("--help"));
+    let help = String::from_utf8_lossy(&help.stdout);
+    for sub in ["run", "simulate", "check", "bench"] {
+        assert!(help.contains(sub), "--help lists {sub}");
+    }
+}

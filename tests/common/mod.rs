@@ -1,0 +1,42 @@
+//! Helpers shared by the integration tests.
+#![allow(dead_code)]
+
+use hysph::scene::{self, LoadedScene};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// A scene from TOML text with overrides.
+pub fn scene(toml: &str, sets: &[&str]) -> LoadedScene {
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    scene::parse(toml, "test.toml", Path::new("test.toml"), &sets).expect("test scene is valid")
+}
+
+/// The hysph binary built for these tests.
+pub fn hysph() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_hysph"))
+}
+
+pub fn run(cmd: &mut Command) -> Output {
+    cmd.output().expect("hysph runs")
+}
+
+/// The repository root (for assets/).
+pub fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// Reads a PLY with the independent Python reader; returns its JSON answer.
+pub fn read_ply_outside(path: &Path) -> serde_json::Value {
+    let out = Command::new("python3")
+        .arg(root().join("tests/helpers/read_ply.py"))
+        .arg(path)
+        .output()
+        .expect("python3 runs (CI installs it with plyfile: pipeline/setup.sh)");
+    assert!(
+        out.status.success(),
+        "plyfile could not read {}: {}",
+        path.display(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("reader prints JSON")
+}

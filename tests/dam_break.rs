@@ -1,0 +1,44 @@
+//! The 12K dam break of assets/scenes: the wave crosses the tank and hits the far wall, and no water leaks
+//! through the closed container at any step.
+
+mod common;
+use std::path::Path;
+
+fn run(solver: &str) {
+    let file = common::root().join("assets/scenes/dam_break_12k.toml");
+    let sets = vec![
+        format!("simulation.solver={solver}"),
+        "simulation.end_time=1.2".to_string(),
+    ];
+    let loaded = hysph::scene::load(Path::new(&file), &sets).unwrap();
+    let c = loaded.scene.container.clone();
+    let mut sim = loaded.build();
+    let mut front = f32::MIN;
+    while 1.2 - sim.time > 1e-9 {
+        sim.step(1.2 - sim.time)
+            .unwrap_or_else(|e| panic!("{solver}: {e}"));
+        for (i, x) in sim.fluid.x.iter().enumerate() {
+            let inside = (0..3).all(|a| x[a] as f64 >= c.min[a] && x[a] as f64 <= c.max[a]);
+            assert!(
+                inside,
+                "{solver}: particle {} at {x} left the tank at t = {}",
+                sim.fluid.id[i], sim.time
+            );
+            front = front.max(x.x);
+        }
+    }
+    assert!(
+        front > 1.9,
+        "{solver}: the wave reached x = {front}, not the far wall at x = 2"
+    );
+}
+
+#[test]
+fn hysph_dam_break_stays_in_the_tank() {
+    run("hysph");
+}
+
+#[test]
+fn dfsph_dam_break_stays_in_the_tank() {
+    run("dfsph");
+}
