@@ -47,6 +47,9 @@ pub struct UniformGrid {
     sorted: Vec<u32>,
     /// The points in the order of `sorted`.
     cell_points: Vec<Vec3A>,
+    /// Per cell, whether any binned point lies in the cells a query from it scans ([`Self::mark_reach`]);
+    /// empty when not computed.
+    reach: Vec<bool>,
 }
 
 /// Cells per support radius along an axis: with cells of h/2 a query tests (5/2)³ = 15.6 h³ of candidates
@@ -69,7 +72,30 @@ impl UniformGrid {
             cell_start: vec![0; 2],
             sorted: Vec::new(),
             cell_points: Vec::new(),
+            reach: Vec::new(),
         }
+    }
+
+    /// Marks the cells from which a query can find a point at all, so [`Self::neighbours`] skips the others
+    /// at the cost of one lookup. Worth it for a static set queried every step (the boundary), where most
+    /// fluid particles are far from any wall. Valid until the next [`Self::build`].
+    pub fn mark_reach(&mut self) {
+        let d = self.dims.map(|v| v as usize);
+        let mut near: Vec<bool> = (0..d[0] * d[1] * d[2])
+            .map(|c| self.cell_start[c + 1] > self.cell_start[c])
+            .collect();
+        let reach = CELLS_PER_SUPPORT as usize;
+        // Separable dilation by `reach` cells along x, then y, then z.
+        for (axis, stride) in [(0, 1), (1, d[0]), (2, d[0] * d[1])] {
+            let src = near.clone();
+            for (c, n) in near.iter_mut().enumerate() {
+                let coord = (c / stride) % d[axis];
+                let lo = coord.saturating_sub(reach);
+                let hi = (coord + reach).min(d[axis] - 1);
+                *n = (lo..=hi).any(|k| src[c - coord * stride + k * stride]);
+            }
+        }
+        self.reach = near;
     }
 
     /// Integer cell coordinates of a point, clamped into the grid.
@@ -128,6 +154,7 @@ impl UniformGrid {
         self.cell_points.clear();
         self.cell_points
             .extend(self.sorted.iter().map(|&i| points[i as usize]));
+        self.reach.clear();
     }
 
     /// Appends to `out` every binned point j ≠ `skip` strictly within `sqrt(r2)` of `p`, scanning the
@@ -173,6 +200,10 @@ impl UniformGrid {
                 let mut buf = vec![0u32; 256];
                 for (k, &p) in chunk.iter().enumerate() {
                     let i = (ci * CHUNK + k) as u32;
+                    if !self.reach.is_empty() && !self.reach[self.linear(self.cell_of(p))] {
+                        counts.push(0);
+                        continue;
+                    }
                     let before = idx.len();
                     self.collect(
                         p,
@@ -291,6 +322,15 @@ mod tests {
         // Queries from another set (fluid → boundary), some outside the grid box.
         grid.neighbours(&others, r, false, &mut csr);
         assert_eq!(sorted_lists(&csr), brute(&pts, &others, r, false));
+        // The same with the reach marks that let far queries skip the scan.
+        grid.mark_reach();
+        grid.neighbours(&others, r, false, &mut csr);
+        assert_eq!(sorted_lists(&csr), brute(&pts, &others, r, false));
+        let sparse: Vec<Vec3A> = pts.iter().step_by(50).copied().collect();
+        grid.build(&sparse);
+        grid.mark_reach();
+        grid.neighbours(&others, r, false, &mut csr);
+        assert_eq!(sorted_lists(&csr), brute(&sparse, &others, r, false));
 
         // After a z-order re-sort the lists are the same sets, relabelled.
         let perm = z_order(&grid, &pts);

@@ -140,6 +140,7 @@ impl Simulation {
         let volume = boundary::lattice_volume(&kernel, spacing);
         let mut boundary_grid = UniformGrid::new(config.support);
         boundary_grid.build(&boundary_x);
+        boundary_grid.mark_reach();
         let boundary_volume = boundary::volumes(volume, spacing, boundary_cell);
 
         let tol = config.tolerances;
@@ -263,7 +264,9 @@ impl Simulation {
         }
         let t4 = Instant::now();
 
-        st.pressure = self.solver.solve(&pairs, fluid, dt);
+        st.pressure = self
+            .solver
+            .solve(&self.space.pairs(None), &mut self.cache, fluid, dt);
         let t5 = Instant::now();
 
         self.steps += 1;

@@ -4,7 +4,7 @@
 
 use super::jacobi::{JacobiSolver, Residual};
 use super::{PressureReport, PressureSolver, Tolerances};
-use crate::sph::fields::Pairs;
+use crate::sph::fields::{GradientCache, Pairs};
 use crate::sph::particles::Fluid;
 
 pub struct Dfsph {
@@ -30,10 +30,20 @@ impl PressureSolver for Dfsph {
         true
     }
 
-    fn solve(&mut self, pairs: &Pairs, fluid: &mut Fluid, dt: f32) -> PressureReport {
+    fn solve(
+        &mut self,
+        pairs: &Pairs,
+        cache: &mut GradientCache,
+        fluid: &mut Fluid,
+        dt: f32,
+    ) -> PressureReport {
         let t = self.tol;
+        let pairs = Pairs {
+            cache: Some(cache),
+            ..*pairs
+        };
         let o = self.jacobi.solve(
-            pairs,
+            &pairs,
             fluid,
             Residual::Density,
             dt,

@@ -22,8 +22,6 @@ pub struct Hysph {
     /// Σ Δx_i over the iterations, kept apart from x* so v = v* + Σ Δx / Δt does not lose the small
     /// correction to the rounding of the absolute positions (momentum stays conserved to f32 precision).
     correction: Vec<Vec3A>,
-    /// Kernel gradients at the current x*, from each iteration's density pass.
-    cache: GradientCache,
 }
 
 impl Hysph {
@@ -36,7 +34,6 @@ impl Hysph {
             total: Vec::new(),
             dx: Vec::new(),
             correction: Vec::new(),
-            cache: GradientCache::default(),
         }
     }
 }
@@ -50,7 +47,13 @@ impl PressureSolver for Hysph {
         true
     }
 
-    fn solve(&mut self, pairs: &Pairs, fluid: &mut Fluid, dt: f32) -> PressureReport {
+    fn solve(
+        &mut self,
+        pairs: &Pairs,
+        cache: &mut GradientCache,
+        fluid: &mut Fluid,
+        dt: f32,
+    ) -> PressureReport {
         let n = fluid.len();
         let tol = self.tol;
         self.density.resize(n, 0.0);
@@ -66,7 +69,8 @@ impl PressureSolver for Hysph {
         let mut iterations = 0;
         let (mut avg, mut max);
         loop {
-            pairs.density_and_alpha(&self.predicted_x, &mut self.density, None, &mut self.cache);
+            // The start-of-step gradients are not needed any more: the cache now holds those at x*.
+            pairs.density_and_alpha(&self.predicted_x, &mut self.density, None, cache);
             for d in self.density.iter_mut() {
                 *d *= inv_rho0;
             }
@@ -90,7 +94,7 @@ impl PressureSolver for Hysph {
                 self.total[i] += self.lambda[i];
             }
             let at_star = Pairs {
-                cache: Some(&self.cache),
+                cache: Some(cache),
                 ..*pairs
             };
             at_star.symmetric_gradient(At::Cached(&self.predicted_x), &self.lambda, &mut self.dx);

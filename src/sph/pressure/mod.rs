@@ -7,7 +7,7 @@ pub mod hysph;
 pub mod jacobi;
 pub mod wcsph;
 
-use super::fields::Pairs;
+use super::fields::{GradientCache, Pairs};
 use super::particles::Fluid;
 use super::reduce;
 
@@ -38,7 +38,9 @@ pub struct PressureReport {
 }
 
 /// One pressure solver. On entry `fluid.v` holds v* = v + Δt a_non-pressure and `fluid.x`, `density`,
-/// `alpha` are those of the start of the step; on exit `x` and `v` are the end-of-step state.
+/// `alpha` are those of the start of the step; on exit `x` and `v` are the end-of-step state. `cache` holds
+/// the kernel gradients at the start-of-step positions (`pairs` has none attached); a solver that works at
+/// other positions may overwrite it, which saves a second per-pair array.
 pub trait PressureSolver: Send {
     fn name(&self) -> &'static str;
     /// Whether the step begins with DFSPH's divergence-free solve (Bender & Koschier 2017).
@@ -47,7 +49,13 @@ pub trait PressureSolver: Send {
     fn max_time_step(&self) -> Option<f32> {
         None
     }
-    fn solve(&mut self, pairs: &Pairs, fluid: &mut Fluid, dt: f32) -> PressureReport;
+    fn solve(
+        &mut self,
+        pairs: &Pairs,
+        cache: &mut GradientCache,
+        fluid: &mut Fluid,
+        dt: f32,
+    ) -> PressureReport;
 }
 
 /// Average and maximum of max(ρ_i/ρ_0 − 1, 0) over the given relative densities ρ_i/ρ_0.

@@ -3,7 +3,7 @@
 //! boundary terms, integrated by symplectic Euler. Its time step is bounded by the acoustic CFL 0.4 h / c.
 
 use super::{compression_error, PressureReport, PressureSolver};
-use crate::sph::fields::{At, Pairs};
+use crate::sph::fields::{At, GradientCache, Pairs};
 use crate::sph::particles::Fluid;
 use glam::Vec3A;
 
@@ -43,7 +43,17 @@ impl PressureSolver for Wcsph {
         Some(0.4 * self.support / self.speed_of_sound)
     }
 
-    fn solve(&mut self, pairs: &Pairs, fluid: &mut Fluid, dt: f32) -> PressureReport {
+    fn solve(
+        &mut self,
+        pairs: &Pairs,
+        cache: &mut GradientCache,
+        fluid: &mut Fluid,
+        dt: f32,
+    ) -> PressureReport {
+        let pairs = Pairs {
+            cache: Some(cache),
+            ..*pairs
+        };
         let n = fluid.len();
         let rho0 = pairs.rest_density;
         let b = rho0 * self.speed_of_sound * self.speed_of_sound / self.gamma;
