@@ -3,7 +3,7 @@
 //! neighbours (V_b = ψ_b/ρ_0, Akinci et al. 2012). Each function writes only its own particle's entry and
 //! sums neighbours in list order: deterministic on any thread count.
 
-use super::kernel::CubicSpline;
+use super::kernel::{CubicSpline, KernelTable};
 use super::neighbours::Csr;
 use super::particles::Boundary;
 use glam::Vec3A;
@@ -31,6 +31,8 @@ pub enum At<'x> {
 #[derive(Clone, Copy)]
 pub struct Pairs<'a> {
     pub kernel: &'a CubicSpline,
+    /// The same kernel tabulated, for the density passes.
+    pub table: &'a KernelTable,
     /// Fluid particle volume V = m / ρ_0.
     pub volume: f32,
     pub rest_density: f32,
@@ -121,7 +123,7 @@ impl<'a> Pairs<'a> {
                     let ffi = &mut ff[o as usize..o as usize + self.fluid.of(i).len()];
                     for (&j, f) in self.fluid.of(i).iter().zip(ffi) {
                         let xij = xi - x[j as usize];
-                        let (w, fac) = self.kernel.w_and_factor(xij.length());
+                        let (w, fac) = self.table.w_and_factor(xij.length_squared());
                         s += w;
                         *f = fac;
                         if ALPHA {
@@ -135,7 +137,7 @@ impl<'a> Pairs<'a> {
                         let b = b as usize;
                         let xib = xi - self.boundary.x[b];
                         let vb = self.boundary.volume[b];
-                        let (w, fac) = self.kernel.w_and_factor(xib.length());
+                        let (w, fac) = self.table.w_and_factor(xib.length_squared());
                         sb += vb * w;
                         *f = fac;
                         if ALPHA {

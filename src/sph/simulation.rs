@@ -5,7 +5,7 @@
 use super::boundary;
 use super::fields::{At, GradientCache, Pairs};
 use super::forces;
-use super::kernel::CubicSpline;
+use super::kernel::{CubicSpline, KernelTable};
 use super::neighbours::{z_order, Csr, UniformGrid};
 use super::particles::{Boundary, Fluid};
 use super::pressure::{
@@ -75,6 +75,7 @@ pub struct SimError {
 /// grids. Kept apart from the particle state so neighbour sums can read it while solvers write the fluid.
 pub struct Space {
     pub kernel: CubicSpline,
+    pub table: KernelTable,
     /// Fluid particle volume V = m / ρ_0.
     pub volume: f32,
     pub rest_density: f32,
@@ -90,6 +91,7 @@ impl Space {
     pub fn pairs<'a>(&'a self, cache: Option<&'a GradientCache>) -> Pairs<'a> {
         Pairs {
             kernel: &self.kernel,
+            table: &self.table,
             volume: self.volume,
             rest_density: self.rest_density,
             fluid: &self.fluid_lists,
@@ -156,6 +158,7 @@ impl Simulation {
         let n = x.len();
         Self {
             space: Space {
+                table: KernelTable::new(&kernel),
                 kernel,
                 volume,
                 rest_density: config.rest_density,
