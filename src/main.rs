@@ -2,7 +2,7 @@
 
 use anyhow::Context;
 use clap::{Parser, Subcommand};
-use hysph::{bench, pipeline::simulate, scene};
+use hysph::{bench, pipeline::cache, pipeline::simulate, scene};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -47,6 +47,24 @@ enum Command {
         /// Cache root folder.
         #[arg(long, default_value = "out")]
         out: PathBuf,
+    },
+    /// Per scene and stage under a cache root: cached and valid, stale (scene or tool changed), damaged or missing.
+    Status {
+        /// Cache root folder (the --out of run/simulate).
+        dir: PathBuf,
+    },
+    /// Re-hash every cached file against its manifest; exits non-zero naming each bad file.
+    Verify {
+        /// Cache root folder.
+        dir: PathBuf,
+    },
+    /// Remove the kept-aside previous bakes (`sim@xxxxxxxx/`); with --stage, that stage's cache too.
+    Clean {
+        /// Cache root folder.
+        dir: PathBuf,
+        /// Also remove this stage's cache (e.g. sim).
+        #[arg(long)]
+        stage: Option<String>,
     },
     /// Check a scene file (and overrides) without running anything; prints the resolved scene.
     Check {
@@ -99,6 +117,9 @@ fn run(command: Command) -> anyhow::Result<()> {
             let loaded = scene::load(&scene.scene, &scene.sets)?;
             simulate_stage(&loaded, &out)
         }
+        Command::Status { dir } => cache::status(&dir),
+        Command::Verify { dir } => cache::verify(&dir),
+        Command::Clean { dir, stage } => cache::clean(&dir, stage.as_deref()),
         Command::Check { scene } => {
             let loaded = scene::load(&scene.scene, &scene.sets)?;
             print!("{}", loaded.resolved_toml());
@@ -159,11 +180,12 @@ fn simulate_stage(loaded: &scene::LoadedScene, out: &Path) -> anyhow::Result<()>
         );
     })?;
     println!(
-        "{} fluid and {} boundary particles, {} steps, {} frames in {} ({:.1} s)",
+        "{} fluid and {} boundary particles, {} steps, {} frames ({} from the cache) in {} ({:.1} s)",
         summary.fluid_particles,
         summary.boundary_particles,
         summary.stats.len(),
         summary.frames,
+        summary.cached_frames,
         summary.dir.display(),
         summary.wall_seconds
     );

@@ -1,4 +1,7 @@
 //! Pipeline stages. Each stage is a function of the resolved scene and the upstream stage's output that
-//! writes its own cache folder (DESIGN.md). So far: the simulation stage.
+//! writes its own cache folder with a manifest (DESIGN.md). So far: the simulation stage, and the cache
+//! commands status, verify and clean.
 
+pub mod cache;
+pub mod manifest;
 pub mod simulate;

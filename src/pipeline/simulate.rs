@@ -1,13 +1,21 @@
 //! The simulation stage: `OUT/<scene>/scene.resolved.toml`, then `OUT/<scene>/sim/frame_0001.ply …` (frame F
-//! at t = (F − 1)/fps) and `stats.csv`. Every file is written atomically; stats.csv is rewritten after each
-//! frame, so what a stopped run leaves is valid up to its last frame.
+//! at t = (F − 1)/fps), `stats.csv`, full-state checkpoints in `sim/checkpoints/` and `sim/manifest.json`.
+//!
+//! The stage is resumable: its cache key is the BLAKE3 of the resolved scene (less the checkpoint interval)
+//! and the tool version. A run finds the manifest of an earlier run with the same key, keeps the frames that
+//! still hash right up to the last good checkpoint before the first bad or missing frame, restores that
+//! checkpoint and goes on, so a killed or corrupted bake ends byte-identical to an uninterrupted one. A
+//! different key moves the old folder aside as `sim@<first 8 hex of its key>/` (`hysph clean` removes it).
 
-use crate::io::{atomic, ply, stats};
+use super::manifest::{FileEntry, Manifest};
+use crate::io::{atomic, checkpoint, ply, stats};
 use crate::scene::LoadedScene;
 use crate::sph::{SimError, Simulation, StepStats};
 use anyhow::Context;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
+
+pub const STAGE: &str = "sim";
 
 /// Progress of one finished frame, for the caller to print.
 pub struct FrameProgress<'a> {
@@ -23,6 +31,8 @@ pub struct FrameProgress<'a> {
 pub struct RunSummary {
     pub dir: PathBuf,
     pub frames: usize,
+    /// Frames taken from the cache instead of simulated.
+    pub cached_frames: usize,
     pub fluid_particles: usize,
     pub boundary_particles: usize,
     pub stats: Vec<StepStats>,
@@ -39,16 +49,119 @@ pub fn frame_name(frame: usize) -> String {
     format!("frame_{frame:04}.ply")
 }
 
-/// Runs the simulation of `scene`, writing into `out/<scene name>/`.
+fn checkpoint_name(frame: usize) -> String {
+    format!("checkpoints/checkpoint_{frame:04}.bin")
+}
+
+/// The stage's cache key: BLAKE3 of the tool version and the resolved scene, without the name (a folder
+/// label) and the checkpoint interval (which does not change the frames).
+pub fn cache_key(scene: &LoadedScene) -> String {
+    let mut s = scene.scene.clone();
+    s.name = None;
+    s.simulation.checkpoint_every = 0;
+    let text = format!(
+        "hysph {} stage {STAGE}\n{}",
+        env!("CARGO_PKG_VERSION"),
+        toml::to_string(&s).expect("scene serialises")
+    );
+    blake3::hash(text.as_bytes()).to_hex().to_string()
+}
+
+/// Where a run starts: from scratch, or after a checkpointed frame with the manifest entries kept.
+struct Resume {
+    manifest: Manifest,
+    /// Last frame already done (0: none).
+    frame: usize,
+}
+
+/// Decides what of an earlier run in `dir` can be kept.
+fn plan(dir: &Path, key: &str, frames: usize) -> anyhow::Result<Resume> {
+    let fresh = || Manifest {
+        stage: STAGE.into(),
+        key: key.to_string(),
+        tool_version: env!("CARGO_PKG_VERSION").into(),
+        frames_total: frames,
+        complete: false,
+        frames: Vec::new(),
+        checkpoints: Vec::new(),
+    };
+    if !dir.exists() {
+        return Ok(Resume {
+            manifest: fresh(),
+            frame: 0,
+        });
+    }
+    match Manifest::load(dir) {
+        Some(m) if m.key == key => {
+            // The longest run of good frames from frame 1.
+            let good = m
+                .frames
+                .iter()
+                .enumerate()
+                .take_while(|(i, e)| e.frame == i + 1 && e.check(dir).is_none())
+                .count();
+            if m.complete && good == frames {
+                return Ok(Resume {
+                    frame: frames,
+                    manifest: m,
+                });
+            }
+            let ckpt = m
+                .checkpoints
+                .iter()
+                .rev()
+                .find(|c| c.frame <= good && c.check(dir).is_none())
+                .map(|c| c.frame);
+            let frame = ckpt.unwrap_or(0);
+            let mut manifest = m;
+            manifest.complete = false;
+            manifest.frames.truncate(frame);
+            manifest.checkpoints.retain(|c| c.frame <= frame);
+            Ok(Resume { manifest, frame })
+        }
+        other => {
+            if let Some(old) = other {
+                let aside =
+                    dir.with_file_name(format!("{STAGE}@{}", &old.key[..8.min(old.key.len())]));
+                if aside.exists() {
+                    std::fs::remove_dir_all(&aside)?;
+                }
+                std::fs::rename(dir, &aside)
+                    .with_context(|| format!("cannot move the old cache to {}", aside.display()))?;
+                eprintln!(
+                    "[simulate] the scene changed: previous bake kept in {}",
+                    aside.display()
+                );
+            } else {
+                // Not a cache we know (no readable manifest): nothing in it can be trusted.
+                std::fs::remove_dir_all(dir)?;
+            }
+            Ok(Resume {
+                manifest: fresh(),
+                frame: 0,
+            })
+        }
+    }
+}
+
+/// Runs (or resumes) the simulation of `scene`, writing into `out/<scene name>/`.
 pub fn run(
     scene: &LoadedScene,
     out: &Path,
     mut progress: impl FnMut(&FrameProgress),
 ) -> anyhow::Result<RunSummary> {
     let root = out.join(&scene.name);
-    let dir = root.join("sim");
-    std::fs::create_dir_all(&dir)
+    let dir = root.join(STAGE);
+    let s = &scene.scene.simulation;
+    let frames = frame_count(s.end_time, s.fps);
+    let key = cache_key(scene);
+    let Resume {
+        mut manifest,
+        frame: done,
+    } = plan(&dir, &key, frames)?;
+    std::fs::create_dir_all(dir.join("checkpoints"))
         .with_context(|| format!("cannot create the output folder {}", dir.display()))?;
+    remove_temporaries(&dir)?;
     atomic::write_bytes(
         &root.join("scene.resolved.toml"),
         scene.resolved_toml().as_bytes(),
@@ -59,27 +172,45 @@ pub fn run(
             root.join("scene.resolved.toml").display()
         )
     })?;
-    // A re-run replaces the previous frames; none of another run may stay beside the new ones.
-    for entry in std::fs::read_dir(&dir)? {
-        let path = entry?.path();
-        let name = path
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default();
-        if name.starts_with("frame_") && name.ends_with(".ply") {
-            std::fs::remove_file(&path)?;
-        }
-    }
 
     let start = Instant::now();
     let mut sim = scene.build();
-    let s = &scene.scene.simulation;
-    let frames = frame_count(s.end_time, s.fps);
-    let mut all = Vec::new();
+    let (fluid_particles, boundary_particles) = (sim.fluid.len(), sim.space.boundary.x.len());
+    let stats_path = dir.join("stats.csv");
     let mut csv = String::from(stats::HEADER);
     csv.push('\n');
-    let stats_path = dir.join("stats.csv");
-    for frame in 1..=frames {
+    if done > 0 {
+        if done < frames {
+            let ckpt = dir.join(checkpoint_name(done));
+            let state = checkpoint::read(&ckpt)
+                .with_context(|| format!("cannot resume from {}", ckpt.display()))?;
+            // Keep the stats rows up to the checkpoint's step.
+            if let Ok(old) = std::fs::read_to_string(&stats_path) {
+                for line in old.lines().skip(1) {
+                    match line.split(',').next().and_then(|v| v.parse::<u64>().ok()) {
+                        Some(step) if step <= state.steps => {
+                            csv.push_str(line);
+                            csv.push('\n');
+                        }
+                        _ => break,
+                    }
+                }
+            }
+            sim.restore(state);
+            eprintln!(
+                "[simulate] resuming after frame {done} from {}",
+                ckpt.display()
+            );
+        } else {
+            eprintln!(
+                "[simulate] {} frames cached and verified in {}",
+                frames,
+                dir.display()
+            );
+        }
+    }
+    let mut all = Vec::new();
+    for frame in done + 1..=frames {
         let target = (frame - 1) as f64 / s.fps;
         let first = all.len();
         while target - sim.time > 1e-9 {
@@ -91,9 +222,23 @@ pub fn run(
             all.push(st);
         }
         sim.time = target;
-        write_frame(&mut sim, &dir.join(frame_name(frame)), frame)?;
+        let name = frame_name(frame);
+        write_frame(&mut sim, &dir.join(&name), frame)?;
+        manifest.frames.push(FileEntry::of(&dir, frame, &name)?);
+        if s.checkpoint_every > 0 && frame % s.checkpoint_every as usize == 0 && frame < frames {
+            let name = checkpoint_name(frame);
+            checkpoint::write(&dir.join(&name), &sim.state())
+                .with_context(|| format!("cannot write {name}"))?;
+            manifest
+                .checkpoints
+                .push(FileEntry::of(&dir, frame, &name)?);
+        }
+        manifest.complete = frame == frames;
         atomic::write_bytes(&stats_path, csv.as_bytes())
             .with_context(|| format!("cannot write {}", stats_path.display()))?;
+        manifest
+            .save(&dir)
+            .with_context(|| format!("cannot write the manifest in {}", dir.display()))?;
         progress(&FrameProgress {
             frame,
             frames,
@@ -105,11 +250,27 @@ pub fn run(
     Ok(RunSummary {
         dir,
         frames,
-        fluid_particles: sim.fluid.len(),
-        boundary_particles: sim.space.boundary.x.len(),
+        cached_frames: done,
+        fluid_particles,
+        boundary_particles,
         stats: all,
         wall_seconds: start.elapsed().as_secs_f64(),
     })
+}
+
+/// Removes the temporary files a killed run may have left (atomic::write_with's `*.tmp-<pid>`).
+fn remove_temporaries(dir: &Path) -> std::io::Result<()> {
+    for d in [dir.to_path_buf(), dir.join("checkpoints")] {
+        for e in std::fs::read_dir(&d)? {
+            let p = e?.path();
+            if p.file_name()
+                .is_some_and(|n| n.to_string_lossy().contains(".tmp-"))
+            {
+                std::fs::remove_file(&p)?;
+            }
+        }
+    }
+    Ok(())
 }
 
 /// A blown-up run: keep the stats of the steps taken, say where it stopped and what stays valid.

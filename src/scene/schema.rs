@@ -41,6 +41,8 @@ pub struct SimulationSettings {
     pub end_time: f64,
     /// Frames per second of the output.
     pub fps: f64,
+    /// Write a full-state checkpoint every this many frames, for resuming a killed run (0: never).
+    pub checkpoint_every: u32,
     /// λ_cfl in Δt = λ_cfl · 2r / v_max (0.2 = SPlisHSPlasH's 0.4 · 0.5).
     pub cfl: f64,
     pub dt_min: f64,
@@ -73,6 +75,7 @@ impl Default for SimulationSettings {
             viscosity: 0.0,
             end_time: 2.0,
             fps: 30.0,
+            checkpoint_every: 10,
             cfl: 0.2,
             dt_min: 1e-5,
             dt_max: 5e-3,

@@ -11,4 +11,4 @@ pub mod pressure;
 pub mod reduce;
 pub mod simulation;
 
-pub use simulation::{SimConfig, SimError, Simulation, StepStats};
+pub use simulation::{SimConfig, SimError, SimState, Simulation, StepStats};

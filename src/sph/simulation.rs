@@ -112,6 +112,21 @@ impl Space {
     }
 }
 
+/// Everything that evolves from step to step: restoring it into a simulation of the same scene continues
+/// the run bit for bit (kernel, boundary and neighbour lists are rebuilt from the scene and positions).
+#[derive(Clone, Debug, PartialEq)]
+pub struct SimState {
+    pub steps: u64,
+    pub time: f64,
+    pub dt_prev: f32,
+    /// Per fluid particle, in slot order.
+    pub x: Vec<Vec3A>,
+    pub v: Vec<Vec3A>,
+    pub kappa: Vec<f32>,
+    pub kappa_v: Vec<f32>,
+    pub id: Vec<u32>,
+}
+
 pub struct Simulation {
     pub config: SimConfig,
     pub space: Space,
@@ -182,6 +197,40 @@ impl Simulation {
             scratch: Vec::new(),
             config,
         }
+    }
+
+    /// The evolving state, for a checkpoint.
+    pub fn state(&self) -> SimState {
+        let f = &self.fluid;
+        SimState {
+            steps: self.steps,
+            time: self.time,
+            dt_prev: self.dt_prev,
+            x: f.x.clone(),
+            v: f.v.clone(),
+            kappa: f.kappa.clone(),
+            kappa_v: f.kappa_v.clone(),
+            id: f.id.clone(),
+        }
+    }
+
+    /// Continues from `state` (taken from a simulation of the same scene). Panics if the particle count
+    /// differs: the caller checks that a checkpoint belongs to the scene.
+    pub fn restore(&mut self, state: SimState) {
+        assert_eq!(
+            state.x.len(),
+            self.fluid.len(),
+            "checkpoint of another scene"
+        );
+        self.steps = state.steps;
+        self.time = state.time;
+        self.dt_prev = state.dt_prev;
+        let f = &mut self.fluid;
+        f.x = state.x;
+        f.v = state.v;
+        f.kappa = state.kappa;
+        f.kappa_v = state.kappa_v;
+        f.id = state.id;
     }
 
     /// Mass of one fluid particle, kg.

@@ -1,0 +1,123 @@
+//! Full-state checkpoints (`sim/checkpoints/checkpoint_0010.bin`): a little-endian binary of
+//! [`SimState`] behind a magic and a version, written atomically. Integrity is the manifest's BLAKE3 hash;
+//! the reader still checks sizes, so a truncated file is an error, never a silently shorter state.
+
+use super::atomic;
+use crate::sph::SimState;
+use glam::Vec3A;
+use std::io::{self, Write};
+use std::path::Path;
+
+const MAGIC: &[u8; 8] = b"HYSPHCK1";
+
+/// Writes `state` to `path` atomically.
+pub fn write(path: &Path, state: &SimState) -> io::Result<()> {
+    atomic::write_with(path, |w| {
+        w.write_all(MAGIC)?;
+        w.write_all(&state.steps.to_le_bytes())?;
+        w.write_all(&state.time.to_le_bytes())?;
+        w.write_all(&state.dt_prev.to_le_bytes())?;
+        w.write_all(&(state.x.len() as u64).to_le_bytes())?;
+        for v in [&state.x, &state.v] {
+            for p in v.iter() {
+                for c in p.to_array() {
+                    w.write_all(&c.to_le_bytes())?;
+                }
+            }
+        }
+        for a in [&state.kappa, &state.kappa_v] {
+            for k in a.iter() {
+                w.write_all(&k.to_le_bytes())?;
+            }
+        }
+        for i in &state.id {
+            w.write_all(&i.to_le_bytes())?;
+        }
+        Ok(())
+    })
+}
+
+/// Reads a checkpoint; an error names what is wrong with the file.
+pub fn read(path: &Path) -> io::Result<SimState> {
+    let bytes = std::fs::read(path)?;
+    let bad = |what: &str| {
+        io::Error::new(
+            io::ErrorKind::InvalidData,
+            format!("{}: {what}", path.display()),
+        )
+    };
+    if bytes.len() < 36 || &bytes[..8] != MAGIC {
+        return Err(bad("not a hysph checkpoint"));
+    }
+    let u64_at = |o: usize| u64::from_le_bytes(bytes[o..o + 8].try_into().unwrap());
+    let f32_at = |o: usize| f32::from_le_bytes(bytes[o..o + 4].try_into().unwrap());
+    let n = u64_at(28) as usize;
+    let expected = 36 + n * (12 + 12 + 4 + 4 + 4);
+    if bytes.len() != expected {
+        return Err(bad(&format!(
+            "{} bytes, expected {expected} for {n} particles (truncated?)",
+            bytes.len()
+        )));
+    }
+    let vecs = |start: usize| -> Vec<Vec3A> {
+        (0..n)
+            .map(|i| {
+                Vec3A::new(
+                    f32_at(start + 12 * i),
+                    f32_at(start + 12 * i + 4),
+                    f32_at(start + 12 * i + 8),
+                )
+            })
+            .collect()
+    };
+    let x = vecs(36);
+    let v = vecs(36 + 12 * n);
+    let base = 36 + 24 * n;
+    let kappa = (0..n).map(|i| f32_at(base + 4 * i)).collect();
+    let kappa_v = (0..n).map(|i| f32_at(base + 4 * n + 4 * i)).collect();
+    let id = (0..n)
+        .map(|i| {
+            u32::from_le_bytes(
+                bytes[base + 8 * n + 4 * i..base + 8 * n + 4 * i + 4]
+                    .try_into()
+                    .unwrap(),
+            )
+        })
+        .collect();
+    Ok(SimState {
+        steps: u64_at(8),
+        time: f64::from_le_bytes(bytes[16..24].try_into().unwrap()),
+        dt_prev: f32_at(24),
+        x,
+        v,
+        kappa,
+        kappa_v,
+        id,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn round_trip_and_truncation() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("c.bin");
+        let state = SimState {
+            steps: 42,
+            time: 0.125,
+            dt_prev: 1e-3,
+            x: vec![Vec3A::new(1.0, 2.0, 3.0), Vec3A::new(-1.0, 0.5, 0.25)],
+            v: vec![Vec3A::new(0.1, 0.2, 0.3), Vec3A::ZERO],
+            kappa: vec![0.5, -0.25],
+            kappa_v: vec![1.5, 2.5],
+            id: vec![1, 0],
+        };
+        write(&path, &state).unwrap();
+        assert_eq!(read(&path).unwrap(), state);
+        let bytes = std::fs::read(&path).unwrap();
+        std::fs::write(&path, &bytes[..bytes.len() - 3]).unwrap();
+        assert!(read(&path).unwrap_err().to_string().contains("truncated"));
+    }
+}

@@ -1,0 +1,145 @@
+//! Stage manifests (`<stage>/manifest.json`, DESIGN.md): the stage's cache key and, per output file, its
+//! name, size and BLAKE3 hash, so a cached file is verified before it is trusted. Written atomically after
+//! the files it lists.
+
+use crate::io::atomic;
+use serde::{Deserialize, Serialize};
+use std::io;
+use std::path::{Path, PathBuf};
+
+/// One output file as the manifest records it.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct FileEntry {
+    /// Frame number (1 = t 0) the file belongs to.
+    pub frame: usize,
+    /// Path relative to the stage folder.
+    pub file: String,
+    pub bytes: u64,
+    pub blake3: String,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct Manifest {
+    pub stage: String,
+    /// BLAKE3 of the stage's parameters, its upstream key and the tool version (hex).
+    pub key: String,
+    pub tool_version: String,
+    /// Frames the stage makes in all.
+    pub frames_total: usize,
+    /// Whether every frame is written.
+    pub complete: bool,
+    /// Frame files written so far, in frame order.
+    pub frames: Vec<FileEntry>,
+    /// Full-state checkpoints, in frame order.
+    pub checkpoints: Vec<FileEntry>,
+}
+
+pub const FILE: &str = "manifest.json";
+
+/// Size and BLAKE3 (hex) of a file.
+pub fn hash_file(path: &Path) -> io::Result<(u64, String)> {
+    let bytes = std::fs::read(path)?;
+    Ok((
+        bytes.len() as u64,
+        blake3::hash(&bytes).to_hex().to_string(),
+    ))
+}
+
+/// A file that does not match its manifest entry.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BadFile {
+    pub path: PathBuf,
+    pub problem: String,
+}
+
+impl FileEntry {
+    /// An entry for `file` (relative to `dir`) as it is on disk now.
+    pub fn of(dir: &Path, frame: usize, file: &str) -> io::Result<Self> {
+        let (bytes, blake3) = hash_file(&dir.join(file))?;
+        Ok(Self {
+            frame,
+            file: file.to_string(),
+            bytes,
+            blake3,
+        })
+    }
+
+    /// None if the file on disk matches, else what is wrong.
+    pub fn check(&self, dir: &Path) -> Option<BadFile> {
+        let path = dir.join(&self.file);
+        let problem = match hash_file(&path) {
+            Err(e) => format!("cannot be read: {e}"),
+            Ok((bytes, _)) if bytes != self.bytes => {
+                format!("has {bytes} bytes, the manifest says {}", self.bytes)
+            }
+            Ok((_, hash)) if hash != self.blake3 => {
+                "content hash differs from the manifest (corrupted)".to_string()
+            }
+            Ok(_) => return None,
+        };
+        Some(BadFile { path, problem })
+    }
+}
+
+impl Manifest {
+    /// The manifest in `dir`, if there is a readable one.
+    pub fn load(dir: &Path) -> Option<Manifest> {
+        let text = std::fs::read_to_string(dir.join(FILE)).ok()?;
+        serde_json::from_str(&text).ok()
+    }
+
+    pub fn save(&self, dir: &Path) -> io::Result<()> {
+        let text = serde_json::to_string_pretty(self).expect("manifest serialises");
+        atomic::write_bytes(&dir.join(FILE), text.as_bytes())
+    }
+
+    /// Every listed file that does not match.
+    pub fn verify(&self, dir: &Path) -> Vec<BadFile> {
+        self.frames
+            .iter()
+            .chain(&self.checkpoints)
+            .filter_map(|e| e.check(dir))
+            .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn verify_names_changed_truncated_and_missing_files() {
+        let dir = tempfile::tempdir().unwrap();
+        let d = dir.path();
+        for (i, name) in ["a.ply", "b.ply", "c.ply"].iter().enumerate() {
+            std::fs::write(d.join(name), vec![i as u8; 100]).unwrap();
+        }
+        let frames = ["a.ply", "b.ply", "c.ply"]
+            .iter()
+            .enumerate()
+            .map(|(i, n)| FileEntry::of(d, i + 1, n).unwrap())
+            .collect();
+        let m = Manifest {
+            stage: "sim".into(),
+            key: "k".into(),
+            tool_version: "0".into(),
+            frames_total: 3,
+            complete: true,
+            frames,
+            checkpoints: vec![],
+        };
+        m.save(d).unwrap();
+        assert_eq!(Manifest::load(d).unwrap(), m);
+        assert!(m.verify(d).is_empty());
+        let mut b = std::fs::read(d.join("b.ply")).unwrap();
+        b[50] ^= 1;
+        std::fs::write(d.join("b.ply"), &b).unwrap();
+        std::fs::write(d.join("c.ply"), [2u8; 10]).unwrap();
+        let bad = m.verify(d);
+        assert_eq!(bad.len(), 2);
+        assert!(bad[0].path.ends_with("b.ply") && bad[0].problem.contains("corrupted"));
+        assert!(bad[1].path.ends_with("c.ply") && bad[1].problem.contains("10 bytes"));
+        std::fs::remove_file(d.join("a.ply")).unwrap();
+        assert!(m.verify(d)[0].problem.contains("cannot be read"));
+    }
+}

@@ -1,0 +1,185 @@
+//! The simulation stage as a farm uses it: a run killed with SIGKILL at random moments and started again
+//! ends with frames byte-identical to an uninterrupted run; a corrupted frame is named by `verify` and
+//! re-made by `run`; an unchanged scene is served from the cache; a changed one keeps the old bake aside.
+
+mod common;
+use common::{hysph, run};
+use rand::{Rng, SeedableRng};
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+const SCENE: &str = r#"
+name = "small"
+[simulation]
+particle_radius = 0.02
+end_time = 3.0
+fps = 30.0
+checkpoint_every = 3
+[container]
+min = [-0.5, 0.0, -0.25]
+max = [0.5, 0.8, 0.25]
+[[fluid]]
+min = [-0.5, 0.0, -0.2]
+max = [-0.1, 0.4, 0.2]
+"#;
+
+fn frames(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut v: Vec<(String, Vec<u8>)> = fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "ply"))
+        .map(|p| {
+            (
+                p.file_name().unwrap().to_string_lossy().into_owned(),
+                fs::read(&p).unwrap(),
+            )
+        })
+        .collect();
+    v.sort();
+    v
+}
+
+fn simulate(scene: &Path, out: &Path, sets: &[&str]) -> std::process::Output {
+    let mut cmd = hysph();
+    cmd.arg("run").arg(scene).arg("--out").arg(out);
+    for s in sets {
+        cmd.args(["--set", s]);
+    }
+    let o = run(&mut cmd);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    o
+}
+
+fn setup() -> (tempfile::TempDir, PathBuf) {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = tmp.path().join("scene.toml");
+    fs::write(&scene, SCENE).unwrap();
+    (tmp, scene)
+}
+
+#[test]
+fn killed_runs_resume_to_identical_frames() {
+    let (tmp, scene) = setup();
+    let reference = tmp.path().join("ref");
+    let t0 = Instant::now();
+    simulate(&scene, &reference, &[]);
+    let wall = t0.elapsed();
+    let expected = frames(&reference.join("small/sim"));
+    assert_eq!(expected.len(), 91);
+
+    let out = tmp.path().join("out");
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+    let mut killed = 0;
+    for _ in 0..4 {
+        let mut child = hysph()
+            .arg("run")
+            .arg(&scene)
+            .arg("--out")
+            .arg(&out)
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(Duration::from_millis(
+            rng.gen_range(30..(wall.as_millis() as u64).max(60)),
+        ));
+        if child.try_wait().unwrap().is_none() {
+            child.kill().unwrap(); // SIGKILL
+            killed += 1;
+        }
+        child.wait().unwrap();
+    }
+    assert!(
+        killed >= 2,
+        "the test must interrupt runs (killed {killed})"
+    );
+    let o = simulate(&scene, &out, &[]);
+    let said = String::from_utf8_lossy(&o.stdout);
+    assert!(said.contains("from the cache"), "{said}");
+    assert_eq!(
+        frames(&out.join("small/sim")),
+        expected,
+        "resumed frames differ from the uninterrupted run"
+    );
+    let v = run(hysph().arg("verify").arg(&out));
+    assert!(v.status.success(), "{}", String::from_utf8_lossy(&v.stdout));
+}
+
+#[test]
+fn a_corrupted_frame_is_named_and_remade() {
+    let (tmp, scene) = setup();
+    let out = tmp.path().join("out");
+    simulate(&scene, &out, &[]);
+    let sim = out.join("small/sim");
+    let expected = frames(&sim);
+    let victim = sim.join("frame_0040.ply");
+    let mut bytes = fs::read(&victim).unwrap();
+    let at = bytes.len() - 100;
+    bytes[at] ^= 0x40;
+    fs::write(&victim, &bytes).unwrap();
+
+    let v = run(hysph().arg("verify").arg(&out));
+    let text = String::from_utf8_lossy(&v.stdout);
+    assert!(!v.status.success());
+    assert!(
+        text.contains("frame_0040.ply")
+            && text.contains("corrupted")
+            && !text.contains("frame_0041"),
+        "{text}"
+    );
+    let st = run(hysph().arg("status").arg(&out));
+    assert!(String::from_utf8_lossy(&st.stdout).contains("damaged"));
+
+    let o = simulate(&scene, &out, &[]);
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("resuming after frame 39"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert_eq!(frames(&sim), expected, "the re-made frames differ");
+    assert!(run(hysph().arg("verify").arg(&out)).status.success());
+}
+
+#[test]
+fn unchanged_scenes_come_from_the_cache_and_changed_ones_keep_the_old_bake() {
+    let (tmp, scene) = setup();
+    let out = tmp.path().join("out");
+    simulate(&scene, &out, &["simulation.end_time=0.5"]);
+    let sim = out.join("small/sim");
+    let first = frames(&sim);
+    let o = simulate(&scene, &out, &["simulation.end_time=0.5"]);
+    assert!(String::from_utf8_lossy(&o.stdout).contains("0 steps, 16 frames (16 from the cache)"));
+    assert_eq!(frames(&sim), first);
+
+    // A checkpoint interval is not part of the key.
+    let o = simulate(
+        &scene,
+        &out,
+        &["simulation.end_time=0.5", "simulation.checkpoint_every=5"],
+    );
+    assert!(String::from_utf8_lossy(&o.stdout).contains("(16 from the cache)"));
+
+    // Gravity changes the simulation: re-run, with the old bake kept beside it until `clean`.
+    simulate(
+        &scene,
+        &out,
+        &["simulation.end_time=0.5", "simulation.gravity=[0, -5, 0]"],
+    );
+    assert_ne!(frames(&sim), first);
+    let aside: Vec<PathBuf> = fs::read_dir(out.join("small"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.file_name().unwrap().to_string_lossy().starts_with("sim@"))
+        .collect();
+    assert_eq!(aside.len(), 1);
+    assert_eq!(frames(&aside[0]), first);
+    let c = run(hysph().arg("clean").arg(&out));
+    assert!(c.status.success());
+    assert!(!aside[0].exists() && sim.exists());
+    let st = run(hysph().arg("status").arg(&out));
+    assert!(
+        String::from_utf8_lossy(&st.stdout).contains("cached, valid: 16/16 frames"),
+        "{}",
+        String::from_utf8_lossy(&st.stdout)
+    );
+}
