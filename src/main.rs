@@ -2,7 +2,9 @@
 
 use anyhow::Context;
 use clap::{Parser, Subcommand};
+use hysph::pipeline::progress::{LogFormat, Reporter};
 use hysph::{bench, pipeline::cache, pipeline::simulate, scene};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -16,6 +18,9 @@ struct Cli {
     /// Worker threads (default: RAYON_NUM_THREADS or all cores). Results are identical on any count.
     #[arg(long, global = true)]
     threads: Option<usize>,
+    /// Progress output: a bar (or a line per frame off a terminal), or one JSON object per frame on stdout.
+    #[arg(long, global = true, value_enum, default_value = "text")]
+    log_format: LogFormat,
     #[command(subcommand)]
     command: Command,
 }
@@ -102,7 +107,7 @@ fn main() -> ExitCode {
             return ExitCode::FAILURE;
         }
     }
-    match run(cli.command) {
+    match run(cli.command, cli.log_format) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e:#}");
@@ -111,11 +116,11 @@ fn main() -> ExitCode {
     }
 }
 
-fn run(command: Command) -> anyhow::Result<()> {
+fn run(command: Command, log: LogFormat) -> anyhow::Result<()> {
     match command {
         Command::Run { scene, out } | Command::Simulate { scene, out } => {
             let loaded = scene::load(&scene.scene, &scene.sets)?;
-            simulate_stage(&loaded, &out)
+            simulate_stage(&loaded, &out, log)
         }
         Command::Status { dir } => cache::status(&dir),
         Command::Verify { dir } => cache::verify(&dir),
@@ -135,51 +140,22 @@ fn run(command: Command) -> anyhow::Result<()> {
     }
 }
 
-fn simulate_stage(loaded: &scene::LoadedScene, out: &Path) -> anyhow::Result<()> {
+fn simulate_stage(loaded: &scene::LoadedScene, out: &Path, log: LogFormat) -> anyhow::Result<()> {
     let s = &loaded.scene.simulation;
-    eprintln!(
-        "[simulate] {} with {}, {} s at {} fps",
-        loaded.name,
-        s.solver.name(),
-        s.end_time,
-        s.fps
-    );
-    let summary = simulate::run(loaded, out, |p| {
-        let n = p.steps.len().max(1) as f64;
-        let dt = p.steps.iter().map(|s| s.dt).sum::<f64>() / n;
-        let it = p
-            .steps
-            .iter()
-            .map(|s| s.pressure.iterations as f64)
-            .sum::<f64>()
-            / n;
-        let itv = p
-            .steps
-            .iter()
-            .map(|s| s.divergence.iterations as f64)
-            .sum::<f64>()
-            / n;
-        let err = p
-            .steps
-            .iter()
-            .map(|s| s.pressure.avg_density_error)
-            .sum::<f64>()
-            / n
-            * 100.0;
+    if log == LogFormat::Text {
         eprintln!(
-            "[simulate] frame {:>4}/{} t = {:.3} s  {:>3} steps  Δt {:.3} ms  iterations {:.1} + {:.1}  density error {:.4} %  {:.1} s",
-            p.frame,
-            p.frames,
-            p.time,
-            p.steps.len(),
-            dt * 1e3,
-            it,
-            itv,
-            err,
-            p.wall_seconds
+            "[simulate] {} with {}, {} s at {} fps",
+            loaded.name,
+            s.solver.name(),
+            s.end_time,
+            s.fps
         );
-    })?;
-    println!(
+    }
+    let mut reporter = Reporter::new(simulate::STAGE, log);
+    let summary = simulate::run(loaded, out, |p| reporter.frame(p));
+    reporter.finish();
+    let summary = summary?;
+    let line = format!(
         "{} fluid and {} boundary particles, {} steps, {} frames ({} from the cache) in {} ({:.1} s)",
         summary.fluid_particles,
         summary.boundary_particles,
@@ -189,6 +165,14 @@ fn simulate_stage(loaded: &scene::LoadedScene, out: &Path) -> anyhow::Result<()>
         summary.dir.display(),
         summary.wall_seconds
     );
+    let text = match log {
+        LogFormat::Text => line,
+        LogFormat::Json => {
+            serde_json::json!({ "stage": simulate::STAGE, "done": line }).to_string()
+        }
+    };
+    // A closed pipe (`| head`) is not an error of the run.
+    let _ = writeln!(std::io::stdout(), "{text}");
     Ok(())
 }
 

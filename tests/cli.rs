@@ -294,3 +294,27 @@ fn check_prints_the_resolved_scene_with_overrides() {
         assert!(help.contains(sub), "--help lists {sub}");
     }
 }
+
+#[test]
+fn json_log_has_one_object_per_frame() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = write_scene(tmp.path(), SMALL);
+    let o = run(hysph()
+        .args(["--log-format", "json", "run"])
+        .arg(&scene)
+        .arg("--out")
+        .arg(tmp.path().join("out")));
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let lines: Vec<serde_json::Value> = String::from_utf8_lossy(&o.stdout)
+        .lines()
+        .map(|l| serde_json::from_str(l).expect("every line is JSON"))
+        .collect();
+    assert_eq!(lines.len(), 8, "7 frames and the summary");
+    for (i, l) in lines[..7].iter().enumerate() {
+        assert_eq!(l["stage"], "sim");
+        assert_eq!(l["frame"], i + 1);
+        assert_eq!(l["frames"], 7);
+        assert!(l["dt_ms"].as_f64().unwrap() >= 0.0 && l["density_iterations"].is_number());
+    }
+    assert!(lines[7]["done"].as_str().unwrap().contains("7 frames"));
+}

@@ -10,15 +10,29 @@ use std::fs;
 fn frame_hashes(threads: &str) -> String {
     let tmp = tempfile::tempdir().unwrap();
     let scene = common::root().join("tests/golden/tiny.toml");
-    let o = run(hysph().env("RAYON_NUM_THREADS", threads).arg("run").arg(&scene).arg("--out").arg(tmp.path()));
+    let o = run(hysph()
+        .env("RAYON_NUM_THREADS", threads)
+        .arg("run")
+        .arg(&scene)
+        .arg("--out")
+        .arg(tmp.path()));
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let manifest: serde_json::Value =
-        serde_json::from_str(&fs::read_to_string(tmp.path().join("tiny/sim/manifest.json")).unwrap()).unwrap();
+    let manifest: serde_json::Value = serde_json::from_str(
+        &fs::read_to_string(tmp.path().join("tiny/sim/manifest.json")).unwrap(),
+    )
+    .unwrap();
     manifest["frames"]
         .as_array()
         .unwrap()
         .iter()
-        .map(|f| format!("{} {} {}\n", f["file"].as_str().unwrap(), f["bytes"], f["blake3"].as_str().unwrap()))
+        .map(|f| {
+            format!(
+                "{} {} {}\n",
+                f["file"].as_str().unwrap(),
+                f["bytes"],
+                f["blake3"].as_str().unwrap()
+            )
+        })
         .collect()
 }
 
@@ -29,8 +43,16 @@ fn frame_checksums_match_the_golden_file() {
     if std::env::var("HYSPH_BLESS").is_ok() {
         fs::write(&golden, &one).unwrap();
     }
-    let expected = fs::read_to_string(&golden).expect("tests/golden/tiny.hashes (HYSPH_BLESS=1 makes it)");
+    let expected =
+        fs::read_to_string(&golden).expect("tests/golden/tiny.hashes (HYSPH_BLESS=1 makes it)");
     assert_eq!(one.lines().count(), 7);
-    assert_eq!(one, expected, "1 thread: frames differ from the golden checksums");
-    assert_eq!(frame_hashes("2"), expected, "2 threads: frames differ from the golden checksums");
+    assert_eq!(
+        one, expected,
+        "1 thread: frames differ from the golden checksums"
+    );
+    assert_eq!(
+        frame_hashes("2"),
+        expected,
+        "2 threads: frames differ from the golden checksums"
+    );
 }

@@ -4,4 +4,5 @@
 
 pub mod cache;
 pub mod manifest;
+pub mod progress;
 pub mod simulate;
