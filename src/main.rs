@@ -76,6 +76,14 @@ enum Command {
         #[command(flatten)]
         scene: SceneArgs,
     },
+    /// Run every scene and parameter variant of a jobs file (see docs/batch.md), each into its own cache folder.
+    Batch {
+        /// Jobs file (TOML).
+        jobs: PathBuf,
+        /// Cache root (default: the jobs file's `out`, else "out").
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Benchmark: run a dam break with each solver in one process, print the figures, write docs/benchmarks.md.
     Bench {
         /// Scene to run.
@@ -122,6 +130,7 @@ fn run(command: Command, log: LogFormat) -> anyhow::Result<()> {
             let loaded = scene::load(&scene.scene, &scene.sets)?;
             simulate_stage(&loaded, &out, log)
         }
+        Command::Batch { jobs, out } => batch_command(&jobs, out.as_deref(), log),
         Command::Status { dir } => cache::status(&dir),
         Command::Verify { dir } => cache::verify(&dir),
         Command::Clean { dir, stage } => cache::clean(&dir, stage.as_deref()),
@@ -173,6 +182,35 @@ fn simulate_stage(loaded: &scene::LoadedScene, out: &Path, log: LogFormat) -> an
     };
     // A closed pipe (`| head`) is not an error of the run.
     let _ = writeln!(std::io::stdout(), "{text}");
+    Ok(())
+}
+
+fn batch_command(jobs: &Path, out: Option<&Path>, log: LogFormat) -> anyhow::Result<()> {
+    let batch = hysph::pipeline::batch::load(jobs, out)?;
+    let n = batch.variants.len();
+    let mut failed = Vec::new();
+    for (k, v) in batch.variants.iter().enumerate() {
+        if log == LogFormat::Text {
+            eprintln!(
+                "[batch] {}/{n}: {} ({} {})",
+                k + 1,
+                v.scene.name,
+                v.file.display(),
+                v.sets.join(" ")
+            );
+        }
+        if let Err(e) = simulate_stage(&v.scene, &batch.out, log) {
+            eprintln!("[batch] {} failed: {e:#}", v.scene.name);
+            failed.push(v.scene.name.clone());
+        }
+    }
+    anyhow::ensure!(
+        failed.is_empty(),
+        "{} of {n} variants failed: {}",
+        failed.len(),
+        failed.join(", ")
+    );
+    eprintln!("[batch] {n} variants done in {}", batch.out.display());
     Ok(())
 }
 

@@ -2,6 +2,7 @@
 //! writes its own cache folder with a manifest (DESIGN.md). So far: the simulation stage, and the cache
 //! commands status, verify and clean.
 
+pub mod batch;
 pub mod cache;
 pub mod manifest;
 pub mod progress;
