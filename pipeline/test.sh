@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
-# The whole test suite, as CI runs it: system packages, formatting, lints, then every test in the release
-# profile (the physics tests are slow without optimisation).
+# The whole test suite, as CI runs it: system packages (Python's plyfile; Slurm and munge for the farm test),
+# formatting, lints, then every test in the release profile (the physics tests are slow without optimisation).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash pipeline/setup.sh
+# The farm test submits jobs to a real single-node Slurm on localhost.
+if [ "$(id -u)" = "0" ]; then bash pipeline/slurm/local-cluster.sh; else sudo bash pipeline/slurm/local-cluster.sh; fi
 cargo fmt --all -- --check
 cargo clippy --release --all-targets -- -D warnings
 cargo test --release

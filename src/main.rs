@@ -84,6 +84,11 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Render-farm scripts for a jobs file.
+    Farm {
+        #[command(subcommand)]
+        farm: Farm,
+    },
     /// Benchmark: run a dam break with each solver in one process, print the figures, write docs/benchmarks.md.
     Bench {
         /// Scene to run.
@@ -101,6 +106,28 @@ enum Command {
         /// More overrides for every run.
         #[arg(long = "set", value_name = "KEY=VALUE")]
         sets: Vec<String>,
+    },
+}
+
+#[derive(Subcommand)]
+enum Farm {
+    /// sbatch scripts: one requeueable simulation job per variant, and submit.sh chaining the stages.
+    Slurm {
+        /// Jobs file (TOML), as for `hysph batch`.
+        jobs: PathBuf,
+        /// Cache root the jobs write to (default: the jobs file's `out`, else "out").
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Where the scripts go (default: OUT/slurm).
+        #[arg(long)]
+        scripts: Option<PathBuf>,
+        #[arg(long, default_value_t = 2)]
+        cpus_per_task: u32,
+        #[arg(long)]
+        partition: Option<String>,
+        /// Slurm time limit, e.g. 12:00:00.
+        #[arg(long)]
+        time: Option<String>,
     },
 }
 
@@ -131,6 +158,30 @@ fn run(command: Command, log: LogFormat) -> anyhow::Result<()> {
             simulate_stage(&loaded, &out, log)
         }
         Command::Batch { jobs, out } => batch_command(&jobs, out.as_deref(), log),
+        Command::Farm {
+            farm:
+                Farm::Slurm {
+                    jobs,
+                    out,
+                    scripts,
+                    cpus_per_task,
+                    partition,
+                    time,
+                },
+        } => {
+            let batch = hysph::pipeline::batch::load(&jobs, out.as_deref())?;
+            let scripts = scripts.unwrap_or_else(|| batch.out.join("slurm"));
+            let exe = std::env::current_exe()?;
+            let opt = hysph::pipeline::farm::SlurmOptions {
+                cpus_per_task,
+                partition,
+                time_limit: time,
+            };
+            for f in hysph::pipeline::farm::write_slurm(&batch, &exe, &scripts, &opt)? {
+                println!("wrote {}", f.display());
+            }
+            Ok(())
+        }
         Command::Status { dir } => cache::status(&dir),
         Command::Verify { dir } => cache::verify(&dir),
         Command::Clean { dir, stage } => cache::clean(&dir, stage.as_deref()),

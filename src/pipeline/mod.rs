@@ -4,6 +4,7 @@
 
 pub mod batch;
 pub mod cache;
+pub mod farm;
 pub mod manifest;
 pub mod progress;
 pub mod simulate;

@@ -1,0 +1,95 @@
+//! `hysph farm slurm` against a real Slurm: the generated scripts are submitted to the single-node cluster
+//! that pipeline/slurm/local-cluster.sh starts on localhost (pipeline/test.sh and CI run it first), and the
+//! caches the jobs leave are complete and verify.
+
+mod common;
+use common::{hysph, run};
+use std::fs;
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+#[test]
+fn farm_scripts_run_on_a_real_slurm() {
+    let up = Command::new("sinfo").args(["-h", "-o", "%T"]).output();
+    let up = up.map(|o| {
+        String::from_utf8_lossy(&o.stdout).contains("idle")
+            || String::from_utf8_lossy(&o.stdout).contains("mixed")
+    });
+    assert!(
+        up.unwrap_or(false),
+        "no Slurm cluster answers; start one with `bash pipeline/slurm/local-cluster.sh` (root), as pipeline/test.sh does"
+    );
+    let tmp = tempfile::tempdir().unwrap();
+    let golden = common::root().join("tests/golden/tiny.toml");
+    let jobs = tmp.path().join("jobs.toml");
+    fs::write(
+        &jobs,
+        format!(
+            "out = \"cache\"\n[[job]]\nscene = \"{}\"\nset = [\"simulation.end_time=0.1\"]\n[job.vary]\n\"simulation.solver\" = [\"hysph\", \"dfsph\"]\n",
+            golden.display()
+        ),
+    )
+    .unwrap();
+    let o = run(hysph()
+        .args(["farm", "slurm"])
+        .arg(&jobs)
+        .args(["--cpus-per-task", "1"]));
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let scripts = tmp.path().join("cache/slurm");
+    let job = fs::read_to_string(scripts.join("sim_tiny-solver_dfsph.sbatch")).unwrap();
+    assert!(
+        job.contains("#SBATCH --requeue") && job.contains("'simulation.solver=\"dfsph\"'"),
+        "{job}"
+    );
+
+    let submit = Command::new("bash")
+        .arg(scripts.join("submit.sh"))
+        .output()
+        .unwrap();
+    assert!(
+        submit.status.success(),
+        "{}",
+        String::from_utf8_lossy(&submit.stderr)
+    );
+    let said = String::from_utf8_lossy(&submit.stdout).into_owned();
+    assert_eq!(said.matches("simulation job").count(), 2, "{said}");
+
+    let manifests = ["tiny-solver_hysph", "tiny-solver_dfsph"]
+        .map(|n| tmp.path().join(format!("cache/{n}/sim/manifest.json")));
+    let start = Instant::now();
+    loop {
+        let done = manifests.iter().all(|m| {
+            fs::read_to_string(m)
+                .ok()
+                .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+                .is_some_and(|v| v["complete"] == true)
+        });
+        if done {
+            break;
+        }
+        let logs: Vec<String> = fs::read_dir(scripts.join("logs"))
+            .map(|d| {
+                d.filter_map(|e| e.ok())
+                    .map(|e| fs::read_to_string(e.path()).unwrap_or_default())
+                    .collect()
+            })
+            .unwrap_or_default();
+        assert!(
+            start.elapsed() < Duration::from_secs(120),
+            "jobs did not finish in 120 s; submit said {said}; logs: {logs:?}"
+        );
+        std::thread::sleep(Duration::from_millis(300));
+    }
+    let v = run(hysph().arg("verify").arg(tmp.path().join("cache")));
+    assert!(v.status.success(), "{}", String::from_utf8_lossy(&v.stdout));
+    // The job logs are the JSON lines of --log-format json.
+    let log = fs::read_dir(scripts.join("logs"))
+        .unwrap()
+        .next()
+        .unwrap()
+        .unwrap()
+        .path();
+    let first = fs::read_to_string(&log).unwrap();
+    let line: serde_json::Value = serde_json::from_str(first.lines().next().unwrap()).unwrap();
+    assert_eq!(line["stage"], "sim");
+}
