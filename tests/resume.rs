@@ -183,3 +183,56 @@ fn unchanged_scenes_come_from_the_cache_and_changed_ones_keep_the_old_bake() {
         String::from_utf8_lossy(&st.stdout)
     );
 }
+
+#[test]
+fn only_the_stages_a_change_touches_run_again() {
+    let (tmp, scene) = setup();
+    let out = tmp.path().join("out");
+    let base = ["simulation.end_time=0.3"];
+    simulate(&scene, &out, &base);
+    let fluid = out.join("small/import/fluid.bin");
+    let mtime = |p: &Path| fs::metadata(p).unwrap().modified().unwrap();
+    let imported = mtime(&fluid);
+    let aside = |stage: &str| {
+        fs::read_dir(out.join("small"))
+            .unwrap()
+            .filter(|e| {
+                e.as_ref()
+                    .unwrap()
+                    .file_name()
+                    .to_string_lossy()
+                    .starts_with(&format!("{stage}@"))
+            })
+            .count()
+    };
+
+    // A simulation parameter: the import stays, the simulation is made again.
+    std::thread::sleep(Duration::from_millis(20));
+    let o = simulate(
+        &scene,
+        &out,
+        &["simulation.end_time=0.3", "simulation.gravity=[0, -5, 0]"],
+    );
+    assert!(String::from_utf8_lossy(&o.stdout).contains("(0 from the cache)"));
+    assert_eq!(mtime(&fluid), imported, "the import stage ran again");
+    assert_eq!((aside("import"), aside("sim")), (0, 1));
+
+    // A sampling parameter: both stages are made again.
+    simulate(
+        &scene,
+        &out,
+        &[
+            "simulation.end_time=0.3",
+            "simulation.particle_radius=0.025",
+        ],
+    );
+    assert_ne!(mtime(&fluid), imported);
+    assert_eq!((aside("import"), aside("sim")), (1, 2));
+    let st = run(hysph().arg("status").arg(&out));
+    let text = String::from_utf8_lossy(&st.stdout);
+    assert!(
+        text.contains("import     cached, valid: 2/2 files")
+            && text.contains("sim        cached, valid: 10/10 frames"),
+        "{text}"
+    );
+}

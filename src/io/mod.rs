@@ -1,7 +1,8 @@
 //! File I/O, no physics (DESIGN.md): atomic writes, PLY particle frames, the per-step stats table,
-//! checkpoints.
+//! checkpoints, the import stage's particle files.
 
 pub mod atomic;
 pub mod checkpoint;
+pub mod particles;
 pub mod ply;
 pub mod stats;

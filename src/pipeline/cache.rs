@@ -17,7 +17,7 @@ fn scene_dirs(root: &Path) -> anyhow::Result<Vec<PathBuf>> {
 }
 
 /// The stages the tool has, in pipeline order.
-const STAGES: [&str; 1] = [simulate::STAGE];
+const STAGES: [&str; 2] = [super::import::STAGE, simulate::STAGE];
 
 /// One stage's state, as `status` prints it.
 fn stage_state(scene_dir: &Path, stage: &str) -> String {
@@ -29,8 +29,12 @@ fn stage_state(scene_dir: &Path, stage: &str) -> String {
             "missing".into()
         };
     };
+    let key = |s: &scene::LoadedScene| match stage {
+        simulate::STAGE => simulate::cache_key(s),
+        _ => super::import::cache_key(s),
+    };
     let current = scene::load(&scene_dir.join("scene.resolved.toml"), &[])
-        .map(|s| simulate::cache_key(&s))
+        .map(|s| key(&s))
         .ok();
     let bad = m.verify(&dir);
     let what = if current.as_deref() != Some(m.key.as_str()) {
@@ -45,12 +49,16 @@ fn stage_state(scene_dir: &Path, stage: &str) -> String {
     } else {
         "partial, valid so far".to_string()
     };
-    format!(
-        "{what}: {}/{} frames, {} checkpoints",
-        m.frames.len(),
-        m.frames_total,
-        m.checkpoints.len()
-    )
+    if stage == simulate::STAGE {
+        format!(
+            "{what}: {}/{} frames, {} checkpoints",
+            m.frames.len(),
+            m.frames_total,
+            m.checkpoints.len()
+        )
+    } else {
+        format!("{what}: {}/{} files", m.frames.len(), m.frames_total)
+    }
 }
 
 pub fn status(root: &Path) -> anyhow::Result<()> {

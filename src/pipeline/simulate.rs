@@ -53,8 +53,8 @@ fn checkpoint_name(frame: usize) -> String {
     format!("checkpoints/checkpoint_{frame:04}.bin")
 }
 
-/// The stage's cache key: BLAKE3 of the tool version and the resolved scene, without the name (a folder
-/// label) and the checkpoint interval (which does not change the frames).
+/// The stage's cache key: BLAKE3 of the tool version, the import stage's key and the resolved scene,
+/// without the name (a folder label) and the checkpoint interval (which does not change the frames).
 pub fn cache_key(scene: &LoadedScene) -> String {
     let mut s = scene.scene.clone();
     s.name = None;
@@ -144,6 +144,26 @@ fn plan(dir: &Path, key: &str, frames: usize) -> anyhow::Result<Resume> {
     }
 }
 
+/// Moves a stage folder made with another key to `<stage>@<first 8 hex of that key>/` beside it (replacing
+/// an older one of that name), so a changed parameter never throws away a bake; `hysph clean` removes it.
+pub fn set_aside(dir: &Path, old_key: &str) -> anyhow::Result<()> {
+    let stage = dir
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let aside = dir.with_file_name(format!("{stage}@{}", &old_key[..8.min(old_key.len())]));
+    if aside.exists() {
+        std::fs::remove_dir_all(&aside)?;
+    }
+    std::fs::rename(dir, &aside)
+        .with_context(|| format!("cannot move the old cache to {}", aside.display()))?;
+    eprintln!(
+        "[{stage}] the scene changed: previous cache kept in {}",
+        aside.display()
+    );
+    Ok(())
+}
+
 /// Runs (or resumes) the simulation of `scene`, writing into `out/<scene name>/`.
 pub fn run(
     scene: &LoadedScene,
@@ -174,7 +194,8 @@ pub fn run(
     })?;
 
     let start = Instant::now();
-    let mut sim = scene.build();
+    let imported = super::import::ensure(scene, out)?;
+    let mut sim = scene.build_from(imported.particles);
     let (fluid_particles, boundary_particles) = (sim.fluid.len(), sim.space.boundary.x.len());
     let stats_path = dir.join("stats.csv");
     let mut csv = String::from(stats::HEADER);

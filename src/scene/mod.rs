@@ -77,6 +77,16 @@ fn parse_path(s: &str) -> Option<KeyPath> {
     (!segs.is_empty()).then_some(KeyPath(segs))
 }
 
+/// The particles of a scene at t = 0, in scene order: what the import stage writes.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Prepared {
+    pub fluid_x: Vec<Vec3A>,
+    pub fluid_v: Vec<Vec3A>,
+    pub boundary_x: Vec<Vec3A>,
+    /// Volume of the lattice cell each boundary particle stands for, m³.
+    pub boundary_cell: Vec<f32>,
+}
+
 /// A loaded, validated scene with every default filled in.
 #[derive(Clone, Debug)]
 pub struct LoadedScene {
@@ -489,11 +499,32 @@ impl LoadedScene {
         }
     }
 
+    /// Samples the scene's particles (the import stage's work).
+    pub fn prepare(&self) -> Prepared {
+        let (fluid_x, fluid_v) = sampling::fluid_particles(&self.scene);
+        let (boundary_x, boundary_cell) = sampling::boundary_particles(&self.scene);
+        Prepared {
+            fluid_x,
+            fluid_v,
+            boundary_x,
+            boundary_cell,
+        }
+    }
+
+    /// The simulation at t = 0 from prepared particles.
+    pub fn build_from(&self, p: Prepared) -> crate::sph::Simulation {
+        crate::sph::Simulation::new(
+            self.sim_config(),
+            p.fluid_x,
+            p.fluid_v,
+            p.boundary_x,
+            &p.boundary_cell,
+        )
+    }
+
     /// The simulation at t = 0: fluid particles, velocities and boundary particles.
     pub fn build(&self) -> crate::sph::Simulation {
-        let (x, v) = sampling::fluid_particles(&self.scene);
-        let (b, cell) = sampling::boundary_particles(&self.scene);
-        crate::sph::Simulation::new(self.sim_config(), x, v, b, &cell)
+        self.build_from(self.prepare())
     }
 }
 

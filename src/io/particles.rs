@@ -1,0 +1,94 @@
+//! The import stage's particle files: `fluid.bin` (positions and velocities) and `boundary.bin` (positions
+//! and lattice-cell volumes), little-endian float32 behind a magic and a count.
+
+use super::atomic;
+use crate::scene::Prepared;
+use glam::Vec3A;
+use std::io::{self, Write};
+use std::path::Path;
+
+const FLUID: &[u8; 8] = b"HYSPHFL1";
+const BOUNDARY: &[u8; 8] = b"HYSPHBD1";
+
+fn write_file(
+    path: &Path,
+    magic: &[u8; 8],
+    n: usize,
+    floats: impl Iterator<Item = f32>,
+) -> io::Result<()> {
+    atomic::write_with(path, |w| {
+        w.write_all(magic)?;
+        w.write_all(&(n as u64).to_le_bytes())?;
+        for f in floats {
+            w.write_all(&f.to_le_bytes())?;
+        }
+        Ok(())
+    })
+}
+
+/// Writes `fluid.bin` and `boundary.bin` into `dir`.
+pub fn write(dir: &Path, p: &Prepared) -> io::Result<()> {
+    let fluid = p
+        .fluid_x
+        .iter()
+        .zip(&p.fluid_v)
+        .flat_map(|(x, v)| [x.x, x.y, x.z, v.x, v.y, v.z]);
+    write_file(&dir.join("fluid.bin"), FLUID, p.fluid_x.len(), fluid)?;
+    let boundary = p
+        .boundary_x
+        .iter()
+        .zip(&p.boundary_cell)
+        .flat_map(|(x, c)| [x.x, x.y, x.z, *c]);
+    write_file(
+        &dir.join("boundary.bin"),
+        BOUNDARY,
+        p.boundary_x.len(),
+        boundary,
+    )
+}
+
+fn read_file(path: &Path, magic: &[u8; 8], per: usize) -> io::Result<Vec<f32>> {
+    let bytes = std::fs::read(path)?;
+    let bad = |what: String| {
+        io::Error::new(
+            io::ErrorKind::InvalidData,
+            format!("{}: {what}", path.display()),
+        )
+    };
+    if bytes.len() < 16 || &bytes[..8] != magic {
+        return Err(bad("not a hysph particle file".into()));
+    }
+    let n = u64::from_le_bytes(bytes[8..16].try_into().unwrap()) as usize;
+    if bytes.len() != 16 + 4 * per * n {
+        return Err(bad(format!(
+            "{} bytes, expected {} for {n} particles (truncated?)",
+            bytes.len(),
+            16 + 4 * per * n
+        )));
+    }
+    Ok(bytes[16..]
+        .chunks_exact(4)
+        .map(|c| f32::from_le_bytes(c.try_into().unwrap()))
+        .collect())
+}
+
+/// Reads what [`write`] wrote.
+pub fn read(dir: &Path) -> io::Result<Prepared> {
+    let f = read_file(&dir.join("fluid.bin"), FLUID, 6)?;
+    let b = read_file(&dir.join("boundary.bin"), BOUNDARY, 4)?;
+    Ok(Prepared {
+        fluid_x: f
+            .chunks_exact(6)
+            .map(|c| Vec3A::new(c[0], c[1], c[2]))
+            .collect(),
+        fluid_v: f
+            .chunks_exact(6)
+            .map(|c| Vec3A::new(c[3], c[4], c[5]))
+            .collect(),
+        boundary_x: b
+            .chunks_exact(4)
+            .map(|c| Vec3A::new(c[0], c[1], c[2]))
+            .collect(),
+        boundary_cell: b.chunks_exact(4).map(|c| c[3]).collect(),
+    })
+}
