@@ -161,58 +161,68 @@ impl<'a> Pairs<'a> {
         }
     }
 
-    /// (Dρ_i/Dt) / ρ_0 = Σ_j V_j (u_i − u_j)·∇W_ij + Σ_b V_b u_i·∇W_ib  (Eq. 11; static boundaries), for a
-    /// velocity field `u`.
-    pub fn density_rate(&self, at: At, u: &[Vec3A], out: &mut [f32]) {
+    /// The one neighbour loop of every gradient sum: out_i = finish(i, Σ_j fluid(i, j, x_ij, ∇W_ij),
+    /// Σ_b boundary(i, b, x_ib, ∇W_ib)), summed in list order, with cached gradients where `at` allows.
+    #[inline(always)]
+    fn gradient_sum<T>(
+        &self,
+        at: At,
+        out: &mut [T],
+        fluid: impl Fn(usize, usize, Vec3A, Vec3A) -> T + Sync,
+        boundary: impl Fn(usize, usize, Vec3A, Vec3A) -> T + Sync,
+        finish: impl Fn(usize, T, T) -> T + Sync,
+    ) where
+        T: Copy + Default + Send + std::ops::Add<Output = T>,
+    {
         let (x, cache) = self.resolve(at);
-        out.par_iter_mut().enumerate().for_each(|(i, d)| {
-            let (xi, ui) = (x[i], u[i]);
+        out.par_iter_mut().enumerate().for_each(|(i, out)| {
+            let xi = x[i];
             let (o, ob) = (
                 self.fluid.offsets[i] as usize,
                 self.boundary_lists.offsets[i] as usize,
             );
-            let mut s = 0.0;
+            let mut acc = T::default();
             for (k, &j) in self.fluid.of(i).iter().enumerate() {
                 let j = j as usize;
-                s += (ui - u[j]).dot(self.grad(cache.map(|c| c.fluid[o + k]), xi - x[j]));
+                let xij = xi - x[j];
+                acc = acc + fluid(i, j, xij, self.grad(cache.map(|c| c.fluid[o + k]), xij));
             }
-            let mut sb = 0.0;
+            let mut accb = T::default();
             for (k, &b) in self.boundary_lists.of(i).iter().enumerate() {
                 let b = b as usize;
-                let g = self.grad(cache.map(|c| c.boundary[ob + k]), xi - self.boundary.x[b]);
-                sb += self.boundary.volume[b] * ui.dot(g);
+                let xib = xi - self.boundary.x[b];
+                accb =
+                    accb + boundary(i, b, xib, self.grad(cache.map(|c| c.boundary[ob + k]), xib));
             }
-            *d = self.volume * s + sb;
+            *out = finish(i, acc, accb);
         });
+    }
+
+    /// (Dρ_i/Dt) / ρ_0 = Σ_j V_j (u_i − u_j)·∇W_ij + Σ_b V_b u_i·∇W_ib  (Eq. 11; static boundaries), for a
+    /// velocity field `u`.
+    pub fn density_rate(&self, at: At, u: &[Vec3A], out: &mut [f32]) {
+        let vb = &self.boundary.volume;
+        self.gradient_sum(
+            at,
+            out,
+            |i, j, _, g| (u[i] - u[j]).dot(g),
+            |i, b, _, g| vb[b] * u[i].dot(g),
+            |_, s, sb| self.volume * s + sb,
+        );
     }
 
     /// Σ_j V_j (v_ij·x_ij)/(|x_ij|² + 0.01h²) ∇W_ij + Σ_b V_b (v_i·x_ib)/(|x_ib|² + 0.01h²) ∇W_ib, the sum of
     /// the explicit viscosity Laplacian (forces::viscosity).
     pub fn velocity_laplacian_sum(&self, at: At, v: &[Vec3A], out: &mut [Vec3A]) {
-        let (x, cache) = self.resolve(at);
         let eps = 0.01 * self.kernel.support() * self.kernel.support();
-        out.par_iter_mut().enumerate().for_each(|(i, l)| {
-            let (xi, vi) = (x[i], v[i]);
-            let (o, ob) = (
-                self.fluid.offsets[i] as usize,
-                self.boundary_lists.offsets[i] as usize,
-            );
-            let mut acc = Vec3A::ZERO;
-            for (k, &j) in self.fluid.of(i).iter().enumerate() {
-                let j = j as usize;
-                let xij = xi - x[j];
-                let g = self.grad(cache.map(|c| c.fluid[o + k]), xij);
-                acc += ((vi - v[j]).dot(xij) / (xij.length_squared() + eps)) * g;
-            }
-            let mut accb = Vec3A::ZERO;
-            for (k, &b) in self.boundary_lists.of(i).iter().enumerate() {
-                let b = b as usize;
-                let xib = xi - self.boundary.x[b];
-                let g = self.grad(cache.map(|c| c.boundary[ob + k]), xib);
-                accb += (self.boundary.volume[b] * vi.dot(xib) / (xib.length_squared() + eps)) * g;
-            }
-            *l = self.volume * acc + accb;
-        });
+        let vb = &self.boundary.volume;
+        self.gradient_sum(
+            at,
+            out,
+            |i, j, x, g| ((v[i] - v[j]).dot(x) / (x.length_squared() + eps)) * g,
+            |i, b, x, g| (vb[b] * v[i].dot(x) / (x.length_squared() + eps)) * g,
+            |_, acc, accb| self.volume * acc + accb,
+        );
     }
 
     /// ∇W for x_ij from a cached factor, or computed.
@@ -228,26 +238,14 @@ impl<'a> Pairs<'a> {
     /// (s = κ), Eq. 20 (s = λ) and the WCSPH force (s = p/ρ²). Pairwise antisymmetric, so Σ_i g_i over the
     /// fluid is zero up to boundary terms: momentum is conserved.
     pub fn symmetric_gradient(&self, at: At, s: &[f32], out: &mut [Vec3A]) {
-        let (x, cache) = self.resolve(at);
-        out.par_iter_mut().enumerate().for_each(|(i, g)| {
-            let (xi, si) = (x[i], s[i]);
-            let (o, ob) = (
-                self.fluid.offsets[i] as usize,
-                self.boundary_lists.offsets[i] as usize,
-            );
-            let mut acc = Vec3A::ZERO;
-            for (k, &j) in self.fluid.of(i).iter().enumerate() {
-                let j = j as usize;
-                acc += (si + s[j]) * self.grad(cache.map(|c| c.fluid[o + k]), xi - x[j]);
-            }
-            let mut accb = Vec3A::ZERO;
-            for (k, &b) in self.boundary_lists.of(i).iter().enumerate() {
-                let b = b as usize;
-                accb += self.boundary.volume[b]
-                    * self.grad(cache.map(|c| c.boundary[ob + k]), xi - self.boundary.x[b]);
-            }
-            *g = self.volume * acc + si * accb;
-        });
+        let vb = &self.boundary.volume;
+        self.gradient_sum(
+            at,
+            out,
+            |i, j, _, g| (s[i] + s[j]) * g,
+            |_, b, _, g| vb[b] * g,
+            |i, acc, accb| self.volume * acc + s[i] * accb,
+        );
     }
 }
 
