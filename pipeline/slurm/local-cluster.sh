@@ -42,9 +42,19 @@ MpiDefault=none
 NodeName=${node} NodeAddr=127.0.0.1 CPUs=${cpus} State=UNKNOWN
 PartitionName=local Nodes=${node} Default=YES MaxTime=INFINITE State=UP
 CONF
-pgrep -x munged >/dev/null || runuser -u munge -- /usr/sbin/munged
-pgrep -x slurmctld >/dev/null || slurmctld
-pgrep -x slurmd >/dev/null || slurmd
+# Start each daemon unless it answers (a process that is only still exiting does not count).
+if ! munge -n </dev/null 2>/dev/null | unmunge >/dev/null 2>&1; then
+  runuser -u munge -- /usr/sbin/munged --force
+  for _ in $(seq 1 20); do munge -n </dev/null 2>/dev/null | unmunge >/dev/null 2>&1 && break; sleep 0.5; done
+fi
+if ! scontrol ping 2>/dev/null | grep -q 'is UP'; then
+  slurmctld
+  for _ in $(seq 1 20); do scontrol ping 2>/dev/null | grep -q 'is UP' && break; sleep 0.5; done
+fi
+if ! pgrep -x slurmd >/dev/null || ! scontrol show node "${node}" 2>/dev/null | grep -q 'SlurmdStartTime=[0-9]'; then
+  pkill -x slurmd 2>/dev/null || true
+  slurmd
+fi
 for _ in $(seq 1 60); do
   if sinfo -h -o '%T' 2>/dev/null | grep -Eq '^(idle|mixed|allocated)'; then
     echo "local-cluster: node ${node} up"
