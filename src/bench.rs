@@ -8,7 +8,7 @@ use std::fmt::Write;
 use std::time::Instant;
 
 /// The figures of one solver's run.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct SolverFigures {
     pub solver: String,
     pub particles: usize,
@@ -39,7 +39,8 @@ pub fn peak_memory_mb() -> Option<f64> {
     Some(kb / 1024.0)
 }
 
-/// Resets the peak-memory mark (Linux: `5` into /proc/self/clear_refs), so each solver is measured alone.
+/// Resets the peak-memory mark (Linux: `5` into /proc/self/clear_refs). `hysph bench` runs each solver in
+/// a child process of its own, so memory the allocator kept from an earlier run does not count.
 fn reset_peak_memory() {
     let _ = std::fs::write("/proc/self/clear_refs", "5");
 }

@@ -106,6 +106,9 @@ enum Command {
         /// More overrides for every run.
         #[arg(long = "set", value_name = "KEY=VALUE")]
         sets: Vec<String>,
+        /// Run the (single) solver here and print its figures as JSON (what each child of the bench does).
+        #[arg(long, hide = true)]
+        child: bool,
     },
 }
 
@@ -196,7 +199,11 @@ fn run(command: Command, log: LogFormat) -> anyhow::Result<()> {
             solvers,
             report,
             sets,
-        } => bench_command(&scene, end_time, &solvers, &report, &sets),
+            child,
+        } => match child {
+            true => bench_child(&scene, end_time, &solvers, &sets),
+            false => bench_command(&scene, end_time, &solvers, &report, &sets),
+        },
     }
 }
 
@@ -265,6 +272,32 @@ fn batch_command(jobs: &Path, out: Option<&Path>, log: LogFormat) -> anyhow::Res
     Ok(())
 }
 
+/// One solver's bench run in this process; prints its figures as JSON for the parent.
+fn bench_child(
+    scene: &Path,
+    end_time: f64,
+    solvers: &[String],
+    sets: &[String],
+) -> anyhow::Result<()> {
+    anyhow::ensure!(solvers.len() == 1, "--child runs exactly one solver");
+    let solver = &solvers[0];
+    let mut all = sets.to_vec();
+    all.push(format!("simulation.solver={solver}"));
+    all.push(format!("simulation.end_time={end_time}"));
+    let loaded = scene::load(scene, &all)?;
+    eprintln!("[bench] {} with {solver} for {end_time} s …", loaded.name);
+    let mut next = 0.1;
+    let f = bench::run_solver(&loaded, |st| {
+        if st.time >= next {
+            eprintln!("[bench]   t = {:.2} s, {} steps", st.time, st.step);
+            next += 0.1;
+        }
+    })
+    .with_context(|| format!("bench run with {solver}"))?;
+    println!("{}", serde_json::to_string(&f)?);
+    Ok(())
+}
+
 fn bench_command(
     scene: &Path,
     end_time: f64,
@@ -272,21 +305,25 @@ fn bench_command(
     report: &Path,
     sets: &[String],
 ) -> anyhow::Result<()> {
+    // Each solver in a child process of its own, one after the other: the same binary, scene and machine,
+    // and a peak-memory figure that no earlier run inflates.
+    let exe = std::env::current_exe()?;
     let mut figs = Vec::new();
     for solver in solvers {
-        let mut all = sets.to_vec();
-        all.push(format!("simulation.solver={solver}"));
-        all.push(format!("simulation.end_time={end_time}"));
-        let loaded = scene::load(scene, &all)?;
-        eprintln!("[bench] {} with {solver} for {end_time} s …", loaded.name);
-        let mut next = 0.1;
-        let f = bench::run_solver(&loaded, |st| {
-            if st.time >= next {
-                eprintln!("[bench]   t = {:.2} s, {} steps", st.time, st.step);
-                next += 0.1;
-            }
-        })
-        .with_context(|| format!("bench run with {solver}"))?;
+        let mut cmd = std::process::Command::new(&exe);
+        cmd.args(["bench", "--child", "--scene"]).arg(scene).args([
+            "--end-time",
+            &end_time.to_string(),
+            "--solvers",
+            solver,
+        ]);
+        for s in sets {
+            cmd.args(["--set", s]);
+        }
+        let out = cmd.stderr(std::process::Stdio::inherit()).output()?;
+        anyhow::ensure!(out.status.success(), "bench run with {solver} failed");
+        let f: bench::SolverFigures =
+            serde_json::from_slice(&out.stdout).context("bench child output")?;
         figs.push(f);
     }
     let lines = bench::figure_lines(&figs);
@@ -299,7 +336,7 @@ fn bench_command(
             .unwrap_or(1);
         let threads = rayon::current_num_threads();
         let mut md = String::new();
-        md.push_str("# Benchmarks\n\nWritten by `hysph bench`; re-run it to refresh. Ratios are measured in one run; absolute times\non shared machines are noisy.\n\n");
+        md.push_str("# Benchmarks\n\nWritten by `hysph bench`; re-run it to refresh. Ratios are measured in one run (each solver in a child\nprocess of its own, one after the other, so peak memory is its own); absolute times on shared machines\nare noisy.\n\n");
         md.push_str(&format!(
             "## Solvers: {} for {end_time} simulated seconds\n\nMachine: {cores} cores, {threads} worker threads. Settings as SPlisHSPlasH's defaults: CFL Δt = 0.4 · 0.5 · 2r / v_max,\nat most 5 ms; η_ρ = 0.01 %, η_div = 0.1 %; 2 to 100 iterations.\n\n",
             scene.display()

@@ -1,23 +1,30 @@
 //! Neighbour search on a uniform grid (DESIGN.md, with cells of half the support radius): particles are
 //! binned by a counting sort, positions are copied in cell order so a query scans contiguous memory, and
-//! the result is a flat CSR list. Lists are ordered (cells in z, y, x order, particles by index
+//! the result is a CSR list stored in blocks. Lists are ordered (cells in z, y, x order, particles by index
 //! inside a cell), so every neighbour sum is reproducible.
 
 use glam::Vec3A;
 use rayon::prelude::*;
 
-/// Neighbour lists in compressed sparse row form: the neighbours of i are `indices[offsets[i]..offsets[i+1]]`.
+/// Neighbour lists in compressed sparse row form, stored in blocks of [`CHUNK`] particles: the lists of
+/// particle i are pairs `offsets[i]..offsets[i+1]` (global pair numbers, which per-pair arrays such as the
+/// gradient cache use), kept in block i / CHUNK. Each block is filled by one parallel task in place, so the
+/// search needs no second copy of the lists and, after the first step, no allocation.
 #[derive(Clone, Debug, Default)]
 pub struct Csr {
     pub offsets: Vec<u32>,
-    pub indices: Vec<u32>,
+    blocks: Vec<Vec<u32>>,
+    /// Per block, the list length of each of its particles (scratch of the search).
+    counts: Vec<Vec<u32>>,
 }
 
 impl Csr {
     /// The neighbours of particle `i`.
     #[inline(always)]
     pub fn of(&self, i: usize) -> &[u32] {
-        &self.indices[self.offsets[i] as usize..self.offsets[i + 1] as usize]
+        let c = i / CHUNK;
+        let base = self.offsets[c * CHUNK];
+        &self.blocks[c][(self.offsets[i] - base) as usize..(self.offsets[i + 1] - base) as usize]
     }
 
     /// Number of particles the lists are for.
@@ -31,7 +38,7 @@ impl Csr {
 
     /// Total number of (i, j) pairs.
     pub fn pairs(&self) -> usize {
-        self.indices.len()
+        self.offsets.last().copied().unwrap_or(0) as usize
     }
 }
 
@@ -191,12 +198,16 @@ impl UniformGrid {
     /// Neighbour lists of `queries` among the binned points within `radius` (strictly closer). With
     /// `skip_self`, query i never lists point i (queries == points).
     pub fn neighbours(&self, queries: &[Vec3A], radius: f32, skip_self: bool, out: &mut Csr) {
-        let chunks: Vec<(Vec<u32>, Vec<u32>)> = queries
+        let n_blocks = queries.len().div_ceil(CHUNK);
+        out.blocks.resize_with(n_blocks, Vec::new);
+        out.counts.resize_with(n_blocks, Vec::new);
+        queries
             .par_chunks(CHUNK)
+            .zip(out.blocks.par_iter_mut().zip(out.counts.par_iter_mut()))
             .enumerate()
-            .map(|(ci, chunk)| {
-                let mut counts = Vec::with_capacity(chunk.len());
-                let mut idx: Vec<u32> = Vec::with_capacity(chunk.len() * 40);
+            .for_each(|(ci, (chunk, (idx, counts)))| {
+                idx.clear();
+                counts.clear();
                 let mut buf = vec![0u32; 256];
                 for (k, &p) in chunk.iter().enumerate() {
                     let i = (ci * CHUNK + k) as u32;
@@ -210,24 +221,20 @@ impl UniformGrid {
                         radius * radius,
                         if skip_self { i } else { u32::MAX },
                         &mut buf,
-                        &mut idx,
+                        idx,
                     );
                     counts.push((idx.len() - before) as u32);
                 }
-                (counts, idx)
-            })
-            .collect();
+            });
         out.offsets.clear();
         out.offsets.reserve(queries.len() + 1);
         out.offsets.push(0);
-        out.indices.clear();
         let mut total = 0u32;
-        for (counts, idx) in &chunks {
+        for counts in &out.counts {
             for &c in counts {
                 total += c;
                 out.offsets.push(total);
             }
-            out.indices.extend_from_slice(idx);
         }
     }
 }
