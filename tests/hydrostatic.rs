@@ -107,8 +107,8 @@ fn dfsph_holds_a_resting_column() {
 }
 
 /// Density should grow with depth (hydrostatic compression within the tolerance). It does not yet: the
-/// bottom layers come out 0.05–0.3 % under-dense (measured: dfsph 997.3, 999.3, 999.5, 999.8, 999.8 kg/m³
-/// bottom to top after 1.5 s). Kept as a failing, ignored test until the physics is fixed.
+/// bottom layer comes out under-dense (measured after 1.5 s, bottom to top: hysph 999.49, 999.98, 999.99,
+/// 1000.00, 999.98 kg/m³; dfsph earlier 997.3, 999.3, 999.5, 999.8, 999.8). Kept as a failing, ignored test until the physics is fixed.
 #[test]
 #[ignore = "known gap: bottom layers are under-dense, density does not grow with depth (docs/validation.md)"]
 fn density_grows_with_depth() {
@@ -125,8 +125,8 @@ fn density_grows_with_depth() {
     }
 }
 
-/// The column should also come to rest. It does not yet: after 1.5 s the mean speed is still 0.03 m/s
-/// (hysph) and 0.1 m/s (dfsph), noise from the lattice start that the solvers do not damp. Kept as a
+/// The column should also come to rest. It does not yet: after 1.5 s the mean speed is still 0.02 m/s
+/// (hysph) and 0.11 m/s (dfsph), noise from the lattice start that the solvers do not damp. Kept as a
 /// failing, ignored test until the physics is fixed (see docs/validation.md).
 #[test]
 #[ignore = "known gap: the resting column keeps 3-10 cm/s of noise (docs/validation.md)"]
