@@ -71,7 +71,10 @@ fn killed_runs_resume_to_identical_frames() {
     let out = tmp.path().join("out");
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
     let mut killed = 0;
-    for _ in 0..4 {
+    // Each attempt is killed at a random moment within the first quarter of a whole run's time, so the
+    // resumed runs (which have less left to do) are still interrupted; stop after three kills.
+    let quarter = (wall.as_millis() as u64 / 4).max(40);
+    for _ in 0..10 {
         let mut child = hysph()
             .arg("run")
             .arg(&scene)
@@ -80,14 +83,15 @@ fn killed_runs_resume_to_identical_frames() {
             .stderr(std::process::Stdio::null())
             .spawn()
             .unwrap();
-        std::thread::sleep(Duration::from_millis(
-            rng.gen_range(30..(wall.as_millis() as u64).max(60)),
-        ));
+        std::thread::sleep(Duration::from_millis(rng.gen_range(10..quarter)));
         if child.try_wait().unwrap().is_none() {
             child.kill().unwrap(); // SIGKILL
             killed += 1;
         }
         child.wait().unwrap();
+        if killed == 3 {
+            break;
+        }
     }
     assert!(
         killed >= 2,
