@@ -37,7 +37,7 @@ struct SceneArgs {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Run every stage of the pipeline for a scene (so far the simulation stage) into OUT/<scene name>/.
+    /// Run every stage of the pipeline for a scene (so far import and simulate) into OUT/<scene name>/.
     Run {
         #[command(flatten)]
         scene: SceneArgs,
@@ -45,7 +45,7 @@ enum Command {
         #[arg(long, default_value = "out")]
         out: PathBuf,
     },
-    /// Simulation stage: particle frames OUT/<scene>/sim/frame_0001.ply … (frame F at t = (F−1)/fps) and stats.csv.
+    /// Simulation stage (after import): frames OUT/<scene>/sim/frame_0001.ply … (frame F at t = (F−1)/fps), stats.csv, checkpoints.
     Simulate {
         #[command(flatten)]
         scene: SceneArgs,
@@ -76,7 +76,7 @@ enum Command {
         #[command(flatten)]
         scene: SceneArgs,
     },
-    /// Run every scene and parameter variant of a jobs file (see docs/batch.md), each into its own cache folder.
+    /// Run every scene and parameter variant of a jobs file (docs/pipeline.md), each into its own cache folder.
     Batch {
         /// Jobs file (TOML).
         jobs: PathBuf,
@@ -89,7 +89,7 @@ enum Command {
         #[command(subcommand)]
         farm: Farm,
     },
-    /// Benchmark: run a dam break with each solver in one process, print the figures, write docs/benchmarks.md.
+    /// Benchmark: run a dam break with each solver (each in a child process), print the figures, write docs/benchmarks.md.
     Bench {
         /// Scene to run.
         #[arg(long, default_value = "assets/scenes/dam_break_59k.toml")]
