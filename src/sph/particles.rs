@@ -13,9 +13,10 @@ pub struct Fluid {
     pub density: Vec<f32>,
     /// DFSPH factor α_i (Eq. 12 with the sign taken positive; volumes instead of masses, see docs/solvers.md).
     pub alpha: Vec<f32>,
-    /// Warm start of the constant-density solver: last step's summed stiffness κ_i.
+    /// Warm start of the density solve, in the running solver's own form: DFSPH's summed κ_i Δt², or
+    /// HYSPH's summed −λ_i / Δt² (one solver per run, and both are checkpointed).
     pub kappa: Vec<f32>,
-    /// Warm start of the divergence-free solver: last step's summed κ_i^v.
+    /// Warm start of the divergence-free solve: last step's summed κ_i^v Δt².
     pub kappa_v: Vec<f32>,
     pub id: Vec<u32>,
 }
