@@ -162,3 +162,173 @@ pub fn figure_lines(figs: &[SolverFigures]) -> Vec<String> {
     }
     lines
 }
+
+/// `hysph bench reconstruct`: one particle frame reconstructed by us and by the splashsurf CLI at equal
+/// cube size and smoothing length.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct SurfaceFigures {
+    pub frame: String,
+    pub particles: usize,
+    /// Best of the repeats: read the frame, reconstruct, write the PLY, ms.
+    pub ours_ms: f64,
+    pub ours_triangles: usize,
+    /// Every repeat wrote the same bytes.
+    pub ours_deterministic: bool,
+    pub ours_timings: crate::surface::Timings,
+    /// Best wall time of the splashsurf process (reads, reconstructs, writes), ms; None if not installed.
+    pub splashsurf_ms: Option<f64>,
+    pub splashsurf_triangles: Option<usize>,
+    pub splashsurf_deterministic: Option<bool>,
+}
+
+/// Times both reconstructions of `frame` (particle radius `radius`), `repeats` times each, writing into
+/// `work`.
+pub fn reconstruct_frame(
+    frame: &std::path::Path,
+    radius: f32,
+    p: &crate::surface::Parameters,
+    repeats: usize,
+    work: &std::path::Path,
+) -> anyhow::Result<SurfaceFigures> {
+    use anyhow::Context;
+    std::fs::create_dir_all(work)?;
+    let mut best = f64::INFINITY;
+    let mut hashes = Vec::new();
+    let (mut triangles, mut particles, mut timings) = (0, 0, Default::default());
+    for k in 0..repeats {
+        let out = work.join(format!("ours_{k}.ply"));
+        let t = Instant::now();
+        let f = crate::io::ply::read_particles(frame)?;
+        let (mesh, tm) = crate::surface::reconstruct_timed(&f.x, radius, p);
+        crate::io::mesh::write_ply(&out, &mesh, "hysph bench")?;
+        let ms = t.elapsed().as_secs_f64() * 1e3;
+        if ms < best {
+            (best, timings) = (ms, tm);
+        }
+        (triangles, particles) = (mesh.triangles.len(), f.x.len());
+        hashes.push(blake3::hash(&std::fs::read(&out)?));
+    }
+    let mut figs = SurfaceFigures {
+        frame: frame.display().to_string(),
+        particles,
+        ours_ms: best,
+        ours_triangles: triangles,
+        ours_deterministic: hashes.windows(2).all(|w| w[0] == w[1]),
+        ours_timings: timings,
+        splashsurf_ms: None,
+        splashsurf_triangles: None,
+        splashsurf_deterministic: None,
+    };
+    let available = std::process::Command::new("splashsurf")
+        .arg("--version")
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if available {
+        let mut best = f64::INFINITY;
+        let mut hashes = Vec::new();
+        for k in 0..repeats {
+            let out = work.join(format!("splashsurf_{k}.ply"));
+            let t = Instant::now();
+            let status = std::process::Command::new("splashsurf")
+                .arg("reconstruct")
+                .arg(frame)
+                .args(["-r", &radius.to_string()])
+                .args(["-l", &p.smoothing_length.to_string()])
+                .args(["-c", &p.cube_size.to_string()])
+                .args(["-t", "0.6", "-o"])
+                .arg(&out)
+                .stdout(std::process::Stdio::null())
+                .stderr(std::process::Stdio::null())
+                .status()
+                .context("running splashsurf")?;
+            anyhow::ensure!(status.success(), "splashsurf failed on {}", frame.display());
+            best = best.min(t.elapsed().as_secs_f64() * 1e3);
+            let bytes = std::fs::read(&out)?;
+            figs.splashsurf_triangles = ply_face_count(&bytes);
+            hashes.push(blake3::hash(&bytes));
+        }
+        figs.splashsurf_ms = Some(best);
+        figs.splashsurf_deterministic = Some(hashes.windows(2).all(|w| w[0] == w[1]));
+    }
+    Ok(figs)
+}
+
+/// `element face N` from a PLY header.
+fn ply_face_count(bytes: &[u8]) -> Option<usize> {
+    let end = bytes.windows(10).position(|w| w == b"end_header")?;
+    let header = std::str::from_utf8(&bytes[..end]).ok()?;
+    header
+        .lines()
+        .find_map(|l| l.strip_prefix("element face "))
+        .and_then(|n| n.trim().parse().ok())
+}
+
+/// One line per frame, for the terminal and the closing notes.
+pub fn surface_lines(figs: &[SurfaceFigures]) -> Vec<String> {
+    figs.iter()
+        .map(|f| {
+            let peer = match (f.splashsurf_ms, f.splashsurf_triangles) {
+                (Some(ms), Some(t)) => format!(
+                    "; splashsurf {ms:.0} ms, {t} triangles, deterministic {}; ratio ours/splashsurf {:.2}",
+                    f.splashsurf_deterministic == Some(true),
+                    f.ours_ms / ms
+                ),
+                _ => "; splashsurf not installed (cargo install splashsurf)".into(),
+            };
+            format!(
+                "{}: {} particles: ours {:.0} ms (density map {:.0}, marching cubes {:.0}, merge {:.0}, normals {:.0}), {} triangles, deterministic {}{peer}",
+                f.frame,
+                f.particles,
+                f.ours_ms,
+                f.ours_timings.density_map,
+                f.ours_timings.marching_cubes,
+                f.ours_timings.merge,
+                f.ours_timings.smoothing_and_normals,
+                f.ours_triangles,
+                f.ours_deterministic
+            )
+        })
+        .collect()
+}
+
+/// Replaces (or appends) the section between `<!-- bench:NAME -->` and `<!-- /bench:NAME -->` of the report
+/// text, so each bench refreshes its own part of docs/benchmarks.md.
+pub fn replace_section(report: &str, name: &str, body: &str) -> String {
+    let (open, close) = (
+        format!("<!-- bench:{name} -->"),
+        format!("<!-- /bench:{name} -->"),
+    );
+    let block = format!("{open}\n{body}{close}\n");
+    match (report.find(&open), report.find(&close)) {
+        (Some(a), Some(b)) if b > a => {
+            format!(
+                "{}{block}{}",
+                &report[..a],
+                report[b + close.len()..].trim_start_matches('\n')
+            )
+        }
+        _ => {
+            let mut s = report.to_string();
+            if !s.is_empty() && !s.ends_with("\n\n") {
+                s.push('\n');
+            }
+            s.push_str(&block);
+            s
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sections_are_replaced_in_place_or_appended() {
+        let r = replace_section("# B\n", "a", "one\n");
+        assert_eq!(r, "# B\n\n<!-- bench:a -->\none\n<!-- /bench:a -->\n");
+        let r = replace_section(&r, "b", "two\n");
+        let r = replace_section(&r, "a", "uno\n");
+        assert!(r.contains("uno") && !r.contains("one") && r.contains("two"));
+        assert!(r.find("uno").unwrap() < r.find("two").unwrap());
+    }
+}

@@ -4,6 +4,7 @@
 //! - [`sph`]: the SPH core — kernel, neighbour search, the HYSPH, DFSPH and WCSPH pressure solvers.
 //! - [`io`]: PLY frames, stats.csv, atomic writes.
 //! - [`pipeline`]: the stages (so far: simulate).
+//! - [`surface`]: surface reconstruction by marching cubes.
 //! - [`bench`]: `hysph bench`.
 
 pub mod bench;
@@ -11,3 +12,4 @@ pub mod io;
 pub mod pipeline;
 pub mod scene;
 pub mod sph;
+pub mod surface;

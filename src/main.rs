@@ -2,8 +2,9 @@
 
 use anyhow::Context;
 use clap::{Parser, Subcommand};
+use hysph::pipeline::frames::{self, FrameRange, FrameStage};
 use hysph::pipeline::progress::{LogFormat, Reporter};
-use hysph::{bench, pipeline::cache, pipeline::simulate, scene};
+use hysph::{bench, pipeline::cache, pipeline::reconstruct, pipeline::simulate, scene};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -37,13 +38,24 @@ struct SceneArgs {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Run every stage of the pipeline for a scene (so far import and simulate) into OUT/<scene name>/.
+    /// Run every stage of the pipeline for a scene (so far import, simulate and reconstruct) into OUT/<scene name>/.
     Run {
         #[command(flatten)]
         scene: SceneArgs,
         /// Cache root folder.
         #[arg(long, default_value = "out")]
         out: PathBuf,
+    },
+    /// Surface stage (after simulate, which it runs or resumes first if needed): water meshes OUT/<scene>/surface/surface_0001.ply … by marching cubes.
+    Reconstruct {
+        #[command(flatten)]
+        scene: SceneArgs,
+        /// Cache root folder.
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+        /// Only these frames, e.g. 10-20 or 7 (frames count from 1 at t = 0); for farm tasks.
+        #[arg(long, value_parser = FrameRange::parse)]
+        frames: Option<FrameRange>,
     },
     /// Simulation stage (after import): frames OUT/<scene>/sim/frame_0001.ply … (frame F at t = (F−1)/fps), stats.csv, checkpoints.
     Simulate {
@@ -89,14 +101,22 @@ enum Command {
         #[command(subcommand)]
         farm: Farm,
     },
-    /// Benchmark: run a dam break with each solver (each in a child process), print the figures, write docs/benchmarks.md.
+    /// Benchmarks, written to docs/benchmarks.md: `solvers` (default) runs a dam break with each solver (each in a
+    /// child process); `reconstruct` times our surface reconstruction against the splashsurf CLI on dam-break frames.
     Bench {
-        /// Scene to run.
-        #[arg(long, default_value = "assets/scenes/dam_break_59k.toml")]
-        scene: PathBuf,
-        /// Simulated seconds per solver.
+        /// What to benchmark.
+        #[arg(value_enum, default_value = "solvers")]
+        what: BenchKind,
+        /// Scene to run (solvers), or scenes whose frame at --end-time is reconstructed (reconstruct; default the
+        /// 59K and 205K dam breaks).
+        #[arg(long)]
+        scene: Vec<PathBuf>,
+        /// Simulated seconds per solver (solvers), or the time of the reconstructed frame (reconstruct).
         #[arg(long, default_value_t = 0.5)]
         end_time: f64,
+        /// Cache root for the simulated frames of `reconstruct`.
+        #[arg(long, default_value = "out/bench")]
+        out: PathBuf,
         /// Solvers to compare, in order.
         #[arg(long, value_delimiter = ',', default_value = "dfsph,hysph")]
         solvers: Vec<String>,
@@ -110,6 +130,12 @@ enum Command {
         #[arg(long, hide = true)]
         child: bool,
     },
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum BenchKind {
+    Solvers,
+    Reconstruct,
 }
 
 #[derive(Subcommand)]
@@ -131,6 +157,9 @@ enum Farm {
         /// Slurm time limit, e.g. 12:00:00.
         #[arg(long)]
         time: Option<String>,
+        /// Frames per array task of the per-frame stages (surface).
+        #[arg(long, default_value_t = 10)]
+        frames_per_task: usize,
     },
 }
 
@@ -156,9 +185,17 @@ fn main() -> ExitCode {
 
 fn run(command: Command, log: LogFormat) -> anyhow::Result<()> {
     match command {
-        Command::Run { scene, out } | Command::Simulate { scene, out } => {
+        Command::Simulate { scene, out } => {
             let loaded = scene::load(&scene.scene, &scene.sets)?;
             simulate_stage(&loaded, &out, log)
+        }
+        Command::Run { scene, out } => {
+            let loaded = scene::load(&scene.scene, &scene.sets)?;
+            run_all(&loaded, &out, log)
+        }
+        Command::Reconstruct { scene, out, frames } => {
+            let loaded = scene::load(&scene.scene, &scene.sets)?;
+            frame_stage(&reconstruct::Surface, &loaded, &out, frames, log)
         }
         Command::Batch { jobs, out } => batch_command(&jobs, out.as_deref(), log),
         Command::Farm {
@@ -170,6 +207,7 @@ fn run(command: Command, log: LogFormat) -> anyhow::Result<()> {
                     cpus_per_task,
                     partition,
                     time,
+                    frames_per_task,
                 },
         } => {
             let batch = hysph::pipeline::batch::load(&jobs, out.as_deref())?;
@@ -179,6 +217,7 @@ fn run(command: Command, log: LogFormat) -> anyhow::Result<()> {
                 cpus_per_task,
                 partition,
                 time_limit: time,
+                frames_per_task,
             };
             for f in hysph::pipeline::farm::write_slurm(&batch, &exe, &scripts, &opt)? {
                 println!("wrote {}", f.display());
@@ -194,17 +233,84 @@ fn run(command: Command, log: LogFormat) -> anyhow::Result<()> {
             Ok(())
         }
         Command::Bench {
+            what,
             scene,
             end_time,
+            out,
             solvers,
             report,
             sets,
             child,
-        } => match child {
-            true => bench_child(&scene, end_time, &solvers, &sets),
-            false => bench_command(&scene, end_time, &solvers, &report, &sets),
-        },
+        } => {
+            let first = || {
+                scene
+                    .first()
+                    .cloned()
+                    .unwrap_or_else(|| "assets/scenes/dam_break_59k.toml".into())
+            };
+            match (what, child) {
+                (BenchKind::Solvers, true) => bench_child(&first(), end_time, &solvers, &sets),
+                (BenchKind::Solvers, false) => {
+                    bench_command(&first(), end_time, &solvers, &report, &sets)
+                }
+                (BenchKind::Reconstruct, _) => {
+                    let scenes = match scene.is_empty() {
+                        true => vec![
+                            "assets/scenes/dam_break_59k.toml".into(),
+                            "assets/scenes/dam_break_205k.toml".into(),
+                        ],
+                        false => scene,
+                    };
+                    bench_reconstruct(&scenes, end_time, &out, &report, &sets, log)
+                }
+            }
+        }
     }
+}
+
+/// Every stage in order, each reusing what the cache holds.
+fn run_all(loaded: &scene::LoadedScene, out: &Path, log: LogFormat) -> anyhow::Result<()> {
+    frame_stage(&reconstruct::Surface, loaded, out, None, log)
+}
+
+/// A per-frame stage on `frames` (default all), after making sure the simulation is complete and valid.
+fn frame_stage(
+    stage: &dyn FrameStage,
+    loaded: &scene::LoadedScene,
+    out: &Path,
+    frames: Option<FrameRange>,
+    log: LogFormat,
+) -> anyhow::Result<()> {
+    simulate_stage(loaded, out, log)?;
+    let sim_dir = out.join(&loaded.name).join(simulate::STAGE);
+    let mut reporter = Reporter::new(stage.name(), log);
+    let summary = frames::run(
+        stage,
+        loaded,
+        out,
+        &sim_dir,
+        &simulate::cache_key(loaded),
+        frames,
+        |p| reporter.stage_frame(p),
+    );
+    reporter.finish();
+    let s = summary?;
+    let line = format!(
+        "{}: frames {}-{} ({} made, {} from the cache) in {} ({:.1} s)",
+        stage.name(),
+        s.range.first,
+        s.range.last,
+        s.made,
+        s.cached,
+        s.dir.display(),
+        s.wall_seconds
+    );
+    let text = match log {
+        LogFormat::Text => line,
+        LogFormat::Json => serde_json::json!({ "stage": stage.name(), "done": line }).to_string(),
+    };
+    let _ = writeln!(std::io::stdout(), "{text}");
+    Ok(())
 }
 
 fn simulate_stage(loaded: &scene::LoadedScene, out: &Path, log: LogFormat) -> anyhow::Result<()> {
@@ -257,7 +363,7 @@ fn batch_command(jobs: &Path, out: Option<&Path>, log: LogFormat) -> anyhow::Res
                 v.sets.join(" ")
             );
         }
-        if let Err(e) = simulate_stage(&v.scene, &batch.out, log) {
+        if let Err(e) = run_all(&v.scene, &batch.out, log) {
             eprintln!("[batch] {} failed: {e:#}", v.scene.name);
             failed.push(v.scene.name.clone());
         }
@@ -269,6 +375,88 @@ fn batch_command(jobs: &Path, out: Option<&Path>, log: LogFormat) -> anyhow::Res
         failed.join(", ")
     );
     eprintln!("[batch] {n} variants done in {}", batch.out.display());
+    Ok(())
+}
+
+/// Replaces one bench's section of the report (creating the file with its heading if needed).
+fn write_report_section(report: &Path, name: &str, body: &str) -> anyhow::Result<()> {
+    const HEAD: &str = "# Benchmarks\n\nWritten by `hysph bench` (each section by its own bench; re-run it to refresh). Ratios are measured in\none run; absolute times on shared machines are noisy.\n\n";
+    let old = std::fs::read_to_string(report).unwrap_or_else(|_| HEAD.to_string());
+    let new = bench::replace_section(&old, name, body);
+    if let Some(parent) = report.parent() {
+        std::fs::create_dir_all(parent)?;
+    }
+    hysph::io::atomic::write_bytes(report, new.as_bytes())
+        .with_context(|| format!("cannot write {}", report.display()))?;
+    eprintln!("[bench] wrote the {name} section of {}", report.display());
+    Ok(())
+}
+
+/// `hysph bench reconstruct`: simulate each scene to `time` (cached under `out`), then time our
+/// reconstruction of that frame against splashsurf's.
+fn bench_reconstruct(
+    scenes: &[PathBuf],
+    time: f64,
+    out: &Path,
+    report: &Path,
+    sets: &[String],
+    log: LogFormat,
+) -> anyhow::Result<()> {
+    let mut figs = Vec::new();
+    let mut params = None;
+    for path in scenes {
+        let mut all = sets.to_vec();
+        all.push(format!("simulation.end_time={time}"));
+        all.push(format!("simulation.fps={}", 1.0 / time));
+        let loaded = scene::load(path, &all)?;
+        simulate_stage(&loaded, out, log)?;
+        let frame = out
+            .join(&loaded.name)
+            .join(simulate::STAGE)
+            .join(simulate::frame_name(2));
+        let radius = loaded.scene.simulation.particle_radius as f32;
+        let work = out.join(&loaded.name).join("bench-surface");
+        eprintln!("[bench] reconstructing {} …", frame.display());
+        let p = loaded.scene.surface.clone();
+        figs.push(bench::reconstruct_frame(&frame, radius, &p, 3, &work)?);
+        params = Some(p);
+    }
+    let lines = bench::surface_lines(&figs);
+    for l in &lines {
+        println!("{l}");
+    }
+    if report != Path::new("-") {
+        let p = params.unwrap_or_default();
+        let cores = std::thread::available_parallelism()
+            .map(|n| n.get())
+            .unwrap_or(1);
+        let mut md = format!(
+            "## Surface reconstruction: ours against the splashsurf CLI\n\nMachine: {cores} cores. The dam-break frame at t = {time} s of each scene; cube size {} r, smoothing length {} r\n(kernel support {} r) for both; iso {} for ours (our field is 1/2 at a flat surface), 0.6 for splashsurf (its\ndocumented choice for its field). Times are the best of 3 and include reading the particles and writing the PLY\n(splashsurf: the whole process).\n\n| frame | particles | ours ms | ours triangles | ours deterministic | splashsurf ms | splashsurf triangles | splashsurf deterministic | ours / splashsurf |\n|---|---|---|---|---|---|---|---|---|\n",
+            p.cube_size, p.smoothing_length, 2.0 * p.smoothing_length, p.iso
+        );
+        for f in &figs {
+            let opt = |v: Option<String>| v.unwrap_or_else(|| "–".into());
+            md.push_str(&format!(
+                "| {} | {} | {:.0} | {} | {} | {} | {} | {} | {} |\n",
+                f.frame,
+                f.particles,
+                f.ours_ms,
+                f.ours_triangles,
+                f.ours_deterministic,
+                opt(f.splashsurf_ms.map(|v| format!("{v:.0}"))),
+                opt(f.splashsurf_triangles.map(|v| v.to_string())),
+                opt(f.splashsurf_deterministic.map(|v| v.to_string())),
+                opt(f.splashsurf_ms.map(|v| format!("{:.2}", f.ours_ms / v))),
+            ));
+        }
+        md.push_str("\nFigure lines:\n\n```\n");
+        for l in &lines {
+            md.push_str(l);
+            md.push('\n');
+        }
+        md.push_str("```\n");
+        write_report_section(report, "reconstruct", &md)?;
+    }
     Ok(())
 }
 
@@ -336,9 +524,8 @@ fn bench_command(
             .unwrap_or(1);
         let threads = rayon::current_num_threads();
         let mut md = String::new();
-        md.push_str("# Benchmarks\n\nWritten by `hysph bench`; re-run it to refresh. Ratios are measured in one run (each solver in a child\nprocess of its own, one after the other, so peak memory is its own); absolute times on shared machines\nare noisy.\n\n");
         md.push_str(&format!(
-            "## Solvers: {} for {end_time} simulated seconds\n\nMachine: {cores} cores, {threads} worker threads. Settings as SPlisHSPlasH's defaults: CFL Δt = 0.4 · 0.5 · 2r / v_max,\nat most 5 ms; η_ρ = 0.01 %, η_div = 0.1 %; 2 to 100 iterations.\n\n",
+            "## Solvers: {} for {end_time} simulated seconds\n\nMachine: {cores} cores, {threads} worker threads. Settings as SPlisHSPlasH's defaults: CFL Δt = 0.4 · 0.5 · 2r / v_max,\nat most 5 ms; η_ρ = 0.01 %, η_div = 0.1 %; 2 to 100 iterations. Each solver runs in a child process of its own, one\nafter the other, so peak memory is its own.\n\n",
             scene.display()
         ));
         md.push_str(&bench::table(&figs));
@@ -348,12 +535,7 @@ fn bench_command(
             md.push('\n');
         }
         md.push_str("```\n");
-        if let Some(parent) = report.parent() {
-            std::fs::create_dir_all(parent)?;
-        }
-        hysph::io::atomic::write_bytes(report, md.as_bytes())
-            .with_context(|| format!("cannot write {}", report.display()))?;
-        eprintln!("[bench] wrote {}", report.display());
+        write_report_section(report, "solvers", &md)?;
     }
     Ok(())
 }

@@ -30,10 +30,12 @@ fn farm_scripts_run_on_a_real_slurm() {
         ),
     )
     .unwrap();
-    let o = run(hysph()
-        .args(["farm", "slurm"])
-        .arg(&jobs)
-        .args(["--cpus-per-task", "1"]));
+    let o = run(hysph().args(["farm", "slurm"]).arg(&jobs).args([
+        "--cpus-per-task",
+        "1",
+        "--frames-per-task",
+        "2",
+    ]));
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let scripts = tmp.path().join("cache/slurm");
     let job = fs::read_to_string(scripts.join("sim_tiny-solver_dfsph.sbatch")).unwrap();
@@ -53,9 +55,22 @@ fn farm_scripts_run_on_a_real_slurm() {
     );
     let said = String::from_utf8_lossy(&submit.stdout).into_owned();
     assert_eq!(said.matches("simulation job").count(), 2, "{said}");
+    // end_time 0.1 s at 20 fps: 3 frames, so 2 array tasks of 2 frames behind each simulation.
+    assert_eq!(said.matches("surface array job").count(), 2, "{said}");
+    assert!(said.contains("2 tasks of 2 frames"), "{said}");
+    let array = fs::read_to_string(scripts.join("surface_tiny-solver_hysph.sbatch")).unwrap();
+    assert!(
+        array.contains("#SBATCH --array=1-2") && array.contains("--frames"),
+        "{array}"
+    );
 
-    let manifests = ["tiny-solver_hysph", "tiny-solver_dfsph"]
-        .map(|n| tmp.path().join(format!("cache/{n}/sim/manifest.json")));
+    let manifests = ["tiny-solver_hysph", "tiny-solver_dfsph"].map(|n| {
+        [
+            tmp.path().join(format!("cache/{n}/sim/manifest.json")),
+            tmp.path().join(format!("cache/{n}/surface/manifest.json")),
+        ]
+    });
+    let manifests: Vec<_> = manifests.into_iter().flatten().collect();
     let start = Instant::now();
     loop {
         let done = manifests.iter().all(|m| {
@@ -75,8 +90,8 @@ fn farm_scripts_run_on_a_real_slurm() {
             })
             .unwrap_or_default();
         assert!(
-            start.elapsed() < Duration::from_secs(120),
-            "jobs did not finish in 120 s; submit said {said}; logs: {logs:?}"
+            start.elapsed() < Duration::from_secs(180),
+            "jobs did not finish in 180 s; submit said {said}; logs: {logs:?}"
         );
         std::thread::sleep(Duration::from_millis(300));
     }
@@ -91,5 +106,24 @@ fn farm_scripts_run_on_a_real_slurm() {
         .path();
     let first = fs::read_to_string(&log).unwrap();
     let line: serde_json::Value = serde_json::from_str(first.lines().next().unwrap()).unwrap();
-    assert_eq!(line["stage"], "sim");
+    assert!(
+        line["stage"] == "sim" || line["stage"] == "surface",
+        "{line}"
+    );
+    // Two array tasks wrote into each surface manifest: all three frames are listed, once each.
+    let m: serde_json::Value = serde_json::from_str(
+        &fs::read_to_string(
+            tmp.path()
+                .join("cache/tiny-solver_dfsph/surface/manifest.json"),
+        )
+        .unwrap(),
+    )
+    .unwrap();
+    let frames: Vec<u64> = m["frames"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| e["frame"].as_u64().unwrap())
+        .collect();
+    assert_eq!(frames, [1, 2, 3]);
 }

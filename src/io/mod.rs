@@ -3,6 +3,7 @@
 
 pub mod atomic;
 pub mod checkpoint;
+pub mod mesh;
 pub mod particles;
 pub mod ply;
 pub mod stats;

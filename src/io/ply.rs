@@ -60,3 +60,48 @@ pub fn write_particles(
         Ok(())
     })
 }
+
+/// A particle frame read back: positions, velocities and densities in file order.
+pub struct ParticleFrame {
+    pub x: Vec<Vec3A>,
+    pub v: Vec<Vec3A>,
+    pub density: Vec<f32>,
+}
+
+/// Reads a particle frame written by [`write_particles`] (any PLY with float x y z vx vy vz density).
+pub fn read_particles(path: &Path) -> io::Result<ParticleFrame> {
+    use ply_rs_bw::parser::Parser;
+    use ply_rs_bw::ply::{DefaultElement, Property};
+    let bad = |what: String| {
+        io::Error::new(
+            io::ErrorKind::InvalidData,
+            format!("{}: {what}", path.display()),
+        )
+    };
+    let mut f = io::BufReader::new(std::fs::File::open(path)?);
+    let ply = Parser::<DefaultElement>::new()
+        .read_ply(&mut f)
+        .map_err(|e| bad(format!("not a readable PLY file ({e})")))?;
+    let vertices = ply
+        .payload
+        .get("vertex")
+        .ok_or_else(|| bad("has no vertex element".into()))?;
+    let mut frame = ParticleFrame {
+        x: Vec::with_capacity(vertices.len()),
+        v: Vec::with_capacity(vertices.len()),
+        density: Vec::with_capacity(vertices.len()),
+    };
+    for (i, e) in vertices.iter().enumerate() {
+        let mut values = [0.0f32; 7];
+        for (value, name) in values.iter_mut().zip(PARTICLE_PROPERTIES) {
+            *value = match e.get(name) {
+                Some(Property::Float(f)) => *f,
+                _ => return Err(bad(format!("vertex {i} has no float property {name}"))),
+            };
+        }
+        frame.x.push(Vec3A::new(values[0], values[1], values[2]));
+        frame.v.push(Vec3A::new(values[3], values[4], values[5]));
+        frame.density.push(values[6]);
+    }
+    Ok(frame)
+}

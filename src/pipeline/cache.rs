@@ -17,7 +17,22 @@ fn scene_dirs(root: &Path) -> anyhow::Result<Vec<PathBuf>> {
 }
 
 /// The stages the tool has, in pipeline order.
-const STAGES: [&str; 2] = [super::import::STAGE, simulate::STAGE];
+pub const STAGES: [&str; 3] = [
+    super::import::STAGE,
+    simulate::STAGE,
+    super::reconstruct::STAGE,
+];
+
+/// The cache key `stage` would have for `scene` now.
+pub fn current_key(stage: &str, s: &scene::LoadedScene) -> String {
+    match stage {
+        simulate::STAGE => simulate::cache_key(s),
+        super::reconstruct::STAGE => {
+            super::frames::cache_key(&super::reconstruct::Surface, s, &simulate::cache_key(s))
+        }
+        _ => super::import::cache_key(s),
+    }
+}
 
 /// One stage's state, as `status` prints it.
 fn stage_state(scene_dir: &Path, stage: &str) -> String {
@@ -29,12 +44,8 @@ fn stage_state(scene_dir: &Path, stage: &str) -> String {
             "missing".into()
         };
     };
-    let key = |s: &scene::LoadedScene| match stage {
-        simulate::STAGE => simulate::cache_key(s),
-        _ => super::import::cache_key(s),
-    };
     let current = scene::load(&scene_dir.join("scene.resolved.toml"), &[])
-        .map(|s| key(&s))
+        .map(|s| current_key(stage, &s))
         .ok();
     let bad = m.verify(&dir);
     let what = if current.as_deref() != Some(m.key.as_str()) {
@@ -56,8 +67,11 @@ fn stage_state(scene_dir: &Path, stage: &str) -> String {
             m.frames_total,
             m.checkpoints.len()
         )
-    } else {
+    } else if stage == super::import::STAGE {
         format!("{what}: {}/{} files", m.frames.len(), m.frames_total)
+    } else {
+        let frames: std::collections::BTreeSet<usize> = m.frames.iter().map(|e| e.frame).collect();
+        format!("{what}: {}/{} frames", frames.len(), m.frames_total)
     }
 }
 

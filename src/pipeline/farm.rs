@@ -1,8 +1,8 @@
 //! `hysph farm slurm jobs.toml --out DIR`: sbatch scripts for a render farm. One simulation job per scene
 //! variant (requeueable: a preempted or killed job resumes from its last checkpoint when it runs again),
-//! and `submit.sh`, which submits them and chains each scene's per-frame stages behind its simulation with
-//! `afterok` dependencies as job arrays (the tool has no per-frame stage yet, so the chain ends at the
-//! simulation; reconstruct and export join it when they exist).
+//! one job array per per-frame stage (`surface_<name>.sbatch`: each array task reconstructs a chunk of
+//! frames with `--frames A-B`, all tasks sharing one cache folder), and `submit.sh`, which submits them and
+//! chains each scene's arrays behind its simulation with `afterok` dependencies.
 
 use super::batch::Batch;
 use std::fmt::Write;
@@ -13,6 +13,8 @@ pub struct SlurmOptions {
     pub cpus_per_task: u32,
     pub partition: Option<String>,
     pub time_limit: Option<String>,
+    /// Frames each array task of a per-frame stage takes.
+    pub frames_per_task: usize,
 }
 
 /// A shell word, single-quoted.
@@ -39,43 +41,88 @@ pub fn write_slurm(
         "#!/bin/bash\n# Written by `hysph farm slurm`: submits every simulation, then chains each scene's per-frame\n\
          # stages behind it (afterok). Re-running it resubmits; finished stages come from the cache.\nset -euo pipefail\ncd \"$(dirname \"$0\")\"\n",
     );
+    let per_task = opt.frames_per_task.max(1);
     for v in &batch.variants {
         let name = &v.scene.name;
-        let mut args = vec![
-            quote(&exe.display().to_string()),
-            "--log-format json".to_string(),
-            "simulate".to_string(),
-            quote(&absolute(&v.file).display().to_string()),
-            "--out".to_string(),
-            quote(&out.display().to_string()),
-        ];
-        for s in &v.sets {
-            args.push("--set".into());
-            args.push(quote(s));
-        }
+        let command = |stage: &str| {
+            let mut args = vec![
+                quote(&exe.display().to_string()),
+                "--log-format json".to_string(),
+                stage.to_string(),
+                quote(&absolute(&v.file).display().to_string()),
+                "--out".to_string(),
+                quote(&out.display().to_string()),
+            ];
+            for s in &v.sets {
+                args.push("--set".into());
+                args.push(quote(s));
+            }
+            args.join(" ")
+        };
+        // #SBATCH lines must come before the first command, so `extra` ones go into the header.
+        let header = |job: &mut String, stage: &str, log: &str, extra: &str| -> std::fmt::Result {
+            writeln!(job, "#!/bin/bash")?;
+            job.push_str(extra);
+            writeln!(job, "#SBATCH --job-name=hysph-{stage}-{name}")?;
+            writeln!(job, "#SBATCH --output={}/{log}", logs.display())?;
+            writeln!(job, "#SBATCH --cpus-per-task={}", opt.cpus_per_task)?;
+            writeln!(job, "#SBATCH --requeue")?;
+            if let Some(p) = &opt.partition {
+                writeln!(job, "#SBATCH --partition={p}")?;
+            }
+            if let Some(t) = &opt.time_limit {
+                writeln!(job, "#SBATCH --time={t}")?;
+            }
+            writeln!(job, "set -euo pipefail")?;
+            writeln!(
+                job,
+                "export RAYON_NUM_THREADS=\"${{SLURM_CPUS_PER_TASK:-1}}\""
+            )
+        };
         let mut job = String::new();
-        writeln!(job, "#!/bin/bash")?;
-        writeln!(job, "#SBATCH --job-name=hysph-sim-{name}")?;
-        writeln!(job, "#SBATCH --output={}/sim_{name}_%j.log", logs.display())?;
-        writeln!(job, "#SBATCH --cpus-per-task={}", opt.cpus_per_task)?;
-        writeln!(job, "#SBATCH --requeue")?;
-        if let Some(p) = &opt.partition {
-            writeln!(job, "#SBATCH --partition={p}")?;
-        }
-        if let Some(t) = &opt.time_limit {
-            writeln!(job, "#SBATCH --time={t}")?;
-        }
-        writeln!(job, "set -euo pipefail")?;
-        writeln!(
-            job,
-            "export RAYON_NUM_THREADS=\"${{SLURM_CPUS_PER_TASK:-1}}\""
-        )?;
-        writeln!(job, "exec {}", args.join(" "))?;
+        header(&mut job, "sim", &format!("sim_{name}_%j.log"), "")?;
+        writeln!(job, "exec {}", command("simulate"))?;
         let file = scripts.join(format!("sim_{name}.sbatch"));
         crate::io::atomic::write_bytes(&file, job.as_bytes())?;
         written.push(file);
         writeln!(submit, "sim=$(sbatch --parsable sim_{name}.sbatch)")?;
         writeln!(submit, "echo \"{name}: simulation job $sim\"")?;
+
+        // The surface stage as an array: task k takes frames (k−1)·n + 1 ..= min(k·n, total).
+        let s = &v.scene.scene.simulation;
+        let total = super::simulate::frame_count(s.end_time, s.fps);
+        let tasks = total.div_ceil(per_task);
+        let stage = super::reconstruct::STAGE;
+        let mut job = String::new();
+        let array = format!("#SBATCH --array=1-{tasks}\n");
+        header(
+            &mut job,
+            stage,
+            &format!("{stage}_{name}_%A_%a.log"),
+            &array,
+        )?;
+        writeln!(
+            job,
+            "first=$(( (SLURM_ARRAY_TASK_ID - 1) * {per_task} + 1 ))"
+        )?;
+        writeln!(job, "last=$(( SLURM_ARRAY_TASK_ID * {per_task} ))")?;
+        writeln!(job, "if [ \"$last\" -gt {total} ]; then last={total}; fi")?;
+        writeln!(
+            job,
+            "exec {} --frames \"$first-$last\"",
+            command("reconstruct")
+        )?;
+        let file = scripts.join(format!("{stage}_{name}.sbatch"));
+        crate::io::atomic::write_bytes(&file, job.as_bytes())?;
+        written.push(file);
+        writeln!(
+            submit,
+            "arr=$(sbatch --parsable --dependency=afterok:$sim {stage}_{name}.sbatch)"
+        )?;
+        writeln!(
+            submit,
+            "echo \"{name}: {stage} array job $arr ({tasks} tasks of {per_task} frames, after $sim)\""
+        )?;
     }
     let file = scripts.join("submit.sh");
     crate::io::atomic::write_bytes(&file, submit.as_bytes())?;

@@ -6,7 +6,9 @@
 pub mod batch;
 pub mod cache;
 pub mod farm;
+pub mod frames;
 pub mod import;
 pub mod manifest;
 pub mod progress;
+pub mod reconstruct;
 pub mod simulate;

@@ -108,6 +108,47 @@ impl Reporter {
         }
     }
 
+    /// A frame of a per-frame stage (surface, export, preview) made or found in the cache.
+    pub fn stage_frame(&mut self, p: &super::frames::FrameDone) {
+        match self.format {
+            LogFormat::Json => {
+                let v = serde_json::json!({
+                    "stage": self.stage,
+                    "frame": p.frame,
+                    "done": p.done,
+                    "of": p.of,
+                    "cached": p.cached,
+                    "wall_seconds": p.wall_seconds,
+                });
+                let _ = writeln!(std::io::stdout(), "{v}");
+            }
+            LogFormat::Text if std::io::stderr().is_terminal() => {
+                let bar = self.bar.get_or_insert_with(|| {
+                    let b = ProgressBar::new(p.of as u64);
+                    b.set_style(
+                        ProgressStyle::with_template(
+                            "[{prefix}] {bar:30} {pos}/{len} frames  {msg}  ETA {eta}",
+                        )
+                        .expect("valid template"),
+                    );
+                    b.set_prefix(self.stage);
+                    b
+                });
+                bar.set_position(p.done as u64);
+                bar.set_message(format!("frame {}", p.frame));
+            }
+            LogFormat::Text => eprintln!(
+                "[{}] frame {:>4} ({}/{}){}  {:.1} s",
+                self.stage,
+                p.frame,
+                p.done,
+                p.of,
+                if p.cached { " from the cache" } else { "" },
+                p.wall_seconds
+            ),
+        }
+    }
+
     pub fn finish(&mut self) {
         if let Some(b) = self.bar.take() {
             b.finish();

@@ -54,11 +54,13 @@ fn checkpoint_name(frame: usize) -> String {
 }
 
 /// The stage's cache key: BLAKE3 of the tool version, the import stage's key and the resolved scene,
-/// without the name (a folder label) and the checkpoint interval (which does not change the frames).
+/// without the name (a folder label), the checkpoint interval (which does not change the frames) and the
+/// settings of later stages.
 pub fn cache_key(scene: &LoadedScene) -> String {
     let mut s = scene.scene.clone();
     s.name = None;
     s.simulation.checkpoint_every = 0;
+    s.surface = Default::default();
     let text = format!(
         "hysph {} stage {STAGE}\n{}",
         env!("CARGO_PKG_VERSION"),

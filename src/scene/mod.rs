@@ -289,6 +289,9 @@ fn validate(s: &Scene, name: &str) -> Vec<(String, String)> {
         "name".into(),
         "must be a non-empty folder name of letters, digits, '-', '_' and '.'",
     );
+    if let Some((key, msg)) = s.surface.problem() {
+        check(false, format!("surface.{key}"), &msg);
+    }
     let sim = &s.simulation;
     let pos = |v: f64| v.is_finite() && v > 0.0;
     check(

@@ -20,6 +20,9 @@ pub struct Scene {
     /// Static boxes inside the container (baffles, obstacles), sampled with boundary particles.
     #[serde(default)]
     pub obstacle: Vec<BoxSpec>,
+    /// Surface reconstruction (the `surface` stage).
+    #[serde(default)]
+    pub surface: crate::surface::Parameters,
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]

@@ -1,0 +1,235 @@
+//! Surface reconstruction: particles → colour field on a sparse block grid ([`density_map`]) → marching
+//! cubes per block ([`marching_cubes`]) → one indexed mesh, optionally smoothed, with normals ([`mesh`]).
+//!
+//! Entry point: [`reconstruct`]. Deterministic: blocks are sampled and triangulated independently, vertices
+//! are keyed by the grid edge they lie on and merged in key order, so the same particles give the same
+//! mesh bytes on any thread count. The grid is aligned to world multiples of the cube size, so frames of a
+//! sequence share one lattice.
+
+pub mod density_map;
+pub mod marching_cubes;
+pub mod mesh;
+
+pub use mesh::Mesh;
+
+use crate::sph::kernel::CubicSpline;
+use density_map::{Block, BLOCK};
+use glam::Vec3A;
+use marching_cubes::{corner_offset, triangle_table, EDGE_CORNERS};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// Reconstruction parameters (scene section `[surface]`); lengths are multiples of the particle radius.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct Parameters {
+    /// Marching-cubes cell edge, × particle radius.
+    pub cube_size: f32,
+    /// Iso value of the colour field φ = Σ V_j W; 0.5 puts a flat surface where the particles' volume ends.
+    pub iso: f32,
+    /// Smoothing length l, × particle radius: the field's kernel has compact support 2l (as splashsurf's -l).
+    pub smoothing_length: f32,
+    /// Taubin smoothing iterations on the mesh (0 = none).
+    pub smoothing_iterations: usize,
+    /// Write vertex normals.
+    pub normals: bool,
+    /// Also write `surface_NNNN.obj` beside the PLY.
+    pub obj: bool,
+}
+
+impl Default for Parameters {
+    fn default() -> Self {
+        Self {
+            cube_size: 0.5,
+            iso: 0.5,
+            smoothing_length: 2.0,
+            smoothing_iterations: 0,
+            normals: true,
+            obj: false,
+        }
+    }
+}
+
+impl Parameters {
+    /// What is wrong with the parameters, if anything: (key, message).
+    pub fn problem(&self) -> Option<(&'static str, String)> {
+        let positive = |v: f32| v.is_finite() && v > 0.0;
+        if !positive(self.cube_size) {
+            return Some(("cube_size", "must be a positive number".into()));
+        }
+        if !(self.iso.is_finite() && self.iso > 0.0 && self.iso < 1.0) {
+            return Some(("iso", "must lie strictly between 0 and 1".into()));
+        }
+        if !positive(self.smoothing_length) {
+            return Some(("smoothing_length", "must be a positive number".into()));
+        }
+        None
+    }
+}
+
+/// A grid edge: its lower end point (global grid indices, z, y, x) and axis.
+type EdgeKey = (i32, i32, i32, u8);
+
+/// One block's marching-cubes output: triangles as edge keys, and each edge crossing with its position.
+type BlockSurface = (Vec<[EdgeKey; 3]>, Vec<(EdgeKey, Vec3A)>);
+
+/// Wall time of each step of [`reconstruct_timed`], ms.
+#[derive(Clone, Copy, Debug, Default, Serialize)]
+pub struct Timings {
+    pub density_map: f64,
+    pub marching_cubes: f64,
+    pub merge: f64,
+    pub smoothing_and_normals: f64,
+    /// Blocks of the sparse grid.
+    pub blocks: usize,
+}
+
+/// The water surface of particles of radius `radius` at `positions`.
+pub fn reconstruct(positions: &[Vec3A], radius: f32, p: &Parameters) -> Mesh {
+    reconstruct_timed(positions, radius, p).0
+}
+
+/// [`reconstruct`], with the time each step took.
+pub fn reconstruct_timed(positions: &[Vec3A], radius: f32, p: &Parameters) -> (Mesh, Timings) {
+    let ms = |t: std::time::Instant| t.elapsed().as_secs_f64() * 1e3;
+    let mut timings = Timings::default();
+    let t = std::time::Instant::now();
+    let kernel = CubicSpline::new(2.0 * p.smoothing_length * radius);
+    let spacing = 2.0 * radius;
+    let map = density_map::sample(
+        positions,
+        &kernel,
+        spacing * spacing * spacing,
+        p.cube_size * radius,
+    );
+    timings.density_map = ms(t);
+    timings.blocks = map.blocks.len();
+    let t = std::time::Instant::now();
+    let c = map.cube_size;
+    let per_block: Vec<BlockSurface> = map
+        .blocks
+        .par_iter()
+        .map(|b| triangulate(b, p.iso, c))
+        .collect();
+    drop(map);
+    timings.marching_cubes = ms(t);
+    let t = std::time::Instant::now();
+    let mut vertices: Vec<(EdgeKey, Vec3A)> = per_block
+        .iter()
+        .flat_map(|(_, v)| v.iter().copied())
+        .collect();
+    // Stable: among equal keys the first block's vertex stays (all copies are equal bit for bit anyway).
+    vertices.par_sort_by_key(|v| v.0);
+    vertices.dedup_by_key(|v| v.0);
+    let index = |k: &EdgeKey| -> u32 {
+        vertices
+            .binary_search_by_key(k, |v| v.0)
+            .expect("every triangle vertex is listed") as u32
+    };
+    let triangles: Vec<[u32; 3]> = per_block
+        .par_iter()
+        .flat_map_iter(|(t, _)| t.iter().map(|t| [index(&t[0]), index(&t[1]), index(&t[2])]))
+        .collect();
+    let mut mesh = Mesh {
+        vertices: vertices.into_iter().map(|v| v.1).collect(),
+        triangles,
+        normals: vec![],
+    };
+    drop(per_block);
+    timings.merge = ms(t);
+    let t = std::time::Instant::now();
+    mesh.smooth(p.smoothing_iterations);
+    if p.normals {
+        mesh.compute_normals();
+    }
+    timings.smoothing_and_normals = ms(t);
+    (mesh, timings)
+}
+
+/// Marching cubes over one block's cells: triangles as edge keys, and each edge crossing's position.
+fn triangulate(b: &Block, iso: f32, c: f32) -> BlockSurface {
+    let table = triangle_table();
+    let o = b.origin();
+    let mut tris = Vec::new();
+    let mut verts = Vec::new();
+    let n = BLOCK as usize;
+    for k in 0..n {
+        for j in 0..n {
+            for i in 0..n {
+                let value = |corner: usize| {
+                    let d = corner_offset(corner);
+                    b.value(i + d[0] as usize, j + d[1] as usize, k + d[2] as usize)
+                };
+                let mut case = 0;
+                for corner in 0..8 {
+                    if value(corner) > iso {
+                        case |= 1 << corner;
+                    }
+                }
+                if case == 0 || case == 255 {
+                    continue;
+                }
+                let cell = [o[0] + i as i32, o[1] + j as i32, o[2] + k as i32];
+                let mut vertex = |e: u8| -> EdgeKey {
+                    let (a, bc) = EDGE_CORNERS[e as usize];
+                    let da = corner_offset(a);
+                    let g = [cell[0] + da[0], cell[1] + da[1], cell[2] + da[2]];
+                    let key = (g[2], g[1], g[0], e / 4);
+                    let (fa, fb) = (value(a), value(bc));
+                    let t = (iso - fa) / (fb - fa);
+                    let mut x = Vec3A::new(g[0] as f32, g[1] as f32, g[2] as f32) * c;
+                    x[(e / 4) as usize] += t * c;
+                    verts.push((key, x));
+                    key
+                };
+                for tri in &table[case] {
+                    tris.push([vertex(tri[0]), vertex(tri[1]), vertex(tri[2])]);
+                }
+            }
+        }
+    }
+    (tris, verts)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Particles on a lattice of spacing 2r inside a ball of radius `radius`.
+    pub fn ball(centre: Vec3A, radius: f32, r: f32) -> Vec<Vec3A> {
+        let d = 2.0 * r;
+        let n = (radius / d).ceil() as i32 + 1;
+        let mut x = Vec::new();
+        for k in -n..=n {
+            for j in -n..=n {
+                for i in -n..=n {
+                    let p = Vec3A::new(i as f32, j as f32, k as f32) * d;
+                    if p.length() < radius {
+                        x.push(centre + p);
+                    }
+                }
+            }
+        }
+        x
+    }
+
+    #[test]
+    fn a_ball_of_particles_gives_a_closed_mesh_of_its_volume() {
+        let r = 0.01;
+        let x = ball(Vec3A::new(0.13, -0.2, 0.05), 0.2, r);
+        let volume = x.len() as f64 * (2.0 * r as f64).powi(3);
+        for iterations in [0, 5] {
+            let p = Parameters {
+                smoothing_iterations: iterations,
+                ..Default::default()
+            };
+            let mesh = reconstruct(&x, r, &p);
+            assert_eq!(mesh.closed_manifold_problem(), None);
+            let v = mesh.volume();
+            assert!(
+                (v / volume - 1.0).abs() < 0.03,
+                "{iterations} smoothing iterations: mesh volume {v}, particles' {volume}"
+            );
+        }
+    }
+}
