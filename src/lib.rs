@@ -4,10 +4,12 @@
 //! - [`sph`]: the SPH core — kernel, neighbour search, the HYSPH, DFSPH and WCSPH pressure solvers.
 //! - [`io`]: PLY frames, stats.csv, atomic writes.
 //! - [`pipeline`]: the stages (so far: simulate).
+//! - [`preview`]: particle renders, contact sheets and plots to PNG.
 //! - [`bench`]: `hysph bench`.
 
 pub mod bench;
 pub mod io;
 pub mod pipeline;
+pub mod preview;
 pub mod scene;
 pub mod sph;
