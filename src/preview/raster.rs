@@ -18,10 +18,7 @@ impl RgbImage {
     /// An image filled with `colour`.
     pub fn new(width: u32, height: u32, colour: [u8; 3]) -> Self {
         let n = width as usize * height as usize;
-        let mut data = Vec::with_capacity(n * 3);
-        for _ in 0..n {
-            data.extend_from_slice(&colour);
-        }
+        let data = colour.repeat(n);
         Self {
             width,
             height,

@@ -241,8 +241,9 @@ pub fn render(
         .filter_map(|i| {
             let v = splats.positions[i] - eye;
             let depth = v.dot(forward);
-            if !(depth > radius) {
-                return None; // behind, cutting the camera, or NaN
+            // Behind the camera, cutting it, or NaN.
+            if depth.is_nan() || depth <= radius {
+                return None;
             }
             let x = cx + f * v.dot(right) / depth;
             let y = cy - f * v.dot(up) / depth;
@@ -303,26 +304,28 @@ pub fn render(
                     continue;
                 }
                 let inv_r = 1.0 / d.r;
+                let near = d.depth - radius;
                 for py in y0..=y1 as usize {
                     let dy = (py as f32 + 0.5 - d.y) * inv_r;
                     for px in x0..=x1 as usize {
                         let dx = (px as f32 + 0.5 - d.x) * inv_r;
                         let q = dx * dx + dy * dy;
-                        if q > 1.0 {
+                        let k = (py - row0) * w + px;
+                        // The sphere's nearest point is at depth − radius: skip the square root
+                        // when even that is hidden.
+                        if q > 1.0 || near >= zbuf[k] {
                             continue;
                         }
                         let nz = (1.0 - q).sqrt();
                         let z = d.depth - radius * nz;
-                        let k = (py - row0) * w + px;
                         if z >= zbuf[k] {
                             continue;
                         }
                         zbuf[k] = z;
                         let lambert = (dx * light.x - dy * light.y + nz * light.z).max(0.0);
                         let shade = ambient + (1.0 - ambient) * lambert;
-                        let out = &mut pixels[3 * k..3 * k + 3];
-                        for c in 0..3 {
-                            out[c] = colormap::to_u8(d.colour[c] * shade);
+                        for (out, c) in pixels[3 * k..3 * k + 3].iter_mut().zip(d.colour) {
+                            *out = colormap::to_u8(c * shade);
                         }
                     }
                 }
@@ -374,7 +377,7 @@ pub fn colour_bar_layout(width: u32, height: u32) -> Option<(Rect, u32)> {
 /// Ticks at round values (1, 2 or 5 × 10^k apart) inside [lo, hi], about `target` of them, with the step.
 pub fn nice_ticks(lo: f64, hi: f64, target: usize) -> (Vec<f64>, f64) {
     let span = hi - lo;
-    if !(span > 0.0) || !span.is_finite() {
+    if span.is_nan() || span <= 0.0 || !span.is_finite() {
         return (vec![lo], 1.0);
     }
     let raw = span / target.max(1) as f64;
