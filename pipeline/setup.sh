@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs what hysph and its tests need on a fresh Debian machine with a Rust toolchain:
-# Python 3 with the plyfile package (the independent PLY reader of the tests). Idempotent, non-interactive.
+# Python 3 with the plyfile package (the independent PLY reader of the tests), and the font libraries and a
+# font for the preview plots. Idempotent, non-interactive.
 set -euo pipefail
 export DEBIAN_FRONTEND=noninteractive
 SUDO=""
@@ -15,3 +16,16 @@ if ! python3 -c "import plyfile" >/dev/null 2>&1; then
   python3 -m pip install -q plyfile 2>/dev/null || python3 -m pip install -q --break-system-packages plyfile
 fi
 python3 -c "import plyfile" && echo "setup: python3 with plyfile ready"
+
+# Preview plots: plotters' `ttf` feature finds fonts through fontconfig and rasterises them with FreeType.
+# The build links both (their -dev packages, found with pkg-config); drawing text needs an installed font.
+installed() { dpkg-query -W -f='${Status}' "$1" 2>/dev/null | grep -q "install ok installed"; }
+missing=()
+for pkg in pkg-config libfontconfig1-dev libfreetype-dev fonts-dejavu-core; do
+  installed "$pkg" || missing+=("$pkg")
+done
+if [ "${#missing[@]}" -gt 0 ]; then
+  $SUDO apt-get update -qq
+  $SUDO apt-get install -y -qq "${missing[@]}" >/dev/null
+fi
+echo "setup: fontconfig, FreeType and a font ready for the preview plots"
