@@ -1,6 +1,9 @@
 //! The colour field φ(x) = Σ_j V_j W(x − x_j) of the particles (V_j = (2r)³, the lattice volume of a
 //! particle, so φ ≈ 1 inside the water and falls through 1/2 at a flat surface), sampled on a sparse grid of
-//! blocks.
+//! blocks. W is the SPH core's cubic spline, written branch-free as k·(2(1 − q)₊³ − 8(½ − q)₊³) so the
+//! loop over a row of points vectorises. (Müller et al.'s poly6 kernel would save the square root, but on
+//! the particle lattice at h = 2 spacings it sums to 0.97–0.98 depending on the point's place between
+//! particles, which would print the lattice onto the surface; the cubic spline sums to 1 within 0.1 %.)
 //!
 //! Grid points sit at integer multiples of the cube size in world coordinates, the same lattice in every
 //! frame, so a still surface gives the same triangles frame after frame (no flicker). Space is cut into
@@ -9,7 +12,6 @@
 //! block border gets the same terms in the same order from both blocks, hence the same bits, so blocks are
 //! independent (parallel) and still seamless.
 
-use crate::sph::kernel::CubicSpline;
 use glam::Vec3A;
 use rayon::prelude::*;
 
@@ -44,15 +46,9 @@ pub struct DensityMap {
     pub blocks: Vec<Block>,
 }
 
-/// Samples φ for `positions` with the kernel `kernel`, particle volume `volume` and grid spacing
+/// Samples φ for `positions` with kernel support `h`, particle volume `volume` and grid spacing
 /// `cube_size`.
-pub fn sample(
-    positions: &[Vec3A],
-    kernel: &CubicSpline,
-    volume: f32,
-    cube_size: f32,
-) -> DensityMap {
-    let h = kernel.support();
+pub fn sample(positions: &[Vec3A], h: f32, volume: f32, cube_size: f32) -> DensityMap {
     let inv_c = 1.0 / cube_size;
     // Points a particle reaches: ceil((x − h)/c) ..= floor((x + h)/c) per axis, widened by one against
     // rounding (the distance test decides); a block needs points bB ..= (b + 1)B, so the particle belongs
@@ -95,7 +91,7 @@ pub fn sample(
             let members = pairs[a..b].iter().map(|&(_, i)| positions[i as usize]);
             Block {
                 coord,
-                values: splat(coord, members, kernel, volume, cube_size),
+                values: splat(coord, members, h, volume, cube_size),
             }
         })
         .collect();
@@ -106,13 +102,15 @@ pub fn sample(
 fn splat(
     coord: [i32; 3],
     particles: impl Iterator<Item = Vec3A>,
-    kernel: &CubicSpline,
+    h: f32,
     volume: f32,
     cube_size: f32,
 ) -> Vec<f32> {
     let mut values = vec![0.0f32; POINTS * POINTS * POINTS];
-    let h = kernel.support();
     let h2 = h * h;
+    let inv_h = 1.0 / h;
+    // V · 8/(π h³), the cubic spline's factor times the particle volume.
+    let k = volume * 8.0 / (std::f32::consts::PI * h2 * h);
     let origin = coord.map(|c| c * BLOCK);
     let inv_c = 1.0 / cube_size;
     for p in particles {
@@ -127,8 +125,8 @@ fn splat(
         let span = |l: f32| span_within(l, h * inv_c);
         let (y0, y1) = span(ly);
         let (z0, z1) = span(lz);
-        for k in z0..z1 {
-            let dz = (origin[2] + k as i32) as f32 * cube_size - p.z;
+        for z in z0..z1 {
+            let dz = (origin[2] + z as i32) as f32 * cube_size - p.z;
             for j in y0..y1 {
                 let dy = (origin[1] + j as i32) as f32 * cube_size - p.y;
                 let dyz = dy * dy + dz * dz;
@@ -137,18 +135,29 @@ fn splat(
                 }
                 // The points of this row inside the support, widened by one; the distance test decides.
                 let (x0, x1) = span_within(lx, (h2 - dyz).sqrt() * inv_c);
-                let row = &mut values[(k * POINTS + j) * POINTS..][..POINTS];
-                for (i, value) in row.iter_mut().enumerate().take(x1).skip(x0) {
-                    let dx = (origin[0] + i as i32) as f32 * cube_size - p.x;
-                    let r2 = dx * dx + dyz;
-                    if r2 < h2 {
-                        *value += volume * kernel.w(r2.sqrt());
-                    }
+                let row = &mut values[(z * POINTS + j) * POINTS..][..POINTS];
+                // Branch-free: points outside the support add +0.0, which changes no bits.
+                let base = origin[0] + x0 as i32;
+                for (n, value) in row[x0..x1.max(x0)].iter_mut().enumerate() {
+                    let dx = (base + n as i32) as f32 * cube_size - p.x;
+                    let q = (dx * dx + dyz).sqrt() * inv_h;
+                    let (a, b) = (positive(1.0 - q), positive(0.5 - q));
+                    *value += k * (2.0 * a * a * a - 8.0 * b * b * b);
                 }
             }
         }
     }
     values
+}
+
+/// max(x, 0) without f32::max's NaN rule, so the loop vectorises (x is never NaN here).
+#[inline(always)]
+fn positive(x: f32) -> f32 {
+    if x > 0.0 {
+        x
+    } else {
+        0.0
+    }
 }
 
 /// Local point indices `lo..hi` within `reach` (in cells) of local coordinate `l`, widened by one on each
@@ -177,9 +186,8 @@ mod tests {
                 }
             }
         }
-        let kernel = CubicSpline::new(4.0 * r);
         let c = 0.5 * r;
-        let map = sample(&x, &kernel, d * d * d, c);
+        let map = sample(&x, 4.0 * r, d * d * d, c);
         let at = |p: Vec3A| -> f32 {
             let g = (p / c).round();
             let (gi, gj, gk) = (g.x as i32, g.y as i32, g.z as i32);

@@ -12,8 +12,7 @@ pub mod mesh;
 
 pub use mesh::Mesh;
 
-use crate::sph::kernel::CubicSpline;
-use density_map::{Block, BLOCK};
+use density_map::{Block, BLOCK, POINTS};
 use glam::Vec3A;
 use marching_cubes::{corner_offset, triangle_table, EDGE_CORNERS};
 use rayon::prelude::*;
@@ -70,8 +69,9 @@ impl Parameters {
 /// A grid edge: its lower end point (global grid indices, z, y, x) and axis.
 type EdgeKey = (i32, i32, i32, u8);
 
-/// One block's marching-cubes output: triangles as edge keys, and each edge crossing with its position.
-type BlockSurface = (Vec<[EdgeKey; 3]>, Vec<(EdgeKey, Vec3A)>);
+/// One block's marching-cubes output: triangles as indices into its own vertex list, and that list (each
+/// edge crossing once, with its key).
+type BlockSurface = (Vec<[u32; 3]>, Vec<(EdgeKey, Vec3A)>);
 
 /// Wall time of each step of [`reconstruct_timed`], ms.
 #[derive(Clone, Copy, Debug, Default, Serialize)]
@@ -94,11 +94,10 @@ pub fn reconstruct_timed(positions: &[Vec3A], radius: f32, p: &Parameters) -> (M
     let ms = |t: std::time::Instant| t.elapsed().as_secs_f64() * 1e3;
     let mut timings = Timings::default();
     let t = std::time::Instant::now();
-    let kernel = CubicSpline::new(2.0 * p.smoothing_length * radius);
     let spacing = 2.0 * radius;
     let map = density_map::sample(
         positions,
-        &kernel,
+        2.0 * p.smoothing_length * radius,
         spacing * spacing * spacing,
         p.cube_size * radius,
     );
@@ -114,24 +113,43 @@ pub fn reconstruct_timed(positions: &[Vec3A], radius: f32, p: &Parameters) -> (M
     drop(map);
     timings.marching_cubes = ms(t);
     let t = std::time::Instant::now();
-    let mut vertices: Vec<(EdgeKey, Vec3A)> = per_block
-        .iter()
-        .flat_map(|(_, v)| v.iter().copied())
+    // Vertices on block borders come from both blocks: merge them by edge key. Sorting (key, block, local)
+    // triples, all distinct, gives one order whatever the thread count; the first copy's position is kept
+    // (all copies are equal bit for bit anyway).
+    let mut offsets = Vec::with_capacity(per_block.len() + 1);
+    offsets.push(0usize);
+    for (_, v) in &per_block {
+        offsets.push(offsets.last().unwrap() + v.len());
+    }
+    let mut entries: Vec<(EdgeKey, u32, u32)> = per_block
+        .par_iter()
+        .enumerate()
+        .flat_map_iter(|(b, (_, v))| {
+            v.iter()
+                .enumerate()
+                .map(move |(l, &(key, _))| (key, b as u32, l as u32))
+        })
         .collect();
-    // Stable: among equal keys the first block's vertex stays (all copies are equal bit for bit anyway).
-    vertices.par_sort_by_key(|v| v.0);
-    vertices.dedup_by_key(|v| v.0);
-    let index = |k: &EdgeKey| -> u32 {
-        vertices
-            .binary_search_by_key(k, |v| v.0)
-            .expect("every triangle vertex is listed") as u32
-    };
+    entries.par_sort_unstable();
+    let mut global = vec![0u32; *offsets.last().unwrap()];
+    let mut vertices: Vec<Vec3A> = Vec::new();
+    for (k, &(key, b, l)) in entries.iter().enumerate() {
+        if k == 0 || entries[k - 1].0 != key {
+            vertices.push(per_block[b as usize].1[l as usize].1);
+        }
+        global[offsets[b as usize] + l as usize] = vertices.len() as u32 - 1;
+    }
+    drop(entries);
     let triangles: Vec<[u32; 3]> = per_block
         .par_iter()
-        .flat_map_iter(|(t, _)| t.iter().map(|t| [index(&t[0]), index(&t[1]), index(&t[2])]))
+        .enumerate()
+        .flat_map_iter(|(b, (t, _))| {
+            let map = &global[offsets[b]..offsets[b + 1]];
+            t.iter().map(move |t| t.map(|l| map[l as usize]))
+        })
         .collect();
     let mut mesh = Mesh {
-        vertices: vertices.into_iter().map(|v| v.1).collect(),
+        vertices,
         triangles,
         normals: vec![],
     };
@@ -146,12 +164,22 @@ pub fn reconstruct_timed(positions: &[Vec3A], radius: f32, p: &Parameters) -> (M
     (mesh, timings)
 }
 
-/// Marching cubes over one block's cells: triangles as edge keys, and each edge crossing's position.
+/// Marching cubes over one block's cells.
 fn triangulate(b: &Block, iso: f32, c: f32) -> BlockSurface {
+    // A block wholly inside or outside has no surface.
+    let (lo, hi) = b
+        .values
+        .iter()
+        .fold((f32::MAX, f32::MIN), |(lo, hi), &v| (lo.min(v), hi.max(v)));
+    if hi <= iso || lo > iso {
+        return (Vec::new(), Vec::new());
+    }
     let table = triangle_table();
     let o = b.origin();
     let mut tris = Vec::new();
     let mut verts = Vec::new();
+    // Local vertex index of each (point, axis) edge of the block, or MAX.
+    let mut local = vec![u32::MAX; POINTS * POINTS * POINTS * 3];
     let n = BLOCK as usize;
     for k in 0..n {
         for j in 0..n {
@@ -169,18 +197,22 @@ fn triangulate(b: &Block, iso: f32, c: f32) -> BlockSurface {
                 if case == 0 || case == 255 {
                     continue;
                 }
-                let cell = [o[0] + i as i32, o[1] + j as i32, o[2] + k as i32];
-                let mut vertex = |e: u8| -> EdgeKey {
+                let mut vertex = |e: u8| -> u32 {
                     let (a, bc) = EDGE_CORNERS[e as usize];
                     let da = corner_offset(a);
-                    let g = [cell[0] + da[0], cell[1] + da[1], cell[2] + da[2]];
-                    let key = (g[2], g[1], g[0], e / 4);
-                    let (fa, fb) = (value(a), value(bc));
-                    let t = (iso - fa) / (fb - fa);
-                    let mut x = Vec3A::new(g[0] as f32, g[1] as f32, g[2] as f32) * c;
-                    x[(e / 4) as usize] += t * c;
-                    verts.push((key, x));
-                    key
+                    let (li, lj, lk) = (i + da[0] as usize, j + da[1] as usize, k + da[2] as usize);
+                    let axis = (e / 4) as usize;
+                    let slot = ((lk * POINTS + lj) * POINTS + li) * 3 + axis;
+                    if local[slot] == u32::MAX {
+                        let g = [o[0] + li as i32, o[1] + lj as i32, o[2] + lk as i32];
+                        let (fa, fb) = (value(a), value(bc));
+                        let t = (iso - fa) / (fb - fa);
+                        let mut x = Vec3A::new(g[0] as f32, g[1] as f32, g[2] as f32) * c;
+                        x[axis] += t * c;
+                        local[slot] = verts.len() as u32;
+                        verts.push(((g[2], g[1], g[0], axis as u8), x));
+                    }
+                    local[slot]
                 };
                 for tri in &table[case] {
                     tris.push([vertex(tri[0]), vertex(tri[1]), vertex(tri[2])]);

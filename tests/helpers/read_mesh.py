@@ -1,0 +1,38 @@
+#!/usr/bin/env python3
+"""An outside client for hysph's surface meshes: reads a PLY with the plyfile package (not our code) and prints
+as JSON the format, vertex and face counts, vertex property names, whether every face is a triangle, how
+many undirected edges are not shared by exactly two faces, and the enclosed volume (divergence theorem)."""
+import json
+import sys
+from collections import Counter
+
+from plyfile import PlyData
+
+
+def main(path):
+    ply = PlyData.read(path)
+    vertex = ply["vertex"]
+    faces = [list(f) for f in ply["face"].data["vertex_indices"]]
+    xyz = [tuple(float(c) for c in p) for p in zip(vertex["x"], vertex["y"], vertex["z"])]
+    edges = Counter()
+    volume = 0.0
+    for f in faces:
+        for k in range(len(f)):
+            a, b = f[k], f[(k + 1) % len(f)]
+            edges[(min(a, b), max(a, b))] += 1
+        if len(f) == 3:
+            (ax, ay, az), (bx, by, bz), (cx, cy, cz) = (xyz[i] for i in f)
+            volume += (ax * (by * cz - bz * cy) - ay * (bx * cz - bz * cx) + az * (bx * cy - by * cx)) / 6.0
+    print(json.dumps({
+        "format": ply.header.split("\n")[1].strip(),
+        "vertices": vertex.count,
+        "faces": len(faces),
+        "properties": [p.name for p in vertex.properties],
+        "triangles_only": all(len(f) == 3 for f in faces),
+        "bad_edges": sum(1 for n in edges.values() if n != 2),
+        "volume": float(volume),
+    }))
+
+
+if __name__ == "__main__":
+    main(sys.argv[1])

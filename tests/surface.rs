@@ -1,0 +1,226 @@
+//! The surface stage end to end: meshes an outside reader accepts (closed, triangles, normals), the same
+//! bytes on 1 and 2 threads, frame ranges from concurrent processes merged into one manifest, cache keys
+//! that re-run only what a change touches, and corrupted meshes named and re-made.
+
+mod common;
+use common::{hysph, root, run};
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// tiny.toml for 0.3 s at 20 fps: 7 frames.
+fn tiny() -> PathBuf {
+    root().join("tests/golden/tiny.toml")
+}
+
+fn stage(cmd: &str, out: &Path, extra: &[&str]) -> Output {
+    let o = run(hysph()
+        .arg(cmd)
+        .arg(tiny())
+        .arg("--out")
+        .arg(out)
+        .args(extra));
+    assert!(
+        o.status.success(),
+        "{cmd} {extra:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    o
+}
+
+fn meshes(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut v: Vec<_> = fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "ply"))
+        .map(|p| {
+            (
+                p.file_name().unwrap().to_string_lossy().into_owned(),
+                fs::read(&p).unwrap(),
+            )
+        })
+        .collect();
+    v.sort();
+    v
+}
+
+fn read_mesh_outside(path: &Path) -> serde_json::Value {
+    let out = Command::new("python3")
+        .arg(root().join("tests/helpers/read_mesh.py"))
+        .arg(path)
+        .output()
+        .expect("python3 runs (pipeline/setup.sh installs it with plyfile)");
+    assert!(
+        out.status.success(),
+        "plyfile could not read {}: {}",
+        path.display(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+#[test]
+fn run_makes_closed_meshes_that_plyfile_reads() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out");
+    stage("run", &out, &[]);
+    let dir = out.join("tiny/surface");
+    assert_eq!(meshes(&dir).len(), 7);
+    for frame in [1, 7] {
+        let m = read_mesh_outside(&dir.join(format!("surface_{frame:04}.ply")));
+        assert_eq!(m["format"], "format binary_little_endian 1.0");
+        assert_eq!(
+            m["properties"],
+            serde_json::json!(["x", "y", "z", "nx", "ny", "nz"])
+        );
+        assert_eq!(m["triangles_only"], true);
+        assert!(m["faces"].as_u64().unwrap() > 1000, "{m}");
+        // Closed: every edge shared by exactly two triangles.
+        assert_eq!(m["bad_edges"], 0, "frame {frame}: {m}");
+        // At t = 0 the water is a block of particles, each standing for (2r)³; the mesh's volume is that
+        // less what the rounded edges and corners of a small block cut off (the closed-ball test in
+        // src/surface holds the 3 % bound).
+        if frame == 1 {
+            let v = m["volume"].as_f64().unwrap();
+            let n = common::read_ply_outside(&out.join("tiny/sim/frame_0001.ply"))["count"]
+                .as_f64()
+                .unwrap();
+            let particles = n * 0.05f64.powi(3);
+            eprintln!("frame 1: mesh volume {v:.5} m³, particles' {particles:.5} m³");
+            assert!(
+                (v / particles - 1.0).abs() < 0.1,
+                "volume {v} vs {particles}"
+            );
+        }
+    }
+}
+
+#[test]
+fn meshes_are_identical_on_one_and_two_threads() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
+    stage("reconstruct", &a, &["--threads", "1"]);
+    stage("reconstruct", &b, &["--threads", "2"]);
+    let (ma, mb) = (
+        meshes(&a.join("tiny/surface")),
+        meshes(&b.join("tiny/surface")),
+    );
+    assert_eq!(ma.len(), 7);
+    assert!(ma == mb, "surface meshes differ between 1 and 2 threads");
+}
+
+#[test]
+fn concurrent_disjoint_ranges_fill_one_manifest() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out");
+    stage("simulate", &out, &[]);
+    let children: Vec<_> = ["1-2", "3-4", "5-7"]
+        .iter()
+        .map(|r| {
+            hysph()
+                .arg("reconstruct")
+                .arg(tiny())
+                .arg("--out")
+                .arg(&out)
+                .args(["--frames", r, "--threads", "1"])
+                .stderr(std::process::Stdio::piped())
+                .spawn()
+                .unwrap()
+        })
+        .collect();
+    for c in children {
+        let o = c.wait_with_output().unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let m: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(out.join("tiny/surface/manifest.json")).unwrap())
+            .unwrap();
+    let frames: Vec<u64> = m["frames"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| e["frame"].as_u64().unwrap())
+        .collect();
+    assert_eq!(frames, [1, 2, 3, 4, 5, 6, 7]);
+    assert_eq!(m["complete"], true);
+    let v = run(hysph().arg("verify").arg(&out));
+    assert!(v.status.success(), "{}", String::from_utf8_lossy(&v.stdout));
+    // The same meshes as one process making them all.
+    let single = tmp.path().join("single");
+    stage("reconstruct", &single, &[]);
+    assert!(meshes(&out.join("tiny/surface")) == meshes(&single.join("tiny/surface")));
+    // A range past the end is refused.
+    let o = run(hysph()
+        .arg("reconstruct")
+        .arg(tiny())
+        .arg("--out")
+        .arg(&out)
+        .args(["--frames", "6-9"]));
+    assert!(!o.status.success());
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("the scene has frames 1-7"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
+
+#[test]
+fn a_surface_change_reruns_only_the_surface_and_bad_meshes_are_remade() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out");
+    stage("run", &out, &[]);
+    let mtime = |p: &Path| fs::metadata(p).unwrap().modified().unwrap();
+    let frame = out.join("tiny/sim/frame_0003.ply");
+    let simulated = mtime(&frame);
+    let before = meshes(&out.join("tiny/surface"));
+
+    // A reconstruction parameter: the simulation comes from the cache, the meshes are made again.
+    let o = stage("run", &out, &["--set", "surface.cube_size=0.75"]);
+    let said = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        said.contains("7 from the cache)") && said.contains("(7 made, 0 from the cache)"),
+        "{said}"
+    );
+    assert_eq!(mtime(&frame), simulated, "the simulation ran again");
+    assert_ne!(meshes(&out.join("tiny/surface")), before);
+    let kept = fs::read_dir(out.join("tiny"))
+        .unwrap()
+        .filter(|e| {
+            e.as_ref()
+                .unwrap()
+                .file_name()
+                .to_string_lossy()
+                .starts_with("surface@")
+        })
+        .count();
+    assert_eq!(kept, 1, "the previous meshes are kept aside");
+
+    // Back to the defaults, then a byte flipped in a mesh: verify names it, run re-makes only it.
+    stage("run", &out, &[]);
+    let mesh = out.join("tiny/surface/surface_0004.ply");
+    let mut bytes = fs::read(&mesh).unwrap();
+    let n = bytes.len();
+    bytes[n - 5] ^= 0x40;
+    fs::write(&mesh, &bytes).unwrap();
+    let v = run(hysph().arg("verify").arg(&out));
+    assert!(!v.status.success());
+    assert!(String::from_utf8_lossy(&v.stdout).contains("surface_0004.ply"));
+    let o = stage("reconstruct", &out, &[]);
+    assert!(
+        String::from_utf8_lossy(&o.stdout).contains("(1 made, 6 from the cache)"),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+    assert!(
+        meshes(&out.join("tiny/surface")) == before,
+        "the re-made mesh differs"
+    );
+
+    // Gravity: simulation and surface both run again.
+    let o = stage("run", &out, &["--set", "simulation.gravity=[0, -5, 0]"]);
+    let said = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        said.contains("(0 from the cache)") && said.contains("(7 made, 0 from the cache)"),
+        "{said}"
+    );
+}
