@@ -1,0 +1,98 @@
+//! Builds the C++ shim against the system OpenVDB and generates bindings from the shim's C header.
+//!
+//! OpenVDB ships no pkg-config file on Debian, so the libraries are named here: `openvdb`, `tbb` and `Imath`
+//! (the last one is needed when the shim is built without optimisation). `OPENVDB_INCLUDE_DIR` and
+//! `OPENVDB_LIB_DIR` point at a non-system install.
+
+use std::env;
+use std::path::{Path, PathBuf};
+
+const INSTALL: &str = "apt-get install libopenvdb-dev libboost-dev libclang-dev";
+
+fn fail(what: &str) -> ! {
+    panic!("\n\nopenvdb-sys: {what}.\nOn Debian or Ubuntu install the build dependencies with:\n\n    {INSTALL}\n\n(or run pipeline/setup.sh as root)\n");
+}
+
+fn env_dir(name: &str) -> Option<PathBuf> {
+    println!("cargo:rerun-if-env-changed={name}");
+    env::var_os(name).map(PathBuf::from)
+}
+
+fn find_library(extra: Option<&Path>) -> Option<PathBuf> {
+    let arch = env::var("CARGO_CFG_TARGET_ARCH").unwrap_or_default();
+    let mut dirs: Vec<PathBuf> = extra.into_iter().map(Path::to_path_buf).collect();
+    for d in [
+        format!("/usr/lib/{arch}-linux-gnu"),
+        "/usr/lib".into(),
+        "/usr/lib64".into(),
+    ] {
+        dirs.push(d.into());
+    }
+    dirs.push("/usr/local/lib".into());
+    dirs.into_iter().find(|d| d.join("libopenvdb.so").exists())
+}
+
+fn main() {
+    println!("cargo:rerun-if-changed=shim/hysph_vdb.h");
+    println!("cargo:rerun-if-changed=shim/hysph_vdb.cpp");
+
+    let include = env_dir("OPENVDB_INCLUDE_DIR");
+    let system_include = Path::new("/usr/include");
+    let include_dir = include.as_deref().unwrap_or(system_include);
+    if !include_dir.join("openvdb/openvdb.h").exists() {
+        fail(&format!(
+            "the OpenVDB headers were not found ({} is missing)",
+            include_dir.join("openvdb/openvdb.h").display()
+        ));
+    }
+    if include.is_none() && !system_include.join("boost/version.hpp").exists() {
+        fail(
+            "the Boost headers that OpenVDB's headers include were not found (/usr/include/boost)",
+        );
+    }
+    let lib_dir = env_dir("OPENVDB_LIB_DIR");
+    match find_library(lib_dir.as_deref()) {
+        Some(dir) => println!("cargo:rustc-link-search=native={}", dir.display()),
+        None => fail("the OpenVDB library libopenvdb.so was not found"),
+    }
+
+    let mut build = cc::Build::new();
+    build
+        .cpp(true)
+        .std("c++17")
+        .file("shim/hysph_vdb.cpp")
+        .include("shim")
+        // Debug info would make the object 80 MB (OpenVDB's templates) for no use.
+        .debug(false)
+        .flag_if_supported("-Wno-deprecated-declarations");
+    if let Some(dir) = &include {
+        build.include(dir);
+    }
+    build.compile("hysph_vdb");
+
+    for lib in ["openvdb", "tbb", "Imath"] {
+        println!("cargo:rustc-link-lib=dylib={lib}");
+    }
+
+    // bindgen panics (rather than returning an error) when it cannot load libclang.
+    let generated = std::panic::catch_unwind(|| {
+        bindgen::Builder::default()
+            .header("shim/hysph_vdb.h")
+            .allowlist_function("hvdb_.*")
+            .allowlist_type("hvdb_.*")
+            .allowlist_var("HVDB_.*")
+            .default_enum_style(bindgen::EnumVariation::Consts)
+            .prepend_enum_name(false)
+            .parse_callbacks(Box::new(bindgen::CargoCallbacks::new()))
+            .generate()
+    });
+    let bindings = match generated {
+        Ok(Ok(b)) => b,
+        Ok(Err(e)) => panic!("openvdb-sys: bindgen failed on shim/hysph_vdb.h: {e}"),
+        Err(_) => fail("bindgen could not run libclang"),
+    };
+    let out = PathBuf::from(env::var_os("OUT_DIR").expect("OUT_DIR"));
+    bindings
+        .write_to_file(out.join("bindings.rs"))
+        .expect("openvdb-sys: cannot write bindings.rs");
+}
