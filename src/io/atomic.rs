@@ -5,7 +5,8 @@ use std::fs::{self, File};
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
 
-fn temp_name(path: &Path) -> PathBuf {
+/// The temporary name of `path` while it is written: `<name>.tmp-<pid>` in the same folder.
+pub(crate) fn temp_name(path: &Path) -> PathBuf {
     let mut name = path
         .file_name()
         .map(|n| n.to_os_string())

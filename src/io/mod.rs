@@ -1,8 +1,9 @@
 //! File I/O, no physics (DESIGN.md): atomic writes, PLY particle frames, the per-step stats table,
-//! checkpoints, the import stage's particle files.
+//! checkpoints, the import stage's particle files, VDB volumes (through `openvdb-sys`).
 
 pub mod atomic;
 pub mod checkpoint;
 pub mod particles;
 pub mod ply;
 pub mod stats;
+pub mod vdb;
