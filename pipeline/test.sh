@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# The whole test suite, as CI runs it: system packages (Python's plyfile; Slurm and munge for the farm test),
-# formatting, lints, then every test in the release profile (the physics tests are slow without optimisation).
+# The whole test suite, as CI runs it: system packages (OpenVDB and its readers, Python's plyfile; Slurm and
+# munge for the farm test), formatting, lints, then every test in the release profile (the physics tests are
+# slow without optimisation).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash pipeline/setup.sh
