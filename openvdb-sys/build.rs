@@ -9,8 +9,10 @@ use std::path::{Path, PathBuf};
 
 const INSTALL: &str = "apt-get install libopenvdb-dev libboost-dev libclang-dev";
 
+/// Stops the build with what is missing and the packages to install (no panic backtrace to hide it).
 fn fail(what: &str) -> ! {
-    panic!("\n\nopenvdb-sys: {what}.\nOn Debian or Ubuntu install the build dependencies with:\n\n    {INSTALL}\n\n(or run pipeline/setup.sh as root)\n");
+    eprintln!("\nerror: openvdb-sys: {what}.\nOn Debian or Ubuntu install the build dependencies with:\n\n    {INSTALL}\n\n(or run pipeline/setup.sh as root)\n");
+    std::process::exit(1);
 }
 
 fn env_dir(name: &str) -> Option<PathBuf> {
@@ -88,7 +90,10 @@ fn main() {
     });
     let bindings = match generated {
         Ok(Ok(b)) => b,
-        Ok(Err(e)) => panic!("openvdb-sys: bindgen failed on shim/hysph_vdb.h: {e}"),
+        Ok(Err(e)) => {
+            eprintln!("error: openvdb-sys: bindgen failed on shim/hysph_vdb.h: {e}");
+            std::process::exit(1);
+        }
         Err(_) => fail("bindgen could not run libclang"),
     };
     let out = PathBuf::from(env::var_os("OUT_DIR").expect("OUT_DIR"));
