@@ -1,26 +1,26 @@
 #!/usr/bin/env bash
 # Installs what hysph and its tests need on a fresh Debian machine with a Rust toolchain: the OpenVDB build
-# dependencies of openvdb-sys, the independent VDB readers of the tests (vdb_print, pyopenvdb under
-# /usr/bin/python3), and Python 3 with the plyfile package (the independent PLY reader). Idempotent,
-# non-interactive.
+# dependencies of openvdb-sys and the tests' VDB readers (vdb_print, pyopenvdb under /usr/bin/python3), Python 3
+# with the plyfile package (the independent PLY reader of the tests), and the font libraries and a font for the
+# preview plots. Idempotent, non-interactive.
 set -euo pipefail
 export DEBIAN_FRONTEND=noninteractive
 SUDO=""
 if [ "$(id -u)" != "0" ]; then SUDO="sudo"; fi
+installed() { dpkg-query -W -f='${Status}' "$1" 2>/dev/null | grep -q "install ok installed"; }
 
 # OpenVDB for openvdb-sys (libboost-dev: OpenVDB's headers need it but libopenvdb-dev does not pull it in;
 # libclang-dev: bindgen), vdb_print (libopenvdb-tools), pyopenvdb (python3-openvdb). ~87 MB download,
 # ~670 MB installed, ~25 s with fresh package lists.
-VDB_PACKAGES="libopenvdb-dev libboost-dev libclang-dev libopenvdb-tools python3-openvdb"
-missing=""
-for p in $VDB_PACKAGES; do
-  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then missing="$missing $p"; fi
+vdb_missing=()
+for pkg in libopenvdb-dev libboost-dev libclang-dev libopenvdb-tools python3-openvdb; do
+  installed "$pkg" || vdb_missing+=("$pkg")
 done
-if [ -n "$missing" ]; then
+if [ "${#vdb_missing[@]}" -gt 0 ]; then
   # Update the package lists only when they are missing or too old to have the packages.
-  if ! $SUDO apt-get install -y -qq $missing >/dev/null; then
+  if ! $SUDO apt-get install -y -qq "${vdb_missing[@]}" >/dev/null; then
     $SUDO apt-get update -qq
-    $SUDO apt-get install -y -qq $missing >/dev/null
+    $SUDO apt-get install -y -qq "${vdb_missing[@]}" >/dev/null
   fi
 fi
 /usr/bin/python3 -c "import pyopenvdb" && command -v vdb_print >/dev/null && echo "setup: OpenVDB, vdb_print, pyopenvdb ready"
@@ -34,3 +34,15 @@ if ! python3 -c "import plyfile" >/dev/null 2>&1; then
   python3 -m pip install -q plyfile 2>/dev/null || python3 -m pip install -q --break-system-packages plyfile
 fi
 python3 -c "import plyfile" && echo "setup: python3 with plyfile ready"
+
+# Preview plots: plotters' `ttf` feature finds fonts through fontconfig and rasterises them with FreeType.
+# The build links both (their -dev packages, found with pkg-config); drawing text needs an installed font.
+missing=()
+for pkg in pkg-config libfontconfig1-dev libfreetype-dev fonts-dejavu-core; do
+  installed "$pkg" || missing+=("$pkg")
+done
+if [ "${#missing[@]}" -gt 0 ]; then
+  $SUDO apt-get update -qq
+  $SUDO apt-get install -y -qq "${missing[@]}" >/dev/null
+fi
+echo "setup: fontconfig, FreeType and a font ready for the preview plots"

@@ -3,11 +3,15 @@
 //! - [`scene`]: TOML scenes, validation, particle sampling.
 //! - [`sph`]: the SPH core — kernel, neighbour search, the HYSPH, DFSPH and WCSPH pressure solvers.
 //! - [`io`]: PLY frames, stats.csv, atomic writes.
-//! - [`pipeline`]: the stages (so far: simulate).
+//! - [`pipeline`]: the stages (import, simulate, reconstruct), caches, batches and farm scripts.
+//! - [`surface`]: surface reconstruction by marching cubes.
+//! - [`preview`]: particle renders, contact sheets and plots to PNG.
 //! - [`bench`]: `hysph bench`.
 
 pub mod bench;
 pub mod io;
 pub mod pipeline;
+pub mod preview;
 pub mod scene;
 pub mod sph;
+pub mod surface;
