@@ -1,11 +1,29 @@
 #!/usr/bin/env bash
-# Installs what hysph and its tests need on a fresh Debian machine with a Rust toolchain:
-# Python 3 with the plyfile package (the independent PLY reader of the tests), and the font libraries and a
-# font for the preview plots. Idempotent, non-interactive.
+# Installs what hysph and its tests need on a fresh Debian machine with a Rust toolchain: the OpenVDB build
+# dependencies of openvdb-sys and the tests' VDB readers (vdb_print, pyopenvdb under /usr/bin/python3), Python 3
+# with the plyfile package (the independent PLY reader of the tests), and the font libraries and a font for the
+# preview plots. Idempotent, non-interactive.
 set -euo pipefail
 export DEBIAN_FRONTEND=noninteractive
 SUDO=""
 if [ "$(id -u)" != "0" ]; then SUDO="sudo"; fi
+installed() { dpkg-query -W -f='${Status}' "$1" 2>/dev/null | grep -q "install ok installed"; }
+
+# OpenVDB for openvdb-sys (libboost-dev: OpenVDB's headers need it but libopenvdb-dev does not pull it in;
+# libclang-dev: bindgen), vdb_print (libopenvdb-tools), pyopenvdb (python3-openvdb). ~87 MB download,
+# ~670 MB installed, ~25 s with fresh package lists.
+vdb_missing=()
+for pkg in libopenvdb-dev libboost-dev libclang-dev libopenvdb-tools python3-openvdb; do
+  installed "$pkg" || vdb_missing+=("$pkg")
+done
+if [ "${#vdb_missing[@]}" -gt 0 ]; then
+  # Update the package lists only when they are missing or too old to have the packages.
+  if ! $SUDO apt-get install -y -qq "${vdb_missing[@]}" >/dev/null; then
+    $SUDO apt-get update -qq
+    $SUDO apt-get install -y -qq "${vdb_missing[@]}" >/dev/null
+  fi
+fi
+/usr/bin/python3 -c "import pyopenvdb" && command -v vdb_print >/dev/null && echo "setup: OpenVDB, vdb_print, pyopenvdb ready"
 
 if ! command -v python3 >/dev/null 2>&1 || ! python3 -m pip --version >/dev/null 2>&1; then
   $SUDO apt-get update -qq
@@ -19,7 +37,6 @@ python3 -c "import plyfile" && echo "setup: python3 with plyfile ready"
 
 # Preview plots: plotters' `ttf` feature finds fonts through fontconfig and rasterises them with FreeType.
 # The build links both (their -dev packages, found with pkg-config); drawing text needs an installed font.
-installed() { dpkg-query -W -f='${Status}' "$1" 2>/dev/null | grep -q "install ok installed"; }
 missing=()
 for pkg in pkg-config libfontconfig1-dev libfreetype-dev fonts-dejavu-core; do
   installed "$pkg" || missing+=("$pkg")
