@@ -309,7 +309,8 @@ fn json_log_has_one_object_per_frame() {
         .lines()
         .map(|l| serde_json::from_str(l).expect("every line is JSON"))
         .collect();
-    assert_eq!(lines.len(), 8, "7 frames and the summary");
+    // Per stage: 7 frames and its summary (sim, then surface).
+    assert_eq!(lines.len(), 16);
     for (i, l) in lines[..7].iter().enumerate() {
         assert_eq!(l["stage"], "sim");
         assert_eq!(l["frame"], i + 1);
@@ -317,4 +318,12 @@ fn json_log_has_one_object_per_frame() {
         assert!(l["dt_ms"].as_f64().unwrap() >= 0.0 && l["density_iterations"].is_number());
     }
     assert!(lines[7]["done"].as_str().unwrap().contains("7 frames"));
+    for (i, l) in lines[8..15].iter().enumerate() {
+        assert_eq!(l["stage"], "surface");
+        assert_eq!(l["frame"], i + 1);
+        assert_eq!(l["of"], 7);
+        assert_eq!(l["cached"], false);
+    }
+    assert_eq!(lines[15]["stage"], "surface");
+    assert!(lines[15]["done"].as_str().unwrap().contains("7 made"));
 }

@@ -166,6 +166,13 @@ pub fn parse(
         let segs = parse_path(&path).expect("validation paths are well formed");
         return Err(at(locate(source, &segs.0), format!("{path}: {message}")));
     }
+    if scene.camera.is_none() {
+        let v = |a: [f64; 3]| glam::Vec3::new(a[0] as f32, a[1] as f32, a[2] as f32);
+        scene.camera = Some(crate::preview::Camera::framing(
+            v(scene.container.min),
+            v(scene.container.max),
+        ));
+    }
     Ok(LoadedScene {
         scene,
         name,

@@ -23,6 +23,10 @@ pub struct Scene {
     /// Surface reconstruction (the `surface` stage).
     #[serde(default)]
     pub surface: crate::surface::Parameters,
+    /// The camera of the preview pictures and the Blender scene; default: framing the container from the
+    /// front, above (filled in when the scene is loaded, so the resolved scene shows it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub camera: Option<crate::preview::Camera>,
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
