@@ -1,0 +1,460 @@
+"""Builds a Blender scene from a hysph cache folder (docs/blender.md).
+
+    blender -b --factory-startup --python pipeline/blender/import.py -- \
+        --cache OUT/<scene> --blend OUT/<scene>/blend/scene.blend [--frames A-B] [--samples N]
+
+The scene: the water surface meshes (surface/surface_NNNN.ply), one object per frame, each visible only on its
+own frame through keyframed visibility (no Python runs when the .blend is opened or rendered); the VDB
+sequence (vdb/fluid_NNNN.vdb) as one Volume object rendering its `density` grid; floor and obstacles from
+the container and [[obstacle]] boxes; a camera from [camera] (or hysph's default framing of the container);
+a sun and a world colour; Cycles on the CPU. hysph's y-up coordinates are kept: everything hangs under one
+empty, `hysph_root`, turned +90° about x so that y points up in Blender's z-up world.
+"""
+
+import argparse
+import math
+import os
+import re
+import sys
+
+import bpy
+import numpy as np
+from mathutils import Matrix, Vector
+
+WATER_COLOUR = (0.8, 0.92, 1.0, 1.0)
+WORLD_COLOUR = (0.55, 0.62, 0.7)
+DEFAULT_FOV = 40.0  # degrees, as hysph::preview::camera::DEFAULT_FOV
+
+
+def parse_args(argv):
+    p = argparse.ArgumentParser(prog="import.py", description=__doc__.split("\n")[0])
+    p.add_argument("--cache", required=True, help="OUT/<scene>, the folder with scene.resolved.toml")
+    p.add_argument("--blend", required=True, help="the .blend to write")
+    p.add_argument("--frames", help="A-B: only these frames (default: every cached frame)")
+    p.add_argument("--samples", type=int, default=32, help="Cycles samples (default 32)")
+    p.add_argument("--resolution", type=int, nargs=2, default=(1280, 720), metavar=("W", "H"))
+    p.add_argument(
+        "--volume-density",
+        type=float,
+        default=0.2,
+        help="Principled Volume density multiplier for the `density` grid (default 0.2)",
+    )
+    return p.parse_args(argv)
+
+
+# ---------------------------------------------------------------------------------------------- cache files
+
+
+def read_toml(path):
+    """The resolved scene as a dict: tomllib where Blender's Python has it (3.11+), else a small parser."""
+    with open(path, "rb") as f:
+        data = f.read()
+    try:
+        import tomllib
+
+        return tomllib.loads(data.decode())
+    except ImportError:
+        return parse_simple_toml(data.decode())
+
+
+def parse_simple_toml(text):
+    """Enough TOML for scene.resolved.toml: [table], [[array of tables]], whole-line comments, key = number,
+    string, bool or a flat array of those."""
+    root = table = {}
+    for line in text.splitlines():
+        line = line.strip()
+        if not line or line.startswith("#"):
+            continue
+        if line.startswith("[["):
+            table = {}
+            root.setdefault(line.strip("[] "), []).append(table)
+        elif line.startswith("["):
+            table = root.setdefault(line.strip("[] "), {})
+        else:
+            key, value = (s.strip() for s in line.split("=", 1))
+            table[key.strip('"')] = parse_simple_value(value)
+    return root
+
+
+def parse_simple_value(v):
+    if v.startswith("["):
+        return [parse_simple_value(x.strip()) for x in v.strip("[]").split(",") if x.strip()]
+    if v.startswith('"'):
+        return v.strip('"')
+    if v in ("true", "false"):
+        return v == "true"
+    return float(v) if any(c in v for c in ".eEn") else int(v)
+
+
+PLY_TYPES = {
+    "char": "i1", "int8": "i1", "uchar": "u1", "uint8": "u1",
+    "short": "<i2", "int16": "<i2", "ushort": "<u2", "uint16": "<u2",
+    "int": "<i4", "int32": "<i4", "uint": "<u4", "uint32": "<u4",
+    "float": "<f4", "float32": "<f4", "double": "<f8", "float64": "<f8",
+}
+
+
+def read_ply(path):
+    """A binary little-endian PLY mesh: (vertices (N, 3), normals (N, 3) or None, triangles (M, 3)).
+    Our own reader rather than Blender's importer, whose operator and options differ between versions."""
+    with open(path, "rb") as f:
+        data = f.read()
+    end = data.find(b"end_header\n")
+    if not data.startswith(b"ply\n") or end < 0:
+        raise ValueError(f"{path}: not a PLY file")
+    elements = []  # (name, count, [(property, numpy type)] or (list count type, list item type))
+    for line in data[:end].decode("ascii").splitlines()[1:]:
+        w = line.split()
+        if w[0] == "format" and w[1] != "binary_little_endian":
+            raise ValueError(f"{path}: format {w[1]}, expected binary_little_endian")
+        if w[0] == "element":
+            elements.append((w[1], int(w[2]), []))
+        elif w[0] == "property" and w[1] == "list":
+            elements[-1][2].append((w[4], (PLY_TYPES[w[2]], PLY_TYPES[w[3]])))
+        elif w[0] == "property":
+            elements[-1][2].append((w[2], PLY_TYPES[w[1]]))
+    offset = end + len(b"end_header\n")
+    verts, faces = None, np.zeros((0, 3), np.int64)
+    for name, count, props in elements:
+        if all(isinstance(t, str) for _, t in props):
+            dtype = np.dtype(props)
+            table = np.frombuffer(data, dtype, count, offset)
+            offset += dtype.itemsize * count
+            if name == "vertex":
+                verts = table
+        elif name == "face" and len(props) == 1:
+            count_type, item_type = props[0][1]
+            # Triangles only (our meshes): fixed-size records, checked.
+            dtype = np.dtype([("n", count_type), ("v", item_type, 3)])
+            table = np.frombuffer(data, dtype, count, offset)
+            if count and not (table["n"] == 3).all():
+                raise ValueError(f"{path}: faces that are not triangles")
+            faces = table["v"].astype(np.int64)
+            offset += dtype.itemsize * count
+        else:
+            raise ValueError(f"{path}: unsupported element {name}")
+    if verts is None:
+        raise ValueError(f"{path}: no vertex element")
+    pos = np.stack([verts[c] for c in "xyz"], axis=1).astype(np.float32)
+    has_normals = all(c in verts.dtype.names for c in ("nx", "ny", "nz"))
+    nrm = np.stack([verts[c] for c in ("nx", "ny", "nz")], axis=1).astype(np.float32) if has_normals else None
+    return pos, nrm, faces
+
+
+def numbered_files(folder, prefix, ext):
+    """{frame: path} for folder/prefix_NNNN.ext."""
+    pattern = re.compile(rf"{prefix}_(\d+)\.{ext}$")
+    found = {}
+    if os.path.isdir(folder):
+        for name in os.listdir(folder):
+            m = pattern.match(name)
+            if m:
+                found[int(m.group(1))] = os.path.join(folder, name)
+    return found
+
+
+def frame_range(text, available):
+    if text:
+        a, _, b = text.partition("-")
+        first, last = int(a), int(b or a)
+    else:
+        first, last = min(available), max(available)
+    if first > last:
+        raise ValueError(f"--frames {text}: empty range")
+    return first, last
+
+
+# --------------------------------------------------------------------------------------------- scene parts
+
+
+def clear_scene():
+    for obj in list(bpy.data.objects):
+        bpy.data.objects.remove(obj)
+    for coll in (bpy.data.meshes, bpy.data.materials, bpy.data.cameras, bpy.data.lights):
+        for block in list(coll):
+            coll.remove(block)
+
+
+def new_object(name, data, collection, parent):
+    obj = bpy.data.objects.new(name, data)
+    collection.objects.link(obj)
+    obj.parent = parent
+    return obj
+
+
+def new_collection(scene, name):
+    coll = bpy.data.collections.new(name)
+    scene.collection.children.link(coll)
+    return coll
+
+
+def set_input(node, names, value):
+    """Sets the first input of `node` named one of `names` (socket names differ between versions)."""
+    for name in names:
+        if name in node.inputs:
+            node.inputs[name].default_value = value
+            return True
+    return False
+
+
+def water_material():
+    mat = bpy.data.materials.new("water")
+    mat.use_nodes = True
+    bsdf = next(n for n in mat.node_tree.nodes if n.type == "BSDF_PRINCIPLED")
+    set_input(bsdf, ["Base Color"], WATER_COLOUR)
+    set_input(bsdf, ["Transmission Weight", "Transmission"], 1.0)  # 4.x, 3.x
+    set_input(bsdf, ["IOR"], 1.33)
+    set_input(bsdf, ["Roughness"], 0.02)
+    return mat
+
+
+def diffuse_material(name, colour, checker=None):
+    mat = bpy.data.materials.new(name)
+    mat.use_nodes = True
+    nodes = mat.node_tree.nodes
+    bsdf = next(n for n in nodes if n.type == "BSDF_PRINCIPLED")
+    set_input(bsdf, ["Base Color"], colour)
+    set_input(bsdf, ["Roughness"], 0.8)
+    if checker:
+        tex = nodes.new("ShaderNodeTexChecker")
+        tex.inputs["Color1"].default_value = colour
+        tex.inputs["Color2"].default_value = checker
+        tex.inputs["Scale"].default_value = 8.0
+        mat.node_tree.links.new(tex.outputs["Color"], bsdf.inputs["Base Color"])
+    return mat
+
+
+def mesh_from_ply(name, path, material):
+    pos, nrm, tris = read_ply(path)
+    mesh = bpy.data.meshes.new(name)
+    mesh.vertices.add(len(pos))
+    mesh.vertices.foreach_set("co", pos.ravel())
+    mesh.loops.add(tris.size)
+    mesh.loops.foreach_set("vertex_index", tris.ravel())
+    mesh.polygons.add(len(tris))
+    mesh.polygons.foreach_set("loop_start", np.arange(0, tris.size, 3))
+    if not bpy.types.MeshPolygon.bl_rna.properties["loop_total"].is_readonly:  # 3.x; 4.x derives it
+        mesh.polygons.foreach_set("loop_total", np.full(len(tris), 3))
+    mesh.polygons.foreach_set("use_smooth", np.ones(len(tris), bool))
+    mesh.update(calc_edges=True)
+    if nrm is not None and len(pos):
+        if hasattr(mesh, "use_auto_smooth"):  # before 4.1, custom normals need auto smooth
+            mesh.use_auto_smooth = True
+        mesh.normals_split_custom_set_from_vertices(nrm)
+    mesh.materials.append(material)
+    return mesh
+
+
+def add_water(scene, root, surfaces, first, last):
+    """One object per frame, shown only on its frame: visibility keyed at F−1 (hidden), F (shown) and F+1
+    (hidden). Boolean properties animate in steps, so no frame shows two meshes or none. The first and last
+    meshes stay shown before and after the range."""
+    coll = new_collection(scene, "water")
+    mat = water_material()
+    for frame in range(first, last + 1):
+        obj = new_object(f"water_{frame:04d}", mesh_from_ply(f"surface_{frame:04d}", surfaces[frame], mat), coll, root)
+        for f, hidden in ((frame - 1, True), (frame, False), (frame + 1, True)):
+            if (f < first and hidden) or (f > last and hidden):
+                continue
+            obj.hide_render = obj.hide_viewport = hidden
+            obj.keyframe_insert("hide_render", frame=f)
+            obj.keyframe_insert("hide_viewport", frame=f)
+    print(f"import.py: water: {last - first + 1} surface meshes, frames {first}-{last}")
+
+
+def add_volume(scene, root, vdbs, cache, blend):
+    if not vdbs:
+        print(f"import.py: no VDB volumes in {os.path.join(cache, 'vdb')}: the scene has no fluid volume")
+        return
+    first_file = vdbs[min(vdbs)]
+    vol = bpy.data.volumes.new("fluid")
+    # Relative to the .blend ("//"), so the cache folder can move as a whole.
+    vol.filepath = "//" + os.path.relpath(first_file, os.path.dirname(os.path.abspath(blend))).replace(os.sep, "/")
+    vol.is_sequence = True
+    vol.frame_start = min(vdbs)  # the scene frame that shows file number min(vdbs) ...
+    vol.frame_offset = min(vdbs) - 1  # ... whatever number the first file has
+    vol.frame_duration = max(vdbs) - min(vdbs) + 1
+    vol.sequence_mode = "CLIP"
+    vol.grids.load()
+    names = [g.name for g in vol.grids]
+    if "density" not in names:
+        raise ValueError(f"{first_file}: no `density` grid (grids: {names}; {vol.grids.error_message})")
+    if "velocity" in names:
+        vol.velocity_grid = "velocity"  # motion blur
+    mat = bpy.data.materials.new("fluid_volume")
+    mat.use_nodes = True
+    nodes = mat.node_tree.nodes
+    nodes.remove(next(n for n in nodes if n.type == "BSDF_PRINCIPLED"))
+    pv = nodes.new("ShaderNodeVolumePrincipled")
+    set_input(pv, ["Color"], (0.75, 0.88, 1.0, 1.0))
+    set_input(pv, ["Density"], ARGS.volume_density)
+    set_input(pv, ["Density Attribute"], "density")
+    output = next(n for n in nodes if n.type == "OUTPUT_MATERIAL")
+    mat.node_tree.links.new(pv.outputs["Volume"], output.inputs["Volume"])
+    vol.materials.append(mat)
+    new_object("fluid_volume", vol, new_collection(scene, "volume"), root)
+    print(f"import.py: volume: {len(vdbs)} VDB files, grids {names}")
+
+
+def add_set(scene, root, resolved):
+    """The floor under the container and the obstacle boxes (static)."""
+    coll = new_collection(scene, "set")
+    lo, hi = Vector(resolved["container"]["min"]), Vector(resolved["container"]["max"])
+    size = hi - lo
+    floor = bpy.data.meshes.new("floor")
+    pad = 2.0 * max(size.x, size.z)
+    x0, x1, z0, z1 = lo.x - pad, hi.x + pad, lo.z - pad, hi.z + pad
+    floor.from_pydata([(x0, lo.y, z0), (x0, lo.y, z1), (x1, lo.y, z1), (x1, lo.y, z0)], [], [(0, 1, 2, 3)])
+    floor.materials.append(diffuse_material("floor", (0.6, 0.6, 0.6, 1.0), checker=(0.35, 0.35, 0.38, 1.0)))
+    new_object("floor", floor, coll, root)
+    grey = diffuse_material("obstacle", (0.7, 0.45, 0.3, 1.0))
+    for i, box in enumerate(resolved.get("obstacle", [])):
+        if "min" not in box or "max" not in box:
+            print(f"import.py: obstacle {i} is not a box; left out")
+            continue
+        a, b = box["min"], box["max"]
+        corners = [(x, y, z) for x in (a[0], b[0]) for y in (a[1], b[1]) for z in (a[2], b[2])]
+        quads = [(0, 1, 3, 2), (4, 6, 7, 5), (0, 4, 5, 1), (2, 3, 7, 6), (0, 2, 6, 4), (1, 5, 7, 3)]
+        mesh = bpy.data.meshes.new(f"obstacle_{i}")
+        mesh.from_pydata(corners, [], quads)
+        mesh.materials.append(grey)
+        new_object(f"obstacle_{i}", mesh, coll, root)
+
+
+def default_camera(lo, hi, aspect):
+    """hysph's default view of a box (hysph::preview::Camera::framing): from the front (+z) and 25° above,
+    just far enough that every corner is in view with a 5 % margin."""
+    lo, hi = Vector(lo), Vector(hi)
+    centre = (lo + hi) / 2
+    e = math.radians(25.0)
+    forward = -Vector((0.0, math.sin(e), math.cos(e)))
+    right = forward.cross(Vector((0, 1, 0))).normalized()
+    up = right.cross(forward)
+    tan_y = math.tan(math.radians(DEFAULT_FOV) / 2)
+    tan_x = tan_y * max(aspect, 1e-3)
+    d = 1e-3
+    for i in range(8):
+        c = Vector((hi.x if i & 1 else lo.x, hi.y if i & 2 else lo.y, hi.z if i & 4 else lo.z)) - centre
+        along = c.dot(forward)
+        d = max(d, 1.05 * abs(c.dot(up)) / tan_y - along, 1.05 * abs(c.dot(right)) / tan_x - along)
+    d = max(d, 1.01 * (hi - lo).length / 2 + 1e-3)
+    return {"position": list(centre - d * forward), "target": list(centre), "up": [0, 1, 0], "fov": DEFAULT_FOV}
+
+
+def add_camera(scene, root, resolved, aspect):
+    cam = resolved.get("camera")
+    if cam is None:
+        cam = default_camera(resolved["container"]["min"], resolved["container"]["max"], aspect)
+        print("import.py: no [camera] in the scene: hysph's default framing of the container")
+    pos, target = Vector(cam["position"]), Vector(cam["target"])
+    forward = (target - pos).normalized()
+    right = forward.cross(Vector(cam.get("up", [0, 1, 0]))).normalized()
+    up = right.cross(forward)
+    data = bpy.data.cameras.new("camera")
+    data.sensor_fit = "VERTICAL"
+    data.angle_y = math.radians(cam.get("fov", DEFAULT_FOV))
+    data.clip_start, data.clip_end = 0.01, 1000.0
+    obj = new_object("camera", data, scene.collection, root)
+    # Blender cameras look along local −z with local +y up.
+    m = Matrix((right, up, -forward)).transposed().to_4x4()
+    m.translation = pos
+    obj.matrix_basis = m
+    scene.camera = obj
+
+
+def add_light_and_world(scene, root):
+    sun = bpy.data.lights.new("sun", "SUN")
+    sun.energy = 3.0
+    sun.angle = math.radians(3.0)
+    obj = new_object("sun", sun, scene.collection, root)
+    towards_sun = Vector((0.4, 1.0, 0.6)).normalized()  # y up: high, to the right and in front
+    obj.rotation_mode = "QUATERNION"
+    obj.rotation_quaternion = towards_sun.to_track_quat("Z", "Y")  # a sun shines along its local −z
+    world = scene.world or bpy.data.worlds.new("world")
+    scene.world = world
+    world.use_nodes = True
+    bg = next(n for n in world.node_tree.nodes if n.type == "BACKGROUND")
+    bg.inputs["Color"].default_value = (*WORLD_COLOUR, 1.0)
+    bg.inputs["Strength"].default_value = 1.0
+
+
+def setup_render(scene, resolved, first, last):
+    fps = float(resolved["simulation"]["fps"])
+    scene.render.fps = max(1, round(fps))
+    scene.render.fps_base = scene.render.fps / fps
+    scene.frame_start, scene.frame_end = first, last
+    scene.frame_set(first)
+    scene.render.resolution_x, scene.render.resolution_y = ARGS.resolution
+    scene.render.resolution_percentage = 100
+    scene.render.image_settings.file_format = "PNG"
+    scene.render.image_settings.color_mode = "RGB"
+    scene.render.engine = "CYCLES"
+    scene.cycles.device = "CPU"
+    scene.cycles.samples = ARGS.samples
+    scene.cycles.preview_samples = min(ARGS.samples, 16)
+    disable_denoising_without_oidn(scene)
+
+
+def disable_denoising_without_oidn(scene):
+    """Cycles fails to render when denoising is on in a build without OpenImageDenoise (Debian's 3.4)."""
+    import _cycles
+
+    if not getattr(_cycles, "with_openimagedenoise", False):
+        scene.cycles.use_denoising = False
+        scene.cycles.use_preview_denoising = False
+
+
+def add_bodies(scene, root, cache):
+    # HOOK (rigid bodies): the simulation will write OUT/<scene>/bodies/ (per-frame transforms of the rigid
+    # bodies and their meshes). Load them here as objects with keyframed transforms once that format exists.
+    if os.path.isdir(os.path.join(cache, "bodies")):
+        print("import.py: bodies/ found, but rigid bodies are not imported yet (see docs/blender.md)")
+
+
+# ----------------------------------------------------------------------------------------------------- main
+
+
+def main(argv):
+    global ARGS
+    ARGS = parse_args(argv)
+    cache, blend = os.path.abspath(ARGS.cache), os.path.abspath(ARGS.blend)
+    resolved = read_toml(os.path.join(cache, "scene.resolved.toml"))
+    surfaces = numbered_files(os.path.join(cache, "surface"), "surface", "ply")
+    vdbs = numbered_files(os.path.join(cache, "vdb"), "fluid", "vdb")
+    if not surfaces and not vdbs:
+        raise ValueError(f"{cache}: no surface/surface_NNNN.ply and no vdb/fluid_NNNN.vdb")
+    first, last = frame_range(ARGS.frames, surfaces or vdbs)
+    if surfaces:
+        missing = [f for f in range(first, last + 1) if f not in surfaces]
+        if missing:
+            raise ValueError(f"{cache}/surface: frames {missing} missing for the range {first}-{last}")
+
+    os.makedirs(os.path.dirname(blend), exist_ok=True)
+    clear_scene()
+    bpy.ops.wm.save_as_mainfile(filepath=blend)  # so that "//" paths resolve from here on
+    scene = bpy.context.scene
+    root = bpy.data.objects.new("hysph_root", None)
+    scene.collection.objects.link(root)
+    root.rotation_euler = (math.pi / 2, 0.0, 0.0)  # hysph y up → Blender z up: (x, y, z) ↦ (x, −z, y)
+
+    if surfaces:
+        add_water(scene, root, surfaces, first, last)
+    add_volume(scene, root, vdbs, cache, blend)
+    add_set(scene, root, resolved)
+    add_bodies(scene, root, cache)
+    add_camera(scene, root, resolved, ARGS.resolution[0] / ARGS.resolution[1])
+    add_light_and_world(scene, root)
+    setup_render(scene, resolved, first, last)
+    bpy.ops.wm.save_mainfile()
+    print(f"import.py: wrote {blend} (Blender {bpy.app.version_string}, frames {first}-{last})")
+
+
+if __name__ == "__main__":
+    try:
+        main(sys.argv[sys.argv.index("--") + 1 :] if "--" in sys.argv else [])
+    except Exception as e:  # Blender exits 0 after a failed script unless told otherwise
+        import traceback
+
+        traceback.print_exc()
+        print(f"import.py: error: {e}", file=sys.stderr)
+        sys.exit(1)
