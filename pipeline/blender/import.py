@@ -36,8 +36,9 @@ def parse_args(argv):
     p.add_argument(
         "--volume-density",
         type=float,
-        default=0.2,
-        help="Principled Volume density multiplier for the `density` grid (default 0.2)",
+        default=1.0,
+        help="extinction per metre of the fluid volume where the `density` grid holds the rest density "
+        "(kg/m³, as in the particle files); default 1.0",
     )
     return p.parse_args(argv)
 
@@ -262,7 +263,7 @@ def add_water(scene, root, surfaces, first, last):
     print(f"import.py: water: {last - first + 1} surface meshes, frames {first}-{last}")
 
 
-def add_volume(scene, root, vdbs, cache, blend):
+def add_volume(scene, root, vdbs, cache, blend, rest_density):
     if not vdbs:
         print(f"import.py: no VDB volumes in {os.path.join(cache, 'vdb')}: the scene has no fluid volume")
         return
@@ -275,10 +276,14 @@ def add_volume(scene, root, vdbs, cache, blend):
     vol.frame_offset = min(vdbs) - 1  # ... whatever number the first file has
     vol.frame_duration = max(vdbs) - min(vdbs) + 1
     vol.sequence_mode = "CLIP"
-    vol.grids.load()
-    names = [g.name for g in vol.grids]
+    obj = new_object("fluid_volume", vol, new_collection(scene, "volume"), root)
+    # The grids of the first file, as the evaluated volume on that frame sees them.
+    scene.frame_set(min(vdbs))
+    grids = obj.evaluated_get(bpy.context.evaluated_depsgraph_get()).data.grids
+    grids.load()
+    names = [g.name for g in grids]
     if "density" not in names:
-        raise ValueError(f"{first_file}: no `density` grid (grids: {names}; {vol.grids.error_message})")
+        raise ValueError(f"{first_file}: no `density` grid (grids: {names}; {grids.error_message})")
     if "velocity" in names:
         vol.velocity_grid = "velocity"  # motion blur
     mat = bpy.data.materials.new("fluid_volume")
@@ -287,12 +292,11 @@ def add_volume(scene, root, vdbs, cache, blend):
     nodes.remove(next(n for n in nodes if n.type == "BSDF_PRINCIPLED"))
     pv = nodes.new("ShaderNodeVolumePrincipled")
     set_input(pv, ["Color"], (0.75, 0.88, 1.0, 1.0))
-    set_input(pv, ["Density"], ARGS.volume_density)
+    set_input(pv, ["Density"], ARGS.volume_density / rest_density)  # the grid is in kg/m³
     set_input(pv, ["Density Attribute"], "density")
     output = next(n for n in nodes if n.type == "OUTPUT_MATERIAL")
     mat.node_tree.links.new(pv.outputs["Volume"], output.inputs["Volume"])
     vol.materials.append(mat)
-    new_object("fluid_volume", vol, new_collection(scene, "volume"), root)
     print(f"import.py: volume: {len(vdbs)} VDB files, grids {names}")
 
 
@@ -439,7 +443,7 @@ def main(argv):
 
     if surfaces:
         add_water(scene, root, surfaces, first, last)
-    add_volume(scene, root, vdbs, cache, blend)
+    add_volume(scene, root, vdbs, cache, blend, float(resolved["simulation"].get("rest_density", 1000.0)))
     add_set(scene, root, resolved)
     add_bodies(scene, root, cache)
     add_camera(scene, root, resolved, ARGS.resolution[0] / ARGS.resolution[1])

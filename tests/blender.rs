@@ -1,0 +1,361 @@
+//! The Blender side (pipeline/blender/, docs/blender.md) end to end on the tiny scene: `import.py` builds a
+//! .blend from the cache, a fresh Blender process finds one water mesh per frame (a different one on frames
+//! 1 and 3) and the VDB sequence, and `render.py` renders PNGs in which the water changes the pixels where
+//! the particles project and little elsewhere. Needs Debian's `blender` (pipeline/setup.sh installs it).
+
+mod common;
+use common::{hysph, root, run};
+use glam::{Vec3, Vec3A};
+use hysph::io::ply::read_particles;
+use hysph::io::vdb::{Compression, VdbFile};
+use hysph::preview::render::project;
+use hysph::preview::{Camera, RgbImage};
+use serde_json::Value;
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::Instant;
+
+const W: u32 = 160;
+const H: u32 = 90;
+
+fn blender(args: &[&str]) -> String {
+    let t = Instant::now();
+    let out = Command::new("blender")
+        .args(args)
+        .output()
+        .unwrap_or_else(|e| {
+            panic!("cannot run `blender` ({e}): install it with pipeline/setup.sh (Debian's blender package)")
+        });
+    let text = String::from_utf8_lossy(&out.stdout).into_owned();
+    assert!(
+        out.status.success(),
+        "blender {args:?} failed:\n{text}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let what = args.iter().find(|a| a.ends_with(".py")).unwrap_or(&"");
+    eprintln!("blender {what}: {:.1} s", t.elapsed().as_secs_f64());
+    text
+}
+
+fn script(name: &str) -> String {
+    root()
+        .join("pipeline/blender")
+        .join(name)
+        .to_string_lossy()
+        .into_owned()
+}
+
+/// Fog `density` (kg/m³, as in the particle files) and `velocity` grids on a voxel per particle spacing,
+/// standing in for the export stage's files until it lands.
+fn write_vdbs(cache: &Path, radius: f64) -> usize {
+    let voxel = 2.0 * radius;
+    let dir = cache.join("vdb");
+    fs::create_dir_all(&dir).unwrap();
+    let mut frames = 0;
+    for frame in 1.. {
+        let ply = cache.join(format!("sim/frame_{frame:04}.ply"));
+        if !ply.exists() {
+            break;
+        }
+        let p = read_particles(&ply).unwrap();
+        let ijk = |x: Vec3A| (x / voxel as f32).round().as_ivec3().to_array();
+        let density: Vec<_> =
+            p.x.iter()
+                .zip(&p.density)
+                .map(|(x, d)| (ijk(*x), *d))
+                .collect();
+        let velocity: Vec<_> =
+            p.x.iter()
+                .zip(&p.v)
+                .map(|(x, v)| (ijk(*x), v.to_array()))
+                .collect();
+        let mut file = VdbFile::new(voxel);
+        file.fog("density", &density).unwrap();
+        file.vec3("velocity", &velocity).unwrap();
+        file.write(
+            &dir.join(format!("fluid_{frame:04}.vdb")),
+            Compression::Blosc,
+        )
+        .unwrap();
+        frames += 1;
+    }
+    frames
+}
+
+/// The camera import.py uses: the scene's [camera], else hysph's default framing of the container.
+fn scene_camera(resolved: &toml::Value) -> Camera {
+    if let Some(cam) = resolved.get("camera") {
+        return cam.clone().try_into().expect("[camera] reads as a Camera");
+    }
+    let corner = |k: &str| {
+        let v: Vec<f32> = resolved["container"][k]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_float().unwrap() as f32)
+            .collect();
+        Vec3::from_slice(&v)
+    };
+    Camera::framing_with_aspect(corner("min"), corner("max"), W as f32 / H as f32)
+}
+
+/// Pixels within `grow` pixels of a projected particle.
+fn particle_mask(camera: &Camera, particles: &[Vec3A], grow: i64) -> Vec<bool> {
+    let mut mask = vec![false; (W * H) as usize];
+    for p in particles {
+        let (x, y, _) =
+            project(camera, W, H, Vec3::from(*p)).expect("particles in front of the camera");
+        for dy in -grow..=grow {
+            for dx in -grow..=grow {
+                let (px, py) = (x.floor() as i64 + dx, y.floor() as i64 + dy);
+                if (0..W as i64).contains(&px) && (0..H as i64).contains(&py) {
+                    mask[(py * W as i64 + px) as usize] = true;
+                }
+            }
+        }
+    }
+    mask
+}
+
+/// Per pixel, the mean absolute channel difference of two images.
+fn difference(a: &RgbImage, b: &RgbImage) -> Vec<f64> {
+    assert_eq!((a.width, a.height), (b.width, b.height));
+    (0..H)
+        .flat_map(|y| (0..W).map(move |x| (x, y)))
+        .map(|(x, y)| {
+            let (p, q) = (a.get(x, y), b.get(x, y));
+            (0..3)
+                .map(|c| (p[c] as f64 - q[c] as f64).abs())
+                .sum::<f64>()
+                / 3.0
+        })
+        .collect()
+}
+
+/// The fraction of the pixels where `mask` is `want` that changed by more than `threshold` levels.
+fn changed(diff: &[f64], mask: &[bool], want: bool, threshold: f64) -> f64 {
+    let v: Vec<f64> = diff
+        .iter()
+        .zip(mask)
+        .filter(|(_, m)| **m == want)
+        .map(|(v, _)| *v)
+        .collect();
+    assert!(v.len() > 50, "too few pixels ({}) to compare", v.len());
+    v.iter().filter(|d| **d > threshold).count() as f64 / v.len() as f64
+}
+
+fn render(blend: &Path, out: &Path, hide: &[&str]) -> RgbImage {
+    let (blend, out) = (blend.to_string_lossy(), out.to_string_lossy());
+    let mut args = vec!["-b", &blend, "--python-exit-code", "1", "--python"];
+    let render = script("render.py");
+    args.extend([
+        render.as_str(),
+        "--",
+        "--out",
+        &out,
+        "--frames",
+        "1-1",
+        "--samples",
+        "6",
+    ]);
+    args.extend(["--resolution", "160", "90"]);
+    for h in hide {
+        args.extend(["--hide", h]);
+    }
+    blender(&args);
+    let png = PathBuf::from(out.as_ref()).join("render_0001.png");
+    let img = RgbImage::read_png(&png).unwrap_or_else(|e| panic!("{}: {e}", png.display()));
+    assert_eq!((img.width, img.height), (W, H));
+    img
+}
+
+#[test]
+fn import_and_render_the_tiny_scene() {
+    let start = Instant::now();
+    let version = blender(&["--version"]);
+    eprintln!("{}", version.lines().next().unwrap_or_default());
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out");
+    let o = run(hysph()
+        .arg("run")
+        .arg(root().join("tests/golden/tiny.toml"))
+        .arg("--out")
+        .arg(&out));
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let cache = out.join("tiny");
+    let resolved: toml::Value =
+        toml::from_str(&fs::read_to_string(cache.join("scene.resolved.toml")).unwrap()).unwrap();
+    let radius = resolved["simulation"]["particle_radius"]
+        .as_float()
+        .unwrap();
+    let wrote_vdbs = !cache.join("vdb").exists();
+    if wrote_vdbs {
+        assert_eq!(write_vdbs(&cache, radius), 7);
+    }
+
+    // import.py, then what a fresh Blender process finds in the saved file.
+    let blend = cache.join("blend/scene.blend");
+    let (cache_s, blend_s) = (cache.to_string_lossy(), blend.to_string_lossy());
+    let import = script("import.py");
+    let log = blender(&[
+        "-b",
+        "--factory-startup",
+        "--python-exit-code",
+        "1",
+        "--python",
+        &import,
+        "--",
+        "--cache",
+        &cache_s,
+        "--blend",
+        &blend_s,
+        "--samples",
+        "6",
+        "--volume-density",
+        "3",
+    ]);
+    assert!(log.contains("water: 7 surface meshes"), "{log}");
+    assert!(blend.is_file(), "no {}", blend.display());
+    let info_script = root().join("tests/helpers/blend_info.py");
+    let text = blender(&[
+        "-b",
+        &blend_s,
+        "--python-exit-code",
+        "1",
+        "--python",
+        &info_script.to_string_lossy(),
+        "--",
+        "0",
+        "1",
+        "3",
+        "7",
+        "8",
+    ]);
+    let line = text
+        .lines()
+        .find_map(|l| l.strip_prefix("BLEND_INFO "))
+        .expect("blend_info prints");
+    let info: Value = serde_json::from_str(line).unwrap();
+    assert_eq!(
+        (info["frame_start"].as_i64(), info["frame_end"].as_i64()),
+        (Some(1), Some(7)),
+        "{info}"
+    );
+    assert_eq!(info["fps"].as_f64(), Some(20.0));
+    assert_eq!(
+        (info["engine"].as_str(), info["device"].as_str()),
+        (Some("CYCLES"), Some("CPU"))
+    );
+    assert_eq!(
+        info["text_blocks"], 0,
+        "the sequence must not depend on scripts in the .blend"
+    );
+    assert_eq!(info["camera"]["sensor_fit"], "VERTICAL");
+    // hysph's y up becomes Blender's z up: (x, y, z) ↦ (x, −z, y).
+    let c = scene_camera(&resolved);
+    let want = [c.position.x, -c.position.z, c.position.y];
+    let got = info["camera"]["world_position"].as_array().unwrap();
+    for k in 0..3 {
+        let g = got[k].as_f64().unwrap() as f32;
+        assert!(
+            (g - want[k]).abs() < 1e-4,
+            "camera at {got:?}, want {want:?}"
+        );
+    }
+    let fov = info["camera"]["angle_y_deg"].as_f64().unwrap() as f32;
+    assert!(
+        (fov - c.fov).abs() < 1e-3,
+        "vertical fov {fov}, want {}",
+        c.fov
+    );
+    let shown = |f: &str| -> &Value {
+        let w = &info["frames"][f]["water"];
+        assert_eq!(
+            w.as_array().map(Vec::len),
+            Some(1),
+            "frame {f}: one water mesh: {w}"
+        );
+        &w[0]
+    };
+    // Each frame its own mesh, the first and last held outside the range.
+    for (f, name) in [
+        ("0", "water_0001"),
+        ("1", "water_0001"),
+        ("3", "water_0003"),
+        ("7", "water_0007"),
+        ("8", "water_0007"),
+    ] {
+        assert_eq!(shown(f)["name"], name, "frame {f}");
+        assert_eq!(shown(f)["smooth"], true);
+        assert_eq!(shown(f)["material"], "water");
+    }
+    assert_ne!(
+        shown("1")["hash"],
+        shown("3")["hash"],
+        "frames 1 and 3 show the same mesh"
+    );
+    for f in [1, 3] {
+        let header = fs::read(cache.join(format!("surface/surface_{f:04}.ply"))).unwrap();
+        let header = String::from_utf8_lossy(&header[..400]);
+        let verts = shown(&f.to_string())["vertices"].as_u64().unwrap();
+        assert!(
+            header.contains(&format!("element vertex {verts}\n")),
+            "frame {f}: {verts} vertices vs\n{header}"
+        );
+    }
+    let vol = &info["frames"]["3"]["volume"];
+    assert_eq!(vol["is_sequence"], true, "{vol}");
+    assert!(
+        vol["file"]
+            .as_str()
+            .unwrap()
+            .ends_with("vdb/fluid_0003.vdb"),
+        "{vol}"
+    );
+    assert!(
+        vol["grids"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|g| g == "density"),
+        "{vol}"
+    );
+
+    // render.py: with everything, without the water, without water and volume.
+    let full = render(&blend, &tmp.path().join("full"), &[]);
+    let no_water = render(&blend, &tmp.path().join("no_water"), &["water"]);
+    let bare = render(&blend, &tmp.path().join("bare"), &["water", "volume"]);
+    let particles = read_particles(&cache.join("sim/frame_0001.ply")).unwrap().x;
+    let camera = scene_camera(&resolved);
+    let inside = particle_mask(&camera, &particles, 1);
+    let near = particle_mask(&camera, &particles, 12);
+    let far: Vec<bool> = near.iter().map(|n| !n).collect();
+    let water = difference(&full, &no_water);
+    let volume = difference(&no_water, &bare);
+    // Where the particles project, the water (and the fog inside it) changes nearly every pixel; well
+    // away from them (beyond 12 pixels, past edges, refraction and most of the shadow) almost none.
+    let water_in = changed(&water, &inside, true, 10.0);
+    let water_far = changed(&water, &far, true, 10.0);
+    let vol_in = changed(&volume, &inside, true, 10.0);
+    let vol_far = changed(&volume, &far, true, 10.0);
+    eprintln!(
+        "pixels changed: by the water {:.0} % where the particles are, {:.1} % far away; by the volume {:.0} % / {:.1} %",
+        100.0 * water_in,
+        100.0 * water_far,
+        100.0 * vol_in,
+        100.0 * vol_far
+    );
+    assert!(
+        water_in > 0.85 && water_far < 0.02,
+        "water: {water_in:.3} of the pixels changed where the particles are, {water_far:.3} far away"
+    );
+    assert!(
+        vol_in > 0.6 && vol_far < 0.02,
+        "volume: {vol_in:.3} of the pixels changed where the particles are, {vol_far:.3} far away"
+    );
+    if wrote_vdbs {
+        eprintln!("vdb/ written by this test (the export stage has not landed)");
+    }
+    eprintln!("blender test: {:.1} s", start.elapsed().as_secs_f64());
+}

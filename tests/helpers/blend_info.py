@@ -1,0 +1,64 @@
+"""Prints, as one JSON line, what a .blend made by pipeline/blender/import.py shows on some frames.
+
+    blender -b scene.blend --python tests/helpers/blend_info.py -- FRAME ...
+
+Per frame: the water objects Cycles would render (name, vertex and face counts, a hash of the vertex
+positions) and the volume file the sequence points at; plus the scene settings and the camera.
+"""
+
+import hashlib
+import json
+import sys
+
+import bpy
+import numpy as np
+
+frames = [int(a) for a in sys.argv[sys.argv.index("--") + 1 :]]
+scene = bpy.context.scene
+info = {
+    "blender": bpy.app.version_string,
+    "frame_start": scene.frame_start,
+    "frame_end": scene.frame_end,
+    "fps": scene.render.fps / scene.render.fps_base,
+    "engine": scene.render.engine,
+    "device": scene.cycles.device,
+    "use_denoising": scene.cycles.use_denoising,
+    "text_blocks": len(bpy.data.texts),
+    "frames": {},
+}
+cam = scene.camera
+info["camera"] = {
+    "sensor_fit": cam.data.sensor_fit,
+    "angle_y_deg": cam.data.angle_y * 180 / 3.141592653589793,
+    "world_position": list(cam.matrix_world.translation),
+}
+water = bpy.data.collections.get("water")
+vol = bpy.data.objects.get("fluid_volume")
+for f in frames:
+    scene.frame_set(f)
+    shown = []
+    for obj in water.objects if water else []:
+        if obj.hide_render:
+            continue
+        co = np.empty(3 * len(obj.data.vertices), np.float32)
+        obj.data.vertices.foreach_get("co", co)
+        shown.append({
+            "name": obj.name,
+            "vertices": len(obj.data.vertices),
+            "faces": len(obj.data.polygons),
+            "smooth": all(p.use_smooth for p in obj.data.polygons),
+            "material": obj.data.materials[0].name if obj.data.materials else None,
+            "hash": hashlib.blake2b(co.tobytes(), digest_size=8).hexdigest(),
+        })
+    entry = {"water": shown}
+    if vol:
+        depsgraph = bpy.context.evaluated_depsgraph_get()
+        v = vol.evaluated_get(depsgraph).data
+        v.grids.load()
+        entry["volume"] = {
+            "file": bpy.path.abspath(v.grids.frame_filepath),
+            "grids": sorted(g.name for g in v.grids),
+            "is_sequence": vol.data.is_sequence,
+        }
+    info["frames"][str(f)] = entry
+print("BLEND_INFO " + json.dumps(info))
