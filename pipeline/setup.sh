@@ -2,7 +2,7 @@
 # Installs what hysph and its tests need on a fresh Debian machine with a Rust toolchain: the OpenVDB build
 # dependencies of openvdb-sys and the tests' VDB readers (vdb_print, pyopenvdb under /usr/bin/python3), Python 3
 # with the plyfile package (the independent PLY reader of the tests), and the font libraries and a font for the
-# preview plots. Idempotent, non-interactive.
+# preview plots; Blender for pipeline/blender/ and its test. Idempotent, non-interactive.
 set -euo pipefail
 export DEBIAN_FRONTEND=noninteractive
 SUDO=""
@@ -46,3 +46,13 @@ if [ "${#missing[@]}" -gt 0 ]; then
   $SUDO apt-get install -y -qq "${missing[@]}" >/dev/null
 fi
 echo "setup: fontconfig, FreeType and a font ready for the preview plots"
+
+# Blender for pipeline/blender/ and the `blender` test: Debian's package (3.4.1; ~700 MB installed, ~1 min).
+# Cycles in it lacks OpenImageDenoise; the scripts turn denoising off for such builds.
+if ! command -v blender >/dev/null 2>&1; then
+  if ! $SUDO apt-get install -y -qq blender >/dev/null; then
+    $SUDO apt-get update -qq
+    $SUDO apt-get install -y -qq blender >/dev/null
+  fi
+fi
+echo "setup: $(blender --version 2>/dev/null | head -n 1) ready"

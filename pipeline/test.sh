@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The whole test suite, as CI runs it: system packages (OpenVDB and its readers, Python's plyfile; Slurm and
+# The whole test suite, as CI runs it: system packages (OpenVDB and its readers, Python's plyfile, Blender; Slurm and
 # munge for the farm test), formatting, lints, then every test in the release profile (the physics tests are
 # slow without optimisation).
 set -euo pipefail
