@@ -171,7 +171,7 @@ def frame_range(text, available):
 def clear_scene():
     for obj in list(bpy.data.objects):
         bpy.data.objects.remove(obj)
-    for coll in (bpy.data.meshes, bpy.data.materials, bpy.data.cameras, bpy.data.lights):
+    for coll in (bpy.data.meshes, bpy.data.materials, bpy.data.cameras, bpy.data.lights, bpy.data.collections):
         for block in list(coll):
             coll.remove(block)
 
@@ -263,7 +263,7 @@ def add_water(scene, root, surfaces, first, last):
     print(f"import.py: water: {last - first + 1} surface meshes, frames {first}-{last}")
 
 
-def add_volume(scene, root, vdbs, cache, blend, rest_density):
+def add_volume(scene, root, vdbs, cache, blend, density_scale):
     if not vdbs:
         print(f"import.py: no VDB volumes in {os.path.join(cache, 'vdb')}: the scene has no fluid volume")
         return
@@ -292,7 +292,7 @@ def add_volume(scene, root, vdbs, cache, blend, rest_density):
     nodes.remove(next(n for n in nodes if n.type == "BSDF_PRINCIPLED"))
     pv = nodes.new("ShaderNodeVolumePrincipled")
     set_input(pv, ["Color"], (0.75, 0.88, 1.0, 1.0))
-    set_input(pv, ["Density"], ARGS.volume_density / rest_density)  # the grid is in kg/m³
+    set_input(pv, ["Density"], density_scale)
     set_input(pv, ["Density Attribute"], "density")
     output = next(n for n in nodes if n.type == "OUTPUT_MATERIAL")
     mat.node_tree.links.new(pv.outputs["Volume"], output.inputs["Volume"])
@@ -382,20 +382,20 @@ def add_light_and_world(scene, root):
     bg.inputs["Strength"].default_value = 1.0
 
 
-def setup_render(scene, resolved, first, last):
+def setup_render(scene, resolved, first, last, args):
     fps = float(resolved["simulation"]["fps"])
     scene.render.fps = max(1, round(fps))
     scene.render.fps_base = scene.render.fps / fps
     scene.frame_start, scene.frame_end = first, last
     scene.frame_set(first)
-    scene.render.resolution_x, scene.render.resolution_y = ARGS.resolution
+    scene.render.resolution_x, scene.render.resolution_y = args.resolution
     scene.render.resolution_percentage = 100
     scene.render.image_settings.file_format = "PNG"
     scene.render.image_settings.color_mode = "RGB"
     scene.render.engine = "CYCLES"
     scene.cycles.device = "CPU"
-    scene.cycles.samples = ARGS.samples
-    scene.cycles.preview_samples = min(ARGS.samples, 16)
+    scene.cycles.samples = args.samples
+    scene.cycles.preview_samples = min(args.samples, 16)
     disable_denoising_without_oidn(scene)
 
 
@@ -419,15 +419,14 @@ def add_bodies(scene, root, cache):
 
 
 def main(argv):
-    global ARGS
-    ARGS = parse_args(argv)
-    cache, blend = os.path.abspath(ARGS.cache), os.path.abspath(ARGS.blend)
+    args = parse_args(argv)
+    cache, blend = os.path.abspath(args.cache), os.path.abspath(args.blend)
     resolved = read_toml(os.path.join(cache, "scene.resolved.toml"))
     surfaces = numbered_files(os.path.join(cache, "surface"), "surface", "ply")
     vdbs = numbered_files(os.path.join(cache, "vdb"), "fluid", "vdb")
     if not surfaces and not vdbs:
         raise ValueError(f"{cache}: no surface/surface_NNNN.ply and no vdb/fluid_NNNN.vdb")
-    first, last = frame_range(ARGS.frames, surfaces or vdbs)
+    first, last = frame_range(args.frames, surfaces or vdbs)
     if surfaces:
         missing = [f for f in range(first, last + 1) if f not in surfaces]
         if missing:
@@ -443,12 +442,14 @@ def main(argv):
 
     if surfaces:
         add_water(scene, root, surfaces, first, last)
-    add_volume(scene, root, vdbs, cache, blend, float(resolved["simulation"].get("rest_density", 1000.0)))
+    # The grid holds kg/m³, as the particle files do; --volume-density is per metre at rest density.
+    rest_density = float(resolved["simulation"].get("rest_density", 1000.0))
+    add_volume(scene, root, vdbs, cache, blend, args.volume_density / rest_density)
     add_set(scene, root, resolved)
     add_bodies(scene, root, cache)
-    add_camera(scene, root, resolved, ARGS.resolution[0] / ARGS.resolution[1])
+    add_camera(scene, root, resolved, args.resolution[0] / args.resolution[1])
     add_light_and_world(scene, root)
-    setup_render(scene, resolved, first, last)
+    setup_render(scene, resolved, first, last, args)
     bpy.ops.wm.save_mainfile()
     print(f"import.py: wrote {blend} (Blender {bpy.app.version_string}, frames {first}-{last})")
 
