@@ -4,7 +4,9 @@ use anyhow::Context;
 use clap::{Parser, Subcommand};
 use hysph::pipeline::frames::{self, FrameRange, FrameStage};
 use hysph::pipeline::progress::{LogFormat, Reporter};
-use hysph::{bench, pipeline::cache, pipeline::reconstruct, pipeline::simulate, scene};
+use hysph::{
+    bench, pipeline::cache, pipeline::export, pipeline::reconstruct, pipeline::simulate, scene,
+};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -38,13 +40,24 @@ struct SceneArgs {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Run every stage of the pipeline for a scene (so far import, simulate and reconstruct) into OUT/<scene name>/.
+    /// Run every stage of the pipeline for a scene (import, simulate, reconstruct, export) into OUT/<scene name>/.
     Run {
         #[command(flatten)]
         scene: SceneArgs,
         /// Cache root folder.
         #[arg(long, default_value = "out")]
         out: PathBuf,
+    },
+    /// Export stage (after simulate, run or resumed first if needed): OpenVDB volumes OUT/<scene>/vdb/fluid_0001.vdb … (level set `surface`, fog `density`, `velocity`, `vorticity`).
+    Export {
+        #[command(flatten)]
+        scene: SceneArgs,
+        /// Cache root folder.
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+        /// Only these frames, e.g. 10-20 or 7 (frames count from 1 at t = 0); for farm tasks.
+        #[arg(long, value_parser = FrameRange::parse)]
+        frames: Option<FrameRange>,
     },
     /// Surface stage (after simulate, which it runs or resumes first if needed): water meshes OUT/<scene>/surface/surface_0001.ply … by marching cubes.
     Reconstruct {
@@ -197,6 +210,10 @@ fn run(command: Command, log: LogFormat) -> anyhow::Result<()> {
             let loaded = scene::load(&scene.scene, &scene.sets)?;
             frame_stage(&reconstruct::Surface, &loaded, &out, frames, log)
         }
+        Command::Export { scene, out, frames } => {
+            let loaded = scene::load(&scene.scene, &scene.sets)?;
+            frame_stage(&export::Export, &loaded, &out, frames, log)
+        }
         Command::Batch { jobs, out } => batch_command(&jobs, out.as_deref(), log),
         Command::Farm {
             farm:
@@ -270,7 +287,10 @@ fn run(command: Command, log: LogFormat) -> anyhow::Result<()> {
 
 /// Every stage in order, each reusing what the cache holds.
 fn run_all(loaded: &scene::LoadedScene, out: &Path, log: LogFormat) -> anyhow::Result<()> {
-    frame_stage(&reconstruct::Surface, loaded, out, None, log)
+    for stage in hysph::pipeline::cache::frame_stages() {
+        frame_stage(stage, loaded, out, None, log)?;
+    }
+    Ok(())
 }
 
 /// A per-frame stage on `frames` (default all), after making sure the simulation is complete and valid.

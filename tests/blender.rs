@@ -7,7 +7,6 @@ mod common;
 use common::{hysph, root, run};
 use glam::{Vec3, Vec3A};
 use hysph::io::ply::read_particles;
-use hysph::io::vdb::{Compression, VdbFile};
 use hysph::preview::render::project;
 use hysph::preview::{Camera, RgbImage};
 use serde_json::Value;
@@ -46,44 +45,6 @@ fn script(name: &str) -> String {
         .into_owned()
 }
 
-/// Fog `density` (kg/m³, as in the particle files) and `velocity` grids on a voxel per particle spacing,
-/// standing in for the export stage's files until it lands.
-fn write_vdbs(cache: &Path, radius: f64) -> usize {
-    let voxel = 2.0 * radius;
-    let dir = cache.join("vdb");
-    fs::create_dir_all(&dir).unwrap();
-    let mut frames = 0;
-    for frame in 1.. {
-        let ply = cache.join(format!("sim/frame_{frame:04}.ply"));
-        if !ply.exists() {
-            break;
-        }
-        let p = read_particles(&ply).unwrap();
-        let ijk = |x: Vec3A| (x / voxel as f32).round().as_ivec3().to_array();
-        let density: Vec<_> =
-            p.x.iter()
-                .zip(&p.density)
-                .map(|(x, d)| (ijk(*x), *d))
-                .collect();
-        let velocity: Vec<_> =
-            p.x.iter()
-                .zip(&p.v)
-                .map(|(x, v)| (ijk(*x), v.to_array()))
-                .collect();
-        let mut file = VdbFile::new(voxel);
-        file.fog("density", &density).unwrap();
-        file.vec3("velocity", &velocity).unwrap();
-        file.write(
-            &dir.join(format!("fluid_{frame:04}.vdb")),
-            Compression::Blosc,
-        )
-        .unwrap();
-        frames += 1;
-    }
-    frames
-}
-
-/// The camera import.py uses: the scene's [camera], else hysph's default framing of the container.
 fn scene_camera(resolved: &toml::Value) -> Camera {
     if let Some(cam) = resolved.get("camera") {
         return cam.clone().try_into().expect("[camera] reads as a Camera");
@@ -186,13 +147,11 @@ fn import_and_render_the_tiny_scene() {
     let cache = out.join("tiny");
     let resolved: toml::Value =
         toml::from_str(&fs::read_to_string(cache.join("scene.resolved.toml")).unwrap()).unwrap();
-    let radius = resolved["simulation"]["particle_radius"]
-        .as_float()
-        .unwrap();
-    let wrote_vdbs = !cache.join("vdb").exists();
-    if wrote_vdbs {
-        assert_eq!(write_vdbs(&cache, radius), 7);
-    }
+    assert_eq!(
+        fs::read_dir(cache.join("vdb")).unwrap().count(),
+        8,
+        "the export stage wrote 7 VDBs and a manifest"
+    );
 
     // import.py, then what a fresh Blender process finds in the saved file.
     let blend = cache.join("blend/scene.blend");
@@ -354,8 +313,5 @@ fn import_and_render_the_tiny_scene() {
         vol_in > 0.6 && vol_far < 0.02,
         "volume: {vol_in:.3} of the pixels changed where the particles are, {vol_far:.3} far away"
     );
-    if wrote_vdbs {
-        eprintln!("vdb/ written by this test (the export stage has not landed)");
-    }
     eprintln!("blender test: {:.1} s", start.elapsed().as_secs_f64());
 }

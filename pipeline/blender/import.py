@@ -37,8 +37,8 @@ def parse_args(argv):
         "--volume-density",
         type=float,
         default=1.0,
-        help="extinction per metre of the fluid volume where the `density` grid holds the rest density "
-        "(kg/m³, as in the particle files); default 1.0",
+        help="extinction per metre of the fluid volume inside the water (the export's `density` grid is the "
+        "water volume fraction, 1 inside); default 1.0",
     )
     return p.parse_args(argv)
 
@@ -442,9 +442,9 @@ def main(argv):
 
     if surfaces:
         add_water(scene, root, surfaces, first, last)
-    # The grid holds kg/m³, as the particle files do; --volume-density is per metre at rest density.
-    rest_density = float(resolved["simulation"].get("rest_density", 1000.0))
-    add_volume(scene, root, vdbs, cache, blend, args.volume_density / rest_density)
+    # The export's `density` grid is the water volume fraction φ (1 inside, ½ at the surface), so
+    # --volume-density is the volume's density inside the water.
+    add_volume(scene, root, vdbs, cache, blend, args.volume_density)
     add_set(scene, root, resolved)
     add_bodies(scene, root, cache)
     add_camera(scene, root, resolved, args.resolution[0] / args.resolution[1])

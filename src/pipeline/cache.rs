@@ -17,20 +17,27 @@ fn scene_dirs(root: &Path) -> anyhow::Result<Vec<PathBuf>> {
 }
 
 /// The stages the tool has, in pipeline order.
-pub const STAGES: [&str; 3] = [
+pub const STAGES: [&str; 4] = [
     super::import::STAGE,
     simulate::STAGE,
     super::reconstruct::STAGE,
+    super::export::STAGE,
 ];
+
+/// The per-frame stages, in the order `hysph run` runs them (each reads only the simulation).
+pub fn frame_stages() -> [&'static dyn super::frames::FrameStage; 2] {
+    [&super::reconstruct::Surface, &super::export::Export]
+}
 
 /// The cache key `stage` would have for `scene` now.
 pub fn current_key(stage: &str, s: &scene::LoadedScene) -> String {
     match stage {
         simulate::STAGE => simulate::cache_key(s),
-        super::reconstruct::STAGE => {
-            super::frames::cache_key(&super::reconstruct::Surface, s, &simulate::cache_key(s))
-        }
-        _ => super::import::cache_key(s),
+        super::import::STAGE => super::import::cache_key(s),
+        _ => match frame_stages().into_iter().find(|f| f.name() == stage) {
+            Some(f) => super::frames::cache_key(f, s, &simulate::cache_key(s)),
+            None => String::new(),
+        },
     }
 }
 

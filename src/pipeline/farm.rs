@@ -1,7 +1,7 @@
 //! `hysph farm slurm jobs.toml --out DIR`: sbatch scripts for a render farm. One simulation job per scene
 //! variant (requeueable: a preempted or killed job resumes from its last checkpoint when it runs again),
-//! one job array per per-frame stage (`surface_<name>.sbatch`: each array task reconstructs a chunk of
-//! frames with `--frames A-B`, all tasks sharing one cache folder), and `submit.sh`, which submits them and
+//! one job array per per-frame stage (`surface_<name>.sbatch`, `vdb_<name>.sbatch`: each array task makes a
+//! chunk of frames with `--frames A-B`, all tasks sharing one cache folder), and `submit.sh`, which submits them and
 //! chains each scene's arrays behind its simulation with `afterok` dependencies.
 
 use super::batch::Batch;
@@ -88,41 +88,43 @@ pub fn write_slurm(
         writeln!(submit, "sim=$(sbatch --parsable sim_{name}.sbatch)")?;
         writeln!(submit, "echo \"{name}: simulation job $sim\"")?;
 
-        // The surface stage as an array: task k takes frames (k−1)·n + 1 ..= min(k·n, total).
+        // Each per-frame stage as an array: task k takes frames (k−1)·n + 1 ..= min(k·n, total).
         let s = &v.scene.scene.simulation;
         let total = super::simulate::frame_count(s.end_time, s.fps);
         let tasks = total.div_ceil(per_task);
-        let stage = super::reconstruct::STAGE;
-        let mut job = String::new();
-        let array = format!("#SBATCH --array=1-{tasks}\n");
-        header(
-            &mut job,
-            stage,
-            &format!("{stage}_{name}_%A_%a.log"),
-            &array,
-        )?;
-        writeln!(
-            job,
-            "first=$(( (SLURM_ARRAY_TASK_ID - 1) * {per_task} + 1 ))"
-        )?;
-        writeln!(job, "last=$(( SLURM_ARRAY_TASK_ID * {per_task} ))")?;
-        writeln!(job, "if [ \"$last\" -gt {total} ]; then last={total}; fi")?;
-        writeln!(
-            job,
-            "exec {} --frames \"$first-$last\"",
-            command("reconstruct")
-        )?;
-        let file = scripts.join(format!("{stage}_{name}.sbatch"));
-        crate::io::atomic::write_bytes(&file, job.as_bytes())?;
-        written.push(file);
-        writeln!(
-            submit,
-            "arr=$(sbatch --parsable --dependency=afterok:$sim {stage}_{name}.sbatch)"
-        )?;
-        writeln!(
-            submit,
-            "echo \"{name}: {stage} array job $arr ({tasks} tasks of {per_task} frames, after $sim)\""
-        )?;
+        for f in super::cache::frame_stages() {
+            let stage = f.name();
+            let mut job = String::new();
+            let array = format!("#SBATCH --array=1-{tasks}\n");
+            header(
+                &mut job,
+                stage,
+                &format!("{stage}_{name}_%A_%a.log"),
+                &array,
+            )?;
+            writeln!(
+                job,
+                "first=$(( (SLURM_ARRAY_TASK_ID - 1) * {per_task} + 1 ))"
+            )?;
+            writeln!(job, "last=$(( SLURM_ARRAY_TASK_ID * {per_task} ))")?;
+            writeln!(job, "if [ \"$last\" -gt {total} ]; then last={total}; fi")?;
+            writeln!(
+                job,
+                "exec {} --frames \"$first-$last\"",
+                command(f.command())
+            )?;
+            let file = scripts.join(format!("{stage}_{name}.sbatch"));
+            crate::io::atomic::write_bytes(&file, job.as_bytes())?;
+            written.push(file);
+            writeln!(
+                submit,
+                "arr=$(sbatch --parsable --dependency=afterok:$sim {stage}_{name}.sbatch)"
+            )?;
+            writeln!(
+                submit,
+                "echo \"{name}: {stage} array job $arr ({tasks} tasks of {per_task} frames, after $sim)\""
+            )?;
+        }
     }
     let file = scripts.join("submit.sh");
     crate::io::atomic::write_bytes(&file, submit.as_bytes())?;

@@ -63,6 +63,8 @@ impl FrameRange {
 pub trait FrameStage: Sync {
     /// Folder name under `OUT/<scene>/`, e.g. `surface`.
     fn name(&self) -> &'static str;
+    /// The `hysph` subcommand that runs the stage, e.g. `reconstruct`.
+    fn command(&self) -> &'static str;
     /// The stage's parameters as text, hashed into its cache key together with the upstream key.
     fn parameters(&self, scene: &LoadedScene) -> String;
     /// The files frame `frame` makes, relative to the stage folder.

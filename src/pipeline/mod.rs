@@ -5,6 +5,7 @@
 
 pub mod batch;
 pub mod cache;
+pub mod export;
 pub mod farm;
 pub mod frames;
 pub mod import;

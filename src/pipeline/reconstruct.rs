@@ -22,6 +22,10 @@ impl FrameStage for Surface {
         STAGE
     }
 
+    fn command(&self) -> &'static str {
+        "reconstruct"
+    }
+
     fn parameters(&self, scene: &LoadedScene) -> String {
         format!(
             "particle_radius = {}\n{}",

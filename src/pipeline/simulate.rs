@@ -61,6 +61,7 @@ pub fn cache_key(scene: &LoadedScene) -> String {
     s.name = None;
     s.simulation.checkpoint_every = 0;
     s.surface = Default::default();
+    s.export = Default::default();
     s.camera = None;
     let text = format!(
         "hysph {} stage {STAGE}\n{}",

@@ -7,7 +7,7 @@ pub mod schema;
 use crate::sph::pressure::Tolerances;
 use crate::sph::SimConfig;
 use glam::Vec3A;
-pub use schema::{BoxSpec, FluidBlock, Scene, SimulationSettings};
+pub use schema::{BoxSpec, ExportSettings, FluidBlock, Scene, SimulationSettings, VdbCompression};
 use std::fmt;
 use std::path::{Path, PathBuf};
 
@@ -299,6 +299,22 @@ fn validate(s: &Scene, name: &str) -> Vec<(String, String)> {
     if let Some((key, msg)) = s.surface.problem() {
         check(false, format!("surface.{key}"), &msg);
     }
+    let e = &s.export;
+    check(
+        e.voxel_size.is_finite() && e.voxel_size >= 0.25,
+        "export.voxel_size".into(),
+        "must be a number ≥ 0.25 (voxel edge in particle radii)",
+    );
+    check(
+        e.half_width.is_finite() && (1.0..=10.0).contains(&e.half_width),
+        "export.half_width".into(),
+        "must be between 1 and 10 (voxels)",
+    );
+    check(
+        e.min_density.is_finite() && (0.0..1.0).contains(&e.min_density),
+        "export.min_density".into(),
+        "must be in [0, 1) (water volume fraction)",
+    );
     let sim = &s.simulation;
     let pos = |v: f64| v.is_finite() && v > 0.0;
     check(

@@ -23,6 +23,9 @@ pub struct Scene {
     /// Surface reconstruction (the `surface` stage).
     #[serde(default)]
     pub surface: crate::surface::Parameters,
+    /// VDB export (the `vdb` stage).
+    #[serde(default)]
+    pub export: ExportSettings,
     /// The camera of the preview pictures and the Blender scene; default: framing the container from the
     /// front, above (filled in when the scene is loaded, so the resolved scene shows it).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -116,4 +119,37 @@ pub struct FluidBlock {
     /// Initial velocity, m/s.
     #[serde(default)]
     pub velocity: [f64; 3],
+}
+
+/// The `[export]` section: per-frame OpenVDB volumes (`vdb/fluid_NNNN.vdb`).
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct ExportSettings {
+    /// Voxel edge, × particle radius.
+    pub voxel_size: f64,
+    /// Narrow band of the `surface` level set, voxels on each side.
+    pub half_width: f64,
+    /// Fog voxels whose water fraction φ is below this are left out.
+    pub min_density: f64,
+    /// "blosc" (every grid), "zip" (OpenVDB zips only the vector grid) or "none".
+    pub compression: VdbCompression,
+}
+
+impl Default for ExportSettings {
+    fn default() -> Self {
+        Self {
+            voxel_size: 1.0,
+            half_width: 3.0,
+            min_density: 0.01,
+            compression: VdbCompression::Blosc,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum VdbCompression {
+    Blosc,
+    Zip,
+    None,
 }

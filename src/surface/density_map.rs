@@ -49,6 +49,67 @@ pub struct DensityMap {
 /// Samples φ for `positions` with kernel support `h`, particle volume `volume` and grid spacing
 /// `cube_size`.
 pub fn sample(positions: &[Vec3A], h: f32, volume: f32, cube_size: f32) -> DensityMap {
+    let kernel = Kernel::new(h, volume);
+    let blocks = sample_blocks(positions, h, cube_size, |coord, members| {
+        let mut values = vec![0.0f32; POINTS * POINTS * POINTS];
+        let row =
+            |row: &mut [f32], x0: usize, x1: usize, base: i32, dy: f32, dz: f32, p: Vec3A, _| {
+                let dyz = dy * dy + dz * dz;
+                // Branch-free: points outside the support add +0.0, which changes no bits.
+                for (n, value) in row[x0..x1].iter_mut().enumerate() {
+                    let dx = (base + n as i32) as f32 * cube_size - p.x;
+                    *value += kernel.w((dx * dx + dyz).sqrt());
+                }
+            };
+        splat(coord, members, h, cube_size, row, &mut values);
+        Block { coord, values }
+    });
+    DensityMap { cube_size, blocks }
+}
+
+/// V·W and V·W'(r) of the cubic spline, branch-free: W = k (2(1 − q)₊³ − 8(½ − q)₊³), q = r/h.
+#[derive(Clone, Copy)]
+pub struct Kernel {
+    k: f32,
+    inv_h: f32,
+}
+
+impl Kernel {
+    /// Support `h`; values scaled by the particle volume `volume`.
+    pub fn new(h: f32, volume: f32) -> Self {
+        Self {
+            k: volume * 8.0 / (std::f32::consts::PI * h * h * h),
+            inv_h: 1.0 / h,
+        }
+    }
+
+    /// V·W(r).
+    #[inline(always)]
+    pub fn w(&self, r: f32) -> f32 {
+        let q = r * self.inv_h;
+        let (a, b) = (positive(1.0 - q), positive(0.5 - q));
+        self.k * (2.0 * a * a * a - 8.0 * b * b * b)
+    }
+
+    /// V·W(r) and V·W'(r)/r (so ∇W(x) = that · x), zero at r = 0 and beyond the support.
+    #[inline(always)]
+    pub fn w_and_grad_factor(&self, r: f32) -> (f32, f32) {
+        let q = r * self.inv_h;
+        let (a, b) = (positive(1.0 - q), positive(0.5 - q));
+        let w = self.k * (2.0 * a * a * a - 8.0 * b * b * b);
+        let dw = self.k * self.inv_h * (24.0 * b * b - 6.0 * a * a);
+        (w, if r > 0.0 { dw / r } else { 0.0 })
+    }
+}
+
+/// The blocks that particles reach, each made by `make(coord, its particles in index order)`, in block
+/// order.
+pub fn sample_blocks<B: Send>(
+    positions: &[Vec3A],
+    h: f32,
+    cube_size: f32,
+    make: impl Fn([i32; 3], &mut dyn Iterator<Item = (u32, Vec3A)>) -> B + Sync,
+) -> Vec<B> {
     let inv_c = 1.0 / cube_size;
     // Points a particle reaches: ceil((x − h)/c) ..= floor((x + h)/c) per axis, widened by one against
     // rounding (the distance test decides); a block needs points bB ..= (b + 1)B, so the particle belongs
@@ -83,45 +144,41 @@ pub fn sample(positions: &[Vec3A], h: f32, volume: f32, cube_size: f32) -> Densi
             start = k;
         }
     }
-    let blocks = groups
+    groups
         .par_iter()
         .map(|&(a, b)| {
             let [bz, by, bx] = pairs[a].0;
-            let coord = [bx, by, bz];
-            let members = pairs[a..b].iter().map(|&(_, i)| positions[i as usize]);
-            Block {
-                coord,
-                values: splat(coord, members, h, volume, cube_size),
-            }
+            let mut members = pairs[a..b].iter().map(|&(_, i)| (i, positions[i as usize]));
+            make([bx, by, bz], &mut members)
         })
-        .collect();
-    DensityMap { cube_size, blocks }
+        .collect()
 }
 
-/// φ at one block's points from the particles that reach it, each added to the points within its support.
-fn splat(
+/// The loop shared by every field sampled on a block: for each particle (in order) and each row of the
+/// block's points within its support, calls `row(values, x0, x1, base, dy, dz, p, particle)` where points
+/// `x0..x1` of the row (x fastest, global x index `base + n` for the n-th) may lie within reach, (dy, dz) is
+/// the row's offset from the particle, `values` is the row's slice of `out` (`POINTS` entries per row times
+/// `per_point` values). Rows are widened by one point: the distance, computed from global indices, decides,
+/// so both blocks of a border point take the same particles.
+pub fn splat<T>(
     coord: [i32; 3],
-    particles: impl Iterator<Item = Vec3A>,
+    particles: &mut dyn Iterator<Item = (u32, Vec3A)>,
     h: f32,
-    volume: f32,
     cube_size: f32,
-) -> Vec<f32> {
-    let mut values = vec![0.0f32; POINTS * POINTS * POINTS];
+    mut row: impl FnMut(&mut [T], usize, usize, i32, f32, f32, Vec3A, u32),
+    out: &mut [T],
+) {
+    let per_point = out.len() / (POINTS * POINTS * POINTS);
     let h2 = h * h;
-    let inv_h = 1.0 / h;
-    // V · 8/(π h³), the cubic spline's factor times the particle volume.
-    let k = volume * 8.0 / (std::f32::consts::PI * h2 * h);
     let origin = coord.map(|c| c * BLOCK);
     let inv_c = 1.0 / cube_size;
-    for p in particles {
+    for (index, p) in particles {
         let local = |v: f32, o: i32| v * inv_c - o as f32;
         let (lx, ly, lz) = (
             local(p.x, origin[0]),
             local(p.y, origin[1]),
             local(p.z, origin[2]),
         );
-        // Widened by one point: the distance test, computed from global indices, decides, so both blocks
-        // of a border point take the same particles.
         let span = |l: f32| span_within(l, h * inv_c);
         let (y0, y1) = span(ly);
         let (z0, z1) = span(lz);
@@ -133,21 +190,16 @@ fn splat(
                 if dyz >= h2 {
                     continue;
                 }
-                // The points of this row inside the support, widened by one; the distance test decides.
                 let (x0, x1) = span_within(lx, (h2 - dyz).sqrt() * inv_c);
-                let row = &mut values[(z * POINTS + j) * POINTS..][..POINTS];
-                // Branch-free: points outside the support add +0.0, which changes no bits.
-                let base = origin[0] + x0 as i32;
-                for (n, value) in row[x0..x1.max(x0)].iter_mut().enumerate() {
-                    let dx = (base + n as i32) as f32 * cube_size - p.x;
-                    let q = (dx * dx + dyz).sqrt() * inv_h;
-                    let (a, b) = (positive(1.0 - q), positive(0.5 - q));
-                    *value += k * (2.0 * a * a * a - 8.0 * b * b * b);
+                if x1 <= x0 {
+                    continue;
                 }
+                let start = (z * POINTS + j) * POINTS * per_point;
+                let values = &mut out[start..start + POINTS * per_point];
+                row(values, x0, x1, origin[0] + x0 as i32, dy, dz, p, index);
             }
         }
     }
-    values
 }
 
 /// max(x, 0) without f32::max's NaN rule, so the loop vectorises (x is never NaN here).

@@ -9,6 +9,7 @@
 pub mod density_map;
 pub mod marching_cubes;
 pub mod mesh;
+pub mod volume;
 
 pub use mesh::Mesh;
 
