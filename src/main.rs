@@ -40,7 +40,7 @@ struct SceneArgs {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Run every stage of the pipeline for a scene (import, simulate, reconstruct, export) into OUT/<scene name>/.
+    /// Run every stage of the pipeline for a scene (import, simulate, reconstruct, export, preview) into OUT/<scene name>/.
     Run {
         #[command(flatten)]
         scene: SceneArgs,
@@ -50,6 +50,17 @@ enum Command {
     },
     /// Export stage (after simulate, run or resumed first if needed): OpenVDB volumes OUT/<scene>/vdb/fluid_0001.vdb … (level set `surface`, fog `density`, `velocity`, `vorticity`).
     Export {
+        #[command(flatten)]
+        scene: SceneArgs,
+        /// Cache root folder.
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+        /// Only these frames, e.g. 10-20 or 7 (frames count from 1 at t = 0); for farm tasks.
+        #[arg(long, value_parser = FrameRange::parse)]
+        frames: Option<FrameRange>,
+    },
+    /// Preview stage (after simulate, run or resumed first if needed): particle pictures OUT/<scene>/preview/frame_0001.png … coloured by speed, then contact_sheet.png and plots of stats.csv.
+    Preview {
         #[command(flatten)]
         scene: SceneArgs,
         /// Cache root folder.
@@ -213,6 +224,16 @@ fn run(command: Command, log: LogFormat) -> anyhow::Result<()> {
         Command::Export { scene, out, frames } => {
             let loaded = scene::load(&scene.scene, &scene.sets)?;
             frame_stage(&export::Export, &loaded, &out, frames, log)
+        }
+        Command::Preview { scene, out, frames } => {
+            let loaded = scene::load(&scene.scene, &scene.sets)?;
+            frame_stage(
+                &hysph::pipeline::preview::Preview,
+                &loaded,
+                &out,
+                frames,
+                log,
+            )
         }
         Command::Batch { jobs, out } => batch_command(&jobs, out.as_deref(), log),
         Command::Farm {

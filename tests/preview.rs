@@ -427,3 +427,45 @@ fn render_time_59k() {
         }
     }
 }
+
+/// The preview stage: `hysph preview` makes one PNG per frame that the outside reader decodes, not blank,
+/// then the contact sheet and the stats plots, all listed in the manifest (the whole-run files as frame 0).
+#[test]
+fn the_preview_stage_makes_pictures_a_sheet_and_plots() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out");
+    let o = common::run(
+        common::hysph()
+            .arg("preview")
+            .arg(common::root().join("tests/golden/tiny.toml"))
+            .arg("--out")
+            .arg(&out),
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let dir = out.join("tiny/preview");
+    for frame in 1..=7 {
+        let path = dir.join(format!("frame_{frame:04}.png"));
+        let (info, pixels) = read_png_outside(&path);
+        assert_eq!((info["width"].as_u64(), info["height"].as_u64()), (Some(960), Some(540)));
+        let img = RgbImage::decode_png(&std::fs::read(&path).unwrap()).unwrap();
+        assert_eq!(img.data, pixels, "both decoders agree");
+        assert!(grey_variance(&img) > 10.0, "frame {frame} is blank");
+    }
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("manifest.json")).unwrap()).unwrap();
+    assert_eq!(m["complete"], true);
+    let summary: Vec<&str> = m["frames"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|e| e["frame"] == 0)
+        .map(|e| e["file"].as_str().unwrap())
+        .collect();
+    assert_eq!(summary, ["contact_sheet.png", "density_error.png", "iterations.png"]);
+    for f in summary {
+        let img = RgbImage::decode_png(&std::fs::read(dir.join(f)).unwrap()).unwrap();
+        assert!(grey_variance(&img) > 10.0, "{f} is blank");
+    }
+    let v = common::run(common::hysph().arg("verify").arg(&out));
+    assert!(v.status.success(), "{}", String::from_utf8_lossy(&v.stdout));
+}

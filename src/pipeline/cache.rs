@@ -17,16 +17,21 @@ fn scene_dirs(root: &Path) -> anyhow::Result<Vec<PathBuf>> {
 }
 
 /// The stages the tool has, in pipeline order.
-pub const STAGES: [&str; 4] = [
+pub const STAGES: [&str; 5] = [
     super::import::STAGE,
     simulate::STAGE,
     super::reconstruct::STAGE,
     super::export::STAGE,
+    super::preview::STAGE,
 ];
 
 /// The per-frame stages, in the order `hysph run` runs them (each reads only the simulation).
-pub fn frame_stages() -> [&'static dyn super::frames::FrameStage; 2] {
-    [&super::reconstruct::Surface, &super::export::Export]
+pub fn frame_stages() -> [&'static dyn super::frames::FrameStage; 3] {
+    [
+        &super::reconstruct::Surface,
+        &super::export::Export,
+        &super::preview::Preview,
+    ]
 }
 
 /// The cache key `stage` would have for `scene` now.
@@ -77,7 +82,12 @@ fn stage_state(scene_dir: &Path, stage: &str) -> String {
     } else if stage == super::import::STAGE {
         format!("{what}: {}/{} files", m.frames.len(), m.frames_total)
     } else {
-        let frames: std::collections::BTreeSet<usize> = m.frames.iter().map(|e| e.frame).collect();
+        let frames: std::collections::BTreeSet<usize> = m
+            .frames
+            .iter()
+            .map(|e| e.frame)
+            .filter(|&f| f > 0)
+            .collect();
         format!("{what}: {}/{} frames", frames.len(), m.frames_total)
     }
 }

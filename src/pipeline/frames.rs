@@ -77,6 +77,16 @@ pub trait FrameStage: Sync {
         frame: usize,
         dir: &Path,
     ) -> anyhow::Result<()>;
+    /// Files made from all frames together once every frame is there (e.g. a contact sheet), written into
+    /// `dir` from the upstream folder `upstream`; listed in the manifest as frame 0. Default: none.
+    fn finish(
+        &self,
+        _scene: &LoadedScene,
+        _upstream: &Path,
+        _dir: &Path,
+    ) -> anyhow::Result<Vec<String>> {
+        Ok(Vec::new())
+    }
 }
 
 /// The stage's cache key: BLAKE3 of the tool version, the stage name, the upstream key and the parameters.
@@ -205,6 +215,23 @@ pub fn run(
             wall_seconds: start.elapsed().as_secs_f64(),
         });
     }
+    // The whole-run files, by whichever process sees the last frame arrive (or finds them missing).
+    let m = Manifest::load(&dir).unwrap_or_else(|| empty_manifest(stage, &key, total));
+    let summary_good = m.frames.iter().any(|e| e.frame == 0)
+        && m.frames
+            .iter()
+            .filter(|e| e.frame == 0)
+            .all(|e| e.check(&dir).is_none());
+    if m.complete && (made > 0 || !summary_good) {
+        let files = stage.finish(scene, upstream, &dir)?;
+        if !files.is_empty() {
+            let entries = files
+                .iter()
+                .map(|f| FileEntry::of(&dir, 0, f))
+                .collect::<std::io::Result<Vec<_>>>()?;
+            merge(&scene_dir, stage, &dir, 0, entries)?;
+        }
+    }
     Ok(StageSummary {
         dir,
         range,
@@ -242,7 +269,13 @@ fn merge(
     m.frames.extend(entries);
     m.frames
         .sort_by(|a, b| (a.frame, &a.file).cmp(&(b.frame, &b.file)));
-    let frames: std::collections::BTreeSet<usize> = m.frames.iter().map(|e| e.frame).collect();
+    // Frame 0 holds the whole-run files; complete means every frame 1..=total is there.
+    let frames: std::collections::BTreeSet<usize> = m
+        .frames
+        .iter()
+        .map(|e| e.frame)
+        .filter(|&f| f > 0)
+        .collect();
     m.complete = frames.len() == m.frames_total;
     m.save(dir)
         .with_context(|| format!("cannot write the manifest in {}", dir.display()))

@@ -10,6 +10,7 @@ pub mod farm;
 pub mod frames;
 pub mod import;
 pub mod manifest;
+pub mod preview;
 pub mod progress;
 pub mod reconstruct;
 pub mod simulate;

@@ -62,6 +62,7 @@ pub fn cache_key(scene: &LoadedScene) -> String {
     s.simulation.checkpoint_every = 0;
     s.surface = Default::default();
     s.export = Default::default();
+    s.preview = Default::default();
     s.camera = None;
     let text = format!(
         "hysph {} stage {STAGE}\n{}",

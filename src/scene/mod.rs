@@ -299,6 +299,17 @@ fn validate(s: &Scene, name: &str) -> Vec<(String, String)> {
     if let Some((key, msg)) = s.surface.problem() {
         check(false, format!("surface.{key}"), &msg);
     }
+    let pv = &s.preview;
+    check(
+        (16..=8192).contains(&pv.width) && (16..=8192).contains(&pv.height),
+        "preview.width".into(),
+        "width and height must be between 16 and 8192 pixels",
+    );
+    check(
+        pv.speed_max.is_finite() && pv.speed_max >= 0.0,
+        "preview.speed_max".into(),
+        "must be a number ≥ 0 (m/s; 0 = automatic)",
+    );
     let e = &s.export;
     check(
         e.voxel_size.is_finite() && e.voxel_size >= 0.25,

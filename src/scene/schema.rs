@@ -26,6 +26,9 @@ pub struct Scene {
     /// VDB export (the `vdb` stage).
     #[serde(default)]
     pub export: ExportSettings,
+    /// Preview pictures (the `preview` stage).
+    #[serde(default)]
+    pub preview: PreviewSettings,
     /// The camera of the preview pictures and the Blender scene; default: framing the container from the
     /// front, above (filled in when the scene is loaded, so the resolved scene shows it).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -152,4 +155,29 @@ pub enum VdbCompression {
     Blosc,
     Zip,
     None,
+}
+
+/// The `[preview]` section: particle pictures coloured by speed, a contact sheet and plots of stats.csv.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct PreviewSettings {
+    /// Picture size in pixels.
+    pub width: u32,
+    pub height: u32,
+    /// Speed at the top of the colour bar, m/s; 0 = the free-fall speed from the container's top,
+    /// √(2 |g| height), the same for every frame so colours compare.
+    pub speed_max: f64,
+    /// "ocean" (blue to white) or "viridis".
+    pub colormap: crate::preview::Colormap,
+}
+
+impl Default for PreviewSettings {
+    fn default() -> Self {
+        Self {
+            width: 960,
+            height: 540,
+            speed_max: 0.0,
+            colormap: crate::preview::Colormap::Ocean,
+        }
+    }
 }
