@@ -446,7 +446,10 @@ fn the_preview_stage_makes_pictures_a_sheet_and_plots() {
     for frame in 1..=7 {
         let path = dir.join(format!("frame_{frame:04}.png"));
         let (info, pixels) = read_png_outside(&path);
-        assert_eq!((info["width"].as_u64(), info["height"].as_u64()), (Some(960), Some(540)));
+        assert_eq!(
+            (info["width"].as_u64(), info["height"].as_u64()),
+            (Some(960), Some(540))
+        );
         let img = RgbImage::decode_png(&std::fs::read(&path).unwrap()).unwrap();
         assert_eq!(img.data, pixels, "both decoders agree");
         assert!(grey_variance(&img) > 10.0, "frame {frame} is blank");
@@ -461,7 +464,10 @@ fn the_preview_stage_makes_pictures_a_sheet_and_plots() {
         .filter(|e| e["frame"] == 0)
         .map(|e| e["file"].as_str().unwrap())
         .collect();
-    assert_eq!(summary, ["contact_sheet.png", "density_error.png", "iterations.png"]);
+    assert_eq!(
+        summary,
+        ["contact_sheet.png", "density_error.png", "iterations.png"]
+    );
     for f in summary {
         let img = RgbImage::decode_png(&std::fs::read(dir.join(f)).unwrap()).unwrap();
         assert!(grey_variance(&img) > 10.0, "{f} is blank");

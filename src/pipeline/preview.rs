@@ -38,11 +38,7 @@ pub fn speed_max(scene: &LoadedScene) -> f32 {
 }
 
 fn camera(scene: &LoadedScene) -> Camera {
-    scene
-        .scene
-        .camera
-        .clone()
-        .expect("the loader fills in the camera")
+    scene.scene.camera.expect("the loader fills in the camera")
 }
 
 impl FrameStage for Preview {
