@@ -308,8 +308,9 @@ fn run(command: Command, log: LogFormat) -> anyhow::Result<()> {
 
 /// Every stage in order, each reusing what the cache holds.
 fn run_all(loaded: &scene::LoadedScene, out: &Path, log: LogFormat) -> anyhow::Result<()> {
+    simulate_stage(loaded, out, log)?;
     for stage in hysph::pipeline::cache::frame_stages() {
-        frame_stage(stage, loaded, out, None, log)?;
+        per_frame_stage(stage, loaded, out, None, log)?;
     }
     Ok(())
 }
@@ -323,6 +324,17 @@ fn frame_stage(
     log: LogFormat,
 ) -> anyhow::Result<()> {
     simulate_stage(loaded, out, log)?;
+    per_frame_stage(stage, loaded, out, frames, log)
+}
+
+/// A per-frame stage on `frames` of a simulation already made.
+fn per_frame_stage(
+    stage: &dyn FrameStage,
+    loaded: &scene::LoadedScene,
+    out: &Path,
+    frames: Option<FrameRange>,
+    log: LogFormat,
+) -> anyhow::Result<()> {
     let sim_dir = out.join(&loaded.name).join(simulate::STAGE);
     let mut reporter = Reporter::new(stage.name(), log);
     let summary = frames::run(

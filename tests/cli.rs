@@ -309,8 +309,8 @@ fn json_log_has_one_object_per_frame() {
         .lines()
         .map(|l| serde_json::from_str(l).expect("every line is JSON"))
         .collect();
-    // Per stage: 7 frames and its summary (sim, then surface).
-    assert_eq!(lines.len(), 16);
+    // Per stage: 7 frames and its summary (sim, then the per-frame stages).
+    assert_eq!(lines.len(), 32);
     for (i, l) in lines[..7].iter().enumerate() {
         assert_eq!(l["stage"], "sim");
         assert_eq!(l["frame"], i + 1);
@@ -318,12 +318,15 @@ fn json_log_has_one_object_per_frame() {
         assert!(l["dt_ms"].as_f64().unwrap() >= 0.0 && l["density_iterations"].is_number());
     }
     assert!(lines[7]["done"].as_str().unwrap().contains("7 frames"));
-    for (i, l) in lines[8..15].iter().enumerate() {
-        assert_eq!(l["stage"], "surface");
-        assert_eq!(l["frame"], i + 1);
-        assert_eq!(l["of"], 7);
-        assert_eq!(l["cached"], false);
+    for (k, stage) in ["surface", "vdb", "preview"].iter().enumerate() {
+        let group = &lines[8 * (k + 1)..8 * (k + 2)];
+        for (i, l) in group[..7].iter().enumerate() {
+            assert_eq!(l["stage"], *stage);
+            assert_eq!(l["frame"], i + 1);
+            assert_eq!(l["of"], 7);
+            assert_eq!(l["cached"], false);
+        }
+        assert_eq!(group[7]["stage"], *stage);
+        assert!(group[7]["done"].as_str().unwrap().contains("7 made"));
     }
-    assert_eq!(lines[15]["stage"], "surface");
-    assert!(lines[15]["done"].as_str().unwrap().contains("7 made"));
 }

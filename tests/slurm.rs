@@ -56,7 +56,13 @@ fn farm_scripts_run_on_a_real_slurm() {
     let said = String::from_utf8_lossy(&submit.stdout).into_owned();
     assert_eq!(said.matches("simulation job").count(), 2, "{said}");
     // end_time 0.1 s at 20 fps: 3 frames, so 2 array tasks of 2 frames behind each simulation.
-    assert_eq!(said.matches("surface array job").count(), 2, "{said}");
+    for stage in ["surface", "vdb", "preview"] {
+        assert_eq!(
+            said.matches(&format!("{stage} array job")).count(),
+            2,
+            "{said}"
+        );
+    }
     assert!(said.contains("2 tasks of 2 frames"), "{said}");
     let array = fs::read_to_string(scripts.join("surface_tiny-solver_hysph.sbatch")).unwrap();
     assert!(
@@ -65,10 +71,8 @@ fn farm_scripts_run_on_a_real_slurm() {
     );
 
     let manifests = ["tiny-solver_hysph", "tiny-solver_dfsph"].map(|n| {
-        [
-            tmp.path().join(format!("cache/{n}/sim/manifest.json")),
-            tmp.path().join(format!("cache/{n}/surface/manifest.json")),
-        ]
+        ["sim", "surface", "vdb", "preview"]
+            .map(|stage| tmp.path().join(format!("cache/{n}/{stage}/manifest.json")))
     });
     let manifests: Vec<_> = manifests.into_iter().flatten().collect();
     let start = Instant::now();

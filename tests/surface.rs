@@ -224,3 +224,24 @@ fn a_surface_change_reruns_only_the_surface_and_bad_meshes_are_remade() {
         "{said}"
     );
 }
+
+#[test]
+fn obj_on_request_holds_the_same_mesh() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out");
+    stage(
+        "reconstruct",
+        &out,
+        &["--set", "surface.obj=true", "--frames", "2"],
+    );
+    let dir = out.join("tiny/surface");
+    let obj = fs::read_to_string(dir.join("surface_0002.obj")).unwrap();
+    let count = |prefix: &str| obj.lines().filter(|l| l.starts_with(prefix)).count();
+    let ply = read_mesh_outside(&dir.join("surface_0002.ply"));
+    assert_eq!(count("v ") as u64, ply["vertices"].as_u64().unwrap());
+    assert_eq!(count("vn ") as u64, ply["vertices"].as_u64().unwrap());
+    assert_eq!(count("f ") as u64, ply["faces"].as_u64().unwrap());
+    // Both files are in the manifest.
+    let m = fs::read_to_string(dir.join("manifest.json")).unwrap();
+    assert!(m.contains("surface_0002.obj") && m.contains("surface_0002.ply"));
+}
