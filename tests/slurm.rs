@@ -101,19 +101,21 @@ fn farm_scripts_run_on_a_real_slurm() {
     }
     let v = run(hysph().arg("verify").arg(tmp.path().join("cache")));
     assert!(v.status.success(), "{}", String::from_utf8_lossy(&v.stdout));
-    // The job logs are the JSON lines of --log-format json.
-    let log = fs::read_dir(scripts.join("logs"))
-        .unwrap()
-        .next()
-        .unwrap()
-        .unwrap()
-        .path();
-    let first = fs::read_to_string(&log).unwrap();
-    let line: serde_json::Value = serde_json::from_str(first.lines().next().unwrap()).unwrap();
-    assert!(
-        line["stage"] == "sim" || line["stage"] == "surface",
-        "{line}"
-    );
+    // The job logs (.log; stderr goes to .err) are the JSON lines of --log-format json, for every job.
+    let mut logs = 0;
+    for e in fs::read_dir(scripts.join("logs")).unwrap() {
+        let path = e.unwrap().path();
+        if path.extension().is_some_and(|x| x == "log") {
+            for line in fs::read_to_string(&path).unwrap().lines() {
+                let v: serde_json::Value = serde_json::from_str(line)
+                    .unwrap_or_else(|_| panic!("{}: not JSON: {line}", path.display()));
+                assert!(v["stage"].is_string(), "{line}");
+            }
+            logs += 1;
+        }
+    }
+    // Per variant: the simulation and 2 tasks of each of 3 arrays.
+    assert_eq!(logs, 2 * (1 + 3 * 2));
     // Two array tasks wrote into each surface manifest: all three frames are listed, once each.
     let m: serde_json::Value = serde_json::from_str(
         &fs::read_to_string(

@@ -64,7 +64,9 @@ pub fn write_slurm(
             writeln!(job, "#!/bin/bash")?;
             job.push_str(extra);
             writeln!(job, "#SBATCH --job-name=hysph-{stage}-{name}")?;
-            writeln!(job, "#SBATCH --output={}/{log}", logs.display())?;
+            // JSON lines on stdout into .log; messages on stderr apart into .err.
+            writeln!(job, "#SBATCH --output={}/{log}.log", logs.display())?;
+            writeln!(job, "#SBATCH --error={}/{log}.err", logs.display())?;
             writeln!(job, "#SBATCH --cpus-per-task={}", opt.cpus_per_task)?;
             writeln!(job, "#SBATCH --requeue")?;
             if let Some(p) = &opt.partition {
@@ -80,7 +82,7 @@ pub fn write_slurm(
             )
         };
         let mut job = String::new();
-        header(&mut job, "sim", &format!("sim_{name}_%j.log"), "")?;
+        header(&mut job, "sim", &format!("sim_{name}_%j"), "")?;
         writeln!(job, "exec {}", command("simulate"))?;
         let file = scripts.join(format!("sim_{name}.sbatch"));
         crate::io::atomic::write_bytes(&file, job.as_bytes())?;
@@ -96,12 +98,7 @@ pub fn write_slurm(
             let stage = f.name();
             let mut job = String::new();
             let array = format!("#SBATCH --array=1-{tasks}\n");
-            header(
-                &mut job,
-                stage,
-                &format!("{stage}_{name}_%A_%a.log"),
-                &array,
-            )?;
+            header(&mut job, stage, &format!("{stage}_{name}_%A_%a"), &array)?;
             writeln!(
                 job,
                 "first=$(( (SLURM_ARRAY_TASK_ID - 1) * {per_task} + 1 ))"
