@@ -461,6 +461,8 @@ fn bench_reconstruct(
         let mut all = sets.to_vec();
         all.push(format!("simulation.end_time={time}"));
         all.push(format!("simulation.fps={}", 1.0 / time));
+        // The same work as splashsurf's defaults: no mesh smoothing.
+        all.insert(0, "surface.smoothing_iterations=0".into());
         let loaded = scene::load(path, &all)?;
         simulate_stage(&loaded, out, log)?;
         let frame = out
@@ -484,7 +486,7 @@ fn bench_reconstruct(
             .map(|n| n.get())
             .unwrap_or(1);
         let mut md = format!(
-            "## Surface reconstruction: ours against the splashsurf CLI\n\nMachine: {cores} cores. The dam-break frame at t = {time} s of each scene; cube size {} r, smoothing length {} r\n(kernel support {} r) for both; iso {} for ours (our field is 1/2 at a flat surface), 0.6 for splashsurf (its\ndocumented choice for its field). Times are the best of 3 and include reading the particles and writing the PLY\n(splashsurf: the whole process).\n\n| frame | particles | ours ms | ours triangles | ours deterministic | splashsurf ms | splashsurf triangles | splashsurf deterministic | ours / splashsurf |\n|---|---|---|---|---|---|---|---|---|\n",
+            "## Surface reconstruction: ours against the splashsurf CLI\n\nMachine: {cores} cores. The dam-break frame at t = {time} s of each scene; cube size {} r, smoothing length {} r\n(kernel support {} r) for both, no mesh smoothing; iso {} for ours (our field is 1/2 at a flat surface), 0.6 for\nsplashsurf (its documented choice for its field). Times are the best of 3 and include reading the particles and writing the PLY\n(splashsurf: the whole process).\n\n| frame | particles | ours ms | ours triangles | ours deterministic | splashsurf ms | splashsurf triangles | splashsurf deterministic | ours / splashsurf |\n|---|---|---|---|---|---|---|---|---|\n",
             p.cube_size, p.smoothing_length, 2.0 * p.smoothing_length, p.iso
         );
         for f in &figs {

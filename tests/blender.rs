@@ -174,7 +174,7 @@ fn import_and_render_the_tiny_scene() {
         "--volume-density",
         "3",
     ]);
-    assert!(log.contains("water: 7 surface meshes"), "{log}");
+    assert!(log.contains("water: 7 surface meshes streamed"), "{log}");
     assert!(blend.is_file(), "no {}", blend.display());
     let info_script = root().join("tests/helpers/blend_info.py");
     let text = blender(&[
@@ -207,8 +207,8 @@ fn import_and_render_the_tiny_scene() {
         (Some("CYCLES"), Some("CPU"))
     );
     assert_eq!(
-        info["text_blocks"], 0,
-        "the sequence must not depend on scripts in the .blend"
+        info["text_blocks"], 1,
+        "one text block: the water loader hysph_water.py"
     );
     assert_eq!(info["camera"]["sensor_fit"], "VERTICAL");
     // hysph's y up becomes Blender's z up: (x, y, z) ↦ (x, −z, y).
@@ -237,15 +237,16 @@ fn import_and_render_the_tiny_scene() {
         );
         &w[0]
     };
-    // Each frame its own mesh, the first and last held outside the range.
+    // Each frame its own mesh, loaded from the cache; the first and last held outside the range.
     for (f, name) in [
-        ("0", "water_0001"),
-        ("1", "water_0001"),
-        ("3", "water_0003"),
-        ("7", "water_0007"),
-        ("8", "water_0007"),
+        ("0", "surface_0001"),
+        ("1", "surface_0001"),
+        ("3", "surface_0003"),
+        ("7", "surface_0007"),
+        ("8", "surface_0007"),
     ] {
-        assert_eq!(shown(f)["name"], name, "frame {f}");
+        assert_eq!(shown(f)["name"], "water", "frame {f}");
+        assert_eq!(shown(f)["mesh"], name, "frame {f}");
         assert_eq!(shown(f)["smooth"], true);
         assert_eq!(shown(f)["material"], "water");
     }

@@ -3,8 +3,11 @@
     blender -b --factory-startup --python pipeline/blender/import.py -- \
         --cache OUT/<scene> --blend OUT/<scene>/blend/scene.blend [--frames A-B] [--samples N]
 
-The scene: the water surface meshes (surface/surface_NNNN.ply), one object per frame, each visible only on its
-own frame through keyframed visibility (no Python runs when the .blend is opened or rendered); the VDB
+The scene: the water surface (surface/surface_NNNN.ply) as one object `water` whose mesh is loaded from the
+cache for the current frame by a frame-change handler kept in the .blend as the text block `hysph_water.py`
+(the .blend stays small; render.py runs it, the Blender UI runs it once scripts are trusted), or with
+`--water embed` every mesh stored in the .blend, one object per frame shown on its own frame by keyed
+visibility (no Python needed, but the file is ~10× the meshes' size: 3.5 GB for the 12K demo); the VDB
 sequence (vdb/fluid_NNNN.vdb) as one Volume object rendering its `density` grid; floor and obstacles from
 the container and [[obstacle]] boxes; a camera from [camera] (or hysph's default framing of the container);
 a sun and a world colour; Cycles on the CPU. hysph's y-up coordinates are kept: everything hangs under one
@@ -32,6 +35,10 @@ def parse_args(argv):
     p.add_argument("--blend", required=True, help="the .blend to write")
     p.add_argument("--frames", help="A-B: only these frames (default: every cached frame)")
     p.add_argument("--samples", type=int, default=32, help="Cycles samples (default 32)")
+    p.add_argument(
+        "--water", choices=("stream", "embed"), default="stream",
+        help="stream: load each frame's mesh from the cache at frame change (default); embed: store every mesh",
+    )
     p.add_argument("--resolution", type=int, nargs=2, default=(1280, 720), metavar=("W", "H"))
     p.add_argument(
         "--volume-density",
@@ -242,8 +249,68 @@ def mesh_from_ply(name, path, material):
         if hasattr(mesh, "use_auto_smooth"):  # before 4.1, custom normals need auto smooth
             mesh.use_auto_smooth = True
         mesh.normals_split_custom_set_from_vertices(nrm)
-    mesh.materials.append(material)
+    if material is not None:
+        mesh.materials.append(material)
     return mesh
+
+
+WATER_HANDLER = '''# Written by hysph's pipeline/blender/import.py: loads the water surface of the current frame from the
+# cache (object "water", custom properties hysph_surfaces, hysph_first, hysph_last). Registered when the
+# .blend is opened with trusted scripts, or when pipeline/blender/render.py runs it.
+import os
+
+import bpy
+import numpy as np
+from bpy.app.handlers import persistent
+
+PLY_TYPES = %(types)r
+
+%(read_ply)s
+
+%(mesh_from_ply)s
+
+@persistent
+def hysph_water(scene, *_):
+    obj = bpy.data.objects.get("water")
+    if obj is None or "hysph_surfaces" not in obj:
+        return
+    frame = min(max(scene.frame_current, obj["hysph_first"]), obj["hysph_last"])
+    name = f"surface_{frame:04d}"
+    if obj.data.name == name:
+        return
+    old = obj.data
+    path = os.path.join(bpy.path.abspath(obj["hysph_surfaces"]), name + ".ply")
+    obj.data = mesh_from_ply(name, path, old.materials[0] if old.materials else None)
+    if old.users == 0:
+        bpy.data.meshes.remove(old)
+
+
+for h in [h for h in bpy.app.handlers.frame_change_pre if getattr(h, "__name__", "") == "hysph_water"]:
+    bpy.app.handlers.frame_change_pre.remove(h)
+bpy.app.handlers.frame_change_pre.append(hysph_water)
+hysph_water(bpy.context.scene)
+'''
+
+
+def add_streamed_water(scene, root, surfaces, first, last, blend):
+    """One object `water`; the handler text block swaps in each frame's mesh from the cache."""
+    import inspect
+
+    coll = new_collection(scene, "water")
+    obj = new_object("water", mesh_from_ply(f"surface_{first:04d}", surfaces[first], water_material()), coll, root)
+    folder = os.path.dirname(surfaces[first])
+    obj["hysph_surfaces"] = bpy.path.relpath(folder, start=os.path.dirname(blend))
+    obj["hysph_first"], obj["hysph_last"] = first, last
+    text = bpy.data.texts.new("hysph_water.py")
+    text.from_string(WATER_HANDLER % {
+        "types": PLY_TYPES,
+        "read_ply": inspect.getsource(read_ply),
+        "mesh_from_ply": inspect.getsource(mesh_from_ply),
+    })
+    text.use_module = True  # runs on open when the user trusts the file's scripts
+    scene.render.use_lock_interface = True  # the handler changes data while Cycles renders
+    exec(compile(text.as_string(), text.name, "exec"), {"__name__": "hysph_water"})
+    print(f"import.py: water: {last - first + 1} surface meshes streamed from {folder}, frames {first}-{last}")
 
 
 def add_water(scene, root, surfaces, first, last):
@@ -440,7 +507,9 @@ def main(argv):
     scene.collection.objects.link(root)
     root.rotation_euler = (math.pi / 2, 0.0, 0.0)  # hysph y up → Blender z up: (x, y, z) ↦ (x, −z, y)
 
-    if surfaces:
+    if surfaces and args.water == "stream":
+        add_streamed_water(scene, root, surfaces, first, last, blend)
+    elif surfaces:
         add_water(scene, root, surfaces, first, last)
     # The export's `density` grid is the water volume fraction φ (1 inside, ½ at the surface), so
     # --volume-density is the volume's density inside the water.

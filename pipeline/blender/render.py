@@ -28,8 +28,17 @@ def parse_args(argv):
     return p.parse_args(argv)
 
 
+def run_handlers():
+    """Runs the .blend's hysph text blocks (the water loader), which Blender does not run on its own unless the
+    file's scripts are trusted."""
+    for text in bpy.data.texts:
+        if text.name.startswith("hysph_"):
+            exec(compile(text.as_string(), text.name, "exec"), {"__name__": text.name[:-3]})
+
+
 def main(argv):
     args = parse_args(argv)
+    run_handlers()
     scene = bpy.context.scene
     if args.frames:
         a, _, b = args.frames.partition("-")

@@ -43,7 +43,7 @@ impl Default for Parameters {
             cube_size: 0.5,
             iso: 0.5,
             smoothing_length: 2.0,
-            smoothing_iterations: 0,
+            smoothing_iterations: 5,
             normals: true,
             obj: false,
         }

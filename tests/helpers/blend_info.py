@@ -14,6 +14,10 @@ import bpy
 import numpy as np
 
 frames = [int(a) for a in sys.argv[sys.argv.index("--") + 1 :]]
+# As render.py does: run the file's hysph text blocks (the streamed water's loader).
+for text in bpy.data.texts:
+    if text.name.startswith("hysph_"):
+        exec(compile(text.as_string(), text.name, "exec"), {"__name__": text.name[:-3]})
 scene = bpy.context.scene
 info = {
     "blender": bpy.app.version_string,
@@ -44,6 +48,7 @@ for f in frames:
         obj.data.vertices.foreach_get("co", co)
         shown.append({
             "name": obj.name,
+            "mesh": obj.data.name,
             "vertices": len(obj.data.vertices),
             "faces": len(obj.data.polygons),
             "smooth": all(p.use_smooth for p in obj.data.polygons),
