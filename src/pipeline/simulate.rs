@@ -53,21 +53,21 @@ fn checkpoint_name(frame: usize) -> String {
     format!("checkpoints/checkpoint_{frame:04}.bin")
 }
 
-/// The stage's cache key: BLAKE3 of the tool version, the import stage's key and the resolved scene,
-/// without the name (a folder label), the checkpoint interval (which does not change the frames) and the
-/// settings of later stages.
+/// The stage's cache key: BLAKE3 of the tool version and the resolved scene without the name (a folder
+/// label), the checkpoint interval (which does not change the frames) and the sections of later stages
+/// (`[surface]`, `[export]`, `[preview]`, `[camera]`): only what the simulation reads, so a new or changed
+/// downstream setting never re-runs a bake. (It covers everything the import key covers.)
 pub fn cache_key(scene: &LoadedScene) -> String {
     let mut s = scene.scene.clone();
-    s.name = None;
     s.simulation.checkpoint_every = 0;
-    s.surface = Default::default();
-    s.export = Default::default();
-    s.preview = Default::default();
-    s.camera = None;
+    let mut table = toml::Table::try_from(&s).expect("scene serialises");
+    for later in ["name", "surface", "export", "preview", "camera"] {
+        table.remove(later);
+    }
     let text = format!(
         "hysph {} stage {STAGE}\n{}",
         env!("CARGO_PKG_VERSION"),
-        toml::to_string(&s).expect("scene serialises")
+        toml::to_string(&table).expect("scene serialises")
     );
     blake3::hash(text.as_bytes()).to_hex().to_string()
 }
