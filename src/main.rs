@@ -431,6 +431,11 @@ fn batch_command(jobs: &Path, out: Option<&Path>, log: LogFormat) -> anyhow::Res
     Ok(())
 }
 
+/// The figure lines as a fenced block for the report.
+fn figure_block(lines: &[String]) -> String {
+    format!("\nFigure lines:\n\n```\n{}\n```\n", lines.join("\n"))
+}
+
 /// Replaces one bench's section of the report (creating the file with its heading if needed).
 fn write_report_section(report: &Path, name: &str, body: &str) -> anyhow::Result<()> {
     const HEAD: &str = "# Benchmarks\n\nWritten by `hysph bench` (each section by its own bench; re-run it to refresh). Ratios are measured in\none run; absolute times on shared machines are noisy.\n\n";
@@ -504,12 +509,7 @@ fn bench_reconstruct(
                 opt(f.splashsurf_ms.map(|v| format!("{:.2}", f.ours_ms / v))),
             ));
         }
-        md.push_str("\nFigure lines:\n\n```\n");
-        for l in &lines {
-            md.push_str(l);
-            md.push('\n');
-        }
-        md.push_str("```\n");
+        md.push_str(&figure_block(&lines));
         write_report_section(report, "reconstruct", &md)?;
     }
     Ok(())
@@ -584,12 +584,7 @@ fn bench_command(
             scene.display()
         ));
         md.push_str(&bench::table(&figs));
-        md.push_str("\nFigure lines:\n\n```\n");
-        for l in &lines {
-            md.push_str(l);
-            md.push('\n');
-        }
-        md.push_str("```\n");
+        md.push_str(&figure_block(&lines));
         write_report_section(report, "solvers", &md)?;
     }
     Ok(())

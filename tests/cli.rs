@@ -29,19 +29,7 @@ fn write_scene(dir: &Path, text: &str) -> std::path::PathBuf {
 }
 
 fn frames(dir: &Path) -> Vec<(String, Vec<u8>)> {
-    let mut v: Vec<(String, Vec<u8>)> = fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "ply"))
-        .map(|p| {
-            (
-                p.file_name().unwrap().to_string_lossy().into_owned(),
-                fs::read(&p).unwrap(),
-            )
-        })
-        .collect();
-    v.sort();
-    v
+    common::ply_files(dir)
 }
 
 fn simulate(scene: &Path, out: &Path, threads: &str, solver: &str) {

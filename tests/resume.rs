@@ -25,19 +25,7 @@ max = [-0.1, 0.4, 0.2]
 "#;
 
 fn frames(dir: &Path) -> Vec<(String, Vec<u8>)> {
-    let mut v: Vec<(String, Vec<u8>)> = fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "ply"))
-        .map(|p| {
-            (
-                p.file_name().unwrap().to_string_lossy().into_owned(),
-                fs::read(&p).unwrap(),
-            )
-        })
-        .collect();
-    v.sort();
-    v
+    common::ply_files(dir)
 }
 
 fn simulate(scene: &Path, out: &Path, sets: &[&str]) -> std::process::Output {

@@ -29,19 +29,7 @@ fn stage(cmd: &str, out: &Path, extra: &[&str]) -> Output {
 }
 
 fn meshes(dir: &Path) -> Vec<(String, Vec<u8>)> {
-    let mut v: Vec<_> = fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "ply"))
-        .map(|p| {
-            (
-                p.file_name().unwrap().to_string_lossy().into_owned(),
-                fs::read(&p).unwrap(),
-            )
-        })
-        .collect();
-    v.sort();
-    v
+    common::ply_files(dir)
 }
 
 fn read_mesh_outside(path: &Path) -> serde_json::Value {

@@ -40,3 +40,20 @@ pub fn read_ply_outside(path: &Path) -> serde_json::Value {
     );
     serde_json::from_slice(&out.stdout).expect("reader prints JSON")
 }
+
+/// The `.ply` files of a folder with their bytes, sorted by name.
+pub fn ply_files(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut v: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "ply"))
+        .map(|p| {
+            (
+                p.file_name().unwrap().to_string_lossy().into_owned(),
+                std::fs::read(&p).unwrap(),
+            )
+        })
+        .collect();
+    v.sort();
+    v
+}
