@@ -158,8 +158,8 @@ pub fn sample_blocks<B: Send>(
 /// block's points within its support, calls `row(values, x0, x1, base, dy, dz, p, particle)` where points
 /// `x0..x1` of the row (x fastest, global x index `base + n` for the n-th) may lie within reach, (dy, dz) is
 /// the row's offset from the particle, `values` is the row's slice of `out` (`POINTS` entries per row times
-/// `per_point` values). Rows are widened by one point: the distance, computed from global indices, decides,
-/// so both blocks of a border point take the same particles.
+/// `per_point` values). The spans are computed from global coordinates and only then clipped to the block,
+/// so both blocks of a border point take the same particles for it, and the sums agree bit for bit.
 pub fn splat<T>(
     coord: [i32; 3],
     particles: &mut dyn Iterator<Item = (u32, Vec3A)>,
@@ -173,15 +173,9 @@ pub fn splat<T>(
     let origin = coord.map(|c| c * BLOCK);
     let inv_c = 1.0 / cube_size;
     for (index, p) in particles {
-        let local = |v: f32, o: i32| v * inv_c - o as f32;
-        let (lx, ly, lz) = (
-            local(p.x, origin[0]),
-            local(p.y, origin[1]),
-            local(p.z, origin[2]),
-        );
-        let span = |l: f32| span_within(l, h * inv_c);
-        let (y0, y1) = span(ly);
-        let (z0, z1) = span(lz);
+        let reach = h * inv_c;
+        let (y0, y1) = span_within(p.y * inv_c, reach, origin[1]);
+        let (z0, z1) = span_within(p.z * inv_c, reach, origin[2]);
         for z in z0..z1 {
             let dz = (origin[2] + z as i32) as f32 * cube_size - p.z;
             for j in y0..y1 {
@@ -190,7 +184,7 @@ pub fn splat<T>(
                 if dyz >= h2 {
                     continue;
                 }
-                let (x0, x1) = span_within(lx, (h2 - dyz).sqrt() * inv_c);
+                let (x0, x1) = span_within(p.x * inv_c, (h2 - dyz).sqrt() * inv_c, origin[0]);
                 if x1 <= x0 {
                     continue;
                 }
@@ -212,13 +206,13 @@ fn positive(x: f32) -> f32 {
     }
 }
 
-/// Local point indices `lo..hi` within `reach` (in cells) of local coordinate `l`, widened by one on each
-/// side and clipped to the block.
+/// Local point indices `lo..hi` (of the block starting at global index `origin`) within `reach` (in cells)
+/// of global coordinate `g` (in cells): the global span first, then clipped to the block.
 #[inline]
-fn span_within(l: f32, reach: f32) -> (usize, usize) {
-    let lo = ((l - reach).ceil() as i32 - 1).clamp(0, BLOCK) as usize;
-    let hi = ((l + reach).floor() as i32 + 1).clamp(-1, BLOCK);
-    (lo, (hi + 1).max(0) as usize)
+fn span_within(g: f32, reach: f32, origin: i32) -> (usize, usize) {
+    let lo = ((g - reach).ceil() as i32 - origin).clamp(0, BLOCK + 1) as usize;
+    let hi = ((g + reach).floor() as i32 - origin).clamp(-1, BLOCK);
+    (lo, ((hi + 1) as usize).max(lo))
 }
 
 #[cfg(test)]
