@@ -80,16 +80,36 @@ impl<'a> Pairs<'a> {
         cache: &mut GradientCache,
     ) {
         match alpha {
-            Some(a) => self.density_pass::<true>(x, density, a, cache),
-            None => self.density_pass::<false>(x, density, &mut [], cache),
+            Some(a) => self.density_pass::<true, false>(x, density, a, &[], &mut [], cache),
+            None => self.density_pass::<false, false>(x, density, &mut [], &[], &mut [], cache),
         }
     }
 
-    fn density_pass<const ALPHA: bool>(
+    /// [`Self::density_and_alpha`] plus the density rate (Dρ_i/Dt)/ρ_0 of the velocity field `u` at `x`
+    /// (Eq. 11, as [`Self::density_rate`] computes it, bit for bit), in the same pass over the pairs: the
+    /// divergence-free solve's first residual costs no pass of its own.
+    pub fn density_alpha_and_rate(
         &self,
         x: &[Vec3A],
         density: &mut [f32],
         alpha: &mut [f32],
+        u: &[Vec3A],
+        rate: &mut [f32],
+        cache: &mut GradientCache,
+    ) {
+        self.density_pass::<true, true>(x, density, alpha, u, rate, cache);
+    }
+
+    /// The density pass: ρ_i and the gradient cache, with `ALPHA` also α_i and with `RATE` also
+    /// (Dρ_i/Dt)/ρ_0 of `u`. The rate's sums use the same factors and order as [`Self::gradient_sum`].
+    #[allow(clippy::too_many_arguments)]
+    fn density_pass<const ALPHA: bool, const RATE: bool>(
+        &self,
+        x: &[Vec3A],
+        density: &mut [f32],
+        alpha: &mut [f32],
+        u: &[Vec3A],
+        rate: &mut [f32],
         cache: &mut GradientCache,
     ) {
         cache.fluid.resize(self.fluid.pairs(), 0.0);
@@ -98,17 +118,15 @@ impl<'a> Pairs<'a> {
         let ff = blocks.split(&mut cache.fluid, self.fluid);
         let fb = blocks.split(&mut cache.boundary, self.boundary_lists);
         let rho = blocks.split_even(density);
-        let al = if ALPHA {
-            blocks.split_even(alpha)
-        } else {
-            (0..blocks.count()).map(|_| &mut [][..]).collect()
-        };
+        let al = blocks.split_optional::<ALPHA, _>(alpha);
+        let ra = blocks.split_optional::<RATE, _>(rate);
         ff.into_par_iter()
             .zip(fb)
             .zip(rho)
             .zip(al)
+            .zip(ra)
             .enumerate()
-            .for_each(|(blk, (((ff, fb), rho), al))| {
+            .for_each(|(blk, ((((ff, fb), rho), al), ra))| {
                 let first = blk * BLOCK;
                 for (k, r) in rho.iter_mut().enumerate() {
                     let i = first + k;
@@ -120,6 +138,7 @@ impl<'a> Pairs<'a> {
                     let (mut s, mut sb) = (0.0, 0.0);
                     let mut grad_sum = Vec3A::ZERO;
                     let mut grad_sq = 0.0;
+                    let (mut div, mut divb) = (0.0f32, 0.0f32);
                     let ffi = &mut ff[o as usize..o as usize + self.fluid.of(i).len()];
                     for (&j, f) in self.fluid.of(i).iter().zip(ffi) {
                         let xij = xi - x[j as usize];
@@ -130,6 +149,9 @@ impl<'a> Pairs<'a> {
                             let g = (self.volume * fac) * xij;
                             grad_sum += g;
                             grad_sq += g.length_squared();
+                        }
+                        if RATE {
+                            div += (u[i] - u[j as usize]).dot(fac * xij);
                         }
                     }
                     let fbi = &mut fb[ob as usize..ob as usize + self.boundary_lists.of(i).len()];
@@ -143,11 +165,17 @@ impl<'a> Pairs<'a> {
                         if ALPHA {
                             grad_sum += (vb * fac) * xib;
                         }
+                        if RATE {
+                            divb += vb * u[i].dot(fac * xib);
+                        }
                     }
                     *r = self.rest_density * (self.volume * (self.kernel.w_zero() + s) + sb);
                     if ALPHA {
                         let denom = grad_sum.length_squared() + grad_sq;
                         al[k] = if denom > ALPHA_EPS { 1.0 / denom } else { 0.0 };
+                    }
+                    if RATE {
+                        ra[k] = self.volume * div + divb;
                     }
                 }
             });
@@ -270,6 +298,15 @@ impl Blocks {
     /// A per-particle array cut into blocks.
     fn split_even<'v, T>(&self, values: &'v mut [T]) -> Vec<&'v mut [T]> {
         values.chunks_mut(BLOCK).collect()
+    }
+
+    /// A per-particle array cut into blocks when `USED`, else an empty slice per block.
+    fn split_optional<'v, const USED: bool, T>(&self, values: &'v mut [T]) -> Vec<&'v mut [T]> {
+        if USED {
+            self.split_even(values)
+        } else {
+            (0..self.count()).map(|_| &mut [][..]).collect()
+        }
     }
 
     /// A per-pair array cut into the pair ranges of each block, following the CSR offsets of `lists`.

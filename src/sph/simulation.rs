@@ -137,6 +137,8 @@ pub struct Simulation {
     solver: Box<dyn PressureSolver>,
     divergence: DivergenceSolver,
     cache: GradientCache,
+    /// (Dρ_i/Dt)/ρ_0 at the start of the step, from the density pass, for the divergence-free solve.
+    rate: Vec<f32>,
     acc: Vec<Vec3A>,
     scratch: Vec<Vec3A>,
 }
@@ -193,6 +195,7 @@ impl Simulation {
             solver,
             divergence: DivergenceSolver::default(),
             cache: GradientCache::default(),
+            rate: Vec::new(),
             acc: vec![Vec3A::ZERO; n],
             scratch: Vec::new(),
             config,
@@ -274,12 +277,26 @@ impl Simulation {
         let t1 = Instant::now();
 
         let fluid = &mut self.fluid;
-        self.space.pairs(None).density_and_alpha(
-            &fluid.x,
-            &mut fluid.density,
-            Some(&mut fluid.alpha),
-            &mut self.cache,
-        );
+        let uses_divergence = self.solver.uses_divergence_solver();
+        if uses_divergence {
+            // The divergence-free solve's first density rate comes with the density pass.
+            self.rate.resize(fluid.len(), 0.0);
+            self.space.pairs(None).density_alpha_and_rate(
+                &fluid.x,
+                &mut fluid.density,
+                &mut fluid.alpha,
+                &fluid.v,
+                &mut self.rate,
+                &mut self.cache,
+            );
+        } else {
+            self.space.pairs(None).density_and_alpha(
+                &fluid.x,
+                &mut fluid.density,
+                Some(&mut fluid.alpha),
+                &mut self.cache,
+            );
+        }
         let pairs = self.space.pairs(Some(&self.cache));
         let rho0 = self.config.rest_density as f64;
         let density = &fluid.density;
@@ -287,10 +304,14 @@ impl Simulation {
             reduce::mean(density.len(), |i| (density[i] as f64 / rho0 - 1.0).max(0.0));
         let t2 = Instant::now();
 
-        if self.solver.uses_divergence_solver() {
-            st.divergence =
-                self.divergence
-                    .solve(&pairs, fluid, self.dt_prev, &self.config.tolerances);
+        if uses_divergence {
+            st.divergence = self.divergence.solve(
+                &pairs,
+                fluid,
+                &self.rate,
+                self.dt_prev,
+                &self.config.tolerances,
+            );
         }
         let t3 = Instant::now();
 

@@ -46,6 +46,7 @@ impl PressureSolver for Dfsph {
             &pairs,
             fluid,
             Residual::Density,
+            None,
             dt,
             t.density,
             t.min_iterations,

@@ -15,11 +15,13 @@ pub struct DivergenceSolver {
 
 impl DivergenceSolver {
     /// Corrects `fluid.v` in place; reports iterations and the final average (and max) of
-    /// max(Dρ_i/Dt, 0)·Δt/ρ_0 (a fraction) as the density error fields.
+    /// max(Dρ_i/Dt, 0)·Δt/ρ_0 (a fraction) as the density error fields. `rate` is (Dρ_i/Dt)/ρ_0 at the
+    /// current velocities, as the density pass computed it ([`Pairs::density_alpha_and_rate`]).
     pub fn solve(
         &mut self,
         pairs: &Pairs,
         fluid: &mut Fluid,
+        rate: &[f32],
         dt: f32,
         tol: &Tolerances,
     ) -> PressureReport {
@@ -27,6 +29,7 @@ impl DivergenceSolver {
             pairs,
             fluid,
             Residual::Divergence,
+            Some(rate),
             dt,
             tol.divergence,
             tol.divergence_min_iterations,

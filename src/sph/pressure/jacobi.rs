@@ -52,13 +52,16 @@ pub struct JacobiSolver {
 impl JacobiSolver {
     /// Corrects `fluid.v` at the start-of-step positions until the mean residual is at most `eta`, within
     /// `min`..=`max` iterations. `warm` is the stored stiffness of the kind solved (`Fluid::kappa` or
-    /// `kappa_v`), read for the warm start and overwritten with this step's sum.
+    /// `kappa_v`), read for the warm start and overwritten with this step's sum. `initial_rate`, if given,
+    /// is (Dρ_i/Dt)/ρ_0 at the current velocities, already computed (by the density pass), so the first
+    /// residual needs no pass of its own.
     #[allow(clippy::too_many_arguments)]
     pub fn solve(
         &mut self,
         pairs: &Pairs,
         fluid: &mut Fluid,
         warm: Residual,
+        initial_rate: Option<&[f32]>,
         dt: f32,
         eta: f32,
         min: u32,
@@ -73,7 +76,13 @@ impl JacobiSolver {
         self.total.resize(n, 0.0);
         self.dv.resize(n, Vec3A::ZERO);
         let inv_dt2 = 1.0 / (dt * dt);
-        self.compute_residual(pairs, fluid, warm, dt);
+        match initial_rate {
+            Some(rate) => {
+                self.rate.copy_from_slice(rate);
+                self.residual_from_rate(pairs, fluid, warm, dt);
+            }
+            None => self.compute_residual(pairs, fluid, warm, dt),
+        }
         if tol.warm_start {
             let stored = match warm {
                 Residual::Density => &fluid.kappa,
@@ -127,6 +136,11 @@ impl JacobiSolver {
     /// b_i from the density rate at the current velocities.
     fn compute_residual(&mut self, pairs: &Pairs, fluid: &Fluid, kind: Residual, dt: f32) {
         pairs.density_rate(At::Cached(&fluid.x), &fluid.v, &mut self.rate);
+        self.residual_from_rate(pairs, fluid, kind, dt);
+    }
+
+    /// b_i from the density rate in `self.rate`.
+    fn residual_from_rate(&mut self, pairs: &Pairs, fluid: &Fluid, kind: Residual, dt: f32) {
         let inv_rho0 = 1.0 / pairs.rest_density;
         for i in 0..fluid.len() {
             self.residual[i] = match kind {
