@@ -81,6 +81,14 @@ enum Command {
         #[arg(long, value_parser = FrameRange::parse)]
         frames: Option<FrameRange>,
     },
+    /// Import stage: the scene's particles at t = 0, OUT/<scene>/import/fluid.bin and boundary.bin (the simulation runs it too).
+    Import {
+        #[command(flatten)]
+        scene: SceneArgs,
+        /// Cache root folder.
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+    },
     /// Simulation stage (after import): frames OUT/<scene>/sim/frame_0001.ply … (frame F at t = (F−1)/fps), stats.csv, checkpoints.
     Simulate {
         #[command(flatten)]
@@ -209,6 +217,23 @@ fn main() -> ExitCode {
 
 fn run(command: Command, log: LogFormat) -> anyhow::Result<()> {
     match command {
+        Command::Import { scene, out } => {
+            let loaded = scene::load(&scene.scene, &scene.sets)?;
+            let i = hysph::pipeline::import::ensure(&loaded, &out)?;
+            let resolved = out.join(&loaded.name).join("scene.resolved.toml");
+            hysph::io::atomic::write_bytes(&resolved, loaded.resolved_toml().as_bytes())
+                .with_context(|| format!("cannot write {}", resolved.display()))?;
+            println!(
+                "import: {} fluid and {} boundary particles in {} ({})",
+                i.particles.fluid_x.len(),
+                i.particles.boundary_x.len(),
+                out.join(&loaded.name)
+                    .join(hysph::pipeline::import::STAGE)
+                    .display(),
+                if i.cached { "from the cache" } else { "made" }
+            );
+            Ok(())
+        }
         Command::Simulate { scene, out } => {
             let loaded = scene::load(&scene.scene, &scene.sets)?;
             simulate_stage(&loaded, &out, log)

@@ -318,3 +318,26 @@ fn json_log_has_one_object_per_frame() {
         assert!(group[7]["done"].as_str().unwrap().contains("7 made"));
     }
 }
+
+#[test]
+fn the_import_stage_runs_alone_and_comes_from_the_cache() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out");
+    let import = || {
+        let o = run(hysph()
+            .arg("import")
+            .arg(common::root().join("tests/golden/tiny.toml"))
+            .arg("--out")
+            .arg(&out));
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        String::from_utf8_lossy(&o.stdout).into_owned()
+    };
+    assert!(import().contains("(made)"));
+    assert!(import().contains("(from the cache)"));
+    let st = run(hysph().arg("status").arg(&out));
+    let text = String::from_utf8_lossy(&st.stdout);
+    assert!(
+        text.contains("import     cached, valid: 2/2 files") && text.contains("sim        missing"),
+        "{text}"
+    );
+}
