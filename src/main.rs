@@ -38,6 +38,19 @@ struct SceneArgs {
     sets: Vec<String>,
 }
 
+/// A scene, its cache root and a frame range: the arguments of every per-frame stage.
+#[derive(clap::Args)]
+struct StageArgs {
+    #[command(flatten)]
+    scene: SceneArgs,
+    /// Cache root folder.
+    #[arg(long, default_value = "out")]
+    out: PathBuf,
+    /// Only these frames, e.g. 10-20 or 7 (frames count from 1 at t = 0); for farm tasks.
+    #[arg(long, value_parser = FrameRange::parse)]
+    frames: Option<FrameRange>,
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// Run every stage of the pipeline for a scene (import, simulate, reconstruct, export, preview) into OUT/<scene name>/.
@@ -49,38 +62,11 @@ enum Command {
         out: PathBuf,
     },
     /// Export stage (after simulate, run or resumed first if needed): OpenVDB volumes OUT/<scene>/vdb/fluid_0001.vdb … (level set `surface`, fog `density`, `velocity`, `vorticity`).
-    Export {
-        #[command(flatten)]
-        scene: SceneArgs,
-        /// Cache root folder.
-        #[arg(long, default_value = "out")]
-        out: PathBuf,
-        /// Only these frames, e.g. 10-20 or 7 (frames count from 1 at t = 0); for farm tasks.
-        #[arg(long, value_parser = FrameRange::parse)]
-        frames: Option<FrameRange>,
-    },
+    Export(StageArgs),
     /// Preview stage (after simulate, run or resumed first if needed): particle pictures OUT/<scene>/preview/frame_0001.png … coloured by speed, then contact_sheet.png and plots of stats.csv.
-    Preview {
-        #[command(flatten)]
-        scene: SceneArgs,
-        /// Cache root folder.
-        #[arg(long, default_value = "out")]
-        out: PathBuf,
-        /// Only these frames, e.g. 10-20 or 7 (frames count from 1 at t = 0); for farm tasks.
-        #[arg(long, value_parser = FrameRange::parse)]
-        frames: Option<FrameRange>,
-    },
+    Preview(StageArgs),
     /// Surface stage (after simulate, which it runs or resumes first if needed): water meshes OUT/<scene>/surface/surface_0001.ply … by marching cubes.
-    Reconstruct {
-        #[command(flatten)]
-        scene: SceneArgs,
-        /// Cache root folder.
-        #[arg(long, default_value = "out")]
-        out: PathBuf,
-        /// Only these frames, e.g. 10-20 or 7 (frames count from 1 at t = 0); for farm tasks.
-        #[arg(long, value_parser = FrameRange::parse)]
-        frames: Option<FrameRange>,
-    },
+    Reconstruct(StageArgs),
     /// Import stage: the scene's particles at t = 0, OUT/<scene>/import/fluid.bin and boundary.bin (the simulation runs it too).
     Import {
         #[command(flatten)]
@@ -242,24 +228,9 @@ fn run(command: Command, log: LogFormat) -> anyhow::Result<()> {
             let loaded = scene::load(&scene.scene, &scene.sets)?;
             run_all(&loaded, &out, log)
         }
-        Command::Reconstruct { scene, out, frames } => {
-            let loaded = scene::load(&scene.scene, &scene.sets)?;
-            frame_stage(&reconstruct::Surface, &loaded, &out, frames, log)
-        }
-        Command::Export { scene, out, frames } => {
-            let loaded = scene::load(&scene.scene, &scene.sets)?;
-            frame_stage(&export::Export, &loaded, &out, frames, log)
-        }
-        Command::Preview { scene, out, frames } => {
-            let loaded = scene::load(&scene.scene, &scene.sets)?;
-            frame_stage(
-                &hysph::pipeline::preview::Preview,
-                &loaded,
-                &out,
-                frames,
-                log,
-            )
-        }
+        Command::Reconstruct(a) => stage_command(&reconstruct::Surface, a, log),
+        Command::Export(a) => stage_command(&export::Export, a, log),
+        Command::Preview(a) => stage_command(&hysph::pipeline::preview::Preview, a, log),
         Command::Batch { jobs, out } => batch_command(&jobs, out.as_deref(), log),
         Command::Farm {
             farm:
@@ -338,6 +309,12 @@ fn run_all(loaded: &scene::LoadedScene, out: &Path, log: LogFormat) -> anyhow::R
         per_frame_stage(stage, loaded, out, None, log)?;
     }
     Ok(())
+}
+
+/// `hysph reconstruct|export|preview`.
+fn stage_command(stage: &dyn FrameStage, a: StageArgs, log: LogFormat) -> anyhow::Result<()> {
+    let loaded = scene::load(&a.scene.scene, &a.scene.sets)?;
+    frame_stage(stage, &loaded, &a.out, a.frames, log)
 }
 
 /// A per-frame stage on `frames` (default all), after making sure the simulation is complete and valid.
