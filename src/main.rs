@@ -360,12 +360,18 @@ fn per_frame_stage(
         s.dir.display(),
         s.wall_seconds
     );
+    print_done(stage.name(), line, log);
+    Ok(())
+}
+
+/// A stage's summary line on stdout: as it is, or as `{"stage", "done"}` JSON. A closed pipe (`| head`) is
+/// not an error of the run.
+fn print_done(stage: &str, line: String, log: LogFormat) {
     let text = match log {
         LogFormat::Text => line,
-        LogFormat::Json => serde_json::json!({ "stage": stage.name(), "done": line }).to_string(),
+        LogFormat::Json => serde_json::json!({ "stage": stage, "done": line }).to_string(),
     };
     let _ = writeln!(std::io::stdout(), "{text}");
-    Ok(())
 }
 
 fn simulate_stage(loaded: &scene::LoadedScene, out: &Path, log: LogFormat) -> anyhow::Result<()> {
@@ -393,14 +399,7 @@ fn simulate_stage(loaded: &scene::LoadedScene, out: &Path, log: LogFormat) -> an
         summary.dir.display(),
         summary.wall_seconds
     );
-    let text = match log {
-        LogFormat::Text => line,
-        LogFormat::Json => {
-            serde_json::json!({ "stage": simulate::STAGE, "done": line }).to_string()
-        }
-    };
-    // A closed pipe (`| head`) is not an error of the run.
-    let _ = writeln!(std::io::stdout(), "{text}");
+    print_done(simulate::STAGE, line, log);
     Ok(())
 }
 
