@@ -1,4 +1,5 @@
-//! Builds the C++ shim against the system OpenVDB and generates bindings from the shim's C header.
+//! Builds the C++ shim against the system OpenVDB as a shared object and generates bindings from the shim's
+//! C header that load it at run time.
 //!
 //! OpenVDB ships no pkg-config file on Debian, so the libraries are named here: `openvdb`, `tbb` and `Imath`
 //! (the last one is needed when the shim is built without optimisation). `OPENVDB_INCLUDE_DIR` and
@@ -6,6 +7,9 @@
 
 use std::env;
 use std::path::{Path, PathBuf};
+
+/// The shim's file name, in OUT_DIR and beside the binaries.
+const SHIM_FILE: &str = "libhysph_vdb.so";
 
 const INSTALL: &str = "apt-get install libopenvdb-dev libboost-dev libclang-dev";
 
@@ -52,28 +56,46 @@ fn main() {
             "the Boost headers that OpenVDB's headers include were not found (/usr/include/boost)",
         );
     }
-    let lib_dir = env_dir("OPENVDB_LIB_DIR");
-    match find_library(lib_dir.as_deref()) {
-        Some(dir) => println!("cargo:rustc-link-search=native={}", dir.display()),
+    let lib_override = env_dir("OPENVDB_LIB_DIR");
+    let lib_dir = match find_library(lib_override.as_deref()) {
+        Some(dir) => dir,
         None => fail("the OpenVDB library libopenvdb.so was not found"),
-    }
+    };
 
+    // The shim is a shared object of its own, loaded at run time (`openvdb_sys::library`), so only the
+    // processes that write VDB files pay for OpenVDB: linked into the binary, its start-up alone costs
+    // 26 MB of resident memory in every process, the simulation's included.
+    let out = PathBuf::from(env::var_os("OUT_DIR").expect("OUT_DIR"));
+    let shim = out.join(SHIM_FILE);
     let mut build = cc::Build::new();
     build
         .cpp(true)
         .std("c++17")
-        .file("shim/hysph_vdb.cpp")
-        .include("shim")
+        .pic(true)
         // Debug info would make the object 80 MB (OpenVDB's templates) for no use.
         .debug(false)
-        .flag_if_supported("-Wno-deprecated-declarations");
+        .opt_level(2);
+    let mut cmd = build.get_compiler().to_command();
+    cmd.args(["-shared", "-Wno-deprecated-declarations", "-Ishim"]);
     if let Some(dir) = &include {
-        build.include(dir);
+        cmd.arg(format!("-I{}", dir.display()));
     }
-    build.compile("hysph_vdb");
-
-    for lib in ["openvdb", "tbb", "Imath"] {
-        println!("cargo:rustc-link-lib=dylib={lib}");
+    cmd.arg("shim/hysph_vdb.cpp").arg("-o").arg(&shim);
+    cmd.arg(format!("-L{}", lib_dir.display()));
+    if lib_override.is_some() {
+        cmd.arg(format!("-Wl,-rpath,{}", lib_dir.display()));
+    }
+    // Imath is needed when the shim is built without optimisation.
+    cmd.args(["-lopenvdb", "-ltbb", "-lImath"]);
+    match cmd.status() {
+        Ok(s) if s.success() => {}
+        Ok(s) => fail(&format!("compiling the shim against OpenVDB failed ({s})")),
+        Err(e) => fail(&format!("the C++ compiler could not be run ({e})")),
+    }
+    println!("cargo:rustc-env=HVDB_SHIM_PATH={}", shim.display());
+    // Beside the binaries too (target/<profile>/), so a copied bin directory finds it.
+    if let Some(profile_dir) = out.ancestors().nth(3) {
+        let _ = std::fs::copy(&shim, profile_dir.join(SHIM_FILE));
     }
 
     // bindgen panics (rather than returning an error) when it cannot load libclang.
@@ -85,6 +107,8 @@ fn main() {
             .allowlist_var("HVDB_.*")
             .default_enum_style(bindgen::EnumVariation::Consts)
             .prepend_enum_name(false)
+            .dynamic_library_name("Shim")
+            .dynamic_link_require_all(true)
             .parse_callbacks(Box::new(bindgen::CargoCallbacks::new()))
             .generate()
     });
@@ -96,7 +120,6 @@ fn main() {
         }
         Err(_) => fail("bindgen could not run libclang"),
     };
-    let out = PathBuf::from(env::var_os("OUT_DIR").expect("OUT_DIR"));
     bindings
         .write_to_file(out.join("bindings.rs"))
         .expect("openvdb-sys: cannot write bindings.rs");

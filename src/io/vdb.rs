@@ -53,6 +53,8 @@ pub enum VdbError {
     Invalid { grid: String, reason: String },
     #[error("OpenVDB failed to {action}: {message}")]
     OpenVdb { action: String, message: String },
+    #[error("{0}")]
+    Library(String),
     #[error("VDB file {path}: {source}")]
     Io { path: PathBuf, source: io::Error },
     #[error("VDB file {path}: unexpected header ({reason})")]
@@ -68,7 +70,7 @@ struct Grid {
 impl Drop for Grid {
     fn drop(&mut self) {
         // SAFETY: `ptr` came from an `hvdb_*_grid` constructor and is freed only here.
-        unsafe { sys::hvdb_grid_free(self.ptr.as_ptr()) }
+        unsafe { loaded().hvdb_grid_free(self.ptr.as_ptr()) }
     }
 }
 
@@ -123,7 +125,7 @@ impl VdbFile {
     pub fn active_voxels(&self, name: &str) -> Option<u64> {
         let grid = self.grids.iter().find(|g| g.name == name)?;
         // SAFETY: the pointer is a live grid owned by `self`.
-        Some(unsafe { sys::hvdb_grid_active_voxels(grid.ptr.as_ptr()) })
+        Some(unsafe { loaded().hvdb_grid_active_voxels(grid.ptr.as_ptr()) })
     }
 
     /// Adds a narrow-band level set (background `half_width` voxels, in world units) from its band voxels
@@ -160,7 +162,7 @@ impl VdbFile {
         let values: Vec<f32> = voxels.iter().flat_map(|(_, v)| *v).collect();
         // SAFETY: both arrays hold 3 * voxels.len() elements; the strings outlive the call.
         let ptr = unsafe {
-            sys::hvdb_vec3_grid(
+            shim()?.hvdb_vec3_grid(
                 cname.as_ptr(),
                 &self.transform,
                 ijk.as_ptr(),
@@ -193,7 +195,7 @@ impl VdbFile {
         let threads = i32::try_from(rayon::current_num_threads()).unwrap_or(i32::MAX);
         // SAFETY: `xyz` holds 3 * positions.len() floats; the strings outlive the call.
         let ptr = unsafe {
-            sys::hvdb_level_set_from_particles(
+            shim()?.hvdb_level_set_from_particles(
                 cname.as_ptr(),
                 &self.transform,
                 xyz.as_ptr(),
@@ -245,7 +247,8 @@ impl VdbFile {
             Compression::Blosc => sys::HVDB_COMPRESS_BLOSC,
         };
         // SAFETY: `grids` holds live grids owned by `self`; the path string outlives the call.
-        let rc = unsafe { sys::hvdb_write(cpath.as_ptr(), grids.as_ptr(), grids.len(), c as i32) };
+        let rc =
+            unsafe { shim()?.hvdb_write(cpath.as_ptr(), grids.as_ptr(), grids.len(), c as i32) };
         if rc != 0 {
             return Err(openvdb_error(format!("write {}", tmp.display())));
         }
@@ -267,7 +270,7 @@ impl VdbFile {
         let values: Vec<f32> = voxels.iter().map(|(_, v)| *v).collect();
         // SAFETY: `ijk` holds 3 * voxels.len() and `values` voxels.len() elements; the strings outlive the call.
         let ptr = unsafe {
-            sys::hvdb_float_grid(
+            shim()?.hvdb_float_grid(
                 cname.as_ptr(),
                 class as i32,
                 &self.transform,
@@ -321,21 +324,31 @@ fn check_positive(grid: &str, what: &str, value: f64) -> Result<(), VdbError> {
     }
 }
 
+/// The OpenVDB shim, loaded on first use (see `openvdb_sys::library`).
+fn shim() -> Result<&'static sys::Shim, VdbError> {
+    sys::library().map_err(|message| VdbError::Library(message.to_string()))
+}
+
+/// The shim, for calls on objects it made (so it is loaded).
+fn loaded() -> &'static sys::Shim {
+    sys::library().expect("the OpenVDB shim made this object, so it is loaded")
+}
+
 /// The shim's error message for the last failed call on this thread.
 fn openvdb_error(action: String) -> VdbError {
     // SAFETY: the shim returns a NUL-terminated string that lives until its next call on this thread.
-    let message = unsafe { CStr::from_ptr(sys::hvdb_last_error()) }
+    let message = unsafe { CStr::from_ptr(loaded().hvdb_last_error()) }
         .to_string_lossy()
         .into_owned();
     VdbError::OpenVdb { action, message }
 }
 
 /// The version of the OpenVDB library linked in, e.g. "10.0.1".
-pub fn library_version() -> String {
+pub fn library_version() -> Result<String, VdbError> {
     // SAFETY: a static NUL-terminated string.
-    unsafe { CStr::from_ptr(sys::hvdb_library_version()) }
+    Ok(unsafe { CStr::from_ptr(shim()?.hvdb_library_version()) }
         .to_string_lossy()
-        .into_owned()
+        .into_owned())
 }
 
 /// Byte range of the UUID in an OpenVDB file header: magic (8 bytes), file version (4), library major and
