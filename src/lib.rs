@@ -12,6 +12,7 @@ pub mod bench;
 pub mod io;
 pub mod pipeline;
 pub mod preview;
+pub mod rigid;
 pub mod scene;
 pub mod sph;
 pub mod surface;

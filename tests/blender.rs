@@ -316,3 +316,126 @@ fn import_and_render_the_tiny_scene() {
     );
     eprintln!("blender test: {:.1} s", start.elapsed().as_secs_f64());
 }
+
+/// A floating box goes through every stage: the export writes its mesh per frame at its pose, and
+/// `import.py` makes one keyframed object whose world position in Blender is the simulation's pose
+/// (y up → z up).
+#[test]
+fn rigid_bodies_reach_blender_as_keyframed_objects() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = tmp.path().join("float.toml");
+    fs::write(
+        &scene,
+        r#"
+name = "float"
+[simulation]
+particle_radius = 0.025
+end_time = 0.3
+fps = 10.0
+[container]
+min = [0.0, 0.0, 0.0]
+max = [0.8, 0.6, 0.4]
+[[fluid]]
+min = [0.0, 0.0, 0.0]
+max = [0.8, 0.3, 0.4]
+[[rigid_bodies]]
+name = "crate"
+box = { min = [0.3, 0.22, 0.1], max = [0.5, 0.36, 0.3] }
+density = 400.0
+"#,
+    )
+    .unwrap();
+    let out = tmp.path().join("out");
+    let o = run(hysph().arg("run").arg(&scene).arg("--out").arg(&out));
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let cache = out.join("float");
+    let pose = |f: usize| -> Value {
+        let p = cache.join(format!("sim/bodies_{f:04}.json"));
+        serde_json::from_slice(&fs::read(p).unwrap()).unwrap()
+    };
+    let mesh =
+        |f: usize| common::read_mesh_outside(&cache.join(format!("vdb/body_crate_{f:04}.ply")));
+    let vec = |v: &Value| -> Vec3A {
+        let c: Vec<f32> = serde_json::from_value(v.clone()).unwrap();
+        Vec3A::from_slice(&c)
+    };
+    for f in 1..=4 {
+        let m = mesh(f);
+        assert_eq!(
+            (m["vertices"].as_u64(), m["faces"].as_u64()),
+            (Some(8), Some(12))
+        );
+        assert_eq!(m["bad_edges"], 0, "the body mesh is not closed: {m}");
+        let volume = m["volume"].as_f64().unwrap();
+        assert!(
+            (volume - 0.0056).abs() < 1e-5,
+            "frame {f}: volume {volume}, the box's is 0.0056 m³ (outward winding)"
+        );
+        let centre = vec(&m["centroid"]);
+        let t = vec(&pose(f)["bodies"][0]["translation"]);
+        assert!(
+            (centre - t).length() < 1e-5,
+            "frame {f}: mesh centre {centre} is not the pose {t}"
+        );
+    }
+    let blend = cache.join("blend/scene.blend");
+    let (cache_s, blend_s) = (cache.to_string_lossy(), blend.to_string_lossy());
+    let import = script("import.py");
+    let log = blender(&[
+        "-b",
+        "--factory-startup",
+        "--python-exit-code",
+        "1",
+        "--python",
+        &import,
+        "--",
+        "--cache",
+        &cache_s,
+        "--blend",
+        &blend_s,
+    ]);
+    assert!(log.contains("body crate: 4 keyframed poses"), "{log}");
+    let info_script = root().join("tests/helpers/blend_info.py");
+    let text = blender(&[
+        "-b",
+        &blend_s,
+        "--python-exit-code",
+        "1",
+        "--python",
+        &info_script.to_string_lossy(),
+        "--",
+        "1",
+        "4",
+    ]);
+    let line = text
+        .lines()
+        .find_map(|l| l.strip_prefix("BLEND_INFO "))
+        .expect("blend_info prints");
+    let info: Value = serde_json::from_str(line).unwrap();
+    for f in [1, 4] {
+        let bodies = &info["frames"][f.to_string()]["bodies"];
+        assert_eq!(bodies.as_array().map(Vec::len), Some(1), "{bodies}");
+        assert_eq!(bodies[0]["vertices"], 8);
+        let at: Vec<f32> = serde_json::from_value(bodies[0]["world_position"].clone()).unwrap();
+        let t: Vec<f32> =
+            serde_json::from_value(pose(f)["bodies"][0]["translation"].clone()).unwrap();
+        // hysph (x, y, z) is Blender (x, −z, y).
+        let expected = [t[0], -t[2], t[1]];
+        for a in 0..3 {
+            assert!(
+                (at[a] - expected[a]).abs() < 1e-4,
+                "frame {f}: Blender has the body at {at:?}, the simulation at {expected:?}"
+            );
+        }
+        // The first vertex lands where the exported mesh has it.
+        let v = vec(&mesh(f)["vertex0"]);
+        let got: Vec<f32> = serde_json::from_value(bodies[0]["world_vertex0"].clone()).unwrap();
+        let want = [v.x, -v.z, v.y];
+        for a in 0..3 {
+            assert!(
+                (got[a] - want[a]).abs() < 1e-4,
+                "frame {f}: vertex 0 at {got:?}, mesh says {want:?}"
+            );
+        }
+    }
+}

@@ -6,7 +6,7 @@ mod common;
 use common::{hysph, root, run};
 use std::fs;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
 /// tiny.toml for 0.3 s at 20 fps: 7 frames.
 fn tiny() -> PathBuf {
@@ -32,21 +32,6 @@ fn meshes(dir: &Path) -> Vec<(String, Vec<u8>)> {
     common::ply_files(dir)
 }
 
-fn read_mesh_outside(path: &Path) -> serde_json::Value {
-    let out = Command::new("python3")
-        .arg(root().join("tests/helpers/read_mesh.py"))
-        .arg(path)
-        .output()
-        .expect("python3 runs (pipeline/setup.sh installs it with plyfile)");
-    assert!(
-        out.status.success(),
-        "plyfile could not read {}: {}",
-        path.display(),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap()
-}
-
 #[test]
 fn run_makes_closed_meshes_that_plyfile_reads() {
     let tmp = tempfile::tempdir().unwrap();
@@ -55,7 +40,7 @@ fn run_makes_closed_meshes_that_plyfile_reads() {
     let dir = out.join("tiny/surface");
     assert_eq!(meshes(&dir).len(), 7);
     for frame in [1, 7] {
-        let m = read_mesh_outside(&dir.join(format!("surface_{frame:04}.ply")));
+        let m = common::read_mesh_outside(&dir.join(format!("surface_{frame:04}.ply")));
         assert_eq!(m["format"], "format binary_little_endian 1.0");
         assert_eq!(
             m["properties"],
@@ -225,7 +210,7 @@ fn obj_on_request_holds_the_same_mesh() {
     let dir = out.join("tiny/surface");
     let obj = fs::read_to_string(dir.join("surface_0002.obj")).unwrap();
     let count = |prefix: &str| obj.lines().filter(|l| l.starts_with(prefix)).count();
-    let ply = read_mesh_outside(&dir.join("surface_0002.ply"));
+    let ply = common::read_mesh_outside(&dir.join("surface_0002.ply"));
     assert_eq!(count("v ") as u64, ply["vertices"].as_u64().unwrap());
     assert_eq!(count("vn ") as u64, ply["vertices"].as_u64().unwrap());
     assert_eq!(count("f ") as u64, ply["faces"].as_u64().unwrap());

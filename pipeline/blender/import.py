@@ -15,6 +15,7 @@ empty, `hysph_root`, turned +90° about x so that y points up in Blender's z-up 
 """
 
 import argparse
+import json
 import math
 import os
 import re
@@ -22,7 +23,7 @@ import sys
 
 import bpy
 import numpy as np
-from mathutils import Matrix, Vector
+from mathutils import Matrix, Quaternion, Vector
 
 WATER_COLOUR = (0.8, 0.92, 1.0, 1.0)
 WORLD_COLOUR = (0.55, 0.62, 0.7)
@@ -476,10 +477,44 @@ def disable_denoising_without_oidn(scene):
 
 
 def add_bodies(scene, root, cache):
-    # HOOK (rigid bodies): the simulation will write OUT/<scene>/bodies/ (per-frame transforms of the rigid
-    # bodies and their meshes). Load them here as objects with keyframed transforms once that format exists.
-    if os.path.isdir(os.path.join(cache, "bodies")):
-        print("import.py: bodies/ found, but rigid bodies are not imported yet (see docs/blender.md)")
+    """Rigid bodies: each body's mesh (vdb/body_<name>_NNNN.ply of the first frame, brought back to the body
+    frame) as an object whose location and rotation are keyframed on every frame from sim/bodies_NNNN.json."""
+    poses = numbered_files(os.path.join(cache, "sim"), "bodies", "json")
+    if not poses:
+        return
+    frames = sorted(poses)
+    coll = new_collection(scene, "bodies")
+    material = diffuse_material("body", (0.75, 0.2, 0.15, 1.0))
+    with open(poses[frames[0]]) as f:
+        first = json.load(f)["bodies"]
+    for body in first:
+        name = body["name"]
+        ply = os.path.join(cache, "vdb", "body_%s_%04d.ply" % (name, frames[0]))
+        if not os.path.exists(ply):
+            print(f"import.py: {ply} missing (run the vdb stage); body {name} left out")
+            continue
+        mesh = mesh_from_ply(f"body_{name}", ply, material)
+        # The exported mesh is in world coordinates; the object carries the pose instead.
+        pose = Matrix.Translation(Vector(body["translation"])) @ Quaternion(wxyz(body["rotation"])).to_matrix().to_4x4()
+        mesh.transform(pose.inverted())
+        mesh.polygons.foreach_set("use_smooth", np.zeros(len(mesh.polygons), bool))
+        obj = new_object(f"body_{name}", mesh, coll, root)
+        obj.rotation_mode = "QUATERNION"
+        for frame in frames:
+            with open(poses[frame]) as f:
+                state = next((b for b in json.load(f)["bodies"] if b["name"] == name), None)
+            if state is None:
+                continue
+            obj.location = state["translation"]
+            obj.rotation_quaternion = wxyz(state["rotation"])
+            obj.keyframe_insert("location", frame=frame)
+            obj.keyframe_insert("rotation_quaternion", frame=frame)
+        print(f"import.py: body {name}: {len(frames)} keyframed poses")
+
+
+def wxyz(q):
+    """hysph's quaternion (x, y, z, w) in Blender's order (w, x, y, z)."""
+    return (q[3], q[0], q[1], q[2])
 
 
 # ----------------------------------------------------------------------------------------------------- main

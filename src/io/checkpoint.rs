@@ -33,6 +33,11 @@ pub fn write(path: &Path, state: &SimState) -> io::Result<()> {
         for i in &state.id {
             w.write_all(&i.to_le_bytes())?;
         }
+        // Only scenes with rigid bodies have a trailing block (so body-free checkpoints keep their bytes).
+        if !state.bodies.is_empty() {
+            w.write_all(&(state.bodies.len() as u64).to_le_bytes())?;
+            w.write_all(&state.bodies)?;
+        }
         Ok(())
     })
 }
@@ -52,7 +57,17 @@ pub fn read(path: &Path) -> io::Result<SimState> {
     let u64_at = |o: usize| u64::from_le_bytes(bytes[o..o + 8].try_into().unwrap());
     let f32_at = |o: usize| f32::from_le_bytes(bytes[o..o + 4].try_into().unwrap());
     let n = u64_at(28) as usize;
-    let expected = 36 + n * (12 + 12 + 4 + 4 + 4);
+    let particles_end = 36 + n * (12 + 12 + 4 + 4 + 4);
+    let body_len = if bytes.len() >= particles_end + 8 {
+        u64_at(particles_end) as usize
+    } else {
+        0
+    };
+    let expected = if body_len > 0 {
+        particles_end + 8 + body_len
+    } else {
+        particles_end
+    };
     if bytes.len() != expected {
         return Err(bad(&format!(
             "{} bytes, expected {expected} for {n} particles (truncated?)",
@@ -93,6 +108,11 @@ pub fn read(path: &Path) -> io::Result<SimState> {
         kappa,
         kappa_v,
         id,
+        bodies: if body_len > 0 {
+            bytes[particles_end + 8..].to_vec()
+        } else {
+            Vec::new()
+        },
     })
 }
 
@@ -113,11 +133,21 @@ mod tests {
             kappa: vec![0.5, -0.25],
             kappa_v: vec![1.5, 2.5],
             id: vec![1, 0],
+            bodies: Vec::new(),
         };
         write(&path, &state).unwrap();
         assert_eq!(read(&path).unwrap(), state);
         let bytes = std::fs::read(&path).unwrap();
         std::fs::write(&path, &bytes[..bytes.len() - 3]).unwrap();
+        assert!(read(&path).unwrap_err().to_string().contains("truncated"));
+        let with_bodies = SimState {
+            bodies: b"{\"bodies\":[]}".to_vec(),
+            ..state
+        };
+        write(&path, &with_bodies).unwrap();
+        assert_eq!(read(&path).unwrap(), with_bodies);
+        let bytes = std::fs::read(&path).unwrap();
+        std::fs::write(&path, &bytes[..bytes.len() - 1]).unwrap();
         assert!(read(&path).unwrap_err().to_string().contains("truncated"));
     }
 }

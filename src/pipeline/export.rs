@@ -2,16 +2,53 @@
 //! set `surface` and fog grids `density` (water volume fraction φ), `velocity` (vec3, m/s) and `vorticity`
 //! (|∇×v|, 1/s), sampled by [`crate::surface::volume`] with the `[surface]` kernel and iso value on voxels
 //! of `[export] voxel_size`, written through `openvdb-sys` (deterministic bytes, docs/vdb.md). A per-frame
-//! stage ([`super::frames`]) beside the surface stage: both read only the simulation.
+//! stage ([`super::frames`]) beside the surface stage: both read only the simulation. Scenes with rigid bodies
+//! also get `body_<name>_0001.ply …`, each body's surface moved to its pose of the frame.
 
 use super::frames::FrameStage;
-use crate::io::{ply, vdb};
-use crate::scene::{LoadedScene, VdbCompression};
+use super::simulate;
+use crate::io::{mesh, ply, vdb};
+use crate::scene::{bodies, LoadedScene, VdbCompression};
 use crate::surface::volume::{self, VolumeSettings};
 use anyhow::Context;
+use glam::Vec3A;
 use std::path::Path;
 
 pub const STAGE: &str = "vdb";
+
+/// `body_<name>_0001.ply`: a rigid body's surface in frame F, in world coordinates.
+pub fn body_mesh_name(body: &str, frame: usize) -> String {
+    format!("body_{body}_{frame:04}.ply")
+}
+
+/// Every rigid body's mesh moved to its pose in the simulation's `bodies_NNNN.json` beside `input`.
+fn write_bodies(scene: &LoadedScene, input: &Path, frame: usize, dir: &Path) -> anyhow::Result<()> {
+    let poses_path = input.with_file_name(simulate::bodies_name(frame));
+    let poses: simulate::BodiesFrame = serde_json::from_slice(
+        &std::fs::read(&poses_path)
+            .with_context(|| format!("cannot read {}", poses_path.display()))?,
+    )
+    .with_context(|| format!("{}: not a bodies file", poses_path.display()))?;
+    for k in 0..scene.scene.rigid_bodies.len() {
+        let name = bodies::body_name(&scene.scene, k);
+        let pose = poses
+            .bodies
+            .iter()
+            .find(|p| p.name == name)
+            .with_context(|| format!("{}: no pose for body {name}", poses_path.display()))?;
+        let rotation = glam::Quat::from_array(pose.rotation);
+        let translation = Vec3A::from_array(pose.translation);
+        let mut mesh = bodies::body_mesh(&scene.scene, k);
+        for v in &mut mesh.vertices {
+            *v = rotation * *v + translation;
+        }
+        let path = dir.join(body_mesh_name(&name, frame));
+        let comment = format!("hysph body {name} frame {frame} t={:.9}", poses.time);
+        mesh::write_ply(&path, &mesh, &comment)
+            .with_context(|| format!("cannot write {}", path.display()))?;
+    }
+    Ok(())
+}
 
 /// `fluid_0001.vdb` for F = 1.
 pub fn volume_name(frame: usize) -> String {
@@ -55,8 +92,13 @@ impl FrameStage for Export {
         )
     }
 
-    fn files(&self, _scene: &LoadedScene, frame: usize) -> Vec<String> {
-        vec![volume_name(frame)]
+    fn files(&self, scene: &LoadedScene, frame: usize) -> Vec<String> {
+        let mut files = vec![volume_name(frame)];
+        files.extend(
+            (0..scene.scene.rigid_bodies.len())
+                .map(|k| body_mesh_name(&bodies::body_name(&scene.scene, k), frame)),
+        );
+        files
     }
 
     fn make(
@@ -81,6 +123,10 @@ impl FrameStage for Export {
         };
         let path = dir.join(volume_name(frame));
         file.write(&path, compression)
-            .with_context(|| format!("cannot write {}", path.display()))
+            .with_context(|| format!("cannot write {}", path.display()))?;
+        if !scene.scene.rigid_bodies.is_empty() {
+            write_bodies(scene, input, frame, dir)?;
+        }
+        Ok(())
     }
 }

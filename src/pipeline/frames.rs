@@ -250,6 +250,7 @@ fn empty_manifest(stage: &dyn FrameStage, key: &str, total: usize) -> Manifest {
         complete: false,
         frames: Vec::new(),
         checkpoints: Vec::new(),
+        bodies: Vec::new(),
     }
 }
 

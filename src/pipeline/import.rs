@@ -81,6 +81,7 @@ pub fn ensure(scene: &LoadedScene, out: &Path) -> anyhow::Result<Imported> {
         complete: true,
         frames: files,
         checkpoints: Vec::new(),
+        bodies: Vec::new(),
     };
     manifest.save(&dir)?;
     Ok(Imported {

@@ -32,6 +32,10 @@ pub struct Manifest {
     pub frames: Vec<FileEntry>,
     /// Full-state checkpoints, in frame order.
     pub checkpoints: Vec<FileEntry>,
+    /// The simulation's rigid-body poses (`bodies_NNNN.json`), one per frame, in frame order; only scenes
+    /// with rigid bodies have them.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub bodies: Vec<FileEntry>,
 }
 
 pub const FILE: &str = "manifest.json";
@@ -98,6 +102,7 @@ impl Manifest {
         self.frames
             .iter()
             .chain(&self.checkpoints)
+            .chain(&self.bodies)
             .filter_map(|e| e.check(dir))
             .collect()
     }
@@ -127,6 +132,7 @@ mod tests {
             complete: true,
             frames,
             checkpoints: vec![],
+            bodies: vec![],
         };
         m.save(d).unwrap();
         assert_eq!(Manifest::load(d).unwrap(), m);

@@ -49,6 +49,28 @@ pub fn frame_name(frame: usize) -> String {
     format!("frame_{frame:04}.ply")
 }
 
+/// `bodies_0001.json`: the rigid bodies' poses in frame F.
+pub fn bodies_name(frame: usize) -> String {
+    format!("bodies_{frame:04}.json")
+}
+
+/// The content of a `bodies_NNNN.json`.
+#[derive(serde::Serialize, serde::Deserialize)]
+pub struct BodiesFrame {
+    pub time: f64,
+    pub bodies: Vec<crate::rigid::BodyPose>,
+}
+
+fn write_bodies(sim: &Simulation, path: &Path) -> anyhow::Result<()> {
+    let frame = BodiesFrame {
+        time: sim.time,
+        bodies: sim.body_poses(),
+    };
+    let text = serde_json::to_string_pretty(&frame).expect("poses serialise");
+    atomic::write_bytes(path, text.as_bytes())
+        .with_context(|| format!("cannot write {}", path.display()))
+}
+
 fn checkpoint_name(frame: usize) -> String {
     format!("checkpoints/checkpoint_{frame:04}.bin")
 }
@@ -80,7 +102,7 @@ struct Resume {
 }
 
 /// Decides what of an earlier run in `dir` can be kept.
-fn plan(dir: &Path, key: &str, frames: usize) -> anyhow::Result<Resume> {
+fn plan(dir: &Path, key: &str, frames: usize, with_bodies: bool) -> anyhow::Result<Resume> {
     let fresh = || Manifest {
         stage: STAGE.into(),
         key: key.to_string(),
@@ -89,6 +111,7 @@ fn plan(dir: &Path, key: &str, frames: usize) -> anyhow::Result<Resume> {
         complete: false,
         frames: Vec::new(),
         checkpoints: Vec::new(),
+        bodies: Vec::new(),
     };
     if !dir.exists() {
         return Ok(Resume {
@@ -98,12 +121,18 @@ fn plan(dir: &Path, key: &str, frames: usize) -> anyhow::Result<Resume> {
     }
     match Manifest::load(dir) {
         Some(m) if m.key == key => {
-            // The longest run of good frames from frame 1.
+            // The longest run of good frames from frame 1 (with their body poses, if the scene has bodies).
+            let body_ok = |i: usize| {
+                !with_bodies
+                    || m.bodies
+                        .get(i)
+                        .is_some_and(|b| b.frame == i + 1 && b.check(dir).is_none())
+            };
             let good = m
                 .frames
                 .iter()
                 .enumerate()
-                .take_while(|(i, e)| e.frame == i + 1 && e.check(dir).is_none())
+                .take_while(|(i, e)| e.frame == i + 1 && e.check(dir).is_none() && body_ok(*i))
                 .count();
             if m.complete && good == frames {
                 return Ok(Resume {
@@ -121,6 +150,7 @@ fn plan(dir: &Path, key: &str, frames: usize) -> anyhow::Result<Resume> {
             let mut manifest = m;
             manifest.complete = false;
             manifest.frames.truncate(frame);
+            manifest.bodies.truncate(frame);
             manifest.checkpoints.retain(|c| c.frame <= frame);
             Ok(Resume { manifest, frame })
         }
@@ -180,10 +210,11 @@ pub fn run(
     let s = &scene.scene.simulation;
     let frames = frame_count(s.end_time, s.fps);
     let key = cache_key(scene);
+    let with_bodies = !scene.scene.rigid_bodies.is_empty();
     let Resume {
         mut manifest,
         frame: done,
-    } = plan(&dir, &key, frames)?;
+    } = plan(&dir, &key, frames, with_bodies)?;
     std::fs::create_dir_all(dir.join("checkpoints"))
         .with_context(|| format!("cannot create the output folder {}", dir.display()))?;
     remove_temporaries(&dir)?;
@@ -251,6 +282,11 @@ pub fn run(
         let name = frame_name(frame);
         write_frame(&mut sim, &dir.join(&name), frame)?;
         manifest.frames.push(FileEntry::of(&dir, frame, &name)?);
+        if with_bodies {
+            let name = bodies_name(frame);
+            write_bodies(&sim, &dir.join(&name))?;
+            manifest.bodies.push(FileEntry::of(&dir, frame, &name)?);
+        }
         if s.checkpoint_every > 0 && frame % s.checkpoint_every as usize == 0 && frame < frames {
             let name = checkpoint_name(frame);
             checkpoint::write(&dir.join(&name), &sim.state())

@@ -1,6 +1,7 @@
 //! Scene files: load TOML with `--set` overrides, validate with errors that name the file, line and key,
 //! and turn the scene into particles and a [`SimConfig`].
 
+pub mod bodies;
 pub mod sampling;
 pub mod schema;
 
@@ -477,6 +478,82 @@ fn validate(s: &Scene, name: &str) -> Vec<(String, String)> {
             "the obstacle must lie inside the container",
         );
     }
+    for (i, b) in s.rigid_bodies.iter().enumerate() {
+        let key = |k: &str| format!("rigid_bodies[{i}].{k}");
+        check(
+            box_ok(&b.cuboid),
+            key("box"),
+            "box min and max must be finite with min < max on every axis",
+        );
+        if box_ok(&b.cuboid) && pos(sim.particle_radius) {
+            check(
+                (0..3).all(|a| b.cuboid.max[a] - b.cuboid.min[a] >= 4.0 * sim.particle_radius),
+                key("box"),
+                "the body must be at least two particle diameters (4 r) along every axis",
+            );
+            check(
+                inside(&b.cuboid.min, &b.cuboid.max),
+                key("box"),
+                "the body's box must lie inside the container",
+            );
+        }
+        check(
+            finite(&b.rotate),
+            key("rotate"),
+            "must be three finite angles (degrees)",
+        );
+        check(
+            finite(&b.velocity),
+            key("velocity"),
+            "must be three finite numbers (m/s)",
+        );
+        check(
+            finite(&b.angular_velocity),
+            key("angular_velocity"),
+            "must be three finite numbers (rad/s)",
+        );
+        check(
+            b.friction.is_finite() && b.friction >= 0.0,
+            key("friction"),
+            "must be a number ≥ 0",
+        );
+        if b.kinematic {
+            check(
+                b.density.is_none() && b.mass.is_none(),
+                key("density"),
+                "a kinematic body takes no density or mass (it is moved by its script)",
+            );
+            check(
+                b.start.is_finite() && b.end.is_finite() && b.start < b.end,
+                key("end"),
+                "start and end must be finite times with start < end (s)",
+            );
+        } else {
+            check(
+                b.density.is_some() != b.mass.is_some(),
+                key("density"),
+                "a dynamic body needs exactly one of density (kg/m³) or mass (kg)",
+            );
+            check(
+                b.density.or(b.mass).is_none_or(pos),
+                key(if b.density.is_some() {
+                    "density"
+                } else {
+                    "mass"
+                }),
+                "must be a positive number",
+            );
+        }
+        if let Some(n) = &b.name {
+            check(
+                !n.is_empty()
+                    && n.chars()
+                        .all(|c| c.is_ascii_alphanumeric() || "-_".contains(c)),
+                key("name"),
+                "must be a non-empty name of letters, digits, '-' and '_'",
+            );
+        }
+    }
     if pos(sim.particle_radius) && box_ok(c) {
         let cells: f64 = (0..3)
             .map(|a| {
@@ -550,13 +627,17 @@ impl LoadedScene {
 
     /// The simulation at t = 0 from prepared particles.
     pub fn build_from(&self, p: Prepared) -> crate::sph::Simulation {
-        crate::sph::Simulation::new(
+        let mut sim = crate::sph::Simulation::new(
             self.sim_config(),
             p.fluid_x,
             p.fluid_v,
             p.boundary_x,
             &p.boundary_cell,
-        )
+        );
+        if !self.scene.rigid_bodies.is_empty() {
+            sim.add_bodies(bodies::rigid_bodies(&self.scene));
+        }
+        sim
     }
 
     /// The simulation at t = 0: fluid particles, velocities and boundary particles.

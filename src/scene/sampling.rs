@@ -41,13 +41,20 @@ fn inside(b: &BoxSpec, p: [f64; 3], margin: f64) -> bool {
 }
 
 /// Fluid positions and velocities of every block, block by block, leaving out particles closer than one
-/// spacing to an obstacle.
+/// spacing to an obstacle's or a rigid body's boundary particles.
 pub fn fluid_particles(scene: &Scene) -> (Vec<Vec3A>, Vec<Vec3A>) {
     let d = 2.0 * scene.simulation.particle_radius;
     let (mut x, mut v) = (Vec::new(), Vec::new());
     for block in &scene.fluid {
         for p in lattice(block.min, block.max, d) {
             if scene.obstacle.iter().any(|o| inside(o, p, 0.999 * d)) {
+                continue;
+            }
+            // A body's particles lie r inside its box (scene::bodies).
+            let r = 0.5 * d;
+            if (0..scene.rigid_bodies.len())
+                .any(|k| super::bodies::near_body(scene, k, p, 0.999 * d - r))
+            {
                 continue;
             }
             x.push(vec3(p));

@@ -20,6 +20,9 @@ pub struct Scene {
     /// Static boxes inside the container (baffles, obstacles), sampled with boundary particles.
     #[serde(default)]
     pub obstacle: Vec<BoxSpec>,
+    /// Rigid bodies, dynamic (two-way coupled with the water) or kinematic (scripted).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub rigid_bodies: Vec<RigidBodySpec>,
     /// Surface reconstruction (the `surface` stage).
     #[serde(default)]
     pub surface: crate::surface::Parameters,
@@ -122,6 +125,52 @@ pub struct FluidBlock {
     /// Initial velocity, m/s.
     #[serde(default)]
     pub velocity: [f64; 3],
+}
+
+/// A `[[rigid_bodies]]` entry: a box body that floats, sinks or is scripted.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RigidBodySpec {
+    /// Name in `bodies_NNNN.json` and the exports; default `body<index>`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    /// The body's box at t = 0 before `rotate`, m.
+    #[serde(rename = "box")]
+    pub cuboid: BoxSpec,
+    /// Rotation at t = 0 about the box centre, degrees about x, then y, then z.
+    #[serde(default)]
+    pub rotate: [f64; 3],
+    /// Dynamic bodies: density, kg/m³, or `mass`, kg (one of the two).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub density: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mass: Option<f64>,
+    /// A kinematic body moves with `velocity` and `angular_velocity` from `start` to `end` and rests
+    /// otherwise, pushing the water and taking no force back; a dynamic one starts with them.
+    #[serde(default)]
+    pub kinematic: bool,
+    /// m/s.
+    #[serde(default)]
+    pub velocity: [f64; 3],
+    /// rad/s, about the centre of mass.
+    #[serde(default)]
+    pub angular_velocity: [f64; 3],
+    /// Kinematic bodies: when the scripted motion starts and ends, s.
+    #[serde(default)]
+    pub start: f64,
+    #[serde(default = "forever")]
+    pub end: f64,
+    /// Coulomb friction of contacts with other bodies, the container and obstacles.
+    #[serde(default = "default_friction")]
+    pub friction: f64,
+}
+
+fn forever() -> f64 {
+    1e9
+}
+
+fn default_friction() -> f64 {
+    0.5
 }
 
 /// The `[export]` section: per-frame OpenVDB volumes (`vdb/fluid_NNNN.vdb`).

@@ -6,7 +6,7 @@
 use super::kernel::{CubicSpline, KernelTable};
 use super::neighbours::Csr;
 use super::particles::Boundary;
-use glam::Vec3A;
+use glam::{DVec3, Vec3A};
 use rayon::prelude::*;
 
 /// ∇W_ij = (x_i − x_j) F_ij at fixed positions: the scalar factor F of every fluid and boundary pair,
@@ -41,6 +41,57 @@ pub struct Pairs<'a> {
     pub boundary: &'a Boundary,
     /// Gradient factors at the positions of [`At::Cached`], once computed.
     pub cache: Option<&'a GradientCache>,
+    /// Rigid bodies whose boundary particles take the fluid's reaction, if any.
+    pub bodies: Option<&'a BodyCoupling>,
+}
+
+/// The impulse and angular impulse (about the body's centre of mass) the fluid gave one rigid body.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Wrench {
+    pub impulse: DVec3,
+    pub angular: DVec3,
+}
+
+/// Rigid bodies in the neighbour sums: which boundary particles belong to which body, the fluid particles
+/// next to any of them, and the impulses the pressure solves gave each body this step (Akinci et al. 2012's
+/// two-way coupling: every boundary term a solver applies to a fluid particle acts back on the boundary
+/// particle, so momentum is exchanged exactly).
+#[derive(Debug, Default)]
+pub struct BodyCoupling {
+    /// Per boundary particle, its body, or [`BodyCoupling::STATIC`].
+    pub body_of: Vec<u32>,
+    /// Per body, its centre of mass at the start of the step.
+    pub centre: Vec<Vec3A>,
+    /// Fluid particles with at least one body particle in their boundary list, ascending.
+    pub near: Vec<u32>,
+    /// Per body, the wrench summed over this step's corrections.
+    pub wrench: std::sync::Mutex<Vec<Wrench>>,
+}
+
+impl BodyCoupling {
+    pub const STATIC: u32 = u32::MAX;
+
+    /// Clears the step's wrenches and finds the fluid particles next to a body in `lists`.
+    pub fn begin_step(&mut self, lists: &Csr) {
+        let body_of = &self.body_of;
+        self.near = (0..lists.len() as u32)
+            .into_par_iter()
+            .filter(|&i| {
+                lists
+                    .of(i as usize)
+                    .iter()
+                    .any(|&b| body_of[b as usize] != Self::STATIC)
+            })
+            .collect();
+        let mut w = self.wrench.lock().expect("wrench lock");
+        w.clear();
+        w.resize(self.centre.len(), Wrench::default());
+    }
+
+    /// The wrenches summed since [`Self::begin_step`].
+    pub fn wrenches(&self) -> Vec<Wrench> {
+        self.wrench.lock().expect("wrench lock").clone()
+    }
 }
 
 /// α_i is left at 0 where its denominator is below this (isolated particles; SPlisHSPlasH uses 1e-5 too).
@@ -166,7 +217,7 @@ impl<'a> Pairs<'a> {
                             grad_sum += (vb * fac) * xib;
                         }
                         if RATE {
-                            divb += vb * u[i].dot(fac * xib);
+                            divb += vb * self.boundary.relative(u[i], b).dot(fac * xib);
                         }
                     }
                     *r = self.rest_density * (self.volume * (self.kernel.w_zero() + s) + sb);
@@ -226,15 +277,15 @@ impl<'a> Pairs<'a> {
         });
     }
 
-    /// (Dρ_i/Dt) / ρ_0 = Σ_j V_j (u_i − u_j)·∇W_ij + Σ_b V_b u_i·∇W_ib  (Eq. 11; static boundaries), for a
-    /// velocity field `u`.
+    /// (Dρ_i/Dt) / ρ_0 = Σ_j V_j (u_i − u_j)·∇W_ij + Σ_b V_b (u_i − v_b)·∇W_ib  (Eq. 11 with moving
+    /// boundaries), for a velocity field `u`.
     pub fn density_rate(&self, at: At, u: &[Vec3A], out: &mut [f32]) {
         let vb = &self.boundary.volume;
         self.gradient_sum(
             at,
             out,
             |i, j, _, g| (u[i] - u[j]).dot(g),
-            |i, b, _, g| vb[b] * u[i].dot(g),
+            |i, b, _, g| vb[b] * self.boundary.relative(u[i], b).dot(g),
             |_, s, sb| self.volume * s + sb,
         );
     }
@@ -251,6 +302,54 @@ impl<'a> Pairs<'a> {
             |i, b, x, g| (vb[b] * v[i].dot(x) / (x.length_squared() + eps)) * g,
             |_, acc, accb| self.volume * acc + accb,
         );
+    }
+
+    /// The reaction of the boundary term of [`Self::symmetric_gradient`] on rigid bodies: a solver that
+    /// changed fluid velocities by Δv_i = −`scale` g_i(s) gave body k the impulse
+    /// `scale` Σ_i m_i s_i Σ_{b∈k} V_b ∇W_ib, applied at x_b (Newton's third law, pair by pair). Added to the
+    /// step's wrenches; summed in fixed chunks of `near` and the chunks in order, so deterministic.
+    pub fn record_reaction(&self, at: At, s: &[f32], scale: f32) {
+        let Some(bodies) = self.bodies else { return };
+        let (x, cache) = self.resolve(at);
+        let mass = (self.rest_density * self.volume) as f64;
+        let nb = bodies.centre.len();
+        let chunks: Vec<Vec<Wrench>> = bodies
+            .near
+            .par_chunks(256)
+            .map(|chunk| {
+                let mut w = vec![Wrench::default(); nb];
+                for &i in chunk {
+                    let i = i as usize;
+                    if s[i] == 0.0 {
+                        continue;
+                    }
+                    let ob = self.boundary_lists.offsets[i] as usize;
+                    let c = mass * s[i] as f64 * scale as f64;
+                    for (k, &b) in self.boundary_lists.of(i).iter().enumerate() {
+                        let b = b as usize;
+                        let body = bodies.body_of[b];
+                        if body == BodyCoupling::STATIC {
+                            continue;
+                        }
+                        let xib = x[i] - self.boundary.x[b];
+                        let g = self.grad(cache.map(|c| c.boundary[ob + k]), xib);
+                        let f = (self.boundary.volume[b] * g).as_dvec3() * c;
+                        let arm = (self.boundary.x[b] - bodies.centre[body as usize]).as_dvec3();
+                        let wb = &mut w[body as usize];
+                        wb.impulse += f;
+                        wb.angular += arm.cross(f);
+                    }
+                }
+                w
+            })
+            .collect();
+        let mut total = bodies.wrench.lock().expect("wrench lock");
+        for chunk in chunks {
+            for (t, w) in total.iter_mut().zip(chunk) {
+                t.impulse += w.impulse;
+                t.angular += w.angular;
+            }
+        }
     }
 
     /// ∇W for x_ij from a cached factor, or computed.

@@ -69,9 +69,24 @@ impl Fluid {
     }
 }
 
-/// Static boundary particles: positions and volumes V_b = ψ_b / ρ_0 = 1 / Σ_k W_bk (Akinci et al. 2012).
+/// Boundary particles: positions and volumes V_b = ψ_b / ρ_0 (Akinci et al. 2012). Static walls come
+/// first; the particles of rigid bodies (crate::rigid) follow and move with their body.
 #[derive(Clone, Debug, Default)]
 pub struct Boundary {
     pub x: Vec<Vec3A>,
     pub volume: Vec<f32>,
+    /// Velocities v_b, empty while every boundary particle is static.
+    pub velocity: Vec<Vec3A>,
+}
+
+impl Boundary {
+    /// v_i − v_b for a fluid velocity `u` next to boundary particle `b`.
+    #[inline(always)]
+    pub fn relative(&self, u: Vec3A, b: usize) -> Vec3A {
+        if self.velocity.is_empty() {
+            u
+        } else {
+            u - self.velocity[b]
+        }
+    }
 }

@@ -3,7 +3,7 @@
 //! v* = v + Δt a → pressure solver (updates x, v) → blow-up check.
 
 use super::boundary;
-use super::fields::{At, GradientCache, Pairs};
+use super::fields::{At, BodyCoupling, GradientCache, Pairs};
 use super::forces;
 use super::kernel::{CubicSpline, KernelTable};
 use super::neighbours::{z_order, Csr, UniformGrid};
@@ -13,6 +13,7 @@ use super::pressure::{
     PressureSolver, SolverKind, Tolerances,
 };
 use super::reduce;
+use crate::rigid::{BodyPose, RigidBodies};
 use glam::Vec3A;
 use std::time::Instant;
 
@@ -84,6 +85,8 @@ pub struct Space {
     boundary_grid: UniformGrid,
     fluid_lists: Csr,
     boundary_lists: Csr,
+    /// Rigid bodies' share of the boundary particles, if the scene has bodies.
+    bodies: Option<BodyCoupling>,
 }
 
 impl Space {
@@ -98,6 +101,7 @@ impl Space {
             boundary_lists: &self.boundary_lists,
             boundary: &self.boundary,
             cache,
+            bodies: self.bodies.as_ref(),
         }
     }
 
@@ -125,6 +129,8 @@ pub struct SimState {
     pub kappa: Vec<f32>,
     pub kappa_v: Vec<f32>,
     pub id: Vec<u32>,
+    /// The rigid bodies' world (crate::rigid's serialised rapier state), empty without bodies.
+    pub bodies: Vec<u8>,
 }
 
 pub struct Simulation {
@@ -141,6 +147,9 @@ pub struct Simulation {
     rate: Vec<f32>,
     acc: Vec<Vec3A>,
     scratch: Vec<Vec3A>,
+    rigid: Option<RigidBodies>,
+    /// Index of the first body particle in `space.boundary` (the static walls come before).
+    first_body_particle: usize,
 }
 
 impl Simulation {
@@ -182,11 +191,13 @@ impl Simulation {
                 boundary: Boundary {
                     x: boundary_x,
                     volume: boundary_volume,
+                    velocity: Vec::new(),
                 },
                 grid: UniformGrid::new(config.support),
                 boundary_grid,
                 fluid_lists: Csr::default(),
                 boundary_lists: Csr::default(),
+                bodies: None,
             },
             fluid: Fluid::new(x, v),
             time: 0.0,
@@ -198,8 +209,52 @@ impl Simulation {
             rate: Vec::new(),
             acc: vec![Vec3A::ZERO; n],
             scratch: Vec::new(),
+            rigid: None,
+            first_body_particle: 0,
             config,
         }
+    }
+
+    /// Adds rigid bodies: their boundary particles join the static ones (after them) and move with them.
+    pub fn add_bodies(&mut self, rigid: RigidBodies) {
+        if rigid.is_empty() {
+            return;
+        }
+        let spacing = 2.0 * self.config.particle_radius;
+        let b = &mut self.space.boundary;
+        self.first_body_particle = b.x.len();
+        let mut body_of = vec![BodyCoupling::STATIC; b.x.len()];
+        for (k, spec) in rigid.particles() {
+            b.x.extend_from_slice(&spec.particles);
+            b.volume
+                .extend(boundary::volumes(self.space.volume, spacing, &spec.cell));
+            body_of.extend(std::iter::repeat_n(k as u32, spec.particles.len()));
+        }
+        b.velocity = vec![Vec3A::ZERO; b.x.len()];
+        self.space.bodies = Some(BodyCoupling {
+            body_of,
+            ..Default::default()
+        });
+        self.rigid = Some(rigid);
+        self.place_bodies();
+    }
+
+    /// Moves the body particles to their bodies' current poses and re-bins the boundary.
+    fn place_bodies(&mut self) {
+        let Some(rigid) = &self.rigid else { return };
+        let b = &mut self.space.boundary;
+        let k = self.first_body_particle;
+        rigid.place(&mut b.x[k..], &mut b.velocity[k..]);
+        self.space.boundary_grid.build(&b.x);
+        self.space.boundary_grid.mark_reach();
+        if let Some(c) = &mut self.space.bodies {
+            c.centre = rigid.centres();
+        }
+    }
+
+    /// Every rigid body's pose and velocities now (empty without bodies).
+    pub fn body_poses(&self) -> Vec<BodyPose> {
+        self.rigid.as_ref().map(|r| r.poses()).unwrap_or_default()
     }
 
     /// The evolving state, for a checkpoint.
@@ -214,12 +269,19 @@ impl Simulation {
             kappa: f.kappa.clone(),
             kappa_v: f.kappa_v.clone(),
             id: f.id.clone(),
+            bodies: self.rigid.as_ref().map(|r| r.save()).unwrap_or_default(),
         }
     }
 
     /// Continues from `state` (taken from a simulation of the same scene). Panics if the particle count
-    /// differs: the caller checks that a checkpoint belongs to the scene.
+    /// differs or the bodies' state does not read: the caller checks that a checkpoint belongs to the scene.
     pub fn restore(&mut self, state: SimState) {
+        if let Some(rigid) = &mut self.rigid {
+            rigid
+                .restore(&state.bodies)
+                .expect("checkpoint of another scene: the rigid bodies' state does not read");
+        }
+        self.place_bodies();
         assert_eq!(
             state.x.len(),
             self.fluid.len(),
@@ -259,6 +321,7 @@ impl Simulation {
 
     /// ρ_i at the current positions (slot order), e.g. for a frame written between steps.
     pub fn current_density(&mut self) -> Vec<f32> {
+        self.place_bodies();
         self.space.search(&self.fluid.x);
         let mut density = vec![0.0; self.fluid.len()];
         self.space.pairs(None).density(&self.fluid.x, &mut density);
@@ -272,7 +335,11 @@ impl Simulation {
             ..Default::default()
         };
         let t0 = Instant::now();
+        self.place_bodies();
         self.search_neighbours();
+        if let Some(c) = &mut self.space.bodies {
+            c.begin_step(&self.space.boundary_lists);
+        }
         st.neighbours = self.space.fluid_lists.pairs() + self.space.boundary_lists.pairs();
         let t1 = Instant::now();
 
@@ -324,11 +391,15 @@ impl Simulation {
             &mut self.scratch,
             &mut self.acc,
         );
+        let body_speed = reduce::max(self.space.boundary.velocity.len(), |b| {
+            self.space.boundary.velocity[b].length() as f64
+        }) as f32;
         let dt = time_step(
             &self.config,
             &*self.solver,
             &fluid.v,
             &self.acc,
+            body_speed,
             self.dt_prev,
             max_dt,
         );
@@ -340,6 +411,9 @@ impl Simulation {
         st.pressure = self
             .solver
             .solve(&self.space.pairs(None), &mut self.cache, fluid, dt);
+        if let (Some(rigid), Some(c)) = (&mut self.rigid, &self.space.bodies) {
+            rigid.step(&c.wrenches(), dt, self.time);
+        }
         let t5 = Instant::now();
 
         self.steps += 1;
@@ -390,17 +464,20 @@ impl Simulation {
     }
 }
 
-/// Δt = λ_cfl · 2r / v_max (v_max of v + Δt_prev a), within [dt_min, dt_max] and the solver's bound, and
-/// never past `max_dt`; a remainder below two steps is split evenly so frames land exactly.
+/// Δt = λ_cfl · 2r / v_max (v_max of v + Δt_prev a and of the moving boundary particles' speed
+/// `boundary_speed`), within [dt_min, dt_max] and the solver's bound, and never past `max_dt`; a remainder
+/// below two steps is split evenly so frames land exactly.
 fn time_step(
     c: &SimConfig,
     solver: &dyn PressureSolver,
     v: &[Vec3A],
     acc: &[Vec3A],
+    boundary_speed: f32,
     dt_prev: f32,
     max_dt: f64,
 ) -> f32 {
     let vmax = reduce::max(v.len(), |i| (v[i] + dt_prev * acc[i]).length() as f64) as f32;
+    let vmax = vmax.max(boundary_speed);
     let mut dt = if vmax > 0.0 {
         c.cfl * 2.0 * c.particle_radius / vmax
     } else {

@@ -57,3 +57,19 @@ pub fn ply_files(dir: &Path) -> Vec<(String, Vec<u8>)> {
     v.sort();
     v
 }
+
+/// Reads a mesh PLY with the independent Python reader (tests/helpers/read_mesh.py); returns its JSON.
+pub fn read_mesh_outside(path: &Path) -> serde_json::Value {
+    let out = Command::new("python3")
+        .arg(root().join("tests/helpers/read_mesh.py"))
+        .arg(path)
+        .output()
+        .expect("python3 runs (pipeline/setup.sh installs it with plyfile)");
+    assert!(
+        out.status.success(),
+        "plyfile could not read {}: {}",
+        path.display(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}

@@ -3,7 +3,8 @@
     blender -b scene.blend --python tests/helpers/blend_info.py -- FRAME ...
 
 Per frame: the water objects Cycles would render (name, vertex and face counts, a hash of the vertex
-positions) and the volume file the sequence points at; plus the scene settings and the camera.
+positions), the rigid bodies (world position, first vertex in world coordinates) and the volume file the
+sequence points at; plus the scene settings and the camera.
 """
 
 import hashlib
@@ -56,6 +57,16 @@ for f in frames:
             "hash": hashlib.blake2b(co.tobytes(), digest_size=8).hexdigest(),
         })
     entry = {"water": shown}
+    bodies = bpy.data.collections.get("bodies")
+    entry["bodies"] = [
+        {
+            "name": obj.name,
+            "vertices": len(obj.data.vertices),
+            "world_position": list(obj.matrix_world.translation),
+            "world_vertex0": list(obj.matrix_world @ obj.data.vertices[0].co),
+        }
+        for obj in (bodies.objects if bodies else [])
+    ]
     if vol:
         depsgraph = bpy.context.evaluated_depsgraph_get()
         v = vol.evaluated_get(depsgraph).data

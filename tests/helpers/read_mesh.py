@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """An outside client for hysph's surface meshes: reads a PLY with the plyfile package (not our code) and prints
 as JSON the format, vertex and face counts, vertex property names, whether every face is a triangle, how
-many undirected edges are not shared by exactly two faces, and the enclosed volume (divergence theorem)."""
+many undirected edges are not shared by exactly two faces, the enclosed volume (divergence theorem), the
+first vertex and the vertices' centroid."""
 import json
 import sys
 from collections import Counter
@@ -31,6 +32,8 @@ def main(path):
         "triangles_only": all(len(f) == 3 for f in faces),
         "bad_edges": sum(1 for n in edges.values() if n != 2),
         "volume": float(volume),
+        "vertex0": list(xyz[0]) if xyz else None,
+        "centroid": [sum(p[a] for p in xyz) / len(xyz) for a in range(3)] if xyz else None,
     }))
 
 

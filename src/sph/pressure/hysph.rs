@@ -98,6 +98,8 @@ impl PressureSolver for Hysph {
                 ..*pairs
             };
             at_star.symmetric_gradient(At::Cached(&self.predicted_x), &self.lambda, &mut self.dx);
+            // Δv_i = −Δx_i/Δt: the bodies take the reaction of the boundary part.
+            at_star.record_reaction(At::Cached(&self.predicted_x), &self.lambda, 1.0 / dt);
             for ((x, c), dx) in self
                 .predicted_x
                 .iter_mut()

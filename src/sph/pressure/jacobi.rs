@@ -156,6 +156,7 @@ impl JacobiSolver {
     /// v_i −= Δt g_i(κ)  (Eqs. 13–14).
     fn apply(&mut self, pairs: &Pairs, fluid: &mut Fluid, dt: f32) {
         pairs.symmetric_gradient(At::Cached(&fluid.x), &self.kappa, &mut self.dv);
+        pairs.record_reaction(At::Cached(&fluid.x), &self.kappa, dt);
         for (v, dv) in fluid.v.iter_mut().zip(&self.dv) {
             *v -= dt * *dv;
         }

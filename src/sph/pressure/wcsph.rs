@@ -65,6 +65,7 @@ impl PressureSolver for Wcsph {
             *s = p / (rho * rho);
         }
         pairs.symmetric_gradient(At::Cached(&fluid.x), &self.s, &mut self.acc);
+        pairs.record_reaction(At::Cached(&fluid.x), &self.s, dt * rho0);
         for i in 0..n {
             fluid.v[i] -= dt * rho0 * self.acc[i];
             fluid.x[i] += dt * fluid.v[i];

@@ -1,0 +1,314 @@
+//! Rigid bodies in the water: a rapier3d world of dynamic and kinematic bodies, each carrying its boundary
+//! particles (DESIGN.md), coupled two-way with the fluid as Akinci et al. 2012 do.
+//!
+//! Each time step the fluid sees every body at its pose and velocity at the step's start (the body's
+//! particles are placed with [`RigidBodies::place`]); the pressure and divergence-free solves record the
+//! reaction of every boundary term they apply to a fluid particle on the body particle it came from
+//! ([`crate::sph::fields::Pairs::record_reaction`]); that impulse and angular impulse become a force and a
+//! torque for the step, and rapier advances the bodies by the fluid's Δt under gravity, resolving contacts
+//! between bodies, the container and the obstacles. Kinematic bodies follow their scripted velocity and take
+//! no reaction. Body states are checkpointed in full (rapier's serde state), so a resumed run continues bit
+//! for bit.
+
+use crate::sph::fields::Wrench;
+use glam::{Quat, Vec3, Vec3A};
+use rapier3d::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// The collision shape of a body or a static obstacle, in its own frame.
+#[derive(Clone, Debug)]
+pub enum Shape {
+    /// A box of these half extents, centred on the frame's origin.
+    Cuboid(Vec3),
+    /// A closed triangle mesh (dynamic bodies collide through its convex decomposition).
+    Mesh {
+        vertices: Vec<Vec3>,
+        triangles: Vec<[u32; 3]>,
+    },
+}
+
+/// How a body moves.
+#[derive(Clone, Debug)]
+pub enum Motion {
+    /// Moved by gravity, the fluid and contacts, with this mass (kg) and centre of mass (body frame).
+    Dynamic {
+        mass: f32,
+        centre: Vec3,
+        inertia: Vec3,
+    },
+    /// Scripted: this linear and angular velocity from `start` to `end` (s), at rest otherwise.
+    Kinematic {
+        velocity: Vec3,
+        angular_velocity: Vec3,
+        start: f64,
+        end: f64,
+    },
+}
+
+/// One body as the scene describes it, with its boundary particles sampled in the body frame.
+#[derive(Clone, Debug)]
+pub struct BodySpec {
+    pub name: String,
+    pub shape: Shape,
+    pub motion: Motion,
+    /// Initial pose of the body frame.
+    pub translation: Vec3,
+    pub rotation: Quat,
+    pub velocity: Vec3,
+    pub angular_velocity: Vec3,
+    /// Coulomb friction of its contacts with other bodies and walls.
+    pub friction: f32,
+    /// Boundary particles in the body frame.
+    pub particles: Vec<Vec3A>,
+    /// Volume of the lattice cell each particle stands for (m³), as for static walls (sph::boundary).
+    pub cell: Vec<f32>,
+}
+
+/// A static collider for the bodies' contacts: the container's walls, obstacles.
+#[derive(Clone, Debug)]
+pub struct StaticShape {
+    pub shape: Shape,
+    pub translation: Vec3,
+    pub rotation: Quat,
+}
+
+/// A body's state in a frame (`sim/bodies_NNNN.json`).
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct BodyPose {
+    pub name: String,
+    /// Position of the body frame's origin, m.
+    pub translation: [f32; 3],
+    /// Rotation of the body frame, quaternion x, y, z, w.
+    pub rotation: [f32; 4],
+    pub velocity: [f32; 3],
+    pub angular_velocity: [f32; 3],
+    /// Centre of mass, world frame, m.
+    pub centre_of_mass: [f32; 3],
+}
+
+/// rapier's whole state, serialised into checkpoints.
+#[derive(Serialize, Deserialize)]
+struct World {
+    bodies: RigidBodySet,
+    colliders: ColliderSet,
+    islands: IslandManager,
+    broad_phase: BroadPhaseBvh,
+    narrow_phase: NarrowPhase,
+    impulse_joints: ImpulseJointSet,
+    multibody_joints: MultibodyJointSet,
+    ccd: CCDSolver,
+}
+
+struct Body {
+    spec: BodySpec,
+    handle: RigidBodyHandle,
+}
+
+/// The bodies of a run and the rapier world that moves them.
+pub struct RigidBodies {
+    world: World,
+    pipeline: PhysicsPipeline,
+    parameters: IntegrationParameters,
+    gravity: Vec3,
+    bodies: Vec<Body>,
+}
+
+fn collider(shape: &Shape, dynamic: bool) -> ColliderBuilder {
+    match shape {
+        Shape::Cuboid(h) => ColliderBuilder::cuboid(h.x, h.y, h.z),
+        Shape::Mesh {
+            vertices,
+            triangles,
+        } if dynamic => ColliderBuilder::convex_decomposition(vertices, triangles),
+        Shape::Mesh {
+            vertices,
+            triangles,
+        } => ColliderBuilder::trimesh(vertices.clone(), triangles.clone())
+            .expect("static meshes are checked when the scene is loaded"),
+    }
+}
+
+impl RigidBodies {
+    /// The world of `bodies` among the fixed `statics`, under `gravity`. Every collider has a contact skin
+    /// of `gap`/2, so touching shapes stay `gap` apart: one particle spacing keeps a layer of water
+    /// between a body and a wall, where SPH would otherwise squeeze the last particles through the wall.
+    pub fn new(bodies: Vec<BodySpec>, statics: &[StaticShape], gravity: Vec3A, gap: f32) -> Self {
+        let mut world = World {
+            bodies: RigidBodySet::new(),
+            colliders: ColliderSet::new(),
+            islands: IslandManager::new(),
+            broad_phase: BroadPhaseBvh::new(),
+            narrow_phase: NarrowPhase::new(),
+            impulse_joints: ImpulseJointSet::new(),
+            multibody_joints: MultibodyJointSet::new(),
+            ccd: CCDSolver::new(),
+        };
+        for s in statics {
+            let c = collider(&s.shape, false)
+                .position(Pose::from_parts(s.translation, s.rotation))
+                .friction(0.5)
+                .contact_skin(0.5 * gap);
+            world.colliders.insert(c);
+        }
+        let bodies = bodies
+            .into_iter()
+            .map(|spec| {
+                let pose = Pose::from_parts(spec.translation, spec.rotation);
+                let builder = match &spec.motion {
+                    Motion::Dynamic {
+                        mass,
+                        centre,
+                        inertia,
+                    } => RigidBodyBuilder::dynamic()
+                        .additional_mass_properties(MassProperties::new(*centre, *mass, *inertia)),
+                    Motion::Kinematic { .. } => RigidBodyBuilder::kinematic_velocity_based(),
+                };
+                let rb = builder
+                    .pose(pose)
+                    .linvel(spec.velocity)
+                    .angvel(spec.angular_velocity)
+                    .can_sleep(false);
+                let handle = world.bodies.insert(rb);
+                let dynamic = matches!(spec.motion, Motion::Dynamic { .. });
+                // The mass comes from the body's own properties, not from the collider's volume.
+                let c = collider(&spec.shape, dynamic)
+                    .density(0.0)
+                    .friction(spec.friction)
+                    .contact_skin(0.5 * gap);
+                world
+                    .colliders
+                    .insert_with_parent(c, handle, &mut world.bodies);
+                Body { spec, handle }
+            })
+            .collect();
+        let mut me = Self {
+            world,
+            pipeline: PhysicsPipeline::new(),
+            parameters: IntegrationParameters::default(),
+            gravity: Vec3::from(gravity),
+            bodies,
+        };
+        me.script(0.0);
+        me
+    }
+
+    pub fn len(&self) -> usize {
+        self.bodies.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.bodies.is_empty()
+    }
+
+    /// The boundary particles of all bodies, body after body: body-frame positions and cell volumes.
+    pub fn particles(&self) -> impl Iterator<Item = (usize, &BodySpec)> {
+        self.bodies.iter().map(|b| &b.spec).enumerate()
+    }
+
+    /// Writes the world positions and velocities of every body's boundary particles, body after body.
+    pub fn place(&self, x: &mut [Vec3A], v: &mut [Vec3A]) {
+        let mut k = 0;
+        for b in &self.bodies {
+            let rb = &self.world.bodies[b.handle];
+            let pose = rb.position();
+            let (com, lin, ang) = (rb.center_of_mass(), rb.linvel(), rb.angvel());
+            for p in &b.spec.particles {
+                let w = pose.transform_point(Vec3::from(*p));
+                x[k] = Vec3A::from(w);
+                v[k] = Vec3A::from(lin + ang.cross(w - com));
+                k += 1;
+            }
+        }
+    }
+
+    /// Each body's centre of mass, world frame.
+    pub fn centres(&self) -> Vec<Vec3A> {
+        self.bodies
+            .iter()
+            .map(|b| Vec3A::from(self.world.bodies[b.handle].center_of_mass()))
+            .collect()
+    }
+
+    /// Sets the kinematic bodies' velocities for the step starting at `time`.
+    fn script(&mut self, time: f64) {
+        for b in &self.bodies {
+            if let Motion::Kinematic {
+                velocity,
+                angular_velocity,
+                start,
+                end,
+            } = b.spec.motion
+            {
+                let on = time >= start && time < end;
+                let rb = &mut self.world.bodies[b.handle];
+                rb.set_linvel(if on { velocity } else { Vec3::ZERO }, true);
+                rb.set_angvel(if on { angular_velocity } else { Vec3::ZERO }, true);
+            }
+        }
+    }
+
+    /// Advances the bodies by `dt` with the fluid's `wrenches` of the step (impulses over `dt`), then
+    /// scripts the kinematic ones for the step starting at `time` + `dt`.
+    pub fn step(&mut self, wrenches: &[Wrench], dt: f32, time: f64) {
+        for (b, w) in self.bodies.iter().zip(wrenches) {
+            let rb = &mut self.world.bodies[b.handle];
+            rb.reset_forces(false);
+            rb.reset_torques(false);
+            rb.add_force((w.impulse / dt as f64).as_vec3(), true);
+            rb.add_torque((w.angular / dt as f64).as_vec3(), true);
+        }
+        self.parameters.dt = dt;
+        let w = &mut self.world;
+        self.pipeline.step(
+            self.gravity,
+            &self.parameters,
+            &mut w.islands,
+            &mut w.broad_phase,
+            &mut w.narrow_phase,
+            &mut w.bodies,
+            &mut w.colliders,
+            &mut w.impulse_joints,
+            &mut w.multibody_joints,
+            &mut SoftBodySet::new(),
+            &mut w.ccd,
+            &(),
+            &(),
+        );
+        self.script(time + dt as f64);
+    }
+
+    /// The largest speed of any body particle, for the CFL time step.
+    pub fn max_particle_speed(&self, v: &[Vec3A]) -> f32 {
+        v.iter().map(|u| u.length()).fold(0.0, f32::max)
+    }
+
+    /// Every body's pose and velocities now.
+    pub fn poses(&self) -> Vec<BodyPose> {
+        self.bodies
+            .iter()
+            .map(|b| {
+                let rb = &self.world.bodies[b.handle];
+                let p = rb.position();
+                BodyPose {
+                    name: b.spec.name.clone(),
+                    translation: p.translation.to_array(),
+                    rotation: p.rotation.to_array(),
+                    velocity: rb.linvel().to_array(),
+                    angular_velocity: rb.angvel().to_array(),
+                    centre_of_mass: rb.center_of_mass().to_array(),
+                }
+            })
+            .collect()
+    }
+
+    /// rapier's state, for a checkpoint.
+    pub fn save(&self) -> Vec<u8> {
+        serde_json::to_vec(&self.world).expect("rapier's state serialises")
+    }
+
+    /// Continues from a [`Self::save`] of a run of the same scene.
+    pub fn restore(&mut self, bytes: &[u8]) -> Result<(), serde_json::Error> {
+        self.world = serde_json::from_slice(bytes)?;
+        Ok(())
+    }
+}

@@ -1,0 +1,223 @@
+//! Rigid bodies coupled with the water (crate::rigid): Archimedes for a light and a heavy box, a scripted
+//! paddle that makes a wave, and the simulation stage with bodies — byte-identical on 1 and 2 threads, and a
+//! resumed bake identical to an uninterrupted one.
+
+mod common;
+use common::{hysph, run};
+use hysph::sph::Simulation;
+use std::fs;
+use std::path::Path;
+
+const R: f64 = 0.015;
+/// Half the height of the test box.
+const HALF: f64 = 0.06;
+
+/// A 0.9 × 0.8 × 0.3 m tank with 0.45 m of water and a flat 0.24 × 0.12 × 0.18 m box of `density` whose
+/// bottom starts 0.05 m under the surface. (Flat, because a cube of half the water's density is not stable
+/// upright: it turns an edge up, as it should — the first version of this test saw it tip by 45°.)
+fn tank(density: f64) -> String {
+    format!(
+        r#"
+name = "tank"
+[simulation]
+particle_radius = {R}
+end_time = 4.0
+fps = 20.0
+[container]
+min = [0.0, 0.0, 0.0]
+max = [0.9, 0.8, 0.3]
+[[fluid]]
+min = [0.0, 0.0, 0.0]
+max = [0.9, 0.45, 0.3]
+[[rigid_bodies]]
+name = "crate"
+box = {{ min = [0.33, 0.385, 0.06], max = [0.57, 0.505, 0.24] }}
+density = {density}
+"#
+    )
+}
+
+/// Runs `sim` to time `t`.
+fn run_to(sim: &mut Simulation, t: f64) {
+    while t - sim.time > 1e-9 {
+        sim.step(t - sim.time).expect("the run stays finite");
+    }
+}
+
+/// The free-surface height away from the body: the 99.5th percentile of particle heights more than 0.1 m
+/// beside the box (0.22 m from its centre), plus r.
+fn water_level(sim: &Simulation, body_x: f32) -> f64 {
+    let mut y: Vec<f32> = sim
+        .fluid
+        .x
+        .iter()
+        .filter(|p| (p.x - body_x).abs() > 0.22)
+        .map(|p| p.y)
+        .collect();
+    y.sort_by(f32::total_cmp);
+    y[(0.995 * (y.len() - 1) as f64) as usize] as f64 + R
+}
+
+#[test]
+fn a_box_of_half_the_water_density_floats_half_submerged() {
+    let scene = common::scene(&tank(500.0), &[]);
+    let mut sim = scene.build();
+    run_to(&mut sim, 3.0);
+    // Averaged over the last second (the box still bobs a little).
+    let mut fractions = Vec::new();
+    for k in 1..=20 {
+        run_to(&mut sim, 3.0 + 0.05 * k as f64);
+        let pose = &sim.body_poses()[0];
+        let level = water_level(&sim, pose.translation[0]);
+        let submerged = level - (pose.translation[1] as f64 - HALF);
+        fractions.push(submerged / (2.0 * HALF));
+    }
+    let mean = fractions.iter().sum::<f64>() / fractions.len() as f64;
+    eprintln!("submerged fraction {mean:.4} (frames {fractions:.3?})");
+    assert!(
+        (mean - 0.5).abs() <= 0.025,
+        "submerged fraction {mean:.3} (per frame {fractions:.3?}); Archimedes says 0.5 ± 5 %"
+    );
+    let pose = &sim.body_poses()[0];
+    let tilt = glam::Quat::from_array(pose.rotation).angle_between(glam::Quat::IDENTITY);
+    assert!(tilt < 0.2, "the box tipped over by {tilt} rad");
+}
+
+#[test]
+fn a_box_of_twice_the_water_density_sinks_and_rests_on_the_floor() {
+    let scene = common::scene(&tank(2000.0), &["simulation.end_time=2.5"]);
+    let mut sim = scene.build();
+    run_to(&mut sim, 2.5);
+    let pose = &sim.body_poses()[0];
+    // The contact floor is the water's edge, r above the floor's boundary particles, and contacts keep one
+    // spacing of water between the shapes (scene::bodies).
+    let resting = R + 2.0 * R + HALF;
+    let y = pose.translation[1] as f64;
+    assert!(
+        (y - resting).abs() < 0.005,
+        "box centre at y = {y:.4}, resting on the floor means {resting:.4}"
+    );
+    let speed = glam::Vec3::from_array(pose.velocity).length();
+    eprintln!("resting centre y = {y:.4} (expected {resting:.4}), speed {speed:.4} m/s");
+    assert!(speed < 0.02, "the box still moves at {speed} m/s");
+}
+
+#[test]
+fn a_scripted_paddle_raises_a_wave_in_front_of_it() {
+    let toml = format!(
+        r#"
+[simulation]
+particle_radius = {R}
+end_time = 0.8
+[container]
+min = [0.0, 0.0, 0.0]
+max = [1.2, 0.6, 0.15]
+[[fluid]]
+min = [0.0, 0.0, 0.0]
+max = [1.2, 0.24, 0.15]
+[[rigid_bodies]]
+name = "paddle"
+box = {{ min = [0.06, 0.015, 0.0], max = [0.12, 0.45, 0.15] }}
+kinematic = true
+velocity = [0.5, 0.0, 0.0]
+end = 0.6
+"#
+    );
+    let scene = common::scene(&toml, &[]);
+    let mut sim = scene.build();
+    let level_in = |sim: &Simulation, lo: f32, hi: f32| {
+        sim.fluid
+            .x
+            .iter()
+            .filter(|p| p.x > lo && p.x < hi)
+            .map(|p| p.y)
+            .fold(f32::MIN, f32::max)
+    };
+    let before = level_in(&sim, 0.45, 0.6);
+    run_to(&mut sim, 0.6);
+    let paddle = sim.body_poses()[0].translation[0];
+    assert!(
+        (paddle - (0.09 + 0.3)).abs() < 1e-3,
+        "the paddle moved to x = {paddle}, its script says 0.39"
+    );
+    let front = level_in(&sim, paddle + 0.05, paddle + 0.25);
+    assert!(
+        front > before + 0.03,
+        "water in front of the paddle at {front:.3} m, {before:.3} m before it moved: no wave"
+    );
+    // No water went through the paddle: nothing between its faces.
+    let inside = sim
+        .fluid
+        .x
+        .iter()
+        .filter(|p| (p.x - paddle).abs() < 0.03 && p.y < 0.45)
+        .count();
+    assert_eq!(inside, 0, "{inside} particles inside the paddle");
+}
+
+fn bake(scene: &Path, out: &Path, threads: &str, sets: &[&str]) {
+    let mut cmd = hysph();
+    cmd.arg("simulate")
+        .arg(scene)
+        .arg("--out")
+        .arg(out)
+        .env("RAYON_NUM_THREADS", threads);
+    for s in sets {
+        cmd.args(["--set", s]);
+    }
+    let o = run(&mut cmd);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+/// Every frame, body and checkpoint file of a bake, by name.
+fn files(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut out: Vec<(String, Vec<u8>)> = fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.is_file() && p.file_name().unwrap() != "stats.csv")
+        .map(|p| {
+            (
+                p.file_name().unwrap().to_string_lossy().into_owned(),
+                fs::read(&p).unwrap(),
+            )
+        })
+        .collect();
+    out.sort();
+    out
+}
+
+#[test]
+fn bakes_with_bodies_are_deterministic_and_resume_bit_for_bit() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = tmp.path().join("tank.toml");
+    fs::write(&scene, tank(500.0)).unwrap();
+    let sets = ["simulation.end_time=0.6", "simulation.checkpoint_every=4"];
+    let one = tmp.path().join("one");
+    let two = tmp.path().join("two");
+    bake(&scene, &one, "1", &sets);
+    bake(&scene, &two, "2", &sets);
+    let a = files(&one.join("tank/sim"));
+    let b = files(&two.join("tank/sim"));
+    assert_eq!(a.len(), 13 + 13 + 1, "frames, bodies, manifest");
+    for ((na, fa), (nb, fb)) in a.iter().zip(&b) {
+        assert_eq!(na, nb);
+        assert!(fa == fb, "{na} differs between 1 and 2 threads");
+    }
+    // Cut the bake back to its checkpoint at frame 8 and let it resume.
+    let dir = one.join("tank/sim");
+    for f in 9..=13 {
+        fs::remove_file(dir.join(format!("frame_{f:04}.ply"))).unwrap();
+    }
+    fs::remove_file(dir.join("bodies_0011.json")).unwrap();
+    bake(&scene, &one, "2", &sets);
+    let c = files(&dir);
+    assert_eq!(a.len(), c.len());
+    for ((na, fa), (nc, fc)) in a.iter().zip(&c) {
+        assert_eq!(na, nc);
+        assert!(fa == fc, "{na} differs after resuming");
+    }
+    let poses: serde_json::Value =
+        serde_json::from_slice(&fs::read(dir.join("bodies_0013.json")).unwrap()).unwrap();
+    assert_eq!(poses["bodies"][0]["name"], "crate");
+    assert!((poses["time"].as_f64().unwrap() - 0.6).abs() < 1e-9);
+}
