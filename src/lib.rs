@@ -1,6 +1,7 @@
 //! hysph: an offline SPH pipeline from scene files to render caches.
 //!
 //! - [`scene`]: TOML scenes, validation, particle sampling.
+//! - [`geometry`]: OBJ meshes, closure checks, Poisson-disk surface sampling, the generated assets.
 //! - [`sph`]: the SPH core — kernel, neighbour search, the HYSPH, DFSPH and WCSPH pressure solvers.
 //! - [`io`]: PLY frames, stats.csv, atomic writes.
 //! - [`pipeline`]: the stages (import, simulate, reconstruct), caches, batches and farm scripts.
@@ -9,6 +10,7 @@
 //! - [`bench`]: `hysph bench`.
 
 pub mod bench;
+pub mod geometry;
 pub mod io;
 pub mod pipeline;
 pub mod preview;

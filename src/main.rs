@@ -106,6 +106,12 @@ enum Command {
         #[command(flatten)]
         scene: SceneArgs,
     },
+    /// Write the generated meshes (lighthouse, hemisphere, Wigley hull, spar buoy) as OBJ files.
+    Assets {
+        /// Folder for the .obj files.
+        #[arg(long, default_value = "assets/meshes")]
+        out: PathBuf,
+    },
     /// Run every scene and parameter variant of a jobs file (docs/pipeline.md), each into its own cache folder.
     Batch {
         /// Jobs file (TOML).
@@ -255,6 +261,14 @@ fn run(command: Command, log: LogFormat) -> anyhow::Result<()> {
             };
             for f in hysph::pipeline::farm::write_slurm(&batch, &exe, &scripts, &opt)? {
                 println!("wrote {}", f.display());
+            }
+            Ok(())
+        }
+        Command::Assets { out } => {
+            for p in hysph::geometry::assets::write_all(&out)
+                .with_context(|| format!("cannot write the meshes into {}", out.display()))?
+            {
+                println!("wrote {}", p.display());
             }
             Ok(())
         }

@@ -1,0 +1,369 @@
+//! Triangle meshes as the scene uses them: a vertex and a triangle list, placed by a [`Placement`] (scale,
+//! then rotation, then translation), checked for closure and orientation, and handed to parry3d as a
+//! [`TriMesh`] for point-inside and distance queries.
+
+use glam::{DMat3, DVec3, Vec3};
+use parry3d::shape::{TriMesh, TriMeshFlags};
+use std::collections::HashMap;
+
+/// An indexed triangle mesh. Triangles are counter-clockwise seen from outside (outward normals) in a
+/// mesh that passed [`check_closed`].
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Mesh {
+    pub vertices: Vec<Vec3>,
+    pub triangles: Vec<[u32; 3]>,
+}
+
+/// Where a mesh goes in the scene: x ↦ R (s ⊙ x) + t, with s the per-axis scale, R the rotation and t the
+/// translation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Placement {
+    pub scale: DVec3,
+    /// Rotation about the fixed x axis, then y, then z, in degrees.
+    pub rotate_deg: DVec3,
+    pub translate: DVec3,
+}
+
+impl Default for Placement {
+    fn default() -> Self {
+        Self {
+            scale: DVec3::ONE,
+            rotate_deg: DVec3::ZERO,
+            translate: DVec3::ZERO,
+        }
+    }
+}
+
+impl Placement {
+    /// R = R_z · R_y · R_x (x first, about fixed axes).
+    pub fn rotation(&self) -> DMat3 {
+        let r = self.rotate_deg * (std::f64::consts::PI / 180.0);
+        DMat3::from_rotation_z(r.z) * DMat3::from_rotation_y(r.y) * DMat3::from_rotation_x(r.x)
+    }
+
+    /// The rigid part alone (rotation and translation) applied to a point of the scaled mesh.
+    pub fn pose(&self, p: DVec3) -> DVec3 {
+        self.rotation() * p + self.translate
+    }
+
+    /// The whole placement applied to a point of the mesh file.
+    pub fn apply(&self, p: DVec3) -> DVec3 {
+        self.pose(p * self.scale)
+    }
+}
+
+impl Mesh {
+    /// The mesh scaled per axis (the part of a placement that changes distances).
+    pub fn scaled(&self, s: DVec3) -> Mesh {
+        self.map(|p| p * s)
+    }
+
+    /// The mesh with the whole placement applied.
+    pub fn placed(&self, p: &Placement) -> Mesh {
+        let r = p.rotation();
+        self.map(|x| r * (x * p.scale) + p.translate)
+    }
+
+    fn map(&self, f: impl Fn(DVec3) -> DVec3) -> Mesh {
+        Mesh {
+            vertices: self
+                .vertices
+                .iter()
+                .map(|v| f(v.as_dvec3()).as_vec3())
+                .collect(),
+            triangles: self.triangles.clone(),
+        }
+    }
+
+    /// Merges vertices at exactly the same position (an OBJ file may repeat them per face group), keeping
+    /// the first occurrence's order.
+    pub fn welded(&self) -> Mesh {
+        let mut index: HashMap<[u32; 3], u32> = HashMap::new();
+        let mut vertices = Vec::new();
+        let remap: Vec<u32> = self
+            .vertices
+            .iter()
+            .map(|v| {
+                let key = v.to_array().map(|c| (c + 0.0).to_bits());
+                *index.entry(key).or_insert_with(|| {
+                    vertices.push(*v);
+                    vertices.len() as u32 - 1
+                })
+            })
+            .collect();
+        Mesh {
+            vertices,
+            triangles: self
+                .triangles
+                .iter()
+                .map(|t| t.map(|i| remap[i as usize]))
+                .collect(),
+        }
+    }
+
+    /// The mesh without its degenerate triangles (a repeated vertex or zero area), and how many there were.
+    pub fn without_degenerate(&self) -> (Mesh, usize) {
+        let keep: Vec<[u32; 3]> = self
+            .triangles
+            .iter()
+            .copied()
+            .filter(|&t| {
+                self.triangle_area(t) > 0.0 && t[0] != t[1] && t[1] != t[2] && t[0] != t[2]
+            })
+            .collect();
+        let dropped = self.triangles.len() - keep.len();
+        (
+            Mesh {
+                vertices: self.vertices.clone(),
+                triangles: keep,
+            },
+            dropped,
+        )
+    }
+
+    /// The corners of triangle `t` in double precision.
+    pub fn corners(&self, t: [u32; 3]) -> [DVec3; 3] {
+        t.map(|i| self.vertices[i as usize].as_dvec3())
+    }
+
+    /// Area of triangle `t`, m².
+    pub fn triangle_area(&self, t: [u32; 3]) -> f64 {
+        let [a, b, c] = self.corners(t);
+        0.5 * (b - a).cross(c - a).length()
+    }
+
+    /// Total surface area, m².
+    pub fn area(&self) -> f64 {
+        self.triangles.iter().map(|&t| self.triangle_area(t)).sum()
+    }
+
+    /// Enclosed volume by the divergence theorem, m³: positive for a closed mesh with outward normals.
+    pub fn signed_volume(&self) -> f64 {
+        self.triangles
+            .iter()
+            .map(|&t| {
+                let [a, b, c] = self.corners(t);
+                a.dot(b.cross(c)) / 6.0
+            })
+            .sum()
+    }
+
+    /// Axis-aligned bounds (min, max).
+    pub fn bounds(&self) -> (Vec3, Vec3) {
+        self.vertices.iter().fold(
+            (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)),
+            |(lo, hi), &v| (lo.min(v), hi.max(v)),
+        )
+    }
+
+    /// The mesh as a parry3d `TriMesh` with pseudo-normals, so `contains_point` works (for a closed,
+    /// outward-oriented mesh; see [`check_closed`]).
+    pub fn to_trimesh(&self) -> TriMesh {
+        TriMesh::with_flags(
+            self.vertices.clone(),
+            self.triangles.clone(),
+            TriMeshFlags::ORIENTED,
+        )
+        .expect("a mesh with triangles")
+    }
+}
+
+/// Why a mesh does not bound a volume.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum NotClosed {
+    #[error("the mesh has no triangles")]
+    Empty,
+    #[error(
+        "it has a hole: the edge from {a} to {b} belongs to one triangle only \
+         ({open} open edges in all); a closed mesh has every edge shared by two triangles"
+    )]
+    Hole { a: Vec3, b: Vec3, open: usize },
+    #[error(
+        "the edge from {a} to {b} is shared by {count} triangles; each edge of a closed mesh is shared by \
+         exactly two"
+    )]
+    NonManifold { a: Vec3, b: Vec3, count: usize },
+    #[error(
+        "triangles {first} and {second} meet at the edge from {a} to {b} with opposite orientations; \
+         every triangle must be counter-clockwise seen from outside"
+    )]
+    Inconsistent {
+        first: usize,
+        second: usize,
+        a: Vec3,
+        b: Vec3,
+    },
+    #[error(
+        "its normals point inward (enclosed volume {volume:.6} m³ is negative); reverse the triangles' \
+         vertex order"
+    )]
+    Inward { volume: f64 },
+}
+
+/// Checks that a (welded) mesh is closed and consistently oriented with outward normals: every edge is
+/// shared by exactly two triangles that traverse it in opposite directions, and the enclosed volume is
+/// positive. Needed wherever the mesh must bound a volume: fluid from a mesh, rigid bodies.
+pub fn check_closed(mesh: &Mesh) -> Result<(), NotClosed> {
+    if mesh.triangles.is_empty() {
+        return Err(NotClosed::Empty);
+    }
+    // Directed edges (from, to) → triangles traversing them, in triangle order.
+    let mut directed: HashMap<(u32, u32), Vec<usize>> = HashMap::new();
+    for (n, t) in mesh.triangles.iter().enumerate() {
+        for k in 0..3 {
+            directed.entry((t[k], t[(k + 1) % 3])).or_default().push(n);
+        }
+    }
+    let v = |i: u32| mesh.vertices[i as usize];
+    // Visit edges in triangle order so the first problem reported does not depend on hashing.
+    let mut open = Vec::new();
+    for t in &mesh.triangles {
+        for k in 0..3 {
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            let fwd = &directed[&(a, b)];
+            let back = directed.get(&(b, a)).map_or(0, |x| x.len());
+            if fwd.len() > 1 {
+                if back == 0 && fwd.len() == 2 {
+                    return Err(NotClosed::Inconsistent {
+                        first: fwd[0],
+                        second: fwd[1],
+                        a: v(a),
+                        b: v(b),
+                    });
+                }
+                return Err(NotClosed::NonManifold {
+                    a: v(a),
+                    b: v(b),
+                    count: fwd.len() + back,
+                });
+            }
+            if back > 1 {
+                return Err(NotClosed::NonManifold {
+                    a: v(a),
+                    b: v(b),
+                    count: 1 + back,
+                });
+            }
+            if back == 0 {
+                open.push((a, b));
+            }
+        }
+    }
+    if let Some(&(a, b)) = open.first() {
+        return Err(NotClosed::Hole {
+            a: v(a),
+            b: v(b),
+            open: open.len(),
+        });
+    }
+    let volume = mesh.signed_volume();
+    if volume <= 0.0 {
+        return Err(NotClosed::Inward { volume });
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The unit cube as 12 outward triangles.
+    pub(crate) fn cube() -> Mesh {
+        let vertices = (0..8)
+            .map(|i| Vec3::new((i & 1) as f32, ((i >> 1) & 1) as f32, ((i >> 2) & 1) as f32))
+            .collect();
+        let quads = [
+            [0, 2, 3, 1], // z = 0, normal −z
+            [4, 5, 7, 6], // z = 1
+            [0, 1, 5, 4], // y = 0
+            [2, 6, 7, 3], // y = 1
+            [0, 4, 6, 2], // x = 0
+            [1, 3, 7, 5], // x = 1
+        ];
+        let triangles = quads
+            .iter()
+            .flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]])
+            .collect();
+        Mesh {
+            vertices,
+            triangles,
+        }
+    }
+
+    #[test]
+    fn cube_is_closed_with_unit_volume() {
+        let c = cube();
+        assert_eq!(check_closed(&c), Ok(()));
+        assert!((c.signed_volume() - 1.0).abs() < 1e-12);
+        assert!((c.area() - 6.0).abs() < 1e-12);
+        let t = c.to_trimesh();
+        use parry3d::query::PointQuery;
+        assert!(t.contains_local_point(Vec3::splat(0.5)));
+        assert!(!t.contains_local_point(Vec3::new(1.5, 0.5, 0.5)));
+    }
+
+    #[test]
+    fn open_flipped_and_inward_meshes_are_named() {
+        let mut open = cube();
+        open.triangles.pop();
+        assert!(matches!(
+            check_closed(&open),
+            Err(NotClosed::Hole { open: 3, .. })
+        ));
+        let mut flipped = cube();
+        flipped.triangles[0].swap(1, 2);
+        assert!(matches!(
+            check_closed(&flipped),
+            Err(NotClosed::Inconsistent { .. })
+        ));
+        let mut inward = cube();
+        for t in &mut inward.triangles {
+            t.swap(1, 2);
+        }
+        assert!(matches!(
+            check_closed(&inward),
+            Err(NotClosed::Inward { .. })
+        ));
+        assert_eq!(check_closed(&Mesh::default()), Err(NotClosed::Empty));
+    }
+
+    #[test]
+    fn welding_and_degenerate_triangles() {
+        let c = cube();
+        // Split every triangle onto its own three vertices, as some exporters do.
+        let split = Mesh {
+            vertices: c
+                .triangles
+                .iter()
+                .flat_map(|t| t.map(|i| c.vertices[i as usize]))
+                .collect(),
+            triangles: (0..12).map(|n| [3 * n, 3 * n + 1, 3 * n + 2]).collect(),
+        };
+        assert!(check_closed(&split).is_err());
+        let w = split.welded();
+        assert_eq!(w.vertices.len(), 8);
+        assert_eq!(check_closed(&w), Ok(()));
+        let mut d = c.clone();
+        d.triangles.push([0, 0, 1]);
+        d.triangles.push([0, 1, 0]);
+        let (clean, dropped) = d.without_degenerate();
+        assert_eq!((dropped, clean.triangles.len()), (2, 12));
+    }
+
+    #[test]
+    fn placement_scales_then_rotates_then_translates() {
+        let p = Placement {
+            scale: DVec3::new(2.0, 1.0, 1.0),
+            rotate_deg: DVec3::new(0.0, 0.0, 90.0),
+            translate: DVec3::new(0.0, 0.0, 5.0),
+        };
+        let x = p.apply(DVec3::X);
+        assert!((x - DVec3::new(0.0, 2.0, 5.0)).length() < 1e-12, "{x}");
+        // x first, then y: (0, 1, 0) → x 90° → (0, 0, 1) → y 90° → (1, 0, 0).
+        let q = Placement {
+            rotate_deg: DVec3::new(90.0, 90.0, 0.0),
+            ..Default::default()
+        };
+        assert!((q.apply(DVec3::Y) - DVec3::X).length() < 1e-12);
+    }
+}
