@@ -218,7 +218,7 @@ fn run(command: Command, log: LogFormat) -> anyhow::Result<()> {
             println!(
                 "import: {} fluid and {} boundary particles in {} ({})",
                 i.particles.fluid_x.len(),
-                i.particles.boundary_x.len(),
+                i.particles.boundary.x.len(),
                 out.join(&loaded.name)
                     .join(hysph::pipeline::import::STAGE)
                     .display(),
@@ -277,6 +277,7 @@ fn run(command: Command, log: LogFormat) -> anyhow::Result<()> {
         Command::Clean { dir, stage } => cache::clean(&dir, stage.as_deref()),
         Command::Check { scene } => {
             let loaded = scene::load(&scene.scene, &scene.sets)?;
+            loaded.check_meshes()?;
             print!("{}", loaded.resolved_toml());
             Ok(())
         }

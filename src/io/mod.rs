@@ -1,10 +1,11 @@
 //! File I/O, no physics (DESIGN.md): atomic writes, PLY particle frames, the per-step stats table,
-//! checkpoints, the import stage's particle files, VDB volumes (through `openvdb-sys`).
+//! checkpoints, the import stage's particle files and cached mesh samples, VDB volumes (through `openvdb-sys`).
 
 pub mod atomic;
 pub mod checkpoint;
 pub mod mesh;
 pub mod particles;
 pub mod ply;
+pub mod samples;
 pub mod stats;
 pub mod vdb;

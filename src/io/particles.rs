@@ -1,14 +1,15 @@
 //! The import stage's particle files: `fluid.bin` (positions and velocities) and `boundary.bin` (positions
-//! and lattice-cell volumes), little-endian float32 behind a magic and a count.
+//! and volumes V_b), little-endian float32 behind a magic and a count.
 
 use super::atomic;
 use crate::scene::Prepared;
+use crate::sph::particles::Boundary;
 use glam::Vec3A;
 use std::io::{self, Write};
 use std::path::Path;
 
 const FLUID: &[u8; 8] = b"HYSPHFL1";
-const BOUNDARY: &[u8; 8] = b"HYSPHBD1";
+const BOUNDARY: &[u8; 8] = b"HYSPHBD2";
 
 fn write_file(
     path: &Path,
@@ -34,17 +35,12 @@ pub fn write(dir: &Path, p: &Prepared) -> io::Result<()> {
         .zip(&p.fluid_v)
         .flat_map(|(x, v)| [x.x, x.y, x.z, v.x, v.y, v.z]);
     write_file(&dir.join("fluid.bin"), FLUID, p.fluid_x.len(), fluid)?;
-    let boundary = p
-        .boundary_x
-        .iter()
-        .zip(&p.boundary_cell)
-        .flat_map(|(x, c)| [x.x, x.y, x.z, *c]);
-    write_file(
-        &dir.join("boundary.bin"),
-        BOUNDARY,
-        p.boundary_x.len(),
-        boundary,
-    )
+    let b = &p.boundary;
+    let boundary =
+        b.x.iter()
+            .zip(&b.volume)
+            .flat_map(|(x, v)| [x.x, x.y, x.z, *v]);
+    write_file(&dir.join("boundary.bin"), BOUNDARY, b.x.len(), boundary)
 }
 
 fn read_file(path: &Path, magic: &[u8; 8], per: usize) -> io::Result<Vec<f32>> {
@@ -85,10 +81,11 @@ pub fn read(dir: &Path) -> io::Result<Prepared> {
             .chunks_exact(6)
             .map(|c| Vec3A::new(c[3], c[4], c[5]))
             .collect(),
-        boundary_x: b
-            .chunks_exact(4)
-            .map(|c| Vec3A::new(c[0], c[1], c[2]))
-            .collect(),
-        boundary_cell: b.chunks_exact(4).map(|c| c[3]).collect(),
+        boundary: Boundary {
+            x: b.chunks_exact(4)
+                .map(|c| Vec3A::new(c[0], c[1], c[2]))
+                .collect(),
+            volume: b.chunks_exact(4).map(|c| c[3]).collect(),
+        },
     })
 }

@@ -1,7 +1,9 @@
 //! The import stage: `OUT/<scene>/import/fluid.bin` and `boundary.bin`, the scene's particles at t = 0, with
 //! a manifest. Its key covers only what sampling reads (radius, kernel support, container, fluid blocks,
 //! obstacles) and the tool version, so changing, say, the end time or the solver does not re-import; the
-//! simulation stage's key includes this key. (Mesh sampling, which is slow, lands here with the mesh issue.)
+//! simulation stage's key includes this key. Mesh boundaries are sampled here; their samples are also kept
+//! in `OUT/<scene>/meshes/`, keyed by the mesh file's hash and the sampling parameters, so a changed scene
+//! with the same meshes does not resample them.
 
 use super::manifest::{FileEntry, Manifest};
 use crate::io::particles;
@@ -11,10 +13,12 @@ use std::path::Path;
 
 pub const STAGE: &str = "import";
 const FILES: [&str; 2] = ["fluid.bin", "boundary.bin"];
+/// The folder beside the stages' that keeps sampled mesh boundaries.
+pub const MESHES: &str = "meshes";
 
 /// BLAKE3 of the tool version and the fields sampling depends on.
 pub fn cache_key(scene: &LoadedScene) -> String {
-    let s = &scene.scene;
+    let s = &scene.keyed_scene();
     #[derive(serde::Serialize)]
     struct Sampling<'a> {
         particle_radius: f64,
@@ -22,6 +26,8 @@ pub fn cache_key(scene: &LoadedScene) -> String {
         container: &'a crate::scene::BoxSpec,
         fluid: &'a [crate::scene::FluidBlock],
         obstacle: &'a [crate::scene::BoxSpec],
+        #[serde(skip_serializing_if = "<[_]>::is_empty")]
+        boundaries: &'a [crate::scene::MeshBoundary],
     }
     let sampling = Sampling {
         particle_radius: s.simulation.particle_radius,
@@ -29,6 +35,7 @@ pub fn cache_key(scene: &LoadedScene) -> String {
         container: &s.container,
         fluid: &s.fluid,
         obstacle: &s.obstacle,
+        boundaries: &s.boundaries,
     };
     let text = format!(
         "hysph {} stage {STAGE}\n{}",
@@ -65,7 +72,29 @@ pub fn ensure(scene: &LoadedScene, out: &Path) -> anyhow::Result<Imported> {
         std::fs::remove_dir_all(&dir)?;
     }
     std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    let prepared = scene.prepare();
+    let (prepared, reports) = scene.prepare_in(Some(&out.join(&scene.name).join(MESHES)))?;
+    for r in &reports {
+        let file = r.file.file_name().unwrap_or_default().to_string_lossy();
+        eprintln!(
+            "[{STAGE}] {} ({file}): {} boundary particles, {}",
+            r.key,
+            r.particles,
+            if r.cached {
+                format!("from the cache ({:.2} s)", r.seconds)
+            } else {
+                format!("sampled in {:.2} s", r.seconds)
+            }
+        );
+        if r.degenerate > 0 {
+            eprintln!(
+                "[{STAGE}] warning: {}: {}.mesh: {}: {} degenerate triangles (zero area) skipped",
+                scene.file.display(),
+                r.key,
+                r.file.display(),
+                r.degenerate
+            );
+        }
+    }
     particles::write(&dir, &prepared)
         .with_context(|| format!("cannot write the particles in {}", dir.display()))?;
     let files = FILES

@@ -58,7 +58,7 @@ fn checkpoint_name(frame: usize) -> String {
 /// (`[surface]`, `[export]`, `[preview]`, `[camera]`): only what the simulation reads, so a new or changed
 /// downstream setting never re-runs a bake. (It covers everything the import key covers.)
 pub fn cache_key(scene: &LoadedScene) -> String {
-    let mut s = scene.scene.clone();
+    let mut s = scene.keyed_scene();
     s.simulation.checkpoint_every = 0;
     let mut table = toml::Table::try_from(&s).expect("scene serialises");
     for later in ["name", "surface", "export", "preview", "camera"] {

@@ -1,13 +1,17 @@
 //! Scene files: load TOML with `--set` overrides, validate with errors that name the file, line and key,
 //! and turn the scene into particles and a [`SimConfig`].
 
+pub mod geometry;
 pub mod sampling;
 pub mod schema;
 
 use crate::sph::pressure::Tolerances;
 use crate::sph::SimConfig;
 use glam::Vec3A;
-pub use schema::{BoxSpec, ExportSettings, FluidBlock, Scene, SimulationSettings, VdbCompression};
+pub use schema::{
+    BoxSpec, ExportSettings, FluidBlock, MeshBoundary, Scale, Scene, SimulationSettings,
+    VdbCompression,
+};
 use std::fmt;
 use std::path::{Path, PathBuf};
 
@@ -82,9 +86,9 @@ fn parse_path(s: &str) -> Option<KeyPath> {
 pub struct Prepared {
     pub fluid_x: Vec<Vec3A>,
     pub fluid_v: Vec<Vec3A>,
-    pub boundary_x: Vec<Vec3A>,
-    /// Volume of the lattice cell each boundary particle stands for, m³.
-    pub boundary_cell: Vec<f32>,
+    /// Static boundary particles with their volumes V_b: the container, the box obstacles, then each mesh
+    /// boundary.
+    pub boundary: crate::sph::particles::Boundary,
 }
 
 /// A loaded, validated scene with every default filled in.
@@ -94,6 +98,8 @@ pub struct LoadedScene {
     /// Cache folder name.
     pub name: String,
     pub file: PathBuf,
+    /// The scene file's text, for errors that point at a key's line.
+    source: String,
 }
 
 /// Reads `file`, applies `KEY=VALUE` overrides and validates. Nothing is written.
@@ -166,6 +172,7 @@ pub fn parse(
         let segs = parse_path(&path).expect("validation paths are well formed");
         return Err(at(locate(source, &segs.0), format!("{path}: {message}")));
     }
+    resolve_mesh_paths(&mut scene, file);
     if scene.camera.is_none() {
         let v = |a: [f64; 3]| glam::Vec3::new(a[0] as f32, a[1] as f32, a[2] as f32);
         scene.camera = Some(crate::preview::Camera::framing(
@@ -177,7 +184,30 @@ pub fn parse(
         scene,
         name,
         file: file.to_path_buf(),
+        source: source.to_string(),
     })
+}
+
+/// Makes every relative mesh path relative to the scene file's folder, and absolute, so the resolved
+/// scene written into the cache still finds the meshes.
+fn resolve_mesh_paths(scene: &mut Scene, file: &Path) {
+    let base = file.parent().unwrap_or(Path::new(""));
+    let resolve = |m: &mut String| {
+        let p = base.join(&*m);
+        *m = std::path::absolute(&p)
+            .unwrap_or(p)
+            .to_string_lossy()
+            .into_owned();
+    };
+    scene
+        .boundaries
+        .iter_mut()
+        .for_each(|b| resolve(&mut b.mesh));
+    scene
+        .fluid
+        .iter_mut()
+        .filter_map(|f| f.mesh.as_mut())
+        .for_each(resolve);
 }
 
 /// 1-based line and column of a byte offset.
@@ -428,9 +458,44 @@ fn validate(s: &Scene, name: &str) -> Vec<(String, String)> {
     );
     let d = 2.0 * sim.particle_radius;
     for (i, f) in s.fluid.iter().enumerate() {
-        let b = BoxSpec {
-            min: f.min,
-            max: f.max,
+        check(
+            finite(&f.velocity),
+            format!("fluid[{i}].velocity"),
+            "must be three finite numbers (m/s)",
+        );
+        if let Some(m) = f.as_mesh() {
+            check(
+                f.min.is_none() && f.max.is_none(),
+                format!("fluid[{i}].mesh"),
+                "a fluid block is either a box (min and max) or a mesh, not both",
+            );
+            for (key, msg) in placement_problems(&m) {
+                check(false, format!("fluid[{i}].{key}"), &msg);
+            }
+            continue;
+        }
+        for key in [
+            ("translate", f.translate.is_some()),
+            ("rotate", f.rotate.is_some()),
+            ("scale", f.scale.is_some()),
+        ]
+        .iter()
+        .filter(|k| k.1)
+        .map(|k| k.0)
+        {
+            check(
+                false,
+                format!("fluid[{i}].{key}"),
+                "only a mesh fluid block (with `mesh`) is placed; a box block has min and max",
+            );
+        }
+        let Some(b) = f.as_box() else {
+            check(
+                false,
+                format!("fluid[{i}]"),
+                "a fluid block needs min and max (a box) or mesh (the inside of a closed OBJ mesh)",
+            );
+            continue;
         };
         check(
             box_ok(&b),
@@ -438,31 +503,34 @@ fn validate(s: &Scene, name: &str) -> Vec<(String, String)> {
             "fluid min and max must be finite with min < max on every axis",
         );
         check(
-            finite(&f.velocity),
-            format!("fluid[{i}].velocity"),
-            "must be three finite numbers (m/s)",
-        );
-        check(
-            inside(&f.min, &f.max),
+            inside(&b.min, &b.max),
             format!("fluid[{i}].min"),
             "the fluid block must lie inside the container",
         );
         if box_ok(&b) && pos(sim.particle_radius) {
             check(
-                (0..3).all(|a| sampling::lattice_count(f.max[a] - f.min[a], d) >= 1),
+                (0..3).all(|a| sampling::lattice_count(b.max[a] - b.min[a], d) >= 1),
                 format!("fluid[{i}].max"),
                 "the block is too thin to hold one particle: each side must be at least 1.5 particle diameters",
             );
         }
     }
-    for (i, a) in s.fluid.iter().enumerate() {
-        for (j, b) in s.fluid.iter().enumerate().skip(i + 1) {
+    let boxes: Vec<(usize, BoxSpec)> = (s.fluid.iter().enumerate())
+        .filter_map(|(i, f)| Some((i, f.as_box()?)))
+        .collect();
+    for (n, (i, a)) in boxes.iter().enumerate() {
+        for (j, b) in boxes.iter().skip(n + 1) {
             let overlap = (0..3).all(|k| a.min[k] < b.max[k] && b.min[k] < a.max[k]);
             check(
                 !overlap,
                 format!("fluid[{j}].min"),
                 &format!("fluid blocks {i} and {j} overlap; blocks must be disjoint"),
             );
+        }
+    }
+    for (i, m) in s.boundaries.iter().enumerate() {
+        for (key, msg) in placement_problems(m) {
+            check(false, format!("boundaries[{i}].{key}"), &msg);
         }
     }
     for (i, o) in s.obstacle.iter().enumerate() {
@@ -492,7 +560,55 @@ fn validate(s: &Scene, name: &str) -> Vec<(String, String)> {
     errs
 }
 
+/// What is wrong with a mesh's file name and placement: (key, what is allowed).
+fn placement_problems(m: &MeshBoundary) -> Vec<(&'static str, String)> {
+    let mut out = Vec::new();
+    if m.mesh.trim().is_empty() {
+        out.push((
+            "mesh",
+            "must name an OBJ file (relative to the scene file's folder)".into(),
+        ));
+    }
+    if !m.translate.iter().all(|x| x.is_finite()) {
+        out.push(("translate", "must be three finite numbers (m)".into()));
+    }
+    if !m.rotate.iter().all(|x| x.is_finite()) {
+        out.push((
+            "rotate",
+            "must be three finite numbers (degrees about x, then y, then z)".into(),
+        ));
+    }
+    if !m.scale.axes().iter().all(|x| x.is_finite() && *x > 0.0) {
+        out.push((
+            "scale",
+            "must be a number > 0 or three numbers > 0 (mirroring is not allowed)".into(),
+        ));
+    }
+    out
+}
+
 impl LoadedScene {
+    /// An error about the key at `path` (e.g. `boundaries[0].mesh`), pointing at its line in the file.
+    pub fn error_at(&self, path: &str, message: String) -> SceneError {
+        let fname = self.file.display().to_string();
+        let span = parse_path(path).and_then(|segs| locate(&self.source, &segs.0));
+        match span {
+            Some(s) => {
+                let (line, column) = line_col(&self.source, s.start);
+                SceneError::At {
+                    file: fname,
+                    line,
+                    column,
+                    message: format!("{path}: {message}"),
+                }
+            }
+            None => SceneError::File {
+                file: fname,
+                message: format!("{path}: {message}"),
+            },
+        }
+    }
+
     /// The scene with every default written out, as TOML, headed by the tool version.
     pub fn resolved_toml(&self) -> String {
         let mut scene = self.scene.clone();
@@ -536,30 +652,28 @@ impl LoadedScene {
         }
     }
 
-    /// Samples the scene's particles (the import stage's work).
+    /// Samples the scene's particles (the import stage's work), reading and sampling its meshes; with
+    /// `cache`, mesh samples are taken from and stored in that folder. Also returns how each mesh boundary
+    /// was sampled.
+    pub fn prepare_in(
+        &self,
+        cache: Option<&Path>,
+    ) -> Result<(Prepared, Vec<geometry::SampleReport>), SceneError> {
+        sampling::prepare(self, cache)
+    }
+
+    /// [`Self::prepare_in`] without a cache. Panics on a mesh that cannot be used (the CLI's stages report
+    /// it as an error instead).
     pub fn prepare(&self) -> Prepared {
-        let (fluid_x, fluid_v) = sampling::fluid_particles(&self.scene);
-        let (boundary_x, boundary_cell) = sampling::boundary_particles(&self.scene);
-        Prepared {
-            fluid_x,
-            fluid_v,
-            boundary_x,
-            boundary_cell,
-        }
+        self.prepare_in(None).unwrap_or_else(|e| panic!("{e}")).0
     }
 
     /// The simulation at t = 0 from prepared particles.
     pub fn build_from(&self, p: Prepared) -> crate::sph::Simulation {
-        crate::sph::Simulation::new(
-            self.sim_config(),
-            p.fluid_x,
-            p.fluid_v,
-            p.boundary_x,
-            &p.boundary_cell,
-        )
+        crate::sph::Simulation::new(self.sim_config(), p.fluid_x, p.fluid_v, p.boundary)
     }
 
-    /// The simulation at t = 0: fluid particles, velocities and boundary particles.
+    /// The simulation at t = 0: fluid particles, velocities and boundary particles (see [`Self::prepare`]).
     pub fn build(&self) -> crate::sph::Simulation {
         self.build_from(self.prepare())
     }

@@ -1,8 +1,17 @@
-//! Particle sampling of the scene's boxes: fluid blocks on a cubic lattice of spacing 2r, boundary boxes
-//! (container, obstacles) on their six faces at the same spacing.
+//! Particle sampling of the scene: fluid blocks on a cubic lattice of spacing 2r (boxes centred in
+//! themselves, meshes on the container's lattice), boundary boxes (container, obstacles) on their six faces
+//! at the same spacing, mesh boundaries by Poisson-disk sampling ([`super::geometry`]).
 
-use super::{BoxSpec, Scene};
-use glam::Vec3A;
+use super::geometry::{self, SampleReport, SceneMesh};
+use super::{BoxSpec, LoadedScene, Prepared, Scene, SceneError};
+use crate::sph::boundary;
+use crate::sph::kernel::CubicSpline;
+use crate::sph::particles::Boundary;
+use crate::sph::simulation::fluid_volume;
+use glam::{Vec3, Vec3A};
+use parry3d::query::PointQuery;
+use parry3d::shape::TriMesh;
+use std::path::Path;
 
 /// Particles along a side of length `len` at spacing `d`: round(len/d) − 1, so a block touching a wall keeps
 /// one spacing from the wall's boundary particles (SPlisHSPlasH's convention). 0 if none fits.
@@ -40,14 +49,92 @@ fn inside(b: &BoxSpec, p: [f64; 3], margin: f64) -> bool {
     (0..3).all(|a| p[a] > b.min[a] - margin && p[a] < b.max[a] + margin)
 }
 
-/// Fluid positions and velocities of every block, block by block, leaving out particles closer than one
-/// spacing to an obstacle.
-pub fn fluid_particles(scene: &Scene) -> (Vec<Vec3A>, Vec<Vec3A>) {
+/// A placed mesh as parry sees it, for point-inside and distance queries.
+pub struct Solid {
+    pub trimesh: TriMesh,
+    lo: Vec3,
+    hi: Vec3,
+    /// Whether it bounds a volume (so "inside" means something).
+    closed: bool,
+}
+
+impl Solid {
+    pub fn new(mesh: &crate::geometry::Mesh) -> Self {
+        let (lo, hi) = mesh.bounds();
+        Self {
+            trimesh: mesh.to_trimesh(),
+            lo,
+            hi,
+            closed: crate::geometry::check_closed(mesh).is_ok(),
+        }
+    }
+
+    /// Whether `p` is inside, or closer than `margin` to the surface.
+    pub fn within(&self, p: Vec3, margin: f32) -> bool {
+        if p.cmplt(self.lo - margin).any() || p.cmpgt(self.hi + margin).any() {
+            return false;
+        }
+        (self.closed && self.trimesh.contains_local_point(p))
+            || self.trimesh.distance_to_local_point(p, false) < margin
+    }
+
+    /// Whether `p` is inside (for a closed mesh).
+    pub fn contains(&self, p: Vec3) -> bool {
+        p.cmpge(self.lo).all() && p.cmple(self.hi).all() && self.trimesh.contains_local_point(p)
+    }
+}
+
+/// Lattice points of the container's lattice (container.min + 2r·k, k ≥ 1, at least one spacing inside
+/// every wall) inside a closed mesh.
+fn mesh_lattice(scene: &Scene, solid: &Solid, d: f64) -> Vec<[f64; 3]> {
+    let c = &scene.container;
+    let range = |a: usize| {
+        let first = (((solid.lo[a] as f64 - c.min[a]) / d).ceil() as i64).max(1);
+        let last = (((solid.hi[a] as f64 - c.min[a]) / d).floor() as i64)
+            .min(((c.max[a] - c.min[a]) / d - 0.999).floor() as i64);
+        first..=last
+    };
+    let mut out = Vec::new();
+    for k in range(2) {
+        for j in range(1) {
+            for i in range(0) {
+                let p = [
+                    c.min[0] + i as f64 * d,
+                    c.min[1] + j as f64 * d,
+                    c.min[2] + k as f64 * d,
+                ];
+                if solid.contains(vec3(p).into()) {
+                    out.push(p);
+                }
+            }
+        }
+    }
+    out
+}
+
+/// Fluid positions and velocities of every block, block by block (boxes, and meshes as `fluid_meshes`
+/// gives them), leaving out particles closer than one spacing to an obstacle or a mesh boundary.
+pub fn fluid_particles(
+    scene: &Scene,
+    fluid_meshes: &[Option<Solid>],
+    solids: &[Solid],
+) -> (Vec<Vec3A>, Vec<Vec3A>) {
     let d = 2.0 * scene.simulation.particle_radius;
     let (mut x, mut v) = (Vec::new(), Vec::new());
-    for block in &scene.fluid {
-        for p in lattice(block.min, block.max, d) {
+    for (n, block) in scene.fluid.iter().enumerate() {
+        let points = match (block.as_box(), fluid_meshes.get(n).and_then(|m| m.as_ref())) {
+            (Some(b), _) => lattice(b.min, b.max, d),
+            (None, Some(solid)) => mesh_lattice(scene, solid, d),
+            (None, None) => Vec::new(),
+        };
+        for p in points {
             if scene.obstacle.iter().any(|o| inside(o, p, 0.999 * d)) {
+                continue;
+            }
+            if solids
+                .iter()
+                .any(|s| s.within(vec3(p).into(), 0.999 * d as f32))
+            {
                 continue;
             }
             x.push(vec3(p));
@@ -55,6 +142,81 @@ pub fn fluid_particles(scene: &Scene) -> (Vec<Vec3A>, Vec<Vec3A>) {
         }
     }
     (x, v)
+}
+
+/// Every particle of the scene at t = 0 ([`LoadedScene::prepare_in`]).
+pub fn prepare(
+    ls: &LoadedScene,
+    cache: Option<&Path>,
+) -> Result<(Prepared, Vec<SampleReport>), SceneError> {
+    let scene = &ls.scene;
+    let d = 2.0 * scene.simulation.particle_radius;
+    let boundary_meshes = ls.boundary_meshes()?;
+    let fluid_meshes = ls.fluid_meshes()?;
+    let solids: Vec<Solid> = boundary_meshes
+        .iter()
+        .map(|m| Solid::new(&m.placed()))
+        .collect();
+    let fluid_solids = fluid_meshes
+        .iter()
+        .map(|m| m.as_ref().map(|m| fluid_solid(ls, m)).transpose())
+        .collect::<Result<Vec<_>, _>>()?;
+    let (fluid_x, fluid_v) = fluid_particles(scene, &fluid_solids, &solids);
+
+    let config = ls.sim_config();
+    let (mut x, cell) = boundary_particles(scene);
+    let mut volume = boundary::volumes(fluid_volume(&config), 2.0 * config.particle_radius, &cell);
+    let kernel = CubicSpline::new(config.support);
+    let mut reports = Vec::new();
+    for m in &boundary_meshes {
+        let (s, r) = geometry::boundary_samples(m, d, &kernel, cache).map_err(|e| {
+            ls.error_at(
+                &format!("{}.mesh", m.key),
+                format!("cannot write the sample cache: {e}"),
+            )
+        })?;
+        x.extend(s.x);
+        volume.extend(s.volume);
+        reports.push(r);
+    }
+    Ok((
+        Prepared {
+            fluid_x,
+            fluid_v,
+            boundary: Boundary { x, volume },
+        },
+        reports,
+    ))
+}
+
+/// A fluid block's placed mesh, checked to lie inside the container and clear of the box blocks.
+pub(crate) fn fluid_solid(ls: &LoadedScene, m: &SceneMesh) -> Result<Solid, SceneError> {
+    let solid = Solid::new(&m.placed());
+    let c = &ls.scene.container;
+    let (lo, hi) = (solid.lo.as_dvec3(), solid.hi.as_dvec3());
+    let key = format!("{}.mesh", m.key);
+    if (0..3).any(|a| lo[a] < c.min[a] || hi[a] > c.max[a]) {
+        return Err(ls.error_at(
+            &key,
+            format!(
+                "the placed mesh spans {lo:.3} .. {hi:.3}, which is not inside the container; \
+                 move it with translate or shrink it with scale"
+            ),
+        ));
+    }
+    for (i, f) in ls.scene.fluid.iter().enumerate() {
+        if let Some(b) = f.as_box() {
+            if (0..3).all(|a| lo[a] < b.max[a] && b.min[a] < hi[a]) {
+                return Err(ls.error_at(
+                    &key,
+                    format!(
+                        "the placed mesh overlaps the box of fluid[{i}]; blocks must be disjoint"
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(solid)
 }
 
 /// A box's boundary shell on the fluid lattice: its faces plus `layers − 1` more lattice layers outside it
@@ -104,7 +266,8 @@ pub fn boundary_layers(scene: &Scene) -> i64 {
     (scene.simulation.support_factor / 2.0).ceil() as i64
 }
 
-/// Boundary particles of the container and every obstacle, with the lattice-cell volume each stands for.
+/// Boundary particles of the container and every box obstacle, with the lattice-cell volume each stands
+/// for.
 pub fn boundary_particles(scene: &Scene) -> (Vec<Vec3A>, Vec<f32>) {
     let d = 2.0 * scene.simulation.particle_radius;
     let layers = boundary_layers(scene);

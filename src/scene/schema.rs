@@ -20,6 +20,9 @@ pub struct Scene {
     /// Static boxes inside the container (baffles, obstacles), sampled with boundary particles.
     #[serde(default)]
     pub obstacle: Vec<BoxSpec>,
+    /// Static boundaries from triangle meshes (OBJ), Poisson-disk sampled on their surface.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub boundaries: Vec<MeshBoundary>,
     /// Surface reconstruction (the `surface` stage).
     #[serde(default)]
     pub surface: crate::surface::Parameters,
@@ -114,14 +117,85 @@ pub struct BoxSpec {
     pub max: [f64; 3],
 }
 
+/// A water block: the box from `min` to `max`, or the inside of a closed mesh (`mesh` with its placement).
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct FluidBlock {
-    pub min: [f64; 3],
-    pub max: [f64; 3],
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min: Option<[f64; 3]>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max: Option<[f64; 3]>,
+    /// A closed OBJ mesh whose inside is filled, instead of min and max; relative to the scene file.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mesh: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub translate: Option<[f64; 3]>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rotate: Option<[f64; 3]>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub scale: Option<Scale>,
     /// Initial velocity, m/s.
     #[serde(default)]
     pub velocity: [f64; 3],
+}
+
+impl FluidBlock {
+    /// The block's box, if it is one.
+    pub fn as_box(&self) -> Option<BoxSpec> {
+        Some(BoxSpec {
+            min: self.min?,
+            max: self.max?,
+        })
+    }
+
+    /// The block's mesh and placement, if it is a mesh.
+    pub fn as_mesh(&self) -> Option<MeshBoundary> {
+        Some(MeshBoundary {
+            mesh: self.mesh.clone()?,
+            translate: self.translate.unwrap_or_default(),
+            rotate: self.rotate.unwrap_or_default(),
+            scale: self.scale.unwrap_or_default(),
+        })
+    }
+}
+
+/// A `[[boundaries]]` entry: a triangle mesh placed in the scene, x ↦ R(scale ⊙ x) + translate.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct MeshBoundary {
+    /// OBJ file, relative to the scene file's folder (or absolute).
+    pub mesh: String,
+    /// m.
+    #[serde(default)]
+    pub translate: [f64; 3],
+    /// Degrees about the fixed x, then y, then z axis.
+    #[serde(default)]
+    pub rotate: [f64; 3],
+    #[serde(default)]
+    pub scale: Scale,
+}
+
+/// A mesh's scale: one factor, or one per axis.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(untagged, expecting = "a number or three numbers [x, y, z]")]
+pub enum Scale {
+    Uniform(f64),
+    Axes([f64; 3]),
+}
+
+impl Default for Scale {
+    fn default() -> Self {
+        Scale::Uniform(1.0)
+    }
+}
+
+impl Scale {
+    pub fn axes(&self) -> [f64; 3] {
+        match *self {
+            Scale::Uniform(s) => [s; 3],
+            Scale::Axes(a) => a,
+        }
+    }
 }
 
 /// The `[export]` section: per-frame OpenVDB volumes (`vdb/fluid_NNNN.vdb`).

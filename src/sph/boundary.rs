@@ -7,6 +7,9 @@
 //! rest density next to flat walls, edges and corners alike. Akinci's normalisation ψ_b = ρ_0/Σ_k W_bk, meant
 //! for irregularly sampled surfaces, leaves water 0.2–1 % under- or over-dense at the edges and corners of a
 //! one-layer box and let falling water through it in our tests (docs/solvers.md).
+//!
+//! Mesh boundaries are sampled irregularly (Poisson-disk, `geometry::sampling`), with no lattice cell to
+//! stand for: there each particle gets Akinci's V_b = 1/Σ_k W_bk ([`akinci_volumes`]).
 
 use super::kernel::CubicSpline;
 use glam::Vec3A;
@@ -40,11 +43,57 @@ pub fn volumes(v: f32, spacing: f32, cell: &[f32]) -> Vec<f32> {
     cell.iter().map(|c| c * scale).collect()
 }
 
+/// Akinci et al. 2012's volumes of one irregularly sampled boundary: V_b = 1 / Σ_k W_bk over the samples
+/// k of the same boundary within the support, b itself included (ψ_b = ρ_0 V_b). Sums run over each
+/// particle's neighbours in list order: the same on any thread count.
+pub fn akinci_volumes(kernel: &CubicSpline, x: &[Vec3A]) -> Vec<f32> {
+    use super::neighbours::{Csr, UniformGrid};
+    use rayon::prelude::*;
+    let mut grid = UniformGrid::new(kernel.support());
+    grid.build(x);
+    let mut lists = Csr::default();
+    grid.neighbours(x, kernel.support(), true, &mut lists);
+    (0..x.len())
+        .into_par_iter()
+        .map(|b| {
+            let s: f32 = lists
+                .of(b)
+                .iter()
+                .map(|&k| kernel.w((x[b] - x[k as usize]).length()))
+                .sum();
+            1.0 / (kernel.w_zero() + s)
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::scene::sampling::box_shell;
     use crate::scene::BoxSpec;
+
+    /// On a flat layer of spacing d, Akinci's volume is the layer's: V_b = 1/Σ_layer W, larger than the
+    /// fluid's V = 1/Σ_lattice W, and the same for every particle away from the layer's rim.
+    #[test]
+    fn akinci_volume_of_a_flat_layer() {
+        let d = 0.05f32;
+        let kernel = CubicSpline::new(2.0 * d);
+        let x: Vec<Vec3A> = (0..20)
+            .flat_map(|i| (0..20).map(move |k| Vec3A::new(i as f32 * d, 0.0, k as f32 * d)))
+            .collect();
+        let vb = akinci_volumes(&kernel, &x);
+        let inner = vb[10 * 20 + 10];
+        let expected = 1.0 / lattice_sum(&kernel, d, 0..=0) as f32;
+        assert!(
+            (inner / expected - 1.0).abs() < 1e-5,
+            "{inner} vs {expected}"
+        );
+        assert!(inner > lattice_volume(&kernel, d));
+        assert!(
+            vb[0] > inner,
+            "a corner has fewer neighbours, so more volume"
+        );
+    }
 
     /// Fluid lattice points filling a container sampled by `box_shell` are at rest density everywhere:
     /// in the middle, next to a face, along an edge and in a corner.

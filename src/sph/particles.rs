@@ -69,8 +69,9 @@ impl Fluid {
     }
 }
 
-/// Static boundary particles: positions and volumes V_b = ψ_b / ρ_0 = 1 / Σ_k W_bk (Akinci et al. 2012).
-#[derive(Clone, Debug, Default)]
+/// Static boundary particles: positions and volumes V_b = ψ_b / ρ_0 (Akinci et al. 2012's ψ; see
+/// `boundary` for how walls and meshes get theirs).
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct Boundary {
     pub x: Vec<Vec3A>,
     pub volume: Vec<f32>,

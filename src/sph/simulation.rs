@@ -144,23 +144,16 @@ pub struct Simulation {
 }
 
 impl Simulation {
-    /// A simulation of fluid particles at `x` with velocities `v` beside static boundary particles at
-    /// `boundary_x`, each standing for a lattice cell of volume `boundary_cell` (m³); see
-    /// [`boundary::volumes`].
-    pub fn new(
-        config: SimConfig,
-        x: Vec<Vec3A>,
-        v: Vec<Vec3A>,
-        boundary_x: Vec<Vec3A>,
-        boundary_cell: &[f32],
-    ) -> Self {
+    /// A simulation of fluid particles at `x` with velocities `v` beside static boundary particles with
+    /// their volumes V_b (from the lattice cells of walls, [`boundary::volumes`], or Akinci's sums on
+    /// sampled meshes, [`boundary::akinci_volumes`]).
+    pub fn new(config: SimConfig, x: Vec<Vec3A>, v: Vec<Vec3A>, boundary: Boundary) -> Self {
+        assert_eq!(boundary.x.len(), boundary.volume.len());
         let kernel = CubicSpline::new(config.support);
-        let spacing = 2.0 * config.particle_radius;
-        let volume = boundary::lattice_volume(&kernel, spacing);
+        let volume = fluid_volume(&config);
         let mut boundary_grid = UniformGrid::new(config.support);
-        boundary_grid.build(&boundary_x);
+        boundary_grid.build(&boundary.x);
         boundary_grid.mark_reach();
-        let boundary_volume = boundary::volumes(volume, spacing, boundary_cell);
 
         let tol = config.tolerances;
         let solver: Box<dyn PressureSolver> = match config.solver {
@@ -179,10 +172,7 @@ impl Simulation {
                 kernel,
                 volume,
                 rest_density: config.rest_density,
-                boundary: Boundary {
-                    x: boundary_x,
-                    volume: boundary_volume,
-                },
+                boundary,
                 grid: UniformGrid::new(config.support),
                 boundary_grid,
                 fluid_lists: Csr::default(),
@@ -388,6 +378,14 @@ impl Simulation {
             }
         }
     }
+}
+
+/// The fluid particle volume V = m/ρ_0 of a run: the one that puts the rest lattice at ρ_0.
+pub fn fluid_volume(config: &SimConfig) -> f32 {
+    boundary::lattice_volume(
+        &CubicSpline::new(config.support),
+        2.0 * config.particle_radius,
+    )
 }
 
 /// Δt = λ_cfl · 2r / v_max (v_max of v + Δt_prev a), within [dt_min, dt_max] and the solver's bound, and
