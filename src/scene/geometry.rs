@@ -17,7 +17,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// Poisson-disk distance of mesh boundary samples, in particle diameters 2r.
-pub const SAMPLE_DISTANCE: f64 = 1.0;
+pub const SAMPLE_DISTANCE: f64 = 0.7;
 
 /// Bumped whenever the sampling or the volumes change, so old cache files are not used.
 const SAMPLER_VERSION: u32 = 1;
