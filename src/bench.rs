@@ -291,6 +291,85 @@ pub fn surface_lines(figs: &[SurfaceFigures]) -> Vec<String> {
         .collect()
 }
 
+/// `hysph bench sampling`: one mesh boundary sampled at the scene's spacing, without the cache.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct SamplingFigures {
+    /// The scene key, e.g. `boundaries[0]`.
+    pub key: String,
+    pub mesh: String,
+    pub triangles: usize,
+    /// Surface area after scaling, m².
+    pub area_m2: f64,
+    pub particle_radius: f64,
+    pub samples: usize,
+    /// Best of the repeats: read the OBJ, scale, Poisson-disk sample, Akinci volumes, ms.
+    pub best_ms: f64,
+    /// Every repeat gave the same samples and volumes.
+    pub deterministic: bool,
+}
+
+/// Times the sampling of every distinct mesh boundary (file and scale) of `scene`, `repeats` times.
+pub fn sampling(scene: &LoadedScene, repeats: usize) -> anyhow::Result<Vec<SamplingFigures>> {
+    use crate::scene::geometry::{sample_local, SAMPLE_DISTANCE};
+    let r = scene.scene.simulation.particle_radius;
+    let kernel = crate::sph::kernel::CubicSpline::new(scene.sim_config().support);
+    let mut seen = Vec::new();
+    let mut figs = Vec::new();
+    for m in scene.boundary_meshes()? {
+        let id = (m.obj.digest, m.placement.scale.to_array().map(f64::to_bits));
+        if seen.contains(&id) {
+            continue;
+        }
+        seen.push(id);
+        let (mut best, mut results) = (f64::INFINITY, Vec::new());
+        for _ in 0..repeats.max(1) {
+            let t = Instant::now();
+            let mesh = crate::geometry::obj::load(&m.file)?
+                .mesh
+                .scaled(m.placement.scale);
+            let s = sample_local(&mesh, SAMPLE_DISTANCE * 2.0 * r, &kernel);
+            best = best.min(t.elapsed().as_secs_f64() * 1e3);
+            results.push(s);
+        }
+        let scaled = m.obj.mesh.scaled(m.placement.scale);
+        figs.push(SamplingFigures {
+            key: m.key.clone(),
+            mesh: m
+                .file
+                .file_name()
+                .unwrap_or_default()
+                .to_string_lossy()
+                .into_owned(),
+            triangles: scaled.triangles.len(),
+            area_m2: scaled.area(),
+            particle_radius: r,
+            samples: results[0].x.len(),
+            best_ms: best,
+            deterministic: results.windows(2).all(|w| w[0] == w[1]),
+        });
+    }
+    Ok(figs)
+}
+
+/// One line per sampled mesh.
+pub fn sampling_lines(figs: &[SamplingFigures]) -> Vec<String> {
+    figs.iter()
+        .map(|f| {
+            format!(
+                "{} {}: {} triangles, {:.3} m², r = {} m: {} samples in {:.0} ms (best), deterministic {}",
+                f.key,
+                f.mesh,
+                f.triangles,
+                f.area_m2,
+                f.particle_radius,
+                f.samples,
+                f.best_ms,
+                f.deterministic
+            )
+        })
+        .collect()
+}
+
 /// Replaces (or appends) the section between `<!-- bench:NAME -->` and `<!-- /bench:NAME -->` of the report
 /// text, so each bench refreshes its own part of docs/benchmarks.md.
 pub fn replace_section(report: &str, name: &str, body: &str) -> String {

@@ -126,7 +126,9 @@ enum Command {
         farm: Farm,
     },
     /// Benchmarks, written to docs/benchmarks.md: `solvers` (default) runs a dam break with each solver (each in a
-    /// child process); `reconstruct` times our surface reconstruction against the splashsurf CLI on dam-break frames.
+    /// child process; --scene assets/scenes/dam_break_59k_lighthouses.toml for the paper's Figure 1d); `reconstruct`
+    /// times our surface reconstruction against the splashsurf CLI on dam-break frames; `sampling` times the
+    /// Poisson-disk sampling of a scene's mesh boundaries (default: the two-lighthouse dam break).
     Bench {
         /// What to benchmark.
         #[arg(value_enum, default_value = "solvers")]
@@ -160,6 +162,7 @@ enum Command {
 enum BenchKind {
     Solvers,
     Reconstruct,
+    Sampling,
 }
 
 #[derive(Subcommand)]
@@ -301,6 +304,13 @@ fn run(command: Command, log: LogFormat) -> anyhow::Result<()> {
                 (BenchKind::Solvers, true) => bench_child(&first(), end_time, &solvers, &sets),
                 (BenchKind::Solvers, false) => {
                     bench_command(&first(), end_time, &solvers, &report, &sets)
+                }
+                (BenchKind::Sampling, _) => {
+                    let file = scene
+                        .first()
+                        .cloned()
+                        .unwrap_or_else(|| "assets/scenes/dam_break_59k_lighthouses.toml".into());
+                    bench_sampling(&file, &report, &sets)
                 }
                 (BenchKind::Reconstruct, _) => {
                     let scenes = match scene.is_empty() {
@@ -466,6 +476,50 @@ fn write_report_section(report: &Path, name: &str, body: &str) -> anyhow::Result
     Ok(())
 }
 
+/// `hysph bench sampling`: the scene's mesh boundaries sampled five times each, without the cache.
+fn bench_sampling(file: &Path, report: &Path, sets: &[String]) -> anyhow::Result<()> {
+    let loaded = scene::load(file, sets)?;
+    let figs = bench::sampling(&loaded, 5)?;
+    let lines = bench::sampling_lines(&figs);
+    for l in &lines {
+        println!("{l}");
+    }
+    if report != Path::new("-") {
+        let threads = rayon::current_num_threads();
+        let cores = std::thread::available_parallelism()
+            .map(|n| n.get())
+            .unwrap_or(1);
+        let load = std::fs::read_to_string("/proc/loadavg")
+            .ok()
+            .and_then(|l| l.split_whitespace().next().map(str::to_string))
+            .unwrap_or_else(|| "unknown".into());
+        let mut md = format!(
+            "## Mesh boundary sampling: {}\n\nMachine: {cores} cores, {threads} worker threads, load average {load}. Poisson-disk samples at {} × 2r with their \
+             Akinci volumes,\nfrom reading the OBJ on, without the sample cache; best of 5.\n\n\
+             | boundary | mesh | triangles | area m² | r m | samples | ms | deterministic |\n\
+             |---|---|---|---|---|---|---|---|\n",
+            file.display(),
+            hysph::scene::geometry::SAMPLE_DISTANCE
+        );
+        for f in &figs {
+            md.push_str(&format!(
+                "| {} | {} | {} | {:.3} | {} | {} | {:.0} | {} |\n",
+                f.key,
+                f.mesh,
+                f.triangles,
+                f.area_m2,
+                f.particle_radius,
+                f.samples,
+                f.best_ms,
+                f.deterministic
+            ));
+        }
+        md.push_str(&figure_block(&lines));
+        write_report_section(report, "sampling", &md)?;
+    }
+    Ok(())
+}
+
 /// `hysph bench reconstruct`: simulate each scene to `time` (cached under `out`), then time our
 /// reconstruction of that frame against splashsurf's.
 fn bench_reconstruct(
@@ -601,7 +655,13 @@ fn bench_command(
         ));
         md.push_str(&bench::table(&figs));
         md.push_str(&figure_block(&lines));
-        write_report_section(report, "solvers", &md)?;
+        // The default scene keeps the `solvers` section; another scene gets a section of its own.
+        let stem = scene.file_stem().unwrap_or_default().to_string_lossy();
+        let section = match stem.as_ref() {
+            "dam_break_59k" => "solvers".to_string(),
+            s => format!("solvers-{s}"),
+        };
+        write_report_section(report, &section, &md)?;
     }
     Ok(())
 }

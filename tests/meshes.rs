@@ -451,3 +451,32 @@ fn bad_geometry_gives_clear_errors() {
         "{err}"
     );
 }
+
+/// The mesh scenes of assets/scenes load, check, import and take their first steps.
+#[test]
+fn mesh_scenes_run() {
+    for name in [
+        "dam_break_59k_lighthouses",
+        "lighthouse",
+        "hemisphere_obstacle",
+        "ship_hull",
+    ] {
+        let file = common::root().join(format!("assets/scenes/{name}.toml"));
+        let loaded = hysph::scene::load(&file, &[]).unwrap();
+        loaded.check_meshes().unwrap();
+        let (p, reports) = loaded.prepare_in(None).unwrap();
+        assert!(
+            !reports.is_empty() && reports.iter().all(|r| r.particles > 100),
+            "{name}"
+        );
+        assert!(
+            p.fluid_x.len() > 30_000,
+            "{name}: {} fluid particles",
+            p.fluid_x.len()
+        );
+        let mut sim = loaded.build_from(p);
+        for _ in 0..2 {
+            sim.step(1.0).unwrap_or_else(|e| panic!("{name}: {e}"));
+        }
+    }
+}
