@@ -152,7 +152,9 @@ pub fn clean(root: &Path, stage: Option<&str>) -> anyhow::Result<()> {
                 .to_string_lossy()
                 .into_owned();
             let backup = STAGES.iter().any(|s| name.starts_with(&format!("{s}@")));
-            if p.is_dir() && (backup || Some(name.as_str()) == stage) {
+            // The sampled mesh boundaries go with the import stage.
+            let meshes = name == super::import::MESHES && stage == Some(super::import::STAGE);
+            if p.is_dir() && (backup || meshes || Some(name.as_str()) == stage) {
                 std::fs::remove_dir_all(&p)?;
                 println!("removed {}", p.display());
             }

@@ -75,16 +75,12 @@ pub fn ensure(scene: &LoadedScene, out: &Path) -> anyhow::Result<Imported> {
     let (prepared, reports) = scene.prepare_in(Some(&out.join(&scene.name).join(MESHES)))?;
     for r in &reports {
         let file = r.file.file_name().unwrap_or_default().to_string_lossy();
-        eprintln!(
-            "[{STAGE}] {} ({file}): {} boundary particles, {}",
-            r.key,
-            r.particles,
-            if r.cached {
-                format!("from the cache ({:.2} s)", r.seconds)
-            } else {
-                format!("sampled in {:.2} s", r.seconds)
-            }
-        );
+        let how = match (r.fluid, r.cached) {
+            (true, _) => "fluid particles inside".to_string(),
+            (false, true) => format!("boundary particles, from the cache ({:.2} s)", r.seconds),
+            (false, false) => format!("boundary particles, sampled in {:.2} s", r.seconds),
+        };
+        eprintln!("[{STAGE}] {} ({file}): {} {how}", r.key, r.particles);
         if r.degenerate > 0 {
             eprintln!(
                 "[{STAGE}] warning: {}: {}.mesh: {}: {} degenerate triangles (zero area) skipped",

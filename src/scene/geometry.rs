@@ -49,12 +49,16 @@ pub fn placement(m: &MeshBoundary) -> Placement {
     }
 }
 
-/// How one mesh boundary was sampled, for the import stage's log.
+/// How one mesh was turned into particles (a boundary sampled, or a fluid block filled), for the import
+/// stage's log.
 #[derive(Clone, Debug)]
 pub struct SampleReport {
     pub key: String,
     pub file: PathBuf,
+    /// Boundary particles sampled, or fluid particles filled in.
     pub particles: usize,
+    /// A fluid block's mesh, not a boundary's.
+    pub fluid: bool,
     /// Whether the samples came from the cache.
     pub cached: bool,
     pub seconds: f64,
@@ -166,8 +170,30 @@ pub fn sample_local(mesh: &Mesh, distance: f64, kernel: &CubicSpline) -> LocalSa
     LocalSamples { x, volume }
 }
 
-/// The samples of a scene mesh: from `cache` (a folder) if it holds them, else sampled and, with a
-/// cache, stored there. Returns the samples posed into the scene and a report.
+/// The samples of a scene mesh in its scaled frame (a rigid body's frame): from `cache` (a folder) if it
+/// holds them, else sampled and, with a cache, stored there; and whether they came from the cache.
+pub fn local_samples(
+    mesh: &SceneMesh,
+    spacing: f64,
+    kernel: &CubicSpline,
+    cache: Option<&Path>,
+) -> std::io::Result<(LocalSamples, bool)> {
+    let scale = mesh.placement.scale;
+    let distance = SAMPLE_DISTANCE * spacing;
+    let key = samples_key(&mesh.obj.digest, scale, distance, kernel.support());
+    let file = cache.map(|d| d.join(format!("{}.bin", &key[..16])));
+    if let Some((x, volume)) = file.as_deref().and_then(|f| samples::read(f, &key).ok()) {
+        return Ok((LocalSamples { x, volume }, true));
+    }
+    let s = sample_local(&mesh.obj.mesh.scaled(scale), distance, kernel);
+    if let Some(f) = &file {
+        std::fs::create_dir_all(f.parent().expect("a folder"))?;
+        samples::write(f, &key, &s.x, &s.volume)?;
+    }
+    Ok((s, false))
+}
+
+/// [`local_samples`] posed into the scene by the mesh's rotation and translation, with a report.
 pub fn boundary_samples(
     mesh: &SceneMesh,
     spacing: f64,
@@ -175,23 +201,8 @@ pub fn boundary_samples(
     cache: Option<&Path>,
 ) -> std::io::Result<(LocalSamples, SampleReport)> {
     let start = Instant::now();
+    let (local, cached) = local_samples(mesh, spacing, kernel, cache)?;
     let p = &mesh.placement;
-    let distance = SAMPLE_DISTANCE * spacing;
-    let key = samples_key(&mesh.obj.digest, p.scale, distance, kernel.support());
-    let file = cache.map(|d| d.join(format!("{}.bin", &key[..16])));
-    let hit = file.as_deref().and_then(|f| samples::read(f, &key).ok());
-    let cached = hit.is_some();
-    let local = match hit {
-        Some((x, volume)) => LocalSamples { x, volume },
-        None => {
-            let s = sample_local(&mesh.obj.mesh.scaled(p.scale), distance, kernel);
-            if let Some(f) = &file {
-                std::fs::create_dir_all(f.parent().expect("a folder"))?;
-                samples::write(f, &key, &s.x, &s.volume)?;
-            }
-            s
-        }
-    };
     let r = p.rotation();
     let posed = LocalSamples {
         x: (local.x.iter())
@@ -206,6 +217,7 @@ pub fn boundary_samples(
         cached,
         seconds: start.elapsed().as_secs_f64(),
         degenerate: mesh.obj.degenerate,
+        fluid: false,
     };
     Ok((posed, report))
 }

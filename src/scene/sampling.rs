@@ -61,11 +61,18 @@ pub struct Solid {
 impl Solid {
     pub fn new(mesh: &crate::geometry::Mesh) -> Self {
         let (lo, hi) = mesh.bounds();
+        let closed = crate::geometry::check_closed(mesh).is_ok();
+        // Pseudo-normals only where inside means something: an open mesh measures plain distances.
+        let trimesh = match closed {
+            true => mesh.to_trimesh(),
+            false => TriMesh::new(mesh.vertices.clone(), mesh.triangles.clone())
+                .expect("a mesh with triangles"),
+        };
         Self {
-            trimesh: mesh.to_trimesh(),
+            trimesh,
             lo,
             hi,
-            closed: crate::geometry::check_closed(mesh).is_ok(),
+            closed,
         }
     }
 
@@ -113,15 +120,17 @@ fn mesh_lattice(scene: &Scene, solid: &Solid, d: f64) -> Vec<[f64; 3]> {
 }
 
 /// Fluid positions and velocities of every block, block by block (boxes, and meshes as `fluid_meshes`
-/// gives them), leaving out particles closer than one spacing to an obstacle or a mesh boundary.
+/// gives them), leaving out particles closer than one spacing to an obstacle or a mesh boundary; and the
+/// number of particles of each block.
 pub fn fluid_particles(
     scene: &Scene,
     fluid_meshes: &[Option<Solid>],
     solids: &[Solid],
-) -> (Vec<Vec3A>, Vec<Vec3A>) {
+) -> (Vec<Vec3A>, Vec<Vec3A>, Vec<usize>) {
     let d = 2.0 * scene.simulation.particle_radius;
-    let (mut x, mut v) = (Vec::new(), Vec::new());
+    let (mut x, mut v, mut counts) = (Vec::new(), Vec::new(), Vec::new());
     for (n, block) in scene.fluid.iter().enumerate() {
+        let before = x.len();
         let points = match (block.as_box(), fluid_meshes.get(n).and_then(|m| m.as_ref())) {
             (Some(b), _) => lattice(b.min, b.max, d),
             (None, Some(solid)) => mesh_lattice(scene, solid, d),
@@ -140,8 +149,9 @@ pub fn fluid_particles(
             x.push(vec3(p));
             v.push(vec3(block.velocity));
         }
+        counts.push(x.len() - before);
     }
-    (x, v)
+    (x, v, counts)
 }
 
 /// Every particle of the scene at t = 0 ([`LoadedScene::prepare_in`]).
@@ -161,13 +171,26 @@ pub fn prepare(
         .iter()
         .map(|m| m.as_ref().map(|m| fluid_solid(ls, m)).transpose())
         .collect::<Result<Vec<_>, _>>()?;
-    let (fluid_x, fluid_v) = fluid_particles(scene, &fluid_solids, &solids);
+    let (fluid_x, fluid_v, per_block) = fluid_particles(scene, &fluid_solids, &solids);
 
     let config = ls.sim_config();
     let (mut x, cell) = boundary_particles(scene);
     let mut volume = boundary::volumes(fluid_volume(&config), 2.0 * config.particle_radius, &cell);
     let kernel = CubicSpline::new(config.support);
-    let mut reports = Vec::new();
+    let mut reports: Vec<SampleReport> = (fluid_meshes.iter().zip(&per_block))
+        .filter_map(|(m, &n)| {
+            let m = m.as_ref()?;
+            Some(SampleReport {
+                key: m.key.clone(),
+                file: m.file.clone(),
+                particles: n,
+                cached: false,
+                seconds: 0.0,
+                degenerate: m.obj.degenerate,
+                fluid: true,
+            })
+        })
+        .collect();
     for m in &boundary_meshes {
         let (s, r) = geometry::boundary_samples(m, d, &kernel, cache).map_err(|e| {
             ls.error_at(
