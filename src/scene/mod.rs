@@ -194,7 +194,8 @@ fn resolve_mesh_paths(scene: &mut Scene, file: &Path) {
     let base = file.parent().unwrap_or(Path::new(""));
     let resolve = |m: &mut String| {
         let p = base.join(&*m);
-        *m = std::path::absolute(&p)
+        *m = std::fs::canonicalize(&p)
+            .or_else(|_| std::path::absolute(&p))
             .unwrap_or(p)
             .to_string_lossy()
             .into_owned();
