@@ -69,9 +69,10 @@ impl Fluid {
     }
 }
 
-/// Boundary particles: positions and volumes V_b = ψ_b / ρ_0 (Akinci et al. 2012). Static walls come
-/// first; the particles of rigid bodies (crate::rigid) follow and move with their body.
-#[derive(Clone, Debug, Default)]
+/// Boundary particles: positions and volumes V_b = ψ_b / ρ_0 (Akinci et al. 2012's ψ; see `boundary` for how
+/// walls and meshes get theirs). Static walls come first; the particles of rigid bodies (crate::rigid) follow
+/// and move with their body.
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct Boundary {
     pub x: Vec<Vec3A>,
     pub volume: Vec<f32>,
