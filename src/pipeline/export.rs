@@ -38,7 +38,7 @@ fn write_bodies(scene: &LoadedScene, input: &Path, frame: usize, dir: &Path) -> 
             .with_context(|| format!("{}: no pose for body {name}", poses_path.display()))?;
         let rotation = glam::Quat::from_array(pose.rotation);
         let translation = Vec3A::from_array(pose.translation);
-        let mut mesh = bodies::body_mesh(&scene.scene, k);
+        let mut mesh = bodies::body_mesh(scene, k)?;
         for v in &mut mesh.vertices {
             *v = rotation * *v + translation;
         }

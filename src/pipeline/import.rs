@@ -28,6 +28,9 @@ pub fn cache_key(scene: &LoadedScene) -> String {
         obstacle: &'a [crate::scene::BoxSpec],
         #[serde(skip_serializing_if = "<[_]>::is_empty")]
         boundaries: &'a [crate::scene::MeshBoundary],
+        /// Bodies keep fluid particles out of their initial place.
+        #[serde(skip_serializing_if = "<[_]>::is_empty")]
+        rigid_bodies: &'a [crate::scene::schema::RigidBodySpec],
     }
     let sampling = Sampling {
         particle_radius: s.simulation.particle_radius,
@@ -36,6 +39,7 @@ pub fn cache_key(scene: &LoadedScene) -> String {
         fluid: &s.fluid,
         obstacle: &s.obstacle,
         boundaries: &s.boundaries,
+        rigid_bodies: &s.rigid_bodies,
     };
     let text = format!(
         "hysph {} stage {STAGE}\n{}",

@@ -231,7 +231,8 @@ pub fn run(
 
     let start = Instant::now();
     let imported = super::import::ensure(scene, out)?;
-    let mut sim = scene.build_from(imported.particles);
+    let mesh_cache = out.join(&scene.name).join(super::import::MESHES);
+    let mut sim = scene.build_with(imported.particles, Some(&mesh_cache))?;
     let (fluid_particles, boundary_particles) = (sim.fluid.len(), sim.space.boundary.x.len());
     let stats_path = dir.join("stats.csv");
     let mut csv = String::from(stats::HEADER);

@@ -30,12 +30,8 @@ pub enum Shape {
 /// How a body moves.
 #[derive(Clone, Debug)]
 pub enum Motion {
-    /// Moved by gravity, the fluid and contacts, with this mass (kg) and centre of mass (body frame).
-    Dynamic {
-        mass: f32,
-        centre: Vec3,
-        inertia: Vec3,
-    },
+    /// Moved by gravity, the fluid and contacts, with these mass properties (body frame).
+    Dynamic { mass: MassProperties },
     /// Scripted: this linear and angular velocity from `start` to `end` (s), at rest otherwise.
     Kinematic {
         velocity: Vec3,
@@ -60,8 +56,8 @@ pub struct BodySpec {
     pub friction: f32,
     /// Boundary particles in the body frame.
     pub particles: Vec<Vec3A>,
-    /// Volume of the lattice cell each particle stands for (m³), as for static walls (sph::boundary).
-    pub cell: Vec<f32>,
+    /// Their volumes V_b (sph::boundary: lattice cells for boxes, Akinci's sums for meshes).
+    pub volume: Vec<f32>,
 }
 
 /// A static collider for the bodies' contacts: the container's walls, obstacles.
@@ -155,12 +151,9 @@ impl RigidBodies {
             .map(|spec| {
                 let pose = Pose::from_parts(spec.translation, spec.rotation);
                 let builder = match &spec.motion {
-                    Motion::Dynamic {
-                        mass,
-                        centre,
-                        inertia,
-                    } => RigidBodyBuilder::dynamic()
-                        .additional_mass_properties(MassProperties::new(*centre, *mass, *inertia)),
+                    Motion::Dynamic { mass } => {
+                        RigidBodyBuilder::dynamic().additional_mass_properties(*mass)
+                    }
                     Motion::Kinematic { .. } => RigidBodyBuilder::kinematic_velocity_based(),
                 };
                 let rb = builder

@@ -1,18 +1,27 @@
 //! The scene's rigid bodies as [`crate::rigid`] specs: boundary particles sampled in the body frame, mass
-//! properties, and the static colliders (container walls, obstacles) they collide with.
+//! properties, and the static colliders (container walls, obstacles, mesh boundaries) they collide with.
 //!
 //! A body box's boundary particles are a shell of ⌈h/2r⌉ lattice layers whose outer layer lies r inside the
 //! box's faces: water particles stop one spacing from that layer, so the water's edge (r from its particles)
 //! is the box's face, and the volume the body displaces is the box's own, the one its mass is computed from.
 //! For the same reason the container's contact walls are r inside its faces and the obstacles' r outside.
+//! A mesh body carries the Poisson-disk samples of `[[boundaries]]` meshes (scene::geometry, on its
+//! surface, Akinci volumes, cached like theirs), so its water's edge lies about r outside the mesh: the
+//! buoyancy acts on the mesh grown by r while its mass is the mesh's own (docs/rigid-bodies.md).
 //! Contacts keep one particle spacing between touching shapes (rigid::RigidBodies::new): a box resting on
 //! the floor stands on one layer of water particles.
 
+use super::geometry::{self, SceneMesh};
 use super::sampling::{boundary_layers, box_shell};
-use super::{BoxSpec, Scene};
+use super::{BoxSpec, LoadedScene, Scene, SceneError};
 use crate::rigid::{BodySpec, Motion, RigidBodies, Shape, StaticShape};
+use crate::sph::boundary;
+use crate::sph::kernel::CubicSpline;
+use crate::sph::simulation::fluid_volume;
 use crate::surface::mesh::Mesh;
 use glam::{EulerRot, Quat, Vec3, Vec3A};
+use rapier3d::prelude::MassProperties;
+use std::path::Path;
 
 fn v3(a: [f64; 3]) -> Vec3 {
     Vec3::new(a[0] as f32, a[1] as f32, a[2] as f32)
@@ -31,78 +40,189 @@ fn grown(b: &BoxSpec, by: f64) -> BoxSpec {
     }
 }
 
-/// Whether the point `p` lies within `margin` of body `k`'s box (at its initial pose).
+/// Whether the point `p` lies within `margin` of body `k`'s box at its initial pose (false for a mesh
+/// body: scene::sampling tests those with their mesh).
 pub fn near_body(scene: &Scene, k: usize, p: [f64; 3], margin: f64) -> bool {
     let b = &scene.rigid_bodies[k];
-    let centre: Vec3 = (v3(b.cuboid.min) + v3(b.cuboid.max)) * 0.5;
-    let half = (v3(b.cuboid.max) - v3(b.cuboid.min)) * 0.5;
+    let Some(c) = &b.cuboid else { return false };
+    let centre: Vec3 = (v3(c.min) + v3(c.max)) * 0.5;
+    let half = (v3(c.max) - v3(c.min)) * 0.5;
     let local = rotation(b.rotate).inverse() * (v3(p) - centre);
     (local.abs() - half).max_element() < margin as f32
 }
 
-/// The bodies of `scene` and the world that moves them.
-pub fn rigid_bodies(scene: &Scene) -> RigidBodies {
+/// The name body `k` has in the outputs.
+pub fn body_name(scene: &Scene, k: usize) -> String {
+    scene.rigid_bodies[k]
+        .name
+        .clone()
+        .unwrap_or_else(|| format!("body{k}"))
+}
+
+/// Body `k`'s surface in its body frame (the box centred on the origin, or the scaled mesh), for the
+/// exports.
+pub fn body_mesh(ls: &LoadedScene, k: usize) -> Result<Mesh, SceneError> {
+    let b = &ls.scene.rigid_bodies[k];
+    if let Some(c) = &b.cuboid {
+        return Ok(box_mesh(Vec3A::from((v3(c.max) - v3(c.min)) * 0.5)));
+    }
+    let m = ls.body_mesh(k)?;
+    let local = m.obj.mesh.scaled(m.placement.scale);
+    Ok(Mesh {
+        vertices: local.vertices.iter().map(|&v| Vec3A::from(v)).collect(),
+        triangles: local.triangles.clone(),
+        normals: Vec::new(),
+    })
+}
+
+/// A box of half extents `h` centred on the origin, 8 corners and 12 outward-wound triangles.
+fn box_mesh(h: Vec3A) -> Mesh {
+    let vertices = (0..8)
+        .map(|c| {
+            let s = |bit: u32| if c & (1 << bit) != 0 { 1.0 } else { -1.0 };
+            h * Vec3A::new(s(0), s(1), s(2))
+        })
+        .collect();
+    // Two counter-clockwise (seen from outside) triangles per face; corner index bit a = +axis a.
+    #[rustfmt::skip]
+    let triangles = vec![
+        [0, 2, 3], [0, 3, 1], // −z
+        [4, 5, 7], [4, 7, 6], // +z
+        [0, 1, 5], [0, 5, 4], // −y
+        [2, 6, 7], [2, 7, 3], // +y
+        [0, 4, 6], [0, 6, 2], // −x
+        [1, 3, 7], [1, 7, 5], // +x
+    ];
+    Mesh {
+        vertices,
+        triangles,
+        normals: Vec::new(),
+    }
+}
+
+/// The mesh bodies' meshes placed at their initial poses, for keeping fluid particles out of them.
+pub fn placed_body_meshes(ls: &LoadedScene) -> Result<Vec<crate::geometry::Mesh>, SceneError> {
+    (0..ls.scene.rigid_bodies.len())
+        .filter(|&k| ls.scene.rigid_bodies[k].mesh.is_some())
+        .map(|k| ls.body_mesh(k).map(|m| m.placed()))
+        .collect()
+}
+
+/// Mass properties of a body of `density` (or total `mass`) with the given volume, from `of(density)`.
+fn mass_properties(
+    density: Option<f64>,
+    mass: Option<f64>,
+    volume: f64,
+    of: impl Fn(f32) -> MassProperties,
+) -> MassProperties {
+    let density = density.unwrap_or_else(|| mass.unwrap_or(0.0) / volume);
+    of(density as f32)
+}
+
+/// The bodies of the scene and the world that moves them; mesh samples come from (and go to) `cache`.
+pub fn rigid_bodies(ls: &LoadedScene, cache: Option<&Path>) -> Result<RigidBodies, SceneError> {
+    let scene = &ls.scene;
     let r = scene.simulation.particle_radius;
     let d = 2.0 * r;
     let layers = boundary_layers(scene);
-    let specs = scene
-        .rigid_bodies
-        .iter()
-        .enumerate()
-        .map(|(k, b)| {
-            let centre = (v3(b.cuboid.min) + v3(b.cuboid.max)) * 0.5;
-            let size = v3(b.cuboid.max) - v3(b.cuboid.min);
-            let half = 0.5 * size;
-            let local = BoxSpec {
-                min: [-half.x as f64 + r, -half.y as f64 + r, -half.z as f64 + r],
-                max: [half.x as f64 - r, half.y as f64 - r, half.z as f64 - r],
-            };
-            let (particles, cell) = box_shell(&local, d, layers, false);
-            let volume = size.x * size.y * size.z;
-            let motion = if b.kinematic {
-                Motion::Kinematic {
-                    velocity: v3(b.velocity),
-                    angular_velocity: v3(b.angular_velocity),
-                    start: b.start,
-                    end: b.end,
-                }
-            } else {
-                let mass = b
-                    .mass
-                    .unwrap_or_else(|| b.density.unwrap_or(0.0) * volume as f64)
-                    as f32;
-                let sq = size * size;
-                Motion::Dynamic {
-                    mass,
-                    centre: Vec3::ZERO,
-                    inertia: mass / 12.0 * Vec3::new(sq.y + sq.z, sq.x + sq.z, sq.x + sq.y),
-                }
-            };
-            BodySpec {
-                name: body_name(scene, k),
-                shape: Shape::Cuboid(half),
-                motion,
-                translation: centre,
-                rotation: rotation(b.rotate),
+    let config = ls.sim_config();
+    let kernel = CubicSpline::new(config.support);
+    let mut specs = Vec::new();
+    for (k, b) in scene.rigid_bodies.iter().enumerate() {
+        let (shape, translation, particles, volume, solid_volume, mass_of): (
+            Shape,
+            Vec3,
+            Vec<Vec3A>,
+            Vec<f32>,
+            f64,
+            Box<dyn Fn(f32) -> MassProperties>,
+        ) = match &b.cuboid {
+            Some(c) => {
+                let half = (v3(c.max) - v3(c.min)) * 0.5;
+                let local = BoxSpec {
+                    min: [-half.x as f64 + r, -half.y as f64 + r, -half.z as f64 + r],
+                    max: [half.x as f64 - r, half.y as f64 - r, half.z as f64 - r],
+                };
+                let (particles, cell) = box_shell(&local, d, layers, false);
+                let volume = boundary::volumes(
+                    fluid_volume(&config),
+                    d as f32,
+                    &vec![cell; particles.len()],
+                );
+                let size = 2.0 * half;
+                (
+                    Shape::Cuboid(half),
+                    (v3(c.min) + v3(c.max)) * 0.5,
+                    particles,
+                    volume,
+                    (size.x * size.y * size.z) as f64,
+                    Box::new(move |rho| MassProperties::from_cuboid(rho, half)),
+                )
+            }
+            None => {
+                let m: SceneMesh = ls.body_mesh(k)?;
+                let (samples, _) = geometry::local_samples(&m, d, &kernel, cache).map_err(|e| {
+                    ls.error_at(
+                        &format!("rigid_bodies[{k}].mesh"),
+                        format!("cannot store the mesh samples: {e}"),
+                    )
+                })?;
+                let local = m.obj.mesh.scaled(m.placement.scale);
+                let vertices = local.vertices.clone();
+                let triangles = local.triangles.clone();
+                let (v2, t2) = (vertices.clone(), triangles.clone());
+                (
+                    Shape::Mesh {
+                        vertices,
+                        triangles,
+                    },
+                    v3(b.translate),
+                    samples.x,
+                    samples.volume,
+                    local.signed_volume(),
+                    Box::new(move |rho| MassProperties::from_trimesh(rho, &v2, &t2)),
+                )
+            }
+        };
+        let motion = if b.kinematic {
+            Motion::Kinematic {
                 velocity: v3(b.velocity),
                 angular_velocity: v3(b.angular_velocity),
-                friction: b.friction as f32,
-                cell: vec![cell; particles.len()],
-                particles,
+                start: b.start,
+                end: b.end,
             }
-        })
-        .collect();
-    RigidBodies::new(
+        } else {
+            let mut mass = mass_properties(b.density, b.mass, solid_volume, mass_of);
+            if let Some(c) = b.centre_of_mass {
+                mass.local_com = v3(c);
+            }
+            Motion::Dynamic { mass }
+        };
+        specs.push(BodySpec {
+            name: body_name(scene, k),
+            shape,
+            motion,
+            translation,
+            rotation: rotation(b.rotate),
+            velocity: v3(b.velocity),
+            angular_velocity: v3(b.angular_velocity),
+            friction: b.friction as f32,
+            volume,
+            particles,
+        });
+    }
+    Ok(RigidBodies::new(
         specs,
-        &statics(scene),
+        &statics(ls)?,
         v3(scene.simulation.gravity).into(),
         d as f32,
-    )
+    ))
 }
 
-/// Contact shapes of the container's six walls (1 m thick slabs behind faces r inside the container) and
-/// of the obstacles (grown by r).
-fn statics(scene: &Scene) -> Vec<StaticShape> {
+/// Contact shapes of the container's six walls (1 m thick slabs behind faces r inside the container), of
+/// the obstacles (grown by r) and of the mesh boundaries.
+fn statics(ls: &LoadedScene) -> Result<Vec<StaticShape>, SceneError> {
+    let scene = &ls.scene;
     let r = scene.simulation.particle_radius;
     let c = grown(&scene.container, -r);
     let (lo, hi) = (v3(c.min), v3(c.max));
@@ -131,50 +251,16 @@ fn statics(scene: &Scene) -> Vec<StaticShape> {
             rotation: Quat::IDENTITY,
         });
     }
-    out
-}
-
-/// Body `k`'s surface in its body frame (the box centred on the origin), for the exports.
-pub fn body_mesh(scene: &Scene, k: usize) -> Mesh {
-    let b = &scene.rigid_bodies[k];
-    let h = Vec3A::from((v3(b.cuboid.max) - v3(b.cuboid.min)) * 0.5);
-    let vertices = (0..8)
-        .map(|c| {
-            let s = |bit: u32| if c & (1 << bit) != 0 { 1.0 } else { -1.0 };
-            h * Vec3A::new(s(0), s(1), s(2))
-        })
-        .collect();
-    // Two counter-clockwise (seen from outside) triangles per face; corner index bit a = +axis a.
-    let triangles = vec![
-        [0, 2, 3],
-        [0, 3, 1], // −z
-        [4, 5, 7],
-        [4, 7, 6], // +z
-        [0, 1, 5],
-        [0, 5, 4], // −y
-        [2, 6, 7],
-        [2, 7, 3], // +y
-        [0, 4, 6],
-        [0, 6, 2], // −x
-        [1, 3, 7],
-        [1, 7, 5], // +x
-    ];
-    Mesh {
-        vertices,
-        triangles,
-        normals: Vec::new(),
+    for m in ls.boundary_meshes()? {
+        let placed = m.placed();
+        out.push(StaticShape {
+            shape: Shape::Mesh {
+                vertices: placed.vertices,
+                triangles: placed.triangles,
+            },
+            translation: Vec3::ZERO,
+            rotation: Quat::IDENTITY,
+        });
     }
-}
-
-/// The name body `k` has in the outputs.
-pub fn body_name(scene: &Scene, k: usize) -> String {
-    scene.rigid_bodies[k]
-        .name
-        .clone()
-        .unwrap_or_else(|| format!("body{k}"))
-}
-
-/// Body particles' count, for reports.
-pub fn particle_count(bodies: &RigidBodies) -> usize {
-    bodies.particles().map(|(_, s)| s.particles.len()).sum()
+    Ok(out)
 }

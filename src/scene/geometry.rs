@@ -81,7 +81,7 @@ impl LoadedScene {
                 self.error_at(
                     &format!("{key}.mesh"),
                     format!(
-                        "{}: the mesh must be closed to fill it with fluid, but {e}",
+                        "{}: the mesh must be closed (to fill it with fluid, or as a rigid body), but {e}",
                         file.display()
                     ),
                 )
@@ -113,9 +113,26 @@ impl LoadedScene {
             .collect()
     }
 
+    /// Rigid body `k`'s mesh (checked closed: a body needs a volume), if it is a mesh body.
+    pub fn body_mesh(&self, k: usize) -> Result<SceneMesh, SceneError> {
+        let b = &self.scene.rigid_bodies[k];
+        let m = MeshBoundary {
+            mesh: b.mesh.clone().unwrap_or_default(),
+            translate: b.translate,
+            rotate: b.rotate,
+            scale: b.scale,
+        };
+        self.read_mesh(&format!("rigid_bodies[{k}]"), &m, true)
+    }
+
     /// Reads every mesh of the scene, so a bad one is reported before anything runs.
     pub fn check_meshes(&self) -> Result<(), SceneError> {
         self.boundary_meshes()?;
+        for k in 0..self.scene.rigid_bodies.len() {
+            if self.scene.rigid_bodies[k].mesh.is_some() {
+                self.body_mesh(k)?;
+            }
+        }
         for m in self.fluid_meshes()?.iter().flatten() {
             super::sampling::fluid_solid(self, m)?;
         }
@@ -132,6 +149,10 @@ impl LoadedScene {
             }
         };
         s.boundaries.iter_mut().for_each(|b| digest(&mut b.mesh));
+        s.rigid_bodies
+            .iter_mut()
+            .filter_map(|b| b.mesh.as_mut())
+            .for_each(digest);
         s.fluid
             .iter_mut()
             .filter_map(|f| f.mesh.as_mut())

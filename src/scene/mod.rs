@@ -206,6 +206,11 @@ fn resolve_mesh_paths(scene: &mut Scene, file: &Path) {
         .iter_mut()
         .for_each(|b| resolve(&mut b.mesh));
     scene
+        .rigid_bodies
+        .iter_mut()
+        .filter_map(|b| b.mesh.as_mut())
+        .for_each(resolve);
+    scene
         .fluid
         .iter_mut()
         .filter_map(|f| f.mesh.as_mut())
@@ -550,21 +555,40 @@ fn validate(s: &Scene, name: &str) -> Vec<(String, String)> {
     for (i, b) in s.rigid_bodies.iter().enumerate() {
         let key = |k: &str| format!("rigid_bodies[{i}].{k}");
         check(
-            box_ok(&b.cuboid),
+            b.cuboid.is_some() != b.mesh.is_some(),
             key("box"),
-            "box min and max must be finite with min < max on every axis",
+            "a body needs exactly one of box = { min, max } or mesh = \"file.obj\"",
         );
-        if box_ok(&b.cuboid) && pos(sim.particle_radius) {
+        if b.cuboid.is_some() {
             check(
-                (0..3).all(|a| b.cuboid.max[a] - b.cuboid.min[a] >= 4.0 * sim.particle_radius),
-                key("box"),
-                "the body must be at least two particle diameters (4 r) along every axis",
+                b.translate == [0.0; 3] && b.scale == schema::Scale::Uniform(1.0),
+                key("translate"),
+                "translate and scale are for mesh bodies; a box body is placed by its box",
             );
+        }
+        check(
+            finite(&b.translate) && b.scale.axes().iter().all(|s| s.is_finite() && *s > 0.0),
+            key("scale"),
+            "translate must be three finite numbers (m), scale one or three positive numbers",
+        );
+        if let Some(c) = &b.cuboid {
             check(
-                inside(&b.cuboid.min, &b.cuboid.max),
+                box_ok(c),
                 key("box"),
-                "the body's box must lie inside the container",
+                "box min and max must be finite with min < max on every axis",
             );
+            if box_ok(c) && pos(sim.particle_radius) {
+                check(
+                    (0..3).all(|a| c.max[a] - c.min[a] >= 4.0 * sim.particle_radius),
+                    key("box"),
+                    "the body must be at least two particle diameters (4 r) along every axis",
+                );
+                check(
+                    inside(&c.min, &c.max),
+                    key("box"),
+                    "the body's box must lie inside the container",
+                );
+            }
         }
         check(
             finite(&b.rotate),
@@ -586,11 +610,16 @@ fn validate(s: &Scene, name: &str) -> Vec<(String, String)> {
             key("friction"),
             "must be a number ≥ 0",
         );
+        check(
+            b.centre_of_mass.is_none_or(|c| finite(&c)),
+            key("centre_of_mass"),
+            "must be three finite numbers (m, body frame)",
+        );
         if b.kinematic {
             check(
-                b.density.is_none() && b.mass.is_none(),
+                b.density.is_none() && b.mass.is_none() && b.centre_of_mass.is_none(),
                 key("density"),
-                "a kinematic body takes no density or mass (it is moved by its script)",
+                "a kinematic body takes no density, mass or centre of mass (it is moved by its script)",
             );
             check(
                 b.start.is_finite() && b.end.is_finite() && b.start < b.end,
@@ -746,14 +775,25 @@ impl LoadedScene {
         self.prepare_in(None).unwrap_or_else(|e| panic!("{e}")).0
     }
 
-    /// The simulation at t = 0 from prepared particles.
+    /// The simulation at t = 0 from prepared particles (panics on a mesh body that cannot be read; the
+    /// CLI's stages check the meshes first).
     pub fn build_from(&self, p: Prepared) -> crate::sph::Simulation {
+        self.build_with(p, None).unwrap_or_else(|e| panic!("{e}"))
+    }
+
+    /// The simulation at t = 0 from prepared particles, with its rigid bodies; mesh bodies' samples come
+    /// from (and go to) `mesh_cache`.
+    pub fn build_with(
+        &self,
+        p: Prepared,
+        mesh_cache: Option<&Path>,
+    ) -> Result<crate::sph::Simulation, SceneError> {
         let mut sim =
             crate::sph::Simulation::new(self.sim_config(), p.fluid_x, p.fluid_v, p.boundary);
         if !self.scene.rigid_bodies.is_empty() {
-            sim.add_bodies(bodies::rigid_bodies(&self.scene));
+            sim.add_bodies(bodies::rigid_bodies(self, mesh_cache)?);
         }
-        sim
+        Ok(sim)
     }
 
     /// The simulation at t = 0: fluid particles, velocities and boundary particles (see [`Self::prepare`]).

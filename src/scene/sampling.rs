@@ -170,10 +170,16 @@ pub fn prepare(
     let d = 2.0 * scene.simulation.particle_radius;
     let boundary_meshes = ls.boundary_meshes()?;
     let fluid_meshes = ls.fluid_meshes()?;
-    let solids: Vec<Solid> = boundary_meshes
+    let mut solids: Vec<Solid> = boundary_meshes
         .iter()
         .map(|m| Solid::new(&m.placed()))
         .collect();
+    // Mesh bodies keep water out like mesh boundaries (their samples are on the surface too).
+    solids.extend(
+        super::bodies::placed_body_meshes(ls)?
+            .iter()
+            .map(Solid::new),
+    );
     let fluid_solids = fluid_meshes
         .iter()
         .map(|m| m.as_ref().map(|m| fluid_solid(ls, m)).transpose())

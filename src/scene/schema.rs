@@ -142,17 +142,25 @@ pub struct FluidBlock {
     pub velocity: [f64; 3],
 }
 
-/// A `[[rigid_bodies]]` entry: a box body that floats, sinks or is scripted.
+/// A `[[rigid_bodies]]` entry: a box or a closed mesh that floats, sinks or is scripted.
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct RigidBodySpec {
     /// Name in `bodies_NNNN.json` and the exports; default `body<index>`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub name: Option<String>,
-    /// The body's box at t = 0 before `rotate`, m.
-    #[serde(rename = "box")]
-    pub cuboid: BoxSpec,
-    /// Rotation at t = 0 about the box centre, degrees about x, then y, then z.
+    /// The body's box at t = 0 before `rotate`, m; or `mesh`.
+    #[serde(rename = "box", default, skip_serializing_if = "Option::is_none")]
+    pub cuboid: Option<BoxSpec>,
+    /// A closed OBJ mesh instead of a box (relative to the scene file's folder), placed by `translate`,
+    /// `rotate` and `scale` as `[[boundaries]]` meshes are; its frame's origin is the body frame.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mesh: Option<String>,
+    #[serde(default)]
+    pub translate: [f64; 3],
+    #[serde(default)]
+    pub scale: Scale,
+    /// Rotation at t = 0, degrees about x, then y, then z (about the box centre, or the mesh's origin).
     #[serde(default)]
     pub rotate: [f64; 3],
     /// Dynamic bodies: density, kg/m³, or `mass`, kg (one of the two).
@@ -160,6 +168,10 @@ pub struct RigidBodySpec {
     pub density: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mass: Option<f64>,
+    /// Dynamic bodies: the centre of mass in the body frame (m), e.g. lowered by ballast; default: that of
+    /// the uniform body. The inertia stays the uniform body's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub centre_of_mass: Option<[f64; 3]>,
     /// A kinematic body moves with `velocity` and `angular_velocity` from `start` to `end` and rests
     /// otherwise, pushing the water and taking no force back; a dynamic one starts with them.
     #[serde(default)]

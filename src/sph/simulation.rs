@@ -209,14 +209,12 @@ impl Simulation {
         if rigid.is_empty() {
             return;
         }
-        let spacing = 2.0 * self.config.particle_radius;
         let b = &mut self.space.boundary;
         self.first_body_particle = b.x.len();
         let mut body_of = vec![BodyCoupling::STATIC; b.x.len()];
         for (k, spec) in rigid.particles() {
             b.x.extend_from_slice(&spec.particles);
-            b.volume
-                .extend(boundary::volumes(self.space.volume, spacing, &spec.cell));
+            b.volume.extend_from_slice(&spec.volume);
             body_of.extend(std::iter::repeat_n(k as u32, spec.particles.len()));
         }
         b.velocity = vec![Vec3A::ZERO; b.x.len()];
