@@ -247,8 +247,13 @@ fn renders_are_byte_identical_across_runs_and_thread_counts() {
 fn stats_plots_decode_and_show_their_series() {
     let dir = tempfile::tempdir().unwrap();
     let csv = dir.path().join("stats.csv");
-    let mut text = format!("{}\n", stats::HEADER);
-    let cols = stats::HEADER.split(',').count();
+    // stats.csv's columns without the energies: the energy plot must then be left out.
+    let header: Vec<&str> = stats::HEADER
+        .split(',')
+        .filter(|c| !c.contains("energy"))
+        .collect();
+    let mut text = format!("{}\n", header.join(","));
+    let cols = header.len();
     for step in 0..200 {
         let t = step as f64 * 0.002;
         let mut row = vec![0.0; cols];
@@ -464,9 +469,15 @@ fn the_preview_stage_makes_pictures_a_sheet_and_plots() {
         .filter(|e| e["frame"] == 0)
         .map(|e| e["file"].as_str().unwrap())
         .collect();
+    // stats.csv has energy columns (src/io/stats.rs), so the preview draws energy.png too.
     assert_eq!(
         summary,
-        ["contact_sheet.png", "density_error.png", "iterations.png"]
+        [
+            "contact_sheet.png",
+            "density_error.png",
+            "energy.png",
+            "iterations.png"
+        ]
     );
     for f in summary {
         let img = RgbImage::decode_png(&std::fs::read(dir.join(f)).unwrap()).unwrap();

@@ -1,6 +1,7 @@
 //! Full-state checkpoints (`sim/checkpoints/checkpoint_0010.bin`): a little-endian binary of
 //! [`SimState`] behind a magic and a version, written atomically. Integrity is the manifest's BLAKE3 hash;
 //! the reader still checks sizes, so a truncated file is an error, never a silently shorter state.
+//! Version 2 appends ω_i (the micropolar model's angular velocities); version 1 files read with ω = 0.
 
 use super::atomic;
 use crate::sph::SimState;
@@ -8,7 +9,8 @@ use glam::Vec3A;
 use std::io::{self, Write};
 use std::path::Path;
 
-const MAGIC: &[u8; 8] = b"HYSPHCK1";
+const MAGIC: &[u8; 8] = b"HYSPHCK2";
+const MAGIC_V1: &[u8; 8] = b"HYSPHCK1";
 
 /// Writes `state` to `path` atomically.
 pub fn write(path: &Path, state: &SimState) -> io::Result<()> {
@@ -33,6 +35,11 @@ pub fn write(path: &Path, state: &SimState) -> io::Result<()> {
         for i in &state.id {
             w.write_all(&i.to_le_bytes())?;
         }
+        for p in &state.omega {
+            for c in p.to_array() {
+                w.write_all(&c.to_le_bytes())?;
+            }
+        }
         Ok(())
     })
 }
@@ -46,13 +53,14 @@ pub fn read(path: &Path) -> io::Result<SimState> {
             format!("{}: {what}", path.display()),
         )
     };
-    if bytes.len() < 36 || &bytes[..8] != MAGIC {
+    if bytes.len() < 36 || (&bytes[..8] != MAGIC && &bytes[..8] != MAGIC_V1) {
         return Err(bad("not a hysph checkpoint"));
     }
+    let with_omega = &bytes[..8] == MAGIC;
     let u64_at = |o: usize| u64::from_le_bytes(bytes[o..o + 8].try_into().unwrap());
     let f32_at = |o: usize| f32::from_le_bytes(bytes[o..o + 4].try_into().unwrap());
     let n = u64_at(28) as usize;
-    let expected = 36 + n * (12 + 12 + 4 + 4 + 4);
+    let expected = 36 + n * (12 + 12 + 4 + 4 + 4 + if with_omega { 12 } else { 0 });
     if bytes.len() != expected {
         return Err(bad(&format!(
             "{} bytes, expected {expected} for {n} particles (truncated?)",
@@ -84,6 +92,11 @@ pub fn read(path: &Path) -> io::Result<SimState> {
             )
         })
         .collect();
+    let omega = if with_omega {
+        vecs(base + 12 * n)
+    } else {
+        vec![Vec3A::ZERO; n]
+    };
     Ok(SimState {
         steps: u64_at(8),
         time: f64::from_le_bytes(bytes[16..24].try_into().unwrap()),
@@ -93,6 +106,7 @@ pub fn read(path: &Path) -> io::Result<SimState> {
         kappa,
         kappa_v,
         id,
+        omega,
     })
 }
 
@@ -113,6 +127,7 @@ mod tests {
             kappa: vec![0.5, -0.25],
             kappa_v: vec![1.5, 2.5],
             id: vec![1, 0],
+            omega: vec![Vec3A::new(0.5, -2.0, 4.0), Vec3A::new(1e-3, 0.0, -7.0)],
         };
         write(&path, &state).unwrap();
         assert_eq!(read(&path).unwrap(), state);

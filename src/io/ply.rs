@@ -1,5 +1,6 @@
 //! Particle frames as binary little-endian PLY (DESIGN.md): one `vertex` element with float32 properties
-//! x y z vx vy vz density, written through ply-rs-bw.
+//! x y z vx vy vz density (+ omega_x omega_y omega_z and vorticity where a turbulence model has them),
+//! written through ply-rs-bw.
 
 use super::atomic;
 use glam::Vec3A;
@@ -13,9 +14,21 @@ use std::path::Path;
 /// The frame properties, in file order.
 pub const PARTICLE_PROPERTIES: [&str; 7] = ["x", "y", "z", "vx", "vy", "vz", "density"];
 
-/// One particle's record: the values of [`PARTICLE_PROPERTIES`].
+/// The optional properties, after [`PARTICLE_PROPERTIES`]: the micropolar ω_i, then |∇×v|.
+pub const TURBULENCE_PROPERTIES: [&str; 4] = ["omega_x", "omega_y", "omega_z", "vorticity"];
+
+/// Per-particle fields some runs add to a frame (scene order, same length as the positions).
 #[derive(Clone, Copy, Default)]
-struct ParticleRecord([f32; 7]);
+pub struct FrameExtras<'a> {
+    /// ω_i (micropolar model).
+    pub omega: Option<&'a [Vec3A]>,
+    /// |∇×v|_i (turbulence models).
+    pub vorticity: Option<&'a [f32]>,
+}
+
+/// One particle's record: the values of [`PARTICLE_PROPERTIES`] then [`TURBULENCE_PROPERTIES`].
+#[derive(Clone, Copy, Default)]
+struct ParticleRecord([f32; 11]);
 
 impl PropertyAccess for ParticleRecord {
     fn new() -> Self {
@@ -25,6 +38,7 @@ impl PropertyAccess for ParticleRecord {
     fn get_float(&self, name: &str) -> Option<f32> {
         PARTICLE_PROPERTIES
             .iter()
+            .chain(&TURBULENCE_PROPERTIES)
             .position(|p| *p == name)
             .map(|i| self.0[i])
     }
@@ -36,13 +50,21 @@ pub fn write_particles(
     x: &[Vec3A],
     v: &[Vec3A],
     density: &[f32],
+    extras: FrameExtras,
     comment: &str,
 ) -> io::Result<()> {
     let mut header = Header::new();
     header.encoding = Encoding::BinaryLittleEndian;
     header.comments.push(comment.to_string());
     let mut vertex = ElementDef::new("vertex".to_string());
-    for p in PARTICLE_PROPERTIES {
+    let mut names: Vec<&str> = PARTICLE_PROPERTIES.to_vec();
+    if extras.omega.is_some() {
+        names.extend(&TURBULENCE_PROPERTIES[..3]);
+    }
+    if extras.vorticity.is_some() {
+        names.push(TURBULENCE_PROPERTIES[3]);
+    }
+    for p in names {
         vertex.properties.add(PropertyDef::new(
             p.to_string(),
             PropertyType::Scalar(ScalarType::Float),
@@ -51,7 +73,13 @@ pub fn write_particles(
     vertex.count = x.len();
     header.elements.add(vertex.clone());
     let records: Vec<ParticleRecord> = (0..x.len())
-        .map(|i| ParticleRecord([x[i].x, x[i].y, x[i].z, v[i].x, v[i].y, v[i].z, density[i]]))
+        .map(|i| {
+            let w = extras.omega.map_or(Vec3A::ZERO, |w| w[i]);
+            let c = extras.vorticity.map_or(0.0, |c| c[i]);
+            ParticleRecord([
+                x[i].x, x[i].y, x[i].z, v[i].x, v[i].y, v[i].z, density[i], w.x, w.y, w.z, c,
+            ])
+        })
         .collect();
     let writer = Writer::<ParticleRecord>::new();
     atomic::write_with(path, |w| {

@@ -1,6 +1,9 @@
 //! `stats.csv`: one row per time step (issue: t, Δt, density and divergence errors, iterations, max speed,
 //! wall time of each phase). Errors are percentages; the average density error is the mean over fluid
-//! particles of max(ρ_i/ρ_0 − 1, 0) after the pressure solve, as SPlisHSPlasH reports it.
+//! particles of max(ρ_i/ρ_0 − 1, 0) after the pressure solve, as SPlisHSPlasH reports it. Energies (J) at
+//! the end of each step close the row (src/sph/diagnostics.rs); the preview plots every `*energy*` column.
+//!
+//! `frames.csv`: one row per frame with the energies, enstrophy Σ m|∇×v|² and mean |∇×v| and |ω|.
 
 use crate::sph::StepStats;
 use std::fmt::Write;
@@ -8,7 +11,42 @@ use std::fmt::Write;
 pub const HEADER: &str =
     "step,time,dt,avg_density_error_pct,max_density_error_pct,start_density_error_pct,\
 density_iterations,divergence_iterations,divergence_error_pct,max_speed,neighbour_pairs,\
-ms_neighbours,ms_density_alpha,ms_divergence,ms_forces,ms_pressure,ms_step";
+ms_neighbours,ms_density_alpha,ms_divergence,ms_forces,ms_pressure,ms_step,\
+kinetic_energy,rotational_energy,potential_energy,total_energy,mean_omega";
+
+pub const FRAMES_HEADER: &str = "frame,time,kinetic_energy,rotational_energy,potential_energy,\
+total_energy,enstrophy,mean_vorticity,mean_omega";
+
+/// The figures of one frame for `frames.csv`.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct FrameFigures {
+    pub frame: usize,
+    pub time: f64,
+    pub energy: crate::sph::diagnostics::Energies,
+    /// Σ m |∇×v|², kg/s².
+    pub enstrophy: f64,
+    /// Mean |∇×v|, 1/s.
+    pub mean_vorticity: f64,
+}
+
+/// Appends one `frames.csv` row (with a trailing newline) to `out`.
+pub fn write_frame_row(out: &mut String, f: &FrameFigures) {
+    let e = &f.energy;
+    writeln!(
+        out,
+        "{},{:.9},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e}",
+        f.frame,
+        f.time,
+        e.kinetic,
+        e.rotational,
+        e.potential,
+        e.total(),
+        f.enstrophy,
+        f.mean_vorticity,
+        e.mean_omega
+    )
+    .expect("writing to a String");
+}
 
 /// Appends one row (with a trailing newline) to `out`.
 pub fn write_row(out: &mut String, s: &StepStats) {
@@ -16,7 +54,7 @@ pub fn write_row(out: &mut String, s: &StepStats) {
         s.ms_neighbours + s.ms_density_alpha + s.ms_divergence + s.ms_forces + s.ms_pressure;
     writeln!(
         out,
-        "{},{:.9},{:.9},{:.6},{:.6},{:.6},{},{},{:.6},{:.6},{},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3}",
+        "{},{:.9},{:.9},{:.6},{:.6},{:.6},{},{},{:.6},{:.6},{},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e}",
         s.step,
         s.time,
         s.dt,
@@ -33,7 +71,12 @@ pub fn write_row(out: &mut String, s: &StepStats) {
         s.ms_divergence,
         s.ms_forces,
         s.ms_pressure,
-        total
+        total,
+        s.energy.kinetic,
+        s.energy.rotational,
+        s.energy.potential,
+        s.energy.total(),
+        s.energy.mean_omega
     )
     .expect("writing to a String");
 }

@@ -1,5 +1,5 @@
 //! The simulation stage: `OUT/<scene>/scene.resolved.toml`, then `OUT/<scene>/sim/frame_0001.ply …` (frame F
-//! at t = (F − 1)/fps), `stats.csv`, full-state checkpoints in `sim/checkpoints/` and `sim/manifest.json`.
+//! at t = (F − 1)/fps), `stats.csv` (per step), `frames.csv` (energies and vorticity per frame), full-state checkpoints in `sim/checkpoints/` and `sim/manifest.json`.
 //!
 //! The stage is resumable: its cache key is the BLAKE3 of the resolved scene (less the checkpoint interval)
 //! and the tool version. A run finds the manifest of an earlier run with the same key, keeps the frames that
@@ -10,7 +10,8 @@
 use super::manifest::{FileEntry, Manifest};
 use crate::io::{atomic, checkpoint, ply, stats};
 use crate::scene::LoadedScene;
-use crate::sph::{SimError, Simulation, StepStats};
+use crate::sph::forces::TurbulenceKind;
+use crate::sph::{diagnostics, SimError, Simulation, StepStats};
 use anyhow::Context;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -205,6 +206,9 @@ pub fn run(
     let stats_path = dir.join("stats.csv");
     let mut csv = String::from(stats::HEADER);
     csv.push('\n');
+    let frames_path = dir.join("frames.csv");
+    let mut frames_csv = String::from(stats::FRAMES_HEADER);
+    frames_csv.push('\n');
     if done > 0 {
         if done < frames {
             let ckpt = dir.join(checkpoint_name(done));
@@ -217,6 +221,18 @@ pub fn run(
                         Some(step) if step <= state.steps => {
                             csv.push_str(line);
                             csv.push('\n');
+                        }
+                        _ => break,
+                    }
+                }
+            }
+            // And the frame rows up to the checkpoint's frame.
+            if let Ok(old) = std::fs::read_to_string(&frames_path) {
+                for line in old.lines().skip(1) {
+                    match line.split(',').next().and_then(|v| v.parse::<usize>().ok()) {
+                        Some(f) if f <= done => {
+                            frames_csv.push_str(line);
+                            frames_csv.push('\n');
                         }
                         _ => break,
                     }
@@ -249,7 +265,8 @@ pub fn run(
         }
         sim.time = target;
         let name = frame_name(frame);
-        write_frame(&mut sim, &dir.join(&name), frame)?;
+        let figures = write_frame(&mut sim, &dir.join(&name), frame)?;
+        stats::write_frame_row(&mut frames_csv, &figures);
         manifest.frames.push(FileEntry::of(&dir, frame, &name)?);
         if s.checkpoint_every > 0 && frame % s.checkpoint_every as usize == 0 && frame < frames {
             let name = checkpoint_name(frame);
@@ -262,6 +279,8 @@ pub fn run(
         manifest.complete = frame == frames;
         atomic::write_bytes(&stats_path, csv.as_bytes())
             .with_context(|| format!("cannot write {}", stats_path.display()))?;
+        atomic::write_bytes(&frames_path, frames_csv.as_bytes())
+            .with_context(|| format!("cannot write {}", frames_path.display()))?;
         manifest
             .save(&dir)
             .with_context(|| format!("cannot write the manifest in {}", dir.display()))?;
@@ -308,21 +327,48 @@ fn stopped(e: SimError, stats_path: &Path, csv: &str, last_frame: usize) -> anyh
     )
 }
 
-fn write_frame(sim: &mut Simulation, path: &Path, frame: usize) -> anyhow::Result<()> {
-    let density = sim.current_density();
+/// Writes frame `frame` and returns its figures for `frames.csv`. The frame carries ω (micropolar) and
+/// |∇×v| (either turbulence model); without a model it is the plain frame.
+fn write_frame(
+    sim: &mut Simulation,
+    path: &Path,
+    frame: usize,
+) -> anyhow::Result<stats::FrameFigures> {
+    let (density, curl) = sim.current_density_and_vorticity();
+    let mass = sim.particle_mass();
+    let figures = stats::FrameFigures {
+        frame,
+        time: sim.time,
+        energy: sim.energies(),
+        enstrophy: diagnostics::enstrophy(&curl, mass),
+        mean_vorticity: diagnostics::mean_vorticity(&curl),
+    };
+    let kind = sim.config.turbulence.kind;
     let f = &sim.fluid;
+    let omega = f.in_scene_order(&f.omega);
+    let vorticity: Vec<f32> = f.in_scene_order(&curl).iter().map(|c| c.length()).collect();
+    let extras = ply::FrameExtras {
+        omega: (kind == TurbulenceKind::Micropolar).then_some(&omega[..]),
+        vorticity: (kind != TurbulenceKind::None).then_some(&vorticity[..]),
+    };
     let comment = format!(
         "hysph {} frame {frame} t={:.9} solver={}",
         env!("CARGO_PKG_VERSION"),
         sim.time,
         sim.solver_name()
     );
+    let comment = match kind {
+        TurbulenceKind::None => comment,
+        k => format!("{comment} turbulence={}", k.name()),
+    };
     ply::write_particles(
         path,
         &f.in_scene_order(&f.x),
         &f.in_scene_order(&f.v),
         &f.in_scene_order(&density),
+        extras,
         &comment,
     )
-    .with_context(|| format!("cannot write {}", path.display()))
+    .with_context(|| format!("cannot write {}", path.display()))?;
+    Ok(figures)
 }

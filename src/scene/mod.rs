@@ -7,7 +7,9 @@ pub mod schema;
 use crate::sph::pressure::Tolerances;
 use crate::sph::SimConfig;
 use glam::Vec3A;
-pub use schema::{BoxSpec, ExportSettings, FluidBlock, Scene, SimulationSettings, VdbCompression};
+pub use schema::{
+    BoxSpec, ExportSettings, FluidBlock, HemisphereSpec, Scene, SimulationSettings, VdbCompression,
+};
 use std::fmt;
 use std::path::{Path, PathBuf};
 
@@ -354,6 +356,31 @@ fn validate(s: &Scene, name: &str) -> Vec<(String, String)> {
         "must be a finite number ≥ 0 (m²/s)",
     );
     check(
+        sim.xsph.is_finite() && (0.0..=1.0).contains(&sim.xsph),
+        "simulation.xsph".into(),
+        "must be in [0, 1] (XSPH smoothing coefficient; 0 = off)",
+    );
+    check(
+        sim.transfer_coefficient.is_finite() && sim.transfer_coefficient >= -sim.viscosity,
+        "simulation.transfer_coefficient".into(),
+        "must be a finite number ≥ −viscosity (micropolar ν_t; the paper uses 0.5)",
+    );
+    check(
+        pos(sim.microinertia),
+        "simulation.microinertia".into(),
+        "must be a finite number > 0 (micropolar Θ; the paper uses 2)",
+    );
+    check(
+        sim.rotational_viscosity.is_finite() && sim.rotational_viscosity >= 0.0,
+        "simulation.rotational_viscosity".into(),
+        "must be a finite number ≥ 0 (micropolar ζ)",
+    );
+    check(
+        sim.confinement.is_finite() && sim.confinement >= 0.0,
+        "simulation.confinement".into(),
+        "must be a finite number ≥ 0 (vorticity confinement ε, m/s; the paper uses 0.5)",
+    );
+    check(
         pos(sim.end_time),
         "simulation.end_time".into(),
         "must be a finite number > 0 (seconds)",
@@ -477,6 +504,23 @@ fn validate(s: &Scene, name: &str) -> Vec<(String, String)> {
             "the obstacle must lie inside the container",
         );
     }
+    for (i, h) in s.hemisphere.iter().enumerate() {
+        check(
+            pos(h.radius),
+            format!("hemisphere[{i}].radius"),
+            "must be a finite number > 0 (metres)",
+        );
+        check(
+            finite(&h.center)
+                && h.radius.is_finite()
+                && inside(
+                    &[h.center[0] - h.radius, h.center[1], h.center[2] - h.radius],
+                    &[h.center[0] + h.radius, h.center[1] + h.radius, h.center[2] + h.radius],
+                ),
+            format!("hemisphere[{i}].center"),
+            "the hemisphere (base centre, dome up to center + radius) must lie inside the container",
+        );
+    }
     if pos(sim.particle_radius) && box_ok(c) {
         let cells: f64 = (0..3)
             .map(|a| {
@@ -516,6 +560,16 @@ impl LoadedScene {
             rest_density: s.rest_density as f32,
             gravity: v(s.gravity),
             viscosity: s.viscosity as f32,
+            xsph: s.xsph as f32,
+            turbulence: crate::sph::forces::Turbulence {
+                kind: s.turbulence,
+                micropolar: crate::sph::forces::micropolar::Parameters {
+                    transfer: s.transfer_coefficient as f32,
+                    microinertia: s.microinertia as f32,
+                    rotational_viscosity: s.rotational_viscosity as f32,
+                },
+                confinement: s.confinement as f32,
+            },
             cfl: s.cfl as f32,
             dt_min: s.dt_min as f32,
             dt_max: s.dt_max as f32,

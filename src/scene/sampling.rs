@@ -1,7 +1,7 @@
 //! Particle sampling of the scene's boxes: fluid blocks on a cubic lattice of spacing 2r, boundary boxes
-//! (container, obstacles) on their six faces at the same spacing.
+//! (container, obstacles) on their six faces at the same spacing, hemispheres on concentric shells.
 
-use super::{BoxSpec, Scene};
+use super::{BoxSpec, HemisphereSpec, Scene};
 use glam::Vec3A;
 
 /// Particles along a side of length `len` at spacing `d`: round(len/d) − 1, so a block touching a wall keeps
@@ -47,7 +47,12 @@ pub fn fluid_particles(scene: &Scene) -> (Vec<Vec3A>, Vec<Vec3A>) {
     let (mut x, mut v) = (Vec::new(), Vec::new());
     for block in &scene.fluid {
         for p in lattice(block.min, block.max, d) {
-            if scene.obstacle.iter().any(|o| inside(o, p, 0.999 * d)) {
+            if scene.obstacle.iter().any(|o| inside(o, p, 0.999 * d))
+                || scene
+                    .hemisphere
+                    .iter()
+                    .any(|h| in_hemisphere(h, p, 0.999 * d))
+            {
                 continue;
             }
             x.push(vec3(p));
@@ -99,6 +104,46 @@ pub fn box_shell(b: &BoxSpec, d: f64, layers: i64, outward: bool) -> (Vec<Vec3A>
     (out, (step[0] * step[1] * step[2]) as f32)
 }
 
+/// Whether `p` lies inside the hemisphere `h` grown by `margin` (a half ball above its base plane, the
+/// base plane itself moved down by `margin`).
+fn in_hemisphere(h: &HemisphereSpec, p: [f64; 3], margin: f64) -> bool {
+    let r2: f64 = (0..3).map(|a| (p[a] - h.center[a]).powi(2)).sum();
+    p[1] > h.center[1] - margin && r2 < (h.radius + margin).powi(2)
+}
+
+/// A hemisphere's boundary particles: `layers` concentric half shells at radii R, R − d, … (inside the
+/// solid), each covered by rings of constant polar angle at spacing ≈ d along both angles, plus the pole.
+/// The flat base stands on the floor, whose particles close it. Returns the points and the cell volume d³
+/// each stands for.
+pub fn hemisphere_shell(h: &HemisphereSpec, d: f64, layers: i64) -> (Vec<Vec3A>, f32) {
+    let mut out = Vec::new();
+    for k in 0..layers {
+        let r = h.radius - k as f64 * d;
+        if r < 0.5 * d {
+            out.push(vec3(h.center));
+            break;
+        }
+        // Polar angle θ from the pole (0) to the equator (π/2), rings ≈ d apart along the arc.
+        let rings = ((0.5 * std::f64::consts::PI * r / d).round() as i64).max(1);
+        out.push(vec3([h.center[0], h.center[1] + r, h.center[2]]));
+        for q in 1..=rings {
+            let theta = 0.5 * std::f64::consts::PI * q as f64 / rings as f64;
+            let ring_r = r * theta.sin();
+            let count = ((2.0 * std::f64::consts::PI * ring_r / d).round() as i64).max(1);
+            for m in 0..count {
+                let phi =
+                    2.0 * std::f64::consts::PI * (m as f64 + 0.5 * (q % 2) as f64) / count as f64;
+                out.push(vec3([
+                    h.center[0] + ring_r * phi.cos(),
+                    h.center[1] + r * theta.cos(),
+                    h.center[2] + ring_r * phi.sin(),
+                ]));
+            }
+        }
+    }
+    (out, (d * d * d) as f32)
+}
+
 /// Boundary layers: enough lattice layers to fill a kernel support behind a wall, ⌈h / 2r⌉.
 pub fn boundary_layers(scene: &Scene) -> i64 {
     (scene.simulation.support_factor / 2.0).ceil() as i64
@@ -115,6 +160,11 @@ pub fn boundary_particles(scene: &Scene) -> (Vec<Vec3A>, Vec<f32>) {
         volume.extend(std::iter::repeat_n(cell, ox.len()));
         x.extend(ox);
     }
+    for h in &scene.hemisphere {
+        let (hx, cell) = hemisphere_shell(h, d, layers);
+        volume.extend(std::iter::repeat_n(cell, hx.len()));
+        x.extend(hx);
+    }
     (x, volume)
 }
 
@@ -130,6 +180,32 @@ mod tests {
             assert_eq!(pts.len(), n as usize * n as usize * n as usize);
             assert!((pts[0][0] - (-1.95 + 2.0 * r)).abs() < 1e-9);
         }
+    }
+
+    #[test]
+    fn hemisphere_shells_cover_the_dome_at_the_spacing() {
+        let h = HemisphereSpec {
+            center: [0.0, 0.0, 0.0],
+            radius: 0.5,
+        };
+        let d = 0.05;
+        let (pts, cell) = hemisphere_shell(&h, d, 2);
+        assert!((cell - 1.25e-4).abs() < 1e-9);
+        // Points lie on the two shells, above the base.
+        for p in &pts {
+            let r = p.length() as f64;
+            assert!((r - 0.5).abs() < 1e-5 || (r - 0.45).abs() < 1e-5, "{p}");
+            assert!(p.y >= -1e-6);
+        }
+        // About one point per d² of each half shell's area 2πR².
+        let area = 2.0 * std::f64::consts::PI * (0.5f64.powi(2) + 0.45f64.powi(2));
+        let expected = area / (d * d);
+        let ratio = pts.len() as f64 / expected;
+        assert!(
+            (0.85..1.15).contains(&ratio),
+            "{} points, {expected:.0} expected",
+            pts.len()
+        );
     }
 
     #[test]

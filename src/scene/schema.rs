@@ -20,6 +20,9 @@ pub struct Scene {
     /// Static boxes inside the container (baffles, obstacles), sampled with boundary particles.
     #[serde(default)]
     pub obstacle: Vec<BoxSpec>,
+    /// Static hemispheres standing on their flat side (dome up), sampled with boundary particles.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub hemisphere: Vec<HemisphereSpec>,
     /// Surface reconstruction (the `surface` stage).
     #[serde(default)]
     pub surface: crate::surface::Parameters,
@@ -50,6 +53,18 @@ pub struct SimulationSettings {
     pub gravity: [f64; 3],
     /// Kinematic viscosity ν (explicit Laplacian form), m²/s; 0 = inviscid sea water, as in the paper.
     pub viscosity: f64,
+    /// XSPH velocity smoothing coefficient c (dimensionless; 0 = off).
+    pub xsph: f64,
+    /// Turbulence model: "none", "vorticity_confinement" or "micropolar".
+    pub turbulence: crate::sph::forces::TurbulenceKind,
+    /// Micropolar ν_t, kinematic transfer coefficient (Eqs. 25–28).
+    pub transfer_coefficient: f64,
+    /// Micropolar Θ, isotropic microinertia.
+    pub microinertia: f64,
+    /// Micropolar ζ, kinematic rotational viscosity.
+    pub rotational_viscosity: f64,
+    /// Vorticity confinement ε, m/s.
+    pub confinement: f64,
     /// Simulated seconds.
     pub end_time: f64,
     /// Frames per second of the output.
@@ -86,6 +101,12 @@ impl Default for SimulationSettings {
             rest_density: 1000.0,
             gravity: [0.0, -9.81, 0.0],
             viscosity: 0.0,
+            xsph: 0.0,
+            turbulence: crate::sph::forces::TurbulenceKind::None,
+            transfer_coefficient: 0.5,
+            microinertia: 2.0,
+            rotational_viscosity: 0.0,
+            confinement: 0.5,
             end_time: 2.0,
             fps: 30.0,
             checkpoint_every: 10,
@@ -112,6 +133,14 @@ impl Default for SimulationSettings {
 pub struct BoxSpec {
     pub min: [f64; 3],
     pub max: [f64; 3],
+}
+
+/// A solid hemisphere of `radius` (m) whose flat base is centred at `center` and whose dome points up (+y).
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct HemisphereSpec {
+    pub center: [f64; 3],
+    pub radius: f64,
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]

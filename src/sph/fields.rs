@@ -253,6 +253,92 @@ impl<'a> Pairs<'a> {
         );
     }
 
+    /// The difference curls (Eq. 29) of two vector fields `a` and `b` in one pass:
+    /// (∇×A)_i = (ρ_0/ρ_i) [Σ_j V_j (A_i − A_j) × ∇W_ij + Σ_b V_b A_i × ∇W_ib], i.e. Eq. 29's
+    /// (1/ρ_i) Σ_j m_j (A_i − A_j) × ∇W_ij with boundary particles as neighbours whose A is zero (static
+    /// walls: v_b = 0 and ω_b = 0, as Bender et al. 2019 treat Akinci boundaries). `density` is ρ_i.
+    pub fn difference_curls(
+        &self,
+        at: At,
+        density: &[f32],
+        a: &[Vec3A],
+        b: &[Vec3A],
+        out: &mut [CurlPair],
+    ) {
+        let vb = &self.boundary.volume;
+        let rho0 = self.rest_density;
+        self.gradient_sum(
+            at,
+            out,
+            |i, j, _, g| CurlPair((a[i] - a[j]).cross(g), (b[i] - b[j]).cross(g)),
+            |i, bd, _, g| {
+                let g = vb[bd] * g;
+                CurlPair(a[i].cross(g), b[i].cross(g))
+            },
+            |i, s, sb| {
+                let f = rho0 / density[i];
+                CurlPair(
+                    f * (self.volume * s.0 + sb.0),
+                    f * (self.volume * s.1 + sb.1),
+                )
+            },
+        );
+    }
+
+    /// The difference curl (Eq. 29) of one field, as [`Self::difference_curls`] computes its first field,
+    /// bit for bit. `scratch` is reused.
+    pub fn difference_curl(
+        &self,
+        at: At,
+        density: &[f32],
+        a: &[Vec3A],
+        scratch: &mut Vec<CurlPair>,
+        out: &mut [Vec3A],
+    ) {
+        scratch.resize(a.len(), CurlPair::default());
+        let vb = &self.boundary.volume;
+        let rho0 = self.rest_density;
+        self.gradient_sum(
+            at,
+            scratch,
+            |i, j, _, g| CurlPair((a[i] - a[j]).cross(g), Vec3A::ZERO),
+            |i, bd, _, g| CurlPair(a[i].cross(vb[bd] * g), Vec3A::ZERO),
+            |i, s, sb| {
+                CurlPair(
+                    (rho0 / density[i]) * (self.volume * s.0 + sb.0),
+                    Vec3A::ZERO,
+                )
+            },
+        );
+        for (o, c) in out.iter_mut().zip(scratch.iter()) {
+            *o = c.0;
+        }
+    }
+
+    /// ∇s_i = Σ_j V_j (s_j − s_i) ∇W_ij over fluid neighbours only (the difference gradient; boundary
+    /// particles carry no s). Vorticity confinement's η = ∇|ω| (Macklin and Müller 2013).
+    pub fn difference_gradient(&self, at: At, s: &[f32], out: &mut [Vec3A]) {
+        self.gradient_sum(
+            at,
+            out,
+            |i, j, _, g| (s[j] - s[i]) * g,
+            |_, _, _, _| Vec3A::ZERO,
+            |_, acc, _| self.volume * acc,
+        );
+    }
+
+    /// Σ_j V_j (u_j − u_i) W_ij over fluid neighbours: the XSPH velocity smoothing sum (Schechter and
+    /// Bridson 2012's form, boundary particles left out).
+    pub fn xsph_sum(&self, at: At, u: &[Vec3A], out: &mut [Vec3A]) {
+        self.gradient_sum(
+            at,
+            out,
+            |i, j, x, _| self.kernel.w(x.length()) * (u[j] - u[i]),
+            |_, _, _, _| Vec3A::ZERO,
+            |_, acc, _| self.volume * acc,
+        );
+    }
+
     /// ∇W for x_ij from a cached factor, or computed.
     #[inline(always)]
     fn grad(&self, factor: Option<f32>, xij: Vec3A) -> Vec3A {
@@ -274,6 +360,18 @@ impl<'a> Pairs<'a> {
             |_, b, _, g| vb[b] * g,
             |i, acc, accb| self.volume * acc + s[i] * accb,
         );
+    }
+}
+
+/// Two curls of one pass ([`Pairs::difference_curls`]): (∇×A, ∇×B).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct CurlPair(pub Vec3A, pub Vec3A);
+
+impl std::ops::Add for CurlPair {
+    type Output = CurlPair;
+    #[inline(always)]
+    fn add(self, o: CurlPair) -> CurlPair {
+        CurlPair(self.0 + o.0, self.1 + o.1)
     }
 }
 

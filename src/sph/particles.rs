@@ -19,6 +19,8 @@ pub struct Fluid {
     /// Warm start of the divergence-free solve: last step's summed κ_i^v Δt².
     pub kappa_v: Vec<f32>,
     pub id: Vec<u32>,
+    /// ω_i, the micro-rotation of the micropolar model (Section 3.1), 1/s; zero without it.
+    pub omega: Vec<Vec3A>,
 }
 
 impl Fluid {
@@ -34,6 +36,7 @@ impl Fluid {
             kappa: vec![0.0; n],
             kappa_v: vec![0.0; n],
             id: (0..n as u32).collect(),
+            omega: vec![Vec3A::ZERO; n],
         }
     }
 
@@ -57,6 +60,7 @@ impl Fluid {
         apply(&mut self.kappa, perm);
         apply(&mut self.kappa_v, perm);
         apply(&mut self.id, perm);
+        apply(&mut self.omega, perm);
     }
 
     /// `values` (in slot order) rearranged into scene order, via `id`.

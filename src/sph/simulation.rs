@@ -4,7 +4,7 @@
 
 use super::boundary;
 use super::fields::{At, GradientCache, Pairs};
-use super::forces;
+use super::forces::{self, TurbulenceKind};
 use super::kernel::{CubicSpline, KernelTable};
 use super::neighbours::{z_order, Csr, UniformGrid};
 use super::particles::{Boundary, Fluid};
@@ -13,6 +13,7 @@ use super::pressure::{
     PressureSolver, SolverKind, Tolerances,
 };
 use super::reduce;
+use super::{diagnostics, forces::Turbulence};
 use glam::Vec3A;
 use std::time::Instant;
 
@@ -27,6 +28,10 @@ pub struct SimConfig {
     pub gravity: Vec3A,
     /// Kinematic viscosity ν of the explicit Laplacian viscosity, m²/s (0: off).
     pub viscosity: f32,
+    /// XSPH smoothing coefficient c (0: off).
+    pub xsph: f32,
+    /// The turbulence model and its parameters.
+    pub turbulence: Turbulence,
     /// λ_cfl in Δt = λ_cfl · 2r / v_max.
     pub cfl: f32,
     pub dt_min: f32,
@@ -59,6 +64,8 @@ pub struct StepStats {
     pub ms_divergence: f64,
     pub ms_forces: f64,
     pub ms_pressure: f64,
+    /// Energies and mean |ω| at the end of the step.
+    pub energy: diagnostics::Energies,
 }
 
 /// A run that blew up: which step, when and which particle (its index in the scene).
@@ -125,6 +132,8 @@ pub struct SimState {
     pub kappa: Vec<f32>,
     pub kappa_v: Vec<f32>,
     pub id: Vec<u32>,
+    /// ω_i of the micropolar model (zero without it).
+    pub omega: Vec<Vec3A>,
 }
 
 pub struct Simulation {
@@ -141,6 +150,10 @@ pub struct Simulation {
     rate: Vec<f32>,
     acc: Vec<Vec3A>,
     scratch: Vec<Vec3A>,
+    /// Dω_i/Dt of the micropolar model.
+    angular: Vec<Vec3A>,
+    micropolar: forces::micropolar::Scratch,
+    confinement: forces::vorticity_confinement::Scratch,
 }
 
 impl Simulation {
@@ -198,6 +211,9 @@ impl Simulation {
             rate: Vec::new(),
             acc: vec![Vec3A::ZERO; n],
             scratch: Vec::new(),
+            angular: Vec::new(),
+            micropolar: Default::default(),
+            confinement: Default::default(),
             config,
         }
     }
@@ -214,6 +230,7 @@ impl Simulation {
             kappa: f.kappa.clone(),
             kappa_v: f.kappa_v.clone(),
             id: f.id.clone(),
+            omega: f.omega.clone(),
         }
     }
 
@@ -234,6 +251,7 @@ impl Simulation {
         f.kappa = state.kappa;
         f.kappa_v = state.kappa_v;
         f.id = state.id;
+        f.omega = state.omega;
     }
 
     /// Mass of one fluid particle, kg.
@@ -263,6 +281,32 @@ impl Simulation {
         let mut density = vec![0.0; self.fluid.len()];
         self.space.pairs(None).density(&self.fluid.x, &mut density);
         density
+    }
+
+    /// ρ_i and the vorticity ∇×v (difference curl, Eq. 29) at the current positions (slot order), for a
+    /// frame and its diagnostics.
+    pub fn current_density_and_vorticity(&mut self) -> (Vec<f32>, Vec<Vec3A>) {
+        let density = self.current_density();
+        let mut curl = vec![Vec3A::ZERO; self.fluid.len()];
+        let mut scratch = Vec::new();
+        self.space.pairs(None).difference_curl(
+            At::Fresh(&self.fluid.x),
+            &density,
+            &self.fluid.v,
+            &mut scratch,
+            &mut curl,
+        );
+        (density, curl)
+    }
+
+    /// Linear, rotational and potential energy and mean |ω| now.
+    pub fn energies(&self) -> diagnostics::Energies {
+        diagnostics::Energies::of(
+            &self.fluid,
+            self.particle_mass(),
+            self.config.turbulence.micropolar.microinertia,
+            self.config.gravity,
+        )
     }
 
     /// Advances by one time step of at most `max_dt` seconds (the caller's distance to the next frame).
@@ -315,15 +359,48 @@ impl Simulation {
         }
         let t3 = Instant::now();
 
+        let at = At::Cached(&fluid.x);
+        forces::xsph::apply(
+            &pairs,
+            at,
+            &mut fluid.v,
+            self.config.xsph,
+            &mut self.scratch,
+        );
         forces::gravity(self.config.gravity, &mut self.acc);
         forces::viscosity::add(
             &pairs,
-            At::Cached(&fluid.x),
+            at,
             &fluid.v,
             self.config.viscosity,
             &mut self.scratch,
             &mut self.acc,
         );
+        let turbulence = self.config.turbulence;
+        match turbulence.kind {
+            TurbulenceKind::None => {}
+            TurbulenceKind::VorticityConfinement => forces::vorticity_confinement::add(
+                &pairs,
+                at,
+                &fluid.density,
+                &fluid.v,
+                turbulence.confinement,
+                &mut self.confinement,
+                &mut self.acc,
+            ),
+            TurbulenceKind::Micropolar => forces::micropolar::add(
+                &pairs,
+                at,
+                &fluid.density,
+                &fluid.v,
+                &fluid.omega,
+                self.config.viscosity,
+                &turbulence.micropolar,
+                &mut self.micropolar,
+                &mut self.acc,
+                &mut self.angular,
+            ),
+        }
         let dt = time_step(
             &self.config,
             &*self.solver,
@@ -334,6 +411,12 @@ impl Simulation {
         );
         for (v, a) in fluid.v.iter_mut().zip(&self.acc) {
             *v += dt * *a;
+        }
+        if turbulence.kind == TurbulenceKind::Micropolar {
+            // Algorithm 2, last line: ω(t + Δt) = ω(t) + Δt τ / (m Θ).
+            for (w, dw) in fluid.omega.iter_mut().zip(&self.angular) {
+                *w += dt * *dw;
+            }
         }
         let t4 = Instant::now();
 
@@ -355,6 +438,7 @@ impl Simulation {
         st.ms_divergence = ms(t2, t3);
         st.ms_forces = ms(t3, t4);
         st.ms_pressure = ms(t4, t5);
+        st.energy = self.energies();
         self.check()?;
         Ok(st)
     }
