@@ -564,6 +564,7 @@ impl LoadedScene {
             turbulence: crate::sph::forces::Turbulence {
                 kind: s.turbulence,
                 micropolar: crate::sph::forces::micropolar::Parameters {
+                    form: s.micropolar_form,
                     transfer: s.transfer_coefficient as f32,
                     microinertia: s.microinertia as f32,
                     rotational_viscosity: s.rotational_viscosity as f32,

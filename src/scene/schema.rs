@@ -57,6 +57,9 @@ pub struct SimulationSettings {
     pub xsph: f64,
     /// Turbulence model: "none", "vorticity_confinement" or "micropolar".
     pub turbulence: crate::sph::forces::TurbulenceKind,
+    /// Micropolar discretisation: "paper" (Eq. 29 for both curls, as written) or "conservative"
+    /// (momentum-conserving pair form).
+    pub micropolar_form: crate::sph::forces::micropolar::Form,
     /// Micropolar ν_t, kinematic transfer coefficient (Eqs. 25–28).
     pub transfer_coefficient: f64,
     /// Micropolar Θ, isotropic microinertia.
@@ -103,6 +106,7 @@ impl Default for SimulationSettings {
             viscosity: 0.0,
             xsph: 0.0,
             turbulence: crate::sph::forces::TurbulenceKind::None,
+            micropolar_form: crate::sph::forces::micropolar::Form::Paper,
             transfer_coefficient: 0.5,
             microinertia: 2.0,
             rotational_viscosity: 0.0,

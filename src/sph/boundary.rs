@@ -33,6 +33,25 @@ pub fn lattice_volume(kernel: &CubicSpline, spacing: f32) -> f32 {
     (1.0 / lattice_sum(kernel, spacing, -reach..=reach)) as f32
 }
 
+/// The first moment m_0 = −⅓ V Σ_lattice F(r) r² of ∇W = F(r) x over the rest lattice of spacing `spacing`
+/// with particle volume `volume`: 1 for the continuous kernel, about 1.02 for the cubic spline on the
+/// lattice at h = 4r. Dividing a difference curl by it makes the curl of a linear field exact inside a fluid
+/// at rest (the curl's lattice calibration, as V is the density's).
+pub fn lattice_first_moment(kernel: &CubicSpline, spacing: f32, volume: f32) -> f32 {
+    let reach = (kernel.support() / spacing).ceil() as i32 + 1;
+    let mut sum = 0.0f64;
+    for i in -reach..=reach {
+        for j in -reach..=reach {
+            for k in -reach..=reach {
+                let p = Vec3A::new(i as f32, j as f32, k as f32) * spacing;
+                let r = p.length();
+                sum += (kernel.grad_factor(r) * r * r) as f64;
+            }
+        }
+    }
+    (-sum * volume as f64 / 3.0) as f32
+}
+
 /// V_b for boundary particles standing for lattice cells of the given volumes (m³), with fluid volume `v`
 /// at lattice spacing `spacing`.
 pub fn volumes(v: f32, spacing: f32, cell: &[f32]) -> Vec<f32> {

@@ -256,10 +256,12 @@ impl<'a> Pairs<'a> {
     /// The difference curls (Eq. 29) of two vector fields `a` and `b` in one pass:
     /// (∇×A)_i = (ρ_0/ρ_i) [Σ_j V_j (A_i − A_j) × ∇W_ij + Σ_b V_b A_i × ∇W_ib], i.e. Eq. 29's
     /// (1/ρ_i) Σ_j m_j (A_i − A_j) × ∇W_ij with boundary particles as neighbours whose A is zero (static
-    /// walls: v_b = 0 and ω_b = 0, as Bender et al. 2019 treat Akinci boundaries). `density` is ρ_i.
+    /// walls: v_b = 0 and ω_b = 0, as Bender et al. 2019 treat Akinci boundaries). `density` is ρ_i;
+    /// `scale` multiplies the result (1/m_0 of [`crate::sph::boundary::lattice_first_moment`]).
     pub fn difference_curls(
         &self,
         at: At,
+        scale: f32,
         density: &[f32],
         a: &[Vec3A],
         b: &[Vec3A],
@@ -276,7 +278,7 @@ impl<'a> Pairs<'a> {
                 CurlPair(a[i].cross(g), b[i].cross(g))
             },
             |i, s, sb| {
-                let f = rho0 / density[i];
+                let f = scale * rho0 / density[i];
                 CurlPair(
                     f * (self.volume * s.0 + sb.0),
                     f * (self.volume * s.1 + sb.1),
@@ -290,6 +292,7 @@ impl<'a> Pairs<'a> {
     pub fn difference_curl(
         &self,
         at: At,
+        scale: f32,
         density: &[f32],
         a: &[Vec3A],
         scratch: &mut Vec<CurlPair>,
@@ -304,15 +307,59 @@ impl<'a> Pairs<'a> {
             |i, j, _, g| CurlPair((a[i] - a[j]).cross(g), Vec3A::ZERO),
             |i, bd, _, g| CurlPair(a[i].cross(vb[bd] * g), Vec3A::ZERO),
             |i, s, sb| {
-                CurlPair(
-                    (rho0 / density[i]) * (self.volume * s.0 + sb.0),
-                    Vec3A::ZERO,
-                )
+                let f = scale * rho0 / density[i];
+                CurlPair(f * (self.volume * s.0 + sb.0), Vec3A::ZERO)
             },
         );
         for (o, c) in out.iter_mut().zip(scratch.iter()) {
             *o = c.0;
         }
+    }
+
+    /// The pair sums of the conservative micropolar form (docs/turbulence.md), for velocities `v` and
+    /// angular velocities `w`, with g = ∇W_ij = F x_ij, P⊥ = I − x̂x̂ᵀ and boundary particles as neighbours
+    /// of zero v and ω:
+    /// - `.0`, linear: Σ_j V_j [2F P⊥(v_i − v_j) − (ω_i + ω_j) × g] (a tangential friction and the
+    ///   symmetric curl of ω);
+    /// - `.1`, angular: Σ_j V_j [(v_i − v_j) × g + F (|x|² ω_i − x (x·ω_i))] (Eq. 29's difference curl of v
+    ///   and the pair form of −2ω).
+    ///
+    /// For each fluid pair the forces are equal and opposite and their moment x_ij × f_ij cancels the two
+    /// torques, so linear and angular momentum (Σ m x × v + Σ m Θ ω) are conserved exactly, and the pair's
+    /// energy change is ≤ 0. Both sums are multiplied by `scale`.
+    pub fn micropolar_pair_sums(
+        &self,
+        at: At,
+        scale: f32,
+        v: &[Vec3A],
+        w: &[Vec3A],
+        out: &mut [CurlPair],
+    ) {
+        let vb = &self.boundary.volume;
+        let pair = |vij: Vec3A, wi: Vec3A, wsum: Vec3A, x: Vec3A, g: Vec3A| {
+            let r2 = x.length_squared();
+            let f = if r2 > 0.0 { g.dot(x) / r2 } else { 0.0 };
+            let tangential = vij - (vij.dot(x) / r2.max(f32::MIN_POSITIVE)) * x;
+            CurlPair(
+                (2.0 * f) * tangential - wsum.cross(g),
+                vij.cross(g) + f * (r2 * wi - wi.dot(x) * x),
+            )
+        };
+        self.gradient_sum(
+            at,
+            out,
+            |i, j, x, g| pair(v[i] - v[j], w[i], w[i] + w[j], x, g),
+            |i, b, x, g| {
+                let c = pair(v[i], w[i], w[i], x, g);
+                CurlPair(vb[b] * c.0, vb[b] * c.1)
+            },
+            |_, s, sb| {
+                CurlPair(
+                    scale * (self.volume * s.0 + sb.0),
+                    scale * (self.volume * s.1 + sb.1),
+                )
+            },
+        );
     }
 
     /// ∇s_i = Σ_j V_j (s_j − s_i) ∇W_ij over fluid neighbours only (the difference gradient; boundary

@@ -86,6 +86,8 @@ pub struct Space {
     /// Fluid particle volume V = m / ρ_0.
     pub volume: f32,
     pub rest_density: f32,
+    /// 1/m_0, the difference curl's lattice calibration ([`boundary::lattice_first_moment`]).
+    pub curl_scale: f32,
     pub boundary: Boundary,
     grid: UniformGrid,
     boundary_grid: UniformGrid,
@@ -191,6 +193,7 @@ impl Simulation {
                 table: KernelTable::new(&kernel),
                 kernel,
                 volume,
+                curl_scale: 1.0 / boundary::lattice_first_moment(&kernel, spacing, volume),
                 rest_density: config.rest_density,
                 boundary: Boundary {
                     x: boundary_x,
@@ -291,6 +294,7 @@ impl Simulation {
         let mut scratch = Vec::new();
         self.space.pairs(None).difference_curl(
             At::Fresh(&self.fluid.x),
+            self.space.curl_scale,
             &density,
             &self.fluid.v,
             &mut scratch,
@@ -382,6 +386,7 @@ impl Simulation {
             TurbulenceKind::VorticityConfinement => forces::vorticity_confinement::add(
                 &pairs,
                 at,
+                self.space.curl_scale,
                 &fluid.density,
                 &fluid.v,
                 turbulence.confinement,
@@ -391,6 +396,7 @@ impl Simulation {
             TurbulenceKind::Micropolar => forces::micropolar::add(
                 &pairs,
                 at,
+                self.space.curl_scale,
                 &fluid.density,
                 &fluid.v,
                 &fluid.omega,
@@ -474,7 +480,8 @@ impl Simulation {
     }
 }
 
-/// Δt = λ_cfl · 2r / v_max (v_max of v + Δt_prev a), within [dt_min, dt_max] and the solver's bound, and
+/// Δt = λ_cfl · 2r / v_max (v_max of v + Δt_prev a), within [dt_min, dt_max], the solver's bound and the
+/// conservative micropolar form's viscous bound, and
 /// never past `max_dt`; a remainder below two steps is split evenly so frames land exactly.
 fn time_step(
     c: &SimConfig,
@@ -492,6 +499,9 @@ fn time_step(
     };
     dt = dt.clamp(c.dt_min, c.dt_max);
     if let Some(limit) = solver.max_time_step() {
+        dt = dt.min(limit);
+    }
+    if let Some(limit) = forces::micropolar::max_time_step(&c.turbulence, c.viscosity, c.support) {
         dt = dt.min(limit);
     }
     let dt = dt as f64;

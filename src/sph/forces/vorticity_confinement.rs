@@ -22,6 +22,7 @@ pub struct Scratch {
 pub fn add(
     pairs: &Pairs,
     at: At,
+    curl_scale: f32,
     density: &[f32],
     v: &[Vec3A],
     epsilon: f32,
@@ -33,7 +34,7 @@ pub fn add(
     }
     let n = v.len();
     s.vorticity.resize(n, Vec3A::ZERO);
-    pairs.difference_curl(at, density, v, &mut s.curls, &mut s.vorticity);
+    pairs.difference_curl(at, curl_scale, density, v, &mut s.curls, &mut s.vorticity);
     s.magnitude.clear();
     s.magnitude.extend(s.vorticity.iter().map(|w| w.length()));
     s.eta.resize(n, Vec3A::ZERO);

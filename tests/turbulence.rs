@@ -1,0 +1,247 @@
+//! The turbulence models (issue 4): the difference curl, the micropolar model's neutrality at ν_t = 0, and
+//! its energy, enstrophy and angular-momentum behaviour in a closed box without gravity.
+
+mod common;
+use glam::Vec3A;
+use hysph::sph::{diagnostics, Simulation};
+
+/// A fluid block without gravity, far from the walls.
+const BLOCK: &str = r#"
+[simulation]
+particle_radius = 0.02
+gravity = [0.0, 0.0, 0.0]
+end_time = 0.05
+[container]
+min = [-1.0, -1.0, -1.0]
+max = [1.0, 1.0, 1.0]
+[[fluid]]
+min = [-0.3, -0.3, -0.3]
+max = [0.3, 0.3, 0.3]
+"#;
+
+#[test]
+fn difference_curl_of_a_rigid_rotation_is_twice_its_angular_velocity() {
+    let mut sim = common::scene(BLOCK, &[]).build();
+    let omega = Vec3A::new(0.3, -1.2, 0.7);
+    for (v, x) in sim.fluid.v.iter_mut().zip(&sim.fluid.x) {
+        *v = omega.cross(*x);
+    }
+    let (_, curl) = sim.current_density_and_vorticity();
+    let h = sim.config.support;
+    let mut checked = 0;
+    let mut worst = 0.0f32;
+    for (x, c) in sim.fluid.x.iter().zip(&curl) {
+        // Interior: a full kernel support away from the block's faces.
+        if x.abs().max_element() < 0.3 - h - 1e-3 {
+            let err = (*c - 2.0 * omega).length() / (2.0 * omega).length();
+            worst = worst.max(err);
+            checked += 1;
+        }
+    }
+    eprintln!("{checked} interior particles, worst relative error {worst:.2e}");
+    assert!(checked > 500);
+    assert!(worst < 0.02, "worst relative error {worst}");
+}
+
+/// Runs `scene` for `steps` steps and returns the simulation.
+fn steps(toml: &str, sets: &[&str], steps: usize) -> Simulation {
+    let mut sim = common::scene(toml, sets).build();
+    for _ in 0..steps {
+        sim.step(1.0).unwrap();
+    }
+    sim
+}
+
+#[test]
+fn micropolar_with_zero_transfer_is_bitwise_plain_sph() {
+    let scene = std::fs::read_to_string(common::root().join("tests/golden/tiny.toml")).unwrap();
+    let plain = steps(&scene, &[], 40);
+    let zero = steps(
+        &scene,
+        &[
+            "simulation.turbulence=micropolar",
+            "simulation.transfer_coefficient=0",
+        ],
+        40,
+    );
+    assert!(plain.time > 0.0);
+    let bits = |v: &[Vec3A]| -> Vec<[u32; 3]> {
+        v.iter().map(|p| p.to_array().map(f32::to_bits)).collect()
+    };
+    assert_eq!(bits(&plain.fluid.x), bits(&zero.fluid.x));
+    assert_eq!(bits(&plain.fluid.v), bits(&zero.fluid.v));
+    assert_eq!(plain.time.to_bits(), zero.time.to_bits());
+    assert!(zero.fluid.omega.iter().all(|w| *w == Vec3A::ZERO));
+    // With the default ν_t the same run differs: the model is switched on by the scene key.
+    let on = steps(&scene, &["simulation.turbulence=micropolar"], 40);
+    assert_ne!(bits(&plain.fluid.v), bits(&on.fluid.v));
+}
+
+/// A closed box full of water without gravity, stirred by a Taylor–Green vortex
+/// v = A (sin kx cos ky cos kz, −cos kx sin ky cos kz, 0), k = π/L (no flow through the walls).
+const BOX: &str = r#"
+[simulation]
+particle_radius = 0.02
+gravity = [0.0, 0.0, 0.0]
+end_time = 2.0
+[container]
+min = [0.0, 0.0, 0.0]
+max = [0.48, 0.48, 0.48]
+[[fluid]]
+min = [0.0, 0.0, 0.0]
+max = [0.48, 0.48, 0.48]
+"#;
+
+struct VortexRun {
+    /// Largest (E(t) − E(0)) / E(0) of kinetic + rotational energy over the run.
+    max_rise: f64,
+    /// E(2 s) / E(0).
+    final_energy: f64,
+    /// Enstrophy Σ m|∇×v|² at the start and after 2 s.
+    enstrophy: (f64, f64),
+}
+
+fn taylor_green(sets: &[&str]) -> VortexRun {
+    let mut sim = common::scene(BOX, sets).build();
+    let (a, k) = (0.5f32, std::f32::consts::PI / 0.48);
+    for (v, x) in sim.fluid.v.iter_mut().zip(&sim.fluid.x) {
+        let (sx, cx) = (k * x.x).sin_cos();
+        let (sy, cy) = (k * x.y).sin_cos();
+        let cz = (k * x.z).cos();
+        *v = a * Vec3A::new(sx * cy * cz, -cx * sy * cz, 0.0);
+    }
+    let energy = |s: &Simulation| {
+        let e = s.energies();
+        e.kinetic + e.rotational
+    };
+    let mass = sim.particle_mass();
+    let e0 = energy(&sim);
+    let w0 = diagnostics::enstrophy(&sim.current_density_and_vorticity().1, mass);
+    let mut max_rise = 0.0f64;
+    let (mut steps, mut iterations) = (0, 0);
+    let t = std::time::Instant::now();
+    while 2.0 - sim.time > 1e-9 {
+        let st = sim.step(2.0 - sim.time).unwrap();
+        steps += 1;
+        iterations += st.pressure.iterations;
+        max_rise = max_rise.max((energy(&sim) - e0) / e0);
+    }
+    eprintln!(
+        "{} particles, {steps} steps, {iterations} density iterations, {:.1} s",
+        sim.fluid.len(),
+        t.elapsed().as_secs_f64()
+    );
+    let w1 = diagnostics::enstrophy(&sim.current_density_and_vorticity().1, mass);
+    let run = VortexRun {
+        max_rise,
+        final_energy: energy(&sim) / e0,
+        enstrophy: (w0, w1),
+    };
+    eprintln!(
+        "{sets:?}: max energy rise {:.3e}, E(2 s)/E(0) = {:.4}, enstrophy {:.4e} → {:.4e}",
+        run.max_rise, run.final_energy, run.enstrophy.0, run.enstrophy.1
+    );
+    run
+}
+
+/// The paper's form (the default) gains energy from the transfer terms: Eqs. 27–28 without a ν_t Δv term
+/// are not dissipative (d/dt ½∫(|v|² + Θ|ω|²) = 2ν_t ∫ ω·(∇×v − ω) + surface terms, positive once ω
+/// approaches ½∇×v), and in this box the energy grew to about 230 times its start in 2 s.
+#[test]
+#[ignore = "physics disagrees: with the paper's Eqs. 27-28 at nu_t = 0.5 the total energy grows (x230 in 2 s here); see docs/turbulence.md"]
+fn micropolar_vortex_box_energy_never_rises() {
+    let micropolar = taylor_green(&["simulation.turbulence=micropolar"]);
+    assert!(
+        micropolar.max_rise <= 0.005,
+        "micropolar ν_t = 0.5: total energy rose {:.3} % above its start",
+        100.0 * micropolar.max_rise
+    );
+}
+
+/// The conservative form can only remove energy, and does (it is a viscosity of ν_t as well).
+#[test]
+fn conservative_micropolar_vortex_box_energy_never_rises() {
+    let c = taylor_green(&[
+        "simulation.turbulence=micropolar",
+        "simulation.micropolar_form=conservative",
+    ]);
+    assert!(
+        c.max_rise <= 0.005,
+        "conservative micropolar: total energy rose {:.3} % above its start",
+        100.0 * c.max_rise
+    );
+}
+
+/// The paper's claim that the model restores vortex energy lost to numerical damping: true of the paper's
+/// form (which also gains energy overall, above), not of the conservative one (which damps, as a viscosity
+/// of ν_t must; measured in docs/turbulence.md).
+#[test]
+fn micropolar_enstrophy_after_2_s_beats_plain_sph() {
+    let plain = taylor_green(&[]);
+    assert!(plain.final_energy < 1.0);
+    let micropolar = taylor_green(&["simulation.turbulence=micropolar"]);
+    assert!(
+        micropolar.enstrophy.1 > plain.enstrophy.1,
+        "enstrophy after 2 s: micropolar {:.4e}, plain {:.4e}",
+        micropolar.enstrophy.1,
+        plain.enstrophy.1
+    );
+}
+
+/// Worst |L(t) − L(0)| / |L(0)| of a spinning block without walls or gravity over 0.05 s.
+fn angular_momentum_drift(sets: &[&str]) -> f64 {
+    let mut sim = common::scene(BLOCK, sets).build();
+    let spin = Vec3A::new(0.0, 2.0, 0.5);
+    for (v, x) in sim.fluid.v.iter_mut().zip(&sim.fluid.x) {
+        *v = spin.cross(*x) + Vec3A::new(0.1 * (7.0 * x.y).sin(), 0.0, 0.1 * (5.0 * x.x).cos());
+    }
+    let (m, theta) = (
+        sim.particle_mass(),
+        sim.config.turbulence.micropolar.microinertia,
+    );
+    let l0 = diagnostics::angular_momentum(&sim.fluid, m, theta);
+    let norm = |l: [f64; 3]| l.iter().map(|c| c * c).sum::<f64>().sqrt();
+    let mut worst = 0.0f64;
+    while 0.05 - sim.time > 1e-9 {
+        sim.step(0.05 - sim.time).unwrap();
+        let l = diagnostics::angular_momentum(&sim.fluid, m, theta);
+        let d = [l[0] - l0[0], l[1] - l0[1], l[2] - l0[2]];
+        worst = worst.max(norm(d) / norm(l0));
+    }
+    eprintln!("{sets:?}: worst |ΔL| / |L0| = {worst:.3e}");
+    assert!(sim
+        .fluid
+        .x
+        .iter()
+        .all(|x| x.abs().max_element() < 1.0 - sim.config.support));
+    worst
+}
+
+/// The conservative form's exchange conserves L exactly: measured with DFSPH, whose pressure impulses are central
+/// at fixed positions. HYSPH's position correction is only first-order angular-momentum conserving when the
+/// flow compresses (Σ Δt v* × Δx ≠ 0), which the model's forcing makes it do: 1.6e-4 over 0.05 s here.
+#[test]
+fn micropolar_conserves_angular_momentum_of_an_isolated_block() {
+    let conservative = [
+        "simulation.turbulence=micropolar",
+        "simulation.micropolar_form=conservative",
+    ];
+    let plain = angular_momentum_drift(&["simulation.solver=dfsph"]);
+    let micropolar =
+        angular_momentum_drift(&[&conservative[..], &["simulation.solver=dfsph"]].concat());
+    let with_hysph = angular_momentum_drift(&conservative);
+    let paper = angular_momentum_drift(&[
+        "simulation.solver=dfsph",
+        "simulation.turbulence=micropolar",
+    ]);
+    eprintln!(
+        "dfsph plain {plain:.3e}, dfsph micropolar {micropolar:.3e}, hysph micropolar {with_hysph:.3e}, \
+         dfsph paper form {paper:.3e}"
+    );
+    assert!(micropolar <= 1e-4, "|ΔL| / |L0| = {micropolar:.3e}");
+    // The paper's form has no counterpart to the ν_t ∇×v torque: L drifts by ~1 over 0.05 s here.
+    assert!(
+        paper > 1e-2,
+        "the paper's form does not conserve L: {paper:.3e}"
+    );
+}
