@@ -19,6 +19,7 @@ pub struct Scratch {
 }
 
 /// Adds ε (N × w) to `acc`; nothing with ε = 0.
+#[allow(clippy::too_many_arguments)]
 pub fn add(
     pairs: &Pairs,
     at: At,
