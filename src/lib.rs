@@ -9,6 +9,7 @@
 //! - [`bench`]: `hysph bench`.
 
 pub mod bench;
+pub mod compare;
 pub mod io;
 pub mod pipeline;
 pub mod preview;

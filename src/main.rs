@@ -119,6 +119,35 @@ enum Command {
         #[command(subcommand)]
         farm: Farm,
     },
+    /// Run a scene with several turbulence models (each into OUT/<scene>-<variant>/) and write the comparison
+    /// (energy, enstrophy and mean |ω| plots, a picture of the same frame per variant, a table) into a report.
+    Compare {
+        #[command(flatten)]
+        scene: SceneArgs,
+        /// Turbulence models to compare, in order.
+        #[arg(
+            long,
+            value_delimiter = ',',
+            default_value = "none,vorticity_confinement,micropolar"
+        )]
+        turbulence: Vec<String>,
+        /// Micropolar ν_t values: one micropolar run each.
+        #[arg(long, value_delimiter = ',', default_value = "0.5")]
+        transfer: Vec<f64>,
+        /// Cache root of the runs.
+        #[arg(long, default_value = "out/compare")]
+        out: PathBuf,
+        /// Markdown report (its section for this scene is replaced); pictures go beside it in a folder of
+        /// the same name.
+        #[arg(long, default_value = "docs/turbulence.md")]
+        report: PathBuf,
+        /// Time of the pictured frame, s (default: the last frame).
+        #[arg(long)]
+        picture_time: Option<f64>,
+        /// Picture width and height, pixels.
+        #[arg(long, value_delimiter = 'x', default_value = "480x270")]
+        picture_size: Vec<u32>,
+    },
     /// Benchmarks, written to docs/benchmarks.md: `solvers` (default) runs a dam break with each solver (each in a
     /// child process); `reconstruct` times our surface reconstruction against the splashsurf CLI on dam-break frames.
     Bench {
@@ -261,6 +290,53 @@ fn run(command: Command, log: LogFormat) -> anyhow::Result<()> {
         Command::Status { dir } => cache::status(&dir),
         Command::Verify { dir } => cache::verify(&dir),
         Command::Clean { dir, stage } => cache::clean(&dir, stage.as_deref()),
+        Command::Compare {
+            scene,
+            turbulence,
+            transfer,
+            out,
+            report,
+            picture_time,
+            picture_size,
+        } => {
+            anyhow::ensure!(
+                picture_size.len() == 2 && picture_size.iter().all(|&p| (16..=8192).contains(&p)),
+                "--picture-size {}: expected WIDTHxHEIGHT, each 16 to 8192",
+                picture_size
+                    .iter()
+                    .map(|p| p.to_string())
+                    .collect::<Vec<_>>()
+                    .join("x")
+            );
+            anyhow::ensure!(
+                transfer.iter().all(|t| t.is_finite()),
+                "--transfer: every ν_t must be a finite number"
+            );
+            let kinds = hysph::compare::parse_kinds(&turbulence)?;
+            let variants = hysph::compare::Variant::list(&kinds, &transfer);
+            let options = hysph::compare::Options {
+                scene: &scene.scene,
+                sets: &scene.sets,
+                variants: &variants,
+                out: &out,
+                report: &report,
+                picture_time,
+                picture_size: (picture_size[0], picture_size[1]),
+            };
+            let (_, lines) = hysph::compare::run(&options, |label, p| {
+                if log == LogFormat::Text {
+                    eprintln!(
+                        "[compare] {label}: frame {}/{} t = {:.3} s ({:.0} s)",
+                        p.frame, p.frames, p.time, p.wall_seconds
+                    );
+                }
+            })?;
+            for l in &lines {
+                println!("{l}");
+            }
+            eprintln!("[compare] wrote {}", report.display());
+            Ok(())
+        }
         Command::Check { scene } => {
             let loaded = scene::load(&scene.scene, &scene.sets)?;
             print!("{}", loaded.resolved_toml());

@@ -1,0 +1,368 @@
+//! `hysph compare`: one scene run with several turbulence models (and micropolar ν_t values), each into its
+//! own cache folder `OUT/<scene>-<variant>/` through the simulation stage (so a killed comparison resumes),
+//! then plots of `frames.csv` (total and kinetic energy, enstrophy, mean |ω|) per variant, a speed-coloured
+//! picture of the same frame per variant (the preview renderer) and a table, written as a section of a
+//! Markdown report (docs/turbulence.md) with the pictures beside it.
+
+use crate::pipeline::simulate;
+use crate::preview::{self, plots, RenderSettings, Splats};
+use crate::scene::{self, LoadedScene};
+use crate::sph::forces::TurbulenceKind;
+use anyhow::Context;
+use std::fmt::Write;
+use std::path::{Path, PathBuf};
+
+/// One run of the comparison.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Variant {
+    pub kind: TurbulenceKind,
+    /// ν_t for micropolar variants.
+    pub transfer: Option<f64>,
+}
+
+impl Variant {
+    /// The variants of `kinds`, micropolar once per value of `transfers` (the first is the plain label).
+    pub fn list(kinds: &[TurbulenceKind], transfers: &[f64]) -> Vec<Variant> {
+        let mut out = Vec::new();
+        for &kind in kinds {
+            if kind == TurbulenceKind::Micropolar {
+                for &t in transfers {
+                    out.push(Variant {
+                        kind,
+                        transfer: Some(t),
+                    });
+                }
+            } else {
+                out.push(Variant {
+                    kind,
+                    transfer: None,
+                });
+            }
+        }
+        out
+    }
+
+    /// Folder and file label: `none`, `micropolar`, `micropolar-nu_t-1` (ν_t other than 0.5).
+    pub fn label(&self) -> String {
+        match self.transfer {
+            Some(t) if t != 0.5 => format!("{}-nu_t-{t}", self.kind.name()),
+            _ => self.kind.name().to_string(),
+        }
+    }
+
+    /// The legend and table name.
+    pub fn title(&self) -> String {
+        match self.transfer {
+            Some(t) => format!("{} ν_t = {t}", self.kind.name()),
+            None => self.kind.name().to_string(),
+        }
+    }
+
+    /// The scene overrides of this variant.
+    pub fn sets(&self) -> Vec<String> {
+        let mut s = vec![format!("simulation.turbulence={}", self.kind.name())];
+        if let Some(t) = self.transfer {
+            s.push(format!("simulation.transfer_coefficient={t}"));
+        }
+        s
+    }
+}
+
+/// What to compare and where to write.
+pub struct Options<'a> {
+    pub scene: &'a Path,
+    pub sets: &'a [String],
+    pub variants: &'a [Variant],
+    pub out: &'a Path,
+    /// The Markdown report; pictures go into `<report without .md>/`.
+    pub report: &'a Path,
+    /// Time of the pictured frame (default: the last frame).
+    pub picture_time: Option<f64>,
+    /// Picture size, pixels.
+    pub picture_size: (u32, u32),
+}
+
+/// The figures of one variant.
+#[derive(Clone, Debug)]
+pub struct Figures {
+    pub title: String,
+    pub particles: usize,
+    pub steps: usize,
+    pub ms_per_step: f64,
+    pub total_start: f64,
+    pub total_max: f64,
+    pub total_end: f64,
+    pub kinetic_end: f64,
+    pub rotational_end: f64,
+    pub enstrophy_max: f64,
+    pub enstrophy_end: f64,
+    pub mean_omega_end: f64,
+    pub max_speed_end: f64,
+    /// (time, value) per frame: total, kinetic, enstrophy, mean |ω|.
+    pub series: [Vec<(f64, f64)>; 4],
+}
+
+const SERIES: [(&str, &str, &str); 4] = [
+    (
+        "total_energy",
+        "Total energy (kinetic + rotational + potential)",
+        "energy (J)",
+    ),
+    ("kinetic_energy", "Linear kinetic energy", "energy (J)"),
+    ("enstrophy", "Enstrophy Σ m |∇×v|²", "enstrophy (kg/s²)"),
+    ("mean_omega", "Mean micro-rotation |ω|", "|ω| (1/s)"),
+];
+
+/// Runs (or takes from the cache) every variant, then writes the plots, pictures and report section.
+/// Returns the figures and the lines printed.
+pub fn run(
+    o: &Options,
+    mut progress: impl FnMut(&str, &simulate::FrameProgress),
+) -> anyhow::Result<(Vec<Figures>, Vec<String>)> {
+    let base = scene::load(o.scene, o.sets)?;
+    let stem = base.name.clone();
+    let pictures = o.report.with_extension("");
+    std::fs::create_dir_all(&pictures)
+        .with_context(|| format!("cannot create {}", pictures.display()))?;
+    let mut figs = Vec::new();
+    let mut picture_files = Vec::new();
+    let mut picture_frame = 0;
+    for v in o.variants {
+        let mut sets = o.sets.to_vec();
+        sets.extend(v.sets());
+        sets.push(format!("name={stem}-{}", v.label()));
+        let loaded = scene::load(o.scene, &sets)?;
+        let label = v.title();
+        let summary = simulate::run(&loaded, o.out, |p| progress(&label, p))?;
+        let f = figures(&loaded, &summary.dir, &label)?;
+        let s = &loaded.scene.simulation;
+        let frames = simulate::frame_count(s.end_time, s.fps);
+        picture_frame = match o.picture_time {
+            Some(t) => ((t * s.fps).round() as usize + 1).clamp(1, frames),
+            None => frames,
+        };
+        let name = format!("{stem}_{}.png", v.label());
+        picture(
+            &loaded,
+            &summary.dir.join(simulate::frame_name(picture_frame)),
+            o.picture_size,
+            &pictures.join(&name),
+        )?;
+        picture_files.push(name);
+        figs.push(f);
+    }
+    let mut plot_files = Vec::new();
+    for (k, (key, title, unit)) in SERIES.iter().enumerate() {
+        let series: Vec<(&str, &[(f64, f64)])> = figs
+            .iter()
+            .map(|f| (f.title.as_str(), f.series[k].as_slice()))
+            .collect();
+        let name = format!("{stem}_{key}.png");
+        plots::plot_series(&pictures.join(&name), title, "time (s)", unit, &series)?;
+        plot_files.push(name);
+    }
+    let lines = figure_lines(&figs);
+    let dir_name = pictures
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let body = section(
+        &base,
+        o,
+        &figs,
+        &lines,
+        &dir_name,
+        &plot_files,
+        &picture_files,
+        picture_frame,
+    );
+    let old = std::fs::read_to_string(o.report).unwrap_or_else(|_| "# Turbulence\n".into());
+    let new = crate::bench::replace_section(&old, &format!("compare-{stem}"), &body);
+    crate::io::atomic::write_bytes(o.report, new.as_bytes())
+        .with_context(|| format!("cannot write {}", o.report.display()))?;
+    Ok((figs, lines))
+}
+
+/// Reads a finished variant's `frames.csv` and `stats.csv`.
+fn figures(scene: &LoadedScene, dir: &Path, title: &str) -> anyhow::Result<Figures> {
+    let frames = plots::Table::read(&dir.join("frames.csv"))?;
+    let stats = plots::Table::read(&dir.join("stats.csv"))?;
+    let series = SERIES
+        .iter()
+        .map(|(key, _, _)| frames.points("time", key))
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    let last = |k: usize| series[k].last().map_or(f64::NAN, |p| p.1);
+    let max = |k: usize| series[k].iter().map(|p| p.1).fold(f64::NAN, f64::max);
+    let col = |t: &plots::Table, c: &str| -> anyhow::Result<Vec<f64>> {
+        Ok(t.points("time", c)?.into_iter().map(|p| p.1).collect())
+    };
+    let ms = col(&stats, "ms_step")?;
+    let rotational = col(&frames, "rotational_energy")?;
+    let speed = col(&stats, "max_speed")?;
+    let particles = crate::io::ply::read_particles(&dir.join(simulate::frame_name(1)))?
+        .x
+        .len();
+    let _ = scene;
+    Ok(Figures {
+        title: title.to_string(),
+        particles,
+        steps: ms.len(),
+        ms_per_step: ms.iter().sum::<f64>() / ms.len().max(1) as f64,
+        total_start: series[0].first().map_or(f64::NAN, |p| p.1),
+        total_max: max(0),
+        total_end: last(0),
+        kinetic_end: last(1),
+        rotational_end: rotational.last().copied().unwrap_or(f64::NAN),
+        enstrophy_max: max(2),
+        enstrophy_end: last(2),
+        mean_omega_end: last(3),
+        max_speed_end: speed.last().copied().unwrap_or(f64::NAN),
+        series: series.try_into().expect("four series"),
+    })
+}
+
+/// The frame `ply` from the scene's camera, coloured by speed on the preview stage's fixed range.
+fn picture(scene: &LoadedScene, ply: &Path, size: (u32, u32), path: &Path) -> anyhow::Result<()> {
+    let p = crate::io::ply::read_particles(ply)?;
+    let speed = preview::render::speeds(&p.v);
+    let mut settings = RenderSettings::new(
+        size.0,
+        size.1,
+        scene.scene.simulation.particle_radius as f32,
+    );
+    settings.range = (0.0, crate::pipeline::preview::speed_max(scene));
+    settings.colormap = scene.scene.preview.colormap;
+    let camera = scene.scene.camera.expect("the loader fills in the camera");
+    let image = preview::render(&Splats::new(&p.x, &speed), &camera, &settings)
+        .with_context(|| format!("cannot render {}", ply.display()))?;
+    image
+        .write_png(path)
+        .with_context(|| format!("cannot write {}", path.display()))
+}
+
+/// One line per variant.
+pub fn figure_lines(figs: &[Figures]) -> Vec<String> {
+    figs.iter()
+        .map(|f| {
+            format!(
+                "{}: {} particles, {} steps, {:.1} ms/step; total energy {:.1} J → max {:.1} J → {:.1} J ({:+.1} %); kinetic {:.1} J, rotational {:.1} J at the end; enstrophy max {:.4e}, end {:.4e}; mean |ω| {:.3} 1/s; max speed {:.2} m/s",
+                f.title,
+                f.particles,
+                f.steps,
+                f.ms_per_step,
+                f.total_start,
+                f.total_max,
+                f.total_end,
+                100.0 * (f.total_end / f.total_start - 1.0),
+                f.kinetic_end,
+                f.rotational_end,
+                f.enstrophy_max,
+                f.enstrophy_end,
+                f.mean_omega_end,
+                f.max_speed_end
+            )
+        })
+        .collect()
+}
+
+#[allow(clippy::too_many_arguments)]
+fn section(
+    base: &LoadedScene,
+    o: &Options,
+    figs: &[Figures],
+    lines: &[String],
+    dir: &str,
+    plots: &[String],
+    pictures: &[String],
+    frame: usize,
+) -> String {
+    let s = &base.scene.simulation;
+    let mut md = String::new();
+    let _ = writeln!(
+        md,
+        "## Comparison: {} ({} s at {} fps)\n\nWritten by `hysph compare {}{}` ({} fluid particles; \
+         solver {}; micropolar form {:?}). Energies and enstrophy per frame from each run's `frames.csv`.\n",
+        base.name,
+        s.end_time,
+        s.fps,
+        o.scene.display(),
+        o.sets.iter().map(|x| format!(" --set {x}")).collect::<String>(),
+        figs.first().map_or(0, |f| f.particles),
+        s.solver.name(),
+        s.micropolar_form
+    );
+    md.push_str("| variant | steps | ms/step | total energy start J | max J | end J | change | kinetic end J | rotational end J | enstrophy max | enstrophy end | mean abs ω end 1/s | max speed end m/s |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    for f in figs {
+        let _ = writeln!(
+            md,
+            "| {} | {} | {:.1} | {:.1} | {:.1} | {:.1} | {:+.1} % | {:.1} | {:.1} | {:.3e} | {:.3e} | {:.3} | {:.2} |",
+            f.title,
+            f.steps,
+            f.ms_per_step,
+            f.total_start,
+            f.total_max,
+            f.total_end,
+            100.0 * (f.total_end / f.total_start - 1.0),
+            f.kinetic_end,
+            f.rotational_end,
+            f.enstrophy_max,
+            f.enstrophy_end,
+            f.mean_omega_end,
+            f.max_speed_end
+        );
+    }
+    md.push('\n');
+    for p in plots {
+        let _ = writeln!(md, "![{p}]({dir}/{p})\n");
+    }
+    let _ = writeln!(
+        md,
+        "Frame {frame} (t = {:.2} s), coloured by speed (0 to {:.2} m/s), per variant:\n",
+        (frame - 1) as f64 / s.fps,
+        crate::pipeline::preview::speed_max(base)
+    );
+    for (p, f) in pictures.iter().zip(figs) {
+        let _ = writeln!(md, "{}:\n\n![{}]({dir}/{p})\n", f.title, f.title);
+    }
+    let _ = writeln!(md, "Figure lines:\n\n```\n{}\n```", lines.join("\n"));
+    md
+}
+
+/// Parses `--turbulence none,vorticity_confinement,micropolar`.
+pub fn parse_kinds(list: &[String]) -> anyhow::Result<Vec<TurbulenceKind>> {
+    list.iter()
+        .map(|s| {
+            TurbulenceKind::parse(s.trim()).with_context(|| {
+                format!("--turbulence {s}: expected none, vorticity_confinement or micropolar")
+            })
+        })
+        .collect()
+}
+
+/// Default report path.
+pub fn default_report() -> PathBuf {
+    PathBuf::from("docs/turbulence.md")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn variants_and_labels() {
+        let v = Variant::list(
+            &[TurbulenceKind::None, TurbulenceKind::Micropolar],
+            &[0.5, 1.0],
+        );
+        let labels: Vec<String> = v.iter().map(|v| v.label()).collect();
+        assert_eq!(labels, ["none", "micropolar", "micropolar-nu_t-1"]);
+        assert_eq!(
+            v[2].sets(),
+            [
+                "simulation.turbulence=micropolar",
+                "simulation.transfer_coefficient=1"
+            ]
+        );
+        assert!(parse_kinds(&["swirl".into()]).is_err());
+    }
+}
