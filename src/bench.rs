@@ -160,6 +160,21 @@ pub fn figure_lines(figs: &[SolverFigures]) -> Vec<String> {
             h.ms_per_step / d.ms_per_step
         ));
     }
+    // Turbulence rows `SOLVER+MODEL` against the same solver without a model.
+    for t in figs {
+        if let Some((base, model)) = t.solver.split_once('+') {
+            if let Some(b) = figs.iter().find(|f| f.solver == base) {
+                let extra = b.phase_ms[3];
+                lines.push(format!(
+                    "overhead of {model} on {base}: {:.2} per step ({:+.1} %), forces phase {:.2} → {:.2} ms",
+                    t.ms_per_step / b.ms_per_step,
+                    100.0 * (t.ms_per_step / b.ms_per_step - 1.0),
+                    extra,
+                    t.phase_ms[3]
+                ));
+            }
+        }
+    }
     lines
 }
 

@@ -164,8 +164,12 @@ enum Command {
         /// Cache root for the simulated frames of `reconstruct`.
         #[arg(long, default_value = "out/bench")]
         out: PathBuf,
-        /// Solvers to compare, in order.
-        #[arg(long, value_delimiter = ',', default_value = "dfsph,hysph")]
+        /// Solvers to compare, in order; `SOLVER+MODEL` adds a turbulence model (e.g. hysph+micropolar).
+        #[arg(
+            long,
+            value_delimiter = ',',
+            default_value = "dfsph,hysph,hysph+vorticity_confinement,hysph+micropolar"
+        )]
         solvers: Vec<String>,
         /// Markdown report to write ("-" for none).
         #[arg(long, default_value = "docs/benchmarks.md")]
@@ -602,7 +606,15 @@ fn bench_child(
     anyhow::ensure!(solvers.len() == 1, "--child runs exactly one solver");
     let solver = &solvers[0];
     let mut all = sets.to_vec();
-    all.push(format!("simulation.solver={solver}"));
+    // `hysph+micropolar`: a solver with a turbulence model.
+    let (name, model) = match solver.split_once('+') {
+        Some((s, m)) => (s, Some(m)),
+        None => (solver.as_str(), None),
+    };
+    all.push(format!("simulation.solver={name}"));
+    if let Some(m) = model {
+        all.push(format!("simulation.turbulence={m}"));
+    }
     all.push(format!("simulation.end_time={end_time}"));
     let loaded = scene::load(scene, &all)?;
     eprintln!("[bench] {} with {solver} for {end_time} s …", loaded.name);
@@ -614,6 +626,10 @@ fn bench_child(
         }
     })
     .with_context(|| format!("bench run with {solver}"))?;
+    let f = bench::SolverFigures {
+        solver: solver.clone(),
+        ..f
+    };
     println!("{}", serde_json::to_string(&f)?);
     Ok(())
 }
