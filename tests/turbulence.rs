@@ -245,3 +245,105 @@ fn micropolar_conserves_angular_momentum_of_an_isolated_block() {
         "the paper's form does not conserve L: {paper:.3e}"
     );
 }
+
+fn simulate(out: &std::path::Path, sets: &[&str]) {
+    let mut cmd = common::hysph();
+    cmd.arg("simulate")
+        .arg(common::root().join("tests/golden/tiny.toml"))
+        .arg("--out")
+        .arg(out);
+    for s in sets {
+        cmd.args(["--set", s]);
+    }
+    let o = common::run(&mut cmd);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+/// Micropolar frames carry ω and |∇×v| (read by plyfile), a resumed run is byte-identical (ω is in the
+/// checkpoints), and frames.csv has a row per frame.
+#[test]
+fn micropolar_frames_carry_omega_and_resume_bit_exact() {
+    let tmp = tempfile::tempdir().unwrap();
+    let sets = ["simulation.turbulence=micropolar"];
+    let reference = tmp.path().join("ref");
+    simulate(&reference, &sets);
+    let sim = reference.join("tiny/sim");
+    let ply = common::read_ply_outside(&sim.join("frame_0007.ply"));
+    let names: Vec<&str> = ply["properties"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p[0].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        names,
+        [
+            "x",
+            "y",
+            "z",
+            "vx",
+            "vy",
+            "vz",
+            "density",
+            "omega_x",
+            "omega_y",
+            "omega_z",
+            "vorticity"
+        ]
+    );
+    assert!(ply["properties"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .all(|p| p[1] == "f4"));
+    let rows = ply["rows"].as_array().unwrap();
+    assert!(
+        rows.iter().any(|r| r[7].as_f64().unwrap() != 0.0),
+        "ω is written"
+    );
+    assert!(rows.iter().all(|r| r[10].as_f64().unwrap() >= 0.0));
+    let frames = std::fs::read_to_string(sim.join("frames.csv")).unwrap();
+    assert_eq!(frames.lines().count(), 1 + 7);
+    assert!(frames.starts_with("frame,time,kinetic_energy,rotational_energy,potential_energy"));
+
+    // Lose the last three frames: the run resumes from the checkpoint of frame 4.
+    let out = tmp.path().join("out");
+    simulate(&out, &sets);
+    for f in 5..=7 {
+        std::fs::remove_file(out.join(format!("tiny/sim/frame_{f:04}.ply"))).unwrap();
+    }
+    simulate(&out, &sets);
+    assert_eq!(
+        common::ply_files(&out.join("tiny/sim")),
+        common::ply_files(&sim),
+        "resumed micropolar frames differ"
+    );
+    assert_eq!(
+        std::fs::read_to_string(out.join("tiny/sim/frames.csv")).unwrap(),
+        frames
+    );
+}
+
+#[test]
+fn bad_turbulence_settings_are_named() {
+    let base = "[container]\nmin = [0, 0, 0]\nmax = [1, 1, 1]\n[[fluid]]\nmin = [0, 0, 0]\nmax = [0.5, 0.5, 0.5]\n";
+    let err = |text: &str| {
+        hysph::scene::parse(text, "s.toml", std::path::Path::new("s.toml"), &[])
+            .unwrap_err()
+            .to_string()
+    };
+    let e = err(&format!("[simulation]\nturbulence = \"swirl\"\n{base}"));
+    assert!(e.starts_with("s.toml:2:") && e.contains("swirl"), "{e}");
+    let e = err(&format!("[simulation]\nmicroinertia = 0.0\n{base}"));
+    assert!(
+        e.contains("simulation.microinertia") && e.contains("> 0"),
+        "{e}"
+    );
+    let e = err(&format!(
+        "{base}[[hemisphere]]\ncenter = [0.9, 0, 0.5]\nradius = 0.3\n"
+    ));
+    assert!(
+        e.contains("hemisphere[0].center") && e.contains("inside the container"),
+        "{e}"
+    );
+}
