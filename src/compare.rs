@@ -281,7 +281,7 @@ fn section(
     let _ = writeln!(
         md,
         "## Comparison: {} ({} s at {} fps)\n\nWritten by `hysph compare {}{}` ({} fluid particles; \
-         solver {}; micropolar form {:?}). Energies and enstrophy per frame from each run's `frames.csv`.\n",
+         solver {}; micropolar form \"{}\"). Energies and enstrophy per frame from each run's `frames.csv`.\n",
         base.name,
         s.end_time,
         s.fps,
@@ -289,7 +289,7 @@ fn section(
         o.sets.iter().map(|x| format!(" --set {x}")).collect::<String>(),
         figs.first().map_or(0, |f| f.particles),
         s.solver.name(),
-        s.micropolar_form
+        format!("{:?}", s.micropolar_form).to_lowercase()
     );
     md.push_str("| variant | steps | ms/step | total energy start J | max J | end J | change | kinetic end J | rotational end J | enstrophy max | enstrophy end | mean abs ω end 1/s | max speed end m/s |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for f in figs {
