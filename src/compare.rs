@@ -102,6 +102,9 @@ pub struct Figures {
     pub series: [Vec<(f64, f64)>; 4],
 }
 
+/// Plot size of the report, pixels (smaller than the preview's, to keep the committed PNGs small).
+const PLOT_SIZE: (u32, u32) = (640, 360);
+
 const SERIES: [(&str, &str, &str); 4] = [
     (
         "total_energy",
@@ -158,7 +161,10 @@ pub fn run(
             .map(|f| (f.title.as_str(), f.series[k].as_slice()))
             .collect();
         let name = format!("{stem}_{key}.png");
-        plots::plot_series(&pictures.join(&name), title, "time (s)", unit, &series)?;
+        let path = pictures.join(&name);
+        plots::plot_series_image_sized(PLOT_SIZE, title, "time (s)", unit, &series)?
+            .write_png(&path)
+            .with_context(|| format!("cannot write {}", path.display()))?;
         plot_files.push(name);
     }
     let lines = figure_lines(&figs);

@@ -145,7 +145,7 @@ enum Command {
         #[arg(long)]
         picture_time: Option<f64>,
         /// Picture width and height, pixels.
-        #[arg(long, value_delimiter = 'x', default_value = "480x270")]
+        #[arg(long, value_delimiter = 'x', default_value = "320x180")]
         picture_size: Vec<u32>,
     },
     /// Benchmarks, written to docs/benchmarks.md: `solvers` (default) runs a dam break with each solver (each in a

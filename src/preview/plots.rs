@@ -68,7 +68,17 @@ pub fn plot_series_image(
     y_label: &str,
     series: &[(&str, &[(f64, f64)])],
 ) -> anyhow::Result<RgbImage> {
-    let (w, h) = PLOT_SIZE;
+    plot_series_image_sized(PLOT_SIZE, title, x_label, y_label, series)
+}
+
+/// [`plot_series_image`] at another size, pixels.
+pub fn plot_series_image_sized(
+    (w, h): (u32, u32),
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[(&str, &[(f64, f64)])],
+) -> anyhow::Result<RgbImage> {
     let mut buf = vec![255u8; w as usize * h as usize * 3];
     let draw_err = |e: &dyn std::fmt::Display| anyhow!("drawing plot {title:?}: {e}");
     {
