@@ -10,6 +10,7 @@
 //! - [`bench`]: `hysph bench`.
 
 pub mod bench;
+pub mod compare;
 pub mod geometry;
 pub mod io;
 pub mod pipeline;

@@ -108,15 +108,24 @@ pub fn placed_body_meshes(ls: &LoadedScene) -> Result<Vec<crate::geometry::Mesh>
         .collect()
 }
 
-/// Mass properties of a body of `density` (or total `mass`) with the given volume, from `of(density)`.
-fn mass_properties(
-    density: Option<f64>,
-    mass: Option<f64>,
-    volume: f64,
-    of: impl Fn(f32) -> MassProperties,
-) -> MassProperties {
-    let density = density.unwrap_or_else(|| mass.unwrap_or(0.0) / volume);
-    of(density as f32)
+/// Mass properties of a uniform body of `shape` and `density`.
+fn mass_properties(shape: &Shape, density: f32) -> MassProperties {
+    match shape {
+        Shape::Cuboid(half) => MassProperties::from_cuboid(density, *half),
+        Shape::Mesh {
+            vertices,
+            triangles,
+        } => MassProperties::from_trimesh(density, vertices, triangles),
+    }
+}
+
+/// A body's shape and boundary particles in its body frame, where the frame is, and its volume.
+struct Sampled {
+    shape: Shape,
+    translation: Vec3,
+    particles: Vec<Vec3A>,
+    volume: Vec<f32>,
+    solid_volume: f64,
 }
 
 /// The bodies of the scene and the world that moves them; mesh samples come from (and go to) `cache`.
@@ -129,14 +138,7 @@ pub fn rigid_bodies(ls: &LoadedScene, cache: Option<&Path>) -> Result<RigidBodie
     let kernel = CubicSpline::new(config.support);
     let mut specs = Vec::new();
     for (k, b) in scene.rigid_bodies.iter().enumerate() {
-        let (shape, translation, particles, volume, solid_volume, mass_of): (
-            Shape,
-            Vec3,
-            Vec<Vec3A>,
-            Vec<f32>,
-            f64,
-            Box<dyn Fn(f32) -> MassProperties>,
-        ) = match &b.cuboid {
+        let sampled = match &b.cuboid {
             Some(c) => {
                 let half = (v3(c.max) - v3(c.min)) * 0.5;
                 let local = BoxSpec {
@@ -150,14 +152,13 @@ pub fn rigid_bodies(ls: &LoadedScene, cache: Option<&Path>) -> Result<RigidBodie
                     &vec![cell; particles.len()],
                 );
                 let size = 2.0 * half;
-                (
-                    Shape::Cuboid(half),
-                    (v3(c.min) + v3(c.max)) * 0.5,
+                Sampled {
+                    shape: Shape::Cuboid(half),
+                    translation: (v3(c.min) + v3(c.max)) * 0.5,
                     particles,
                     volume,
-                    (size.x * size.y * size.z) as f64,
-                    Box::new(move |rho| MassProperties::from_cuboid(rho, half)),
-                )
+                    solid_volume: (size.x * size.y * size.z) as f64,
+                }
             }
             None => {
                 let m: SceneMesh = ls.body_mesh(k)?;
@@ -168,20 +169,16 @@ pub fn rigid_bodies(ls: &LoadedScene, cache: Option<&Path>) -> Result<RigidBodie
                     )
                 })?;
                 let local = m.obj.mesh.scaled(m.placement.scale);
-                let vertices = local.vertices.clone();
-                let triangles = local.triangles.clone();
-                let (v2, t2) = (vertices.clone(), triangles.clone());
-                (
-                    Shape::Mesh {
-                        vertices,
-                        triangles,
+                Sampled {
+                    solid_volume: local.signed_volume(),
+                    shape: Shape::Mesh {
+                        vertices: local.vertices,
+                        triangles: local.triangles,
                     },
-                    v3(b.translate),
-                    samples.x,
-                    samples.volume,
-                    local.signed_volume(),
-                    Box::new(move |rho| MassProperties::from_trimesh(rho, &v2, &t2)),
-                )
+                    translation: v3(b.translate),
+                    particles: samples.x,
+                    volume: samples.volume,
+                }
             }
         };
         let motion = if b.kinematic {
@@ -192,7 +189,10 @@ pub fn rigid_bodies(ls: &LoadedScene, cache: Option<&Path>) -> Result<RigidBodie
                 end: b.end,
             }
         } else {
-            let mut mass = mass_properties(b.density, b.mass, solid_volume, mass_of);
+            let density = b
+                .density
+                .unwrap_or_else(|| b.mass.unwrap_or(0.0) / sampled.solid_volume);
+            let mut mass = mass_properties(&sampled.shape, density as f32);
             if let Some(c) = b.centre_of_mass {
                 mass.local_com = v3(c);
             }
@@ -200,15 +200,15 @@ pub fn rigid_bodies(ls: &LoadedScene, cache: Option<&Path>) -> Result<RigidBodie
         };
         specs.push(BodySpec {
             name: body_name(scene, k),
-            shape,
+            shape: sampled.shape,
             motion,
-            translation,
+            translation: sampled.translation,
             rotation: rotation(b.rotate),
             velocity: v3(b.velocity),
             angular_velocity: v3(b.angular_velocity),
             friction: b.friction as f32,
-            volume,
-            particles,
+            volume: sampled.volume,
+            particles: sampled.particles,
         });
     }
     Ok(RigidBodies::new(

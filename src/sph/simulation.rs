@@ -4,7 +4,7 @@
 
 use super::boundary;
 use super::fields::{At, BodyCoupling, GradientCache, Pairs};
-use super::forces;
+use super::forces::{self, TurbulenceKind};
 use super::kernel::{CubicSpline, KernelTable};
 use super::neighbours::{z_order, Csr, UniformGrid};
 use super::particles::{Boundary, Fluid};
@@ -13,6 +13,7 @@ use super::pressure::{
     PressureSolver, SolverKind, Tolerances,
 };
 use super::reduce;
+use super::{diagnostics, forces::Turbulence};
 use crate::rigid::{BodyPose, RigidBodies};
 use glam::Vec3A;
 use std::time::Instant;
@@ -28,6 +29,10 @@ pub struct SimConfig {
     pub gravity: Vec3A,
     /// Kinematic viscosity ν of the explicit Laplacian viscosity, m²/s (0: off).
     pub viscosity: f32,
+    /// XSPH smoothing coefficient c (0: off).
+    pub xsph: f32,
+    /// The turbulence model and its parameters.
+    pub turbulence: Turbulence,
     /// λ_cfl in Δt = λ_cfl · 2r / v_max.
     pub cfl: f32,
     pub dt_min: f32,
@@ -60,6 +65,8 @@ pub struct StepStats {
     pub ms_divergence: f64,
     pub ms_forces: f64,
     pub ms_pressure: f64,
+    /// Energies and mean |ω| at the end of the step.
+    pub energy: diagnostics::Energies,
 }
 
 /// A run that blew up: which step, when and which particle (its index in the scene).
@@ -80,6 +87,8 @@ pub struct Space {
     /// Fluid particle volume V = m / ρ_0.
     pub volume: f32,
     pub rest_density: f32,
+    /// 1/m_0, the difference curl's lattice calibration ([`boundary::lattice_first_moment`]).
+    pub curl_scale: f32,
     pub boundary: Boundary,
     grid: UniformGrid,
     boundary_grid: UniformGrid,
@@ -131,6 +140,8 @@ pub struct SimState {
     pub id: Vec<u32>,
     /// The rigid bodies' world (crate::rigid's serialised rapier state), empty without bodies.
     pub bodies: Vec<u8>,
+    /// ω_i of the micropolar model (zero without it).
+    pub omega: Vec<Vec3A>,
 }
 
 pub struct Simulation {
@@ -150,6 +161,10 @@ pub struct Simulation {
     rigid: Option<RigidBodies>,
     /// Index of the first body particle in `space.boundary` (the static walls come before).
     first_body_particle: usize,
+    /// Dω_i/Dt of the micropolar model.
+    angular: Vec<Vec3A>,
+    micropolar: forces::micropolar::Scratch,
+    confinement: forces::vorticity_confinement::Scratch,
 }
 
 impl Simulation {
@@ -180,6 +195,8 @@ impl Simulation {
                 table: KernelTable::new(&kernel),
                 kernel,
                 volume,
+                curl_scale: 1.0
+                    / boundary::lattice_first_moment(&kernel, 2.0 * config.particle_radius, volume),
                 rest_density: config.rest_density,
                 boundary,
                 grid: UniformGrid::new(config.support),
@@ -200,6 +217,9 @@ impl Simulation {
             scratch: Vec::new(),
             rigid: None,
             first_body_particle: 0,
+            angular: Vec::new(),
+            micropolar: Default::default(),
+            confinement: Default::default(),
             config,
         }
     }
@@ -257,6 +277,7 @@ impl Simulation {
             kappa_v: f.kappa_v.clone(),
             id: f.id.clone(),
             bodies: self.rigid.as_ref().map(|r| r.save()).unwrap_or_default(),
+            omega: f.omega.clone(),
         }
     }
 
@@ -283,6 +304,7 @@ impl Simulation {
         f.kappa = state.kappa;
         f.kappa_v = state.kappa_v;
         f.id = state.id;
+        f.omega = state.omega;
     }
 
     /// Mass of one fluid particle, kg.
@@ -313,6 +335,33 @@ impl Simulation {
         let mut density = vec![0.0; self.fluid.len()];
         self.space.pairs(None).density(&self.fluid.x, &mut density);
         density
+    }
+
+    /// ρ_i and the vorticity ∇×v (difference curl, Eq. 29) at the current positions (slot order), for a
+    /// frame and its diagnostics.
+    pub fn current_density_and_vorticity(&mut self) -> (Vec<f32>, Vec<Vec3A>) {
+        let density = self.current_density();
+        let mut curl = vec![Vec3A::ZERO; self.fluid.len()];
+        let mut scratch = Vec::new();
+        self.space.pairs(None).difference_curl(
+            At::Fresh(&self.fluid.x),
+            self.space.curl_scale,
+            &density,
+            &self.fluid.v,
+            &mut scratch,
+            &mut curl,
+        );
+        (density, curl)
+    }
+
+    /// Linear, rotational and potential energy and mean |ω| now.
+    pub fn energies(&self) -> diagnostics::Energies {
+        diagnostics::Energies::of(
+            &self.fluid,
+            self.particle_mass(),
+            self.config.turbulence.micropolar.microinertia,
+            self.config.gravity,
+        )
     }
 
     /// Advances by one time step of at most `max_dt` seconds (the caller's distance to the next frame).
@@ -369,10 +418,18 @@ impl Simulation {
         }
         let t3 = Instant::now();
 
+        let at = At::Cached(&fluid.x);
+        forces::xsph::apply(
+            &pairs,
+            at,
+            &mut fluid.v,
+            self.config.xsph,
+            &mut self.scratch,
+        );
         forces::gravity(self.config.gravity, &mut self.acc);
         forces::viscosity::add(
             &pairs,
-            At::Cached(&fluid.x),
+            at,
             &fluid.v,
             self.config.viscosity,
             &mut self.scratch,
@@ -381,6 +438,33 @@ impl Simulation {
         let body_speed = reduce::max(self.space.boundary.velocity.len(), |b| {
             self.space.boundary.velocity[b].length() as f64
         }) as f32;
+        let turbulence = self.config.turbulence;
+        match turbulence.kind {
+            TurbulenceKind::None => {}
+            TurbulenceKind::VorticityConfinement => forces::vorticity_confinement::add(
+                &pairs,
+                at,
+                self.space.curl_scale,
+                &fluid.density,
+                &fluid.v,
+                turbulence.confinement,
+                &mut self.confinement,
+                &mut self.acc,
+            ),
+            TurbulenceKind::Micropolar => forces::micropolar::add(
+                &pairs,
+                at,
+                self.space.curl_scale,
+                &fluid.density,
+                &fluid.v,
+                &fluid.omega,
+                self.config.viscosity,
+                &turbulence.micropolar,
+                &mut self.micropolar,
+                &mut self.acc,
+                &mut self.angular,
+            ),
+        }
         let dt = time_step(
             &self.config,
             &*self.solver,
@@ -392,6 +476,12 @@ impl Simulation {
         );
         for (v, a) in fluid.v.iter_mut().zip(&self.acc) {
             *v += dt * *a;
+        }
+        if turbulence.kind == TurbulenceKind::Micropolar {
+            // Algorithm 2, last line: ω(t + Δt) = ω(t) + Δt τ / (m Θ).
+            for (w, dw) in fluid.omega.iter_mut().zip(&self.angular) {
+                *w += dt * *dw;
+            }
         }
         let t4 = Instant::now();
 
@@ -416,6 +506,7 @@ impl Simulation {
         st.ms_divergence = ms(t2, t3);
         st.ms_forces = ms(t3, t4);
         st.ms_pressure = ms(t4, t5);
+        st.energy = self.energies();
         self.check()?;
         Ok(st)
     }
@@ -460,8 +551,9 @@ pub fn fluid_volume(config: &SimConfig) -> f32 {
 }
 
 /// Δt = λ_cfl · 2r / v_max (v_max of v + Δt_prev a and of the moving boundary particles' speed
-/// `boundary_speed`), within [dt_min, dt_max] and the solver's bound, and never past `max_dt`; a remainder
-/// below two steps is split evenly so frames land exactly.
+/// `boundary_speed`), within [dt_min, dt_max], the solver's bound and the conservative micropolar form's
+/// viscous bound, and never past `max_dt`; a remainder below two steps is split evenly so frames land
+/// exactly.
 fn time_step(
     c: &SimConfig,
     solver: &dyn PressureSolver,
@@ -480,6 +572,9 @@ fn time_step(
     };
     dt = dt.clamp(c.dt_min, c.dt_max);
     if let Some(limit) = solver.max_time_step() {
+        dt = dt.min(limit);
+    }
+    if let Some(limit) = forces::micropolar::max_time_step(&c.turbulence, c.viscosity, c.support) {
         dt = dt.min(limit);
     }
     let dt = dt as f64;
