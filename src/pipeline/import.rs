@@ -1,6 +1,6 @@
 //! The import stage: `OUT/<scene>/import/fluid.bin` and `boundary.bin`, the scene's particles at t = 0, with
 //! a manifest. Its key covers only what sampling reads (radius, kernel support, container, fluid blocks,
-//! obstacles) and the tool version, so changing, say, the end time or the solver does not re-import; the
+//! obstacles, mesh boundaries by their files' hashes, rigid bodies) and the tool version, so changing, say, the end time or the solver does not re-import; the
 //! simulation stage's key includes this key. Mesh boundaries are sampled here; their samples are also kept
 //! in `OUT/<scene>/meshes/`, keyed by the mesh file's hash and the sampling parameters, so a changed scene
 //! with the same meshes does not resample them.
@@ -28,6 +28,9 @@ pub fn cache_key(scene: &LoadedScene) -> String {
         obstacle: &'a [crate::scene::BoxSpec],
         #[serde(skip_serializing_if = "<[_]>::is_empty")]
         boundaries: &'a [crate::scene::MeshBoundary],
+        /// Fluid particles next to a body's box are left out, so the bodies shape the fluid too.
+        #[serde(skip_serializing_if = "<[_]>::is_empty")]
+        rigid_bodies: &'a [crate::scene::schema::RigidBodySpec],
     }
     let sampling = Sampling {
         particle_radius: s.simulation.particle_radius,
@@ -36,6 +39,7 @@ pub fn cache_key(scene: &LoadedScene) -> String {
         fluid: &s.fluid,
         obstacle: &s.obstacle,
         boundaries: &s.boundaries,
+        rigid_bodies: &s.rigid_bodies,
     };
     let text = format!(
         "hysph {} stage {STAGE}\n{}",
@@ -114,4 +118,26 @@ pub fn ensure(scene: &LoadedScene, out: &Path) -> anyhow::Result<Imported> {
         particles: prepared,
         cached: false,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn key(extra: &str, sets: &[String]) -> String {
+        let toml = format!(
+            "[container]\nmin = [0.0, 0.0, 0.0]\nmax = [1.0, 1.0, 1.0]\n[[fluid]]\nmin = [0.0, 0.0, 0.0]\nmax = [0.5, 0.5, 0.5]\n{extra}"
+        );
+        let s = crate::scene::parse(&toml, "t.toml", Path::new("t.toml"), sets).unwrap();
+        cache_key(&s)
+    }
+
+    /// The key follows what the particles depend on: a rigid body (it clears fluid around it), not the solver.
+    #[test]
+    fn key_follows_sampling_inputs() {
+        let plain = key("", &[]);
+        assert_eq!(plain, key("", &["simulation.solver=dfsph".into()]));
+        let body = "[[rigid_bodies]]\nbox = { min = [0.6, 0.1, 0.1], max = [0.8, 0.3, 0.3] }\ndensity = 500.0\n";
+        assert_ne!(plain, key(body, &[]));
+    }
 }
