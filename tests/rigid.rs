@@ -198,7 +198,7 @@ fn bakes_with_bodies_are_deterministic_and_resume_bit_for_bit() {
     bake(&scene, &two, "2", &sets);
     let a = files(&one.join("tank/sim"));
     let b = files(&two.join("tank/sim"));
-    assert_eq!(a.len(), 13 + 13 + 1, "frames, bodies, manifest");
+    assert_eq!(a.len(), 13 + 13 + 2, "frames, bodies, frames.csv, manifest");
     for ((na, fa), (nb, fb)) in a.iter().zip(&b) {
         assert_eq!(na, nb);
         assert!(fa == fb, "{na} differs between 1 and 2 threads");
@@ -220,4 +220,105 @@ fn bakes_with_bodies_are_deterministic_and_resume_bit_for_bit() {
         serde_json::from_slice(&fs::read(dir.join("bodies_0013.json")).unwrap()).unwrap();
     assert_eq!(poses["bodies"][0]["name"], "crate");
     assert!((poses["time"].as_f64().unwrap() - 0.6).abs() < 1e-9);
+}
+
+/// A spar buoy from the generated OBJ (a closed mesh body, Poisson-disk samples) dropped into a small tank
+/// floats: after 1.5 s it rests near the surface, stays upright, and no water particle is inside it.
+#[test]
+fn a_mesh_body_floats_upright_and_keeps_the_water_out() {
+    let toml = format!(
+        r#"
+[simulation]
+particle_radius = 0.02
+end_time = 1.5
+[container]
+min = [-0.4, 0.0, -0.4]
+max = [0.4, 1.0, 0.4]
+[[fluid]]
+min = [-0.4, 0.0, -0.4]
+max = [0.4, 0.48, 0.4]
+[[rigid_bodies]]
+name = "buoy"
+mesh = "{}"
+scale = 0.5
+translate = [0.0, 0.3, 0.0]
+density = 400.0
+centre_of_mass = [0.0, 0.06, 0.0]
+"#,
+        common::root().join("assets/meshes/spar_buoy.obj").display()
+    );
+    let scene = common::scene(&toml, &[]);
+    let mut sim = scene.build();
+    let local = hysph::scene::bodies::body_mesh(&scene, 0).unwrap();
+    for t in [0.5, 1.0, 1.5] {
+        run_to(&mut sim, t);
+        let pose = &sim.body_poses()[0];
+        let rotation = glam::Quat::from_array(pose.rotation);
+        let translation = glam::Vec3::from_array(pose.translation);
+        let posed = hysph::geometry::Mesh {
+            vertices: local
+                .vertices
+                .iter()
+                .map(|v| rotation * glam::Vec3::from(*v) + translation)
+                .collect(),
+            triangles: local.triangles.clone(),
+        };
+        let solid = hysph::scene::sampling::Solid::new(&posed);
+        let inside = sim
+            .fluid
+            .x
+            .iter()
+            .filter(|p| solid.contains(glam::Vec3::from(**p)))
+            .count();
+        assert_eq!(
+            inside, 0,
+            "t = {t}: {inside} water particles inside the buoy"
+        );
+        let tilt = rotation.angle_between(glam::Quat::IDENTITY);
+        let up = rotation * glam::Vec3::Y;
+        assert!(
+            up.y > 0.9,
+            "t = {t}: the buoy leans by {tilt} rad (axis {up})"
+        );
+    }
+    // Density 400 of a buoy 0.6 m tall: it floats, its foot neither on the floor nor out of the water.
+    let y = sim.body_poses()[0].translation[1];
+    assert!(
+        (0.1..0.45).contains(&y),
+        "the buoy's foot is at y = {y}: it should float with the foot under the surface (0.48 m)"
+    );
+}
+
+/// Bad bodies are refused by `hysph check` with the scene file, the key and what is allowed.
+#[test]
+fn bad_bodies_give_clear_errors() {
+    let tmp = tempfile::tempdir().unwrap();
+    fs::write(
+        tmp.path().join("open.obj"),
+        "v 0 0 0\nv 0.2 0 0\nv 0 0.2 0\nf 1 2 3\n",
+    )
+    .unwrap();
+    let base = "[simulation]\nparticle_radius = 0.02\n[container]\nmin = [0.0, 0.0, 0.0]\nmax = [1.0, 1.0, 1.0]\n[[fluid]]\nmin = [0.0, 0.0, 0.0]\nmax = [1.0, 0.3, 1.0]\n[[rigid_bodies]]\n";
+    let cases = [
+        ("mesh = \"open.obj\"\ntranslate = [0.5, 0.5, 0.5]\ndensity = 500.0\n", "rigid_bodies[0].mesh", "must be closed to be a rigid body"),
+        ("mesh = \"missing.obj\"\ndensity = 500.0\n", "rigid_bodies[0].mesh", "missing.obj"),
+        ("box = { min = [0.4, 0.4, 0.4], max = [0.6, 0.6, 0.6] }\n", "rigid_bodies[0].density", "exactly one of density"),
+        ("box = { min = [0.4, 0.4, 0.4], max = [0.6, 0.6, 0.6] }\nmesh = \"open.obj\"\ndensity = 1.0\n", "rigid_bodies[0].box", "exactly one of box"),
+        ("box = { min = [0.4, 0.4, 0.4], max = [1.6, 0.6, 0.6] }\ndensity = 500.0\n", "rigid_bodies[0].box", "inside the container"),
+        ("box = { min = [0.4, 0.4, 0.4], max = [0.6, 0.6, 0.6] }\nkinematic = true\ndensity = 500.0\n", "rigid_bodies[0].density", "a kinematic body takes no density"),
+        ("box = { min = [0.4, 0.4, 0.4], max = [0.6, 0.6, 0.6] }\ndensity = -5.0\n", "rigid_bodies[0].density", "positive"),
+    ];
+    for (body, key, message) in cases {
+        let scene = tmp.path().join("scene.toml");
+        fs::write(&scene, format!("{base}{body}")).unwrap();
+        let o = run(hysph().arg("check").arg(&scene));
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success(), "{body}: accepted");
+        assert!(
+            err.contains(&scene.display().to_string())
+                && err.contains(key)
+                && err.contains(message),
+            "{body}: the error\n{err}\nshould name the scene, {key} and say `{message}`"
+        );
+    }
 }

@@ -81,8 +81,13 @@ impl LoadedScene {
                 self.error_at(
                     &format!("{key}.mesh"),
                     format!(
-                        "{}: the mesh must be closed (to fill it with fluid, or as a rigid body), but {e}",
-                        file.display()
+                        "{}: the mesh must be closed {}, but {e}",
+                        file.display(),
+                        if key.starts_with("fluid") {
+                            "to fill it with fluid"
+                        } else {
+                            "to be a rigid body (it needs a volume)"
+                        }
                     ),
                 )
             })?;
