@@ -85,21 +85,32 @@ fn a_box_of_half_the_water_density_floats_half_submerged() {
 
 #[test]
 fn a_box_of_twice_the_water_density_sinks_and_rests_on_the_floor() {
-    let scene = common::scene(&tank(2000.0), &["simulation.end_time=2.5"]);
+    let scene = common::scene(&tank(2000.0), &["simulation.end_time=3.0"]);
     let mut sim = scene.build();
-    run_to(&mut sim, 2.5);
-    let pose = &sim.body_poses()[0];
     // The contact floor is the water's edge, r above the floor's boundary particles, and contacts keep one
     // spacing of water between the shapes (scene::bodies).
     let resting = R + 2.0 * R + HALF;
-    let y = pose.translation[1] as f64;
+    run_to(&mut sim, 2.0);
+    let first = glam::Vec3::from_array(sim.body_poses()[0].translation);
+    // At rest from t = 2 s to 3 s: at the resting height all along, and it does not wander. (Its
+    // instantaneous velocity jitters by a few cm/s in the contact, docs/rigid-bodies.md.)
+    let mut worst = 0.0f32;
+    for k in 1..=10 {
+        run_to(&mut sim, 2.0 + 0.1 * k as f64);
+        let p = glam::Vec3::from_array(sim.body_poses()[0].translation);
+        assert!(
+            (p.y as f64 - resting).abs() < 0.005,
+            "t = {:.1}: box centre at y = {:.4}, resting on the floor means {resting:.4}",
+            sim.time,
+            p.y
+        );
+        worst = worst.max((p - first).length());
+    }
+    eprintln!("resting centre y within 5 mm of {resting:.4}; moved at most {worst:.4} m in the last second");
     assert!(
-        (y - resting).abs() < 0.005,
-        "box centre at y = {y:.4}, resting on the floor means {resting:.4}"
+        worst < 0.005,
+        "the box wandered {worst} m in its last second: not at rest"
     );
-    let speed = glam::Vec3::from_array(pose.velocity).length();
-    eprintln!("resting centre y = {y:.4} (expected {resting:.4}), speed {speed:.4} m/s");
-    assert!(speed < 0.02, "the box still moves at {speed} m/s");
 }
 
 #[test]
@@ -321,4 +332,55 @@ fn bad_bodies_give_clear_errors() {
             "{body}: the error\n{err}\nshould name the scene, {key} and say `{message}`"
         );
     }
+}
+
+/// Newton's third law through the coupling: a box shot through a free, weightless, viscous blob of water
+/// (touching no wall) hands its momentum to the water — pressure and viscous friction alike — and the
+/// total of body and water stays what the body started with.
+#[test]
+fn body_and_water_exchange_momentum_exactly() {
+    let toml = r#"
+[simulation]
+particle_radius = 0.02
+end_time = 0.25
+gravity = [0.0, 0.0, 0.0]
+viscosity = 0.01
+[container]
+min = [0.0, 0.0, 0.0]
+max = [2.0, 2.0, 2.0]
+[[fluid]]
+min = [0.6, 0.6, 0.6]
+max = [1.4, 1.4, 1.4]
+[[rigid_bodies]]
+name = "shot"
+box = { min = [0.8, 0.9, 0.9], max = [1.0, 1.1, 1.1] }
+density = 1000.0
+velocity = [0.5, 0.0, 0.0]
+"#;
+    let scene = common::scene(toml, &[]);
+    let mut sim = scene.build();
+    let body_mass = 1000.0 * 0.2f64.powi(3);
+    let momentum = |sim: &Simulation| {
+        let m = sim.particle_mass() as f64;
+        let water: glam::DVec3 = sim.fluid.v.iter().map(|v| v.as_dvec3() * m).sum();
+        let body = glam::Vec3::from_array(sim.body_poses()[0].velocity).as_dvec3() * body_mass;
+        (water, body)
+    };
+    let start = momentum(&sim).1;
+    run_to(&mut sim, 0.25);
+    let (water, body) = momentum(&sim);
+    assert!(
+        body.x < 0.8 * start.x,
+        "the body kept {:.3} of its momentum: the water did not slow it",
+        body.x / start.x
+    );
+    let error = (water + body - start).length() / start.length();
+    assert!(
+        error < 1e-3,
+        "momentum of body + water changed by {error:.2e} of the start (water {water}, body {body}, start {start})"
+    );
+    eprintln!(
+        "body kept {:.3} of its momentum; body + water conserved to {error:.1e}",
+        body.x / start.x
+    );
 }

@@ -474,6 +474,8 @@ impl Simulation {
             self.dt_prev,
             max_dt,
         );
+        // The water's viscous friction on the bodies, for the Δt the acceleration now gets.
+        forces::viscosity::reaction(&pairs, at, &fluid.v, self.config.viscosity, dt);
         for (v, a) in fluid.v.iter_mut().zip(&self.acc) {
             *v += dt * *a;
         }
