@@ -45,6 +45,52 @@ fn script(name: &str) -> String {
         .into_owned()
 }
 
+/// Runs `import.py` on `cache` into `blend` with `extra` arguments; returns its log.
+fn import_blend(cache: &Path, blend: &Path, extra: &[&str]) -> String {
+    let (cache_s, blend_s) = (cache.to_string_lossy(), blend.to_string_lossy());
+    let import = script("import.py");
+    let mut args = vec![
+        "-b",
+        "--factory-startup",
+        "--python-exit-code",
+        "1",
+        "--python",
+        &import,
+        "--",
+        "--cache",
+        &cache_s,
+        "--blend",
+        &blend_s,
+    ];
+    args.extend_from_slice(extra);
+    blender(&args)
+}
+
+/// What a fresh Blender process finds in `blend` on `frames` (tests/helpers/blend_info.py).
+fn blend_info(blend: &Path, frames: &[&str]) -> Value {
+    let blend_s = blend.to_string_lossy();
+    let info_script = root()
+        .join("tests/helpers/blend_info.py")
+        .to_string_lossy()
+        .into_owned();
+    let mut args = vec![
+        "-b",
+        &blend_s,
+        "--python-exit-code",
+        "1",
+        "--python",
+        &info_script,
+        "--",
+    ];
+    args.extend_from_slice(frames);
+    let text = blender(&args);
+    let line = text
+        .lines()
+        .find_map(|l| l.strip_prefix("BLEND_INFO "))
+        .expect("blend_info prints");
+    serde_json::from_str(line).unwrap()
+}
+
 fn scene_camera(resolved: &toml::Value) -> Camera {
     if let Some(cam) = resolved.get("camera") {
         return cam.clone().try_into().expect("[camera] reads as a Camera");
@@ -155,47 +201,10 @@ fn import_and_render_the_tiny_scene() {
 
     // import.py, then what a fresh Blender process finds in the saved file.
     let blend = cache.join("blend/scene.blend");
-    let (cache_s, blend_s) = (cache.to_string_lossy(), blend.to_string_lossy());
-    let import = script("import.py");
-    let log = blender(&[
-        "-b",
-        "--factory-startup",
-        "--python-exit-code",
-        "1",
-        "--python",
-        &import,
-        "--",
-        "--cache",
-        &cache_s,
-        "--blend",
-        &blend_s,
-        "--samples",
-        "6",
-        "--volume-density",
-        "3",
-    ]);
+    let log = import_blend(&cache, &blend, &["--samples", "6", "--volume-density", "3"]);
     assert!(log.contains("water: 7 surface meshes streamed"), "{log}");
     assert!(blend.is_file(), "no {}", blend.display());
-    let info_script = root().join("tests/helpers/blend_info.py");
-    let text = blender(&[
-        "-b",
-        &blend_s,
-        "--python-exit-code",
-        "1",
-        "--python",
-        &info_script.to_string_lossy(),
-        "--",
-        "0",
-        "1",
-        "3",
-        "7",
-        "8",
-    ]);
-    let line = text
-        .lines()
-        .find_map(|l| l.strip_prefix("BLEND_INFO "))
-        .expect("blend_info prints");
-    let info: Value = serde_json::from_str(line).unwrap();
+    let info = blend_info(&blend, &["0", "1", "3", "7", "8"]);
     assert_eq!(
         (info["frame_start"].as_i64(), info["frame_end"].as_i64()),
         (Some(1), Some(7)),
@@ -379,39 +388,9 @@ density = 400.0
         );
     }
     let blend = cache.join("blend/scene.blend");
-    let (cache_s, blend_s) = (cache.to_string_lossy(), blend.to_string_lossy());
-    let import = script("import.py");
-    let log = blender(&[
-        "-b",
-        "--factory-startup",
-        "--python-exit-code",
-        "1",
-        "--python",
-        &import,
-        "--",
-        "--cache",
-        &cache_s,
-        "--blend",
-        &blend_s,
-    ]);
+    let log = import_blend(&cache, &blend, &[]);
     assert!(log.contains("body crate: 4 keyframed poses"), "{log}");
-    let info_script = root().join("tests/helpers/blend_info.py");
-    let text = blender(&[
-        "-b",
-        &blend_s,
-        "--python-exit-code",
-        "1",
-        "--python",
-        &info_script.to_string_lossy(),
-        "--",
-        "1",
-        "4",
-    ]);
-    let line = text
-        .lines()
-        .find_map(|l| l.strip_prefix("BLEND_INFO "))
-        .expect("blend_info prints");
-    let info: Value = serde_json::from_str(line).unwrap();
+    let info = blend_info(&blend, &["1", "4"]);
     for f in [1, 4] {
         let bodies = &info["frames"][f.to_string()]["bodies"];
         assert_eq!(bodies.as_array().map(Vec::len), Some(1), "{bodies}");
