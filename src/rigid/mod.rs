@@ -270,11 +270,6 @@ impl RigidBodies {
         self.script(time + dt as f64);
     }
 
-    /// The largest speed of any body particle, for the CFL time step.
-    pub fn max_particle_speed(&self, v: &[Vec3A]) -> f32 {
-        v.iter().map(|u| u.length()).fold(0.0, f32::max)
-    }
-
     /// Every body's pose and velocities now.
     pub fn poses(&self) -> Vec<BodyPose> {
         self.bodies
