@@ -7,19 +7,6 @@ use glam::Vec3A;
 use hysph::sph::Simulation;
 use rand::{Rng, SeedableRng};
 
-const BOX: &str = r#"
-[simulation]
-particle_radius = 0.02
-gravity = [0.0, 0.0, 0.0]
-end_time = 0.05
-[container]
-min = [-1.0, -1.0, -1.0]
-max = [1.0, 1.0, 1.0]
-[[fluid]]
-min = [-0.3, -0.3, -0.3]
-max = [0.3, 0.3, 0.3]
-"#;
-
 fn momentum(sim: &Simulation) -> [f64; 3] {
     let m = sim.particle_mass() as f64;
     let mut p = [0.0f64; 3];
@@ -32,7 +19,10 @@ fn momentum(sim: &Simulation) -> [f64; 3] {
 }
 
 fn check(solver: &str) {
-    let loaded = common::scene(BOX, &[&format!("simulation.solver={solver}")]);
+    let loaded = common::scene(
+        common::FREE_BLOCK,
+        &[&format!("simulation.solver={solver}")],
+    );
     let mut sim = loaded.build();
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
     let drift = Vec3A::new(0.2, -0.1, 0.05);

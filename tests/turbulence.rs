@@ -5,23 +5,9 @@ mod common;
 use glam::Vec3A;
 use hysph::sph::{diagnostics, Simulation};
 
-/// A fluid block without gravity, far from the walls.
-const BLOCK: &str = r#"
-[simulation]
-particle_radius = 0.02
-gravity = [0.0, 0.0, 0.0]
-end_time = 0.05
-[container]
-min = [-1.0, -1.0, -1.0]
-max = [1.0, 1.0, 1.0]
-[[fluid]]
-min = [-0.3, -0.3, -0.3]
-max = [0.3, 0.3, 0.3]
-"#;
-
 #[test]
 fn difference_curl_of_a_rigid_rotation_is_twice_its_angular_velocity() {
-    let mut sim = common::scene(BLOCK, &[]).build();
+    let mut sim = common::scene(common::FREE_BLOCK, &[]).build();
     let omega = Vec3A::new(0.3, -1.2, 0.7);
     for (v, x) in sim.fluid.v.iter_mut().zip(&sim.fluid.x) {
         *v = omega.cross(*x);
@@ -190,7 +176,7 @@ fn micropolar_enstrophy_after_2_s_beats_plain_sph() {
 
 /// Worst |L(t) − L(0)| / |L(0)| of a spinning block without walls or gravity over 0.05 s.
 fn angular_momentum_drift(sets: &[&str]) -> f64 {
-    let mut sim = common::scene(BLOCK, sets).build();
+    let mut sim = common::scene(common::FREE_BLOCK, sets).build();
     let spin = Vec3A::new(0.0, 2.0, 0.5);
     for (v, x) in sim.fluid.v.iter_mut().zip(&sim.fluid.x) {
         *v = spin.cross(*x) + Vec3A::new(0.1 * (7.0 * x.y).sin(), 0.0, 0.1 * (5.0 * x.x).cos());

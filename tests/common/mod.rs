@@ -5,6 +5,21 @@ use hysph::scene::{self, LoadedScene};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+/// A 0.6 m block of water without gravity in the middle of a 2 m box, far from the walls (momentum and
+/// turbulence tests).
+pub const FREE_BLOCK: &str = r#"
+[simulation]
+particle_radius = 0.02
+gravity = [0.0, 0.0, 0.0]
+end_time = 0.05
+[container]
+min = [-1.0, -1.0, -1.0]
+max = [1.0, 1.0, 1.0]
+[[fluid]]
+min = [-0.3, -0.3, -0.3]
+max = [0.3, 0.3, 0.3]
+"#;
+
 /// A scene from TOML text with overrides.
 pub fn scene(toml: &str, sets: &[&str]) -> LoadedScene {
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
