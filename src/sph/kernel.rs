@@ -102,8 +102,10 @@ impl CubicSpline {
 #[derive(Clone, Debug)]
 pub struct KernelTable {
     inv_dr2: f32,
-    /// (W, F) at r² = k · h² / SAMPLES, k = 0 ..= SAMPLES, plus one zero entry past the support.
-    samples: Vec<[f32; 2]>,
+    /// At r² = k · h² / SAMPLES, k = 0 ..= SAMPLES (plus zero entries past the support): W, the step of W
+    /// to the next sample, F, the step of F. One 16-byte load serves a lookup, and the interpolation is
+    /// bit for bit the one from two neighbouring samples.
+    samples: Vec<[f32; 4]>,
 }
 
 const SAMPLES: usize = 2048;
@@ -111,7 +113,7 @@ const SAMPLES: usize = 2048;
 impl KernelTable {
     pub fn new(kernel: &CubicSpline) -> Self {
         let h2 = kernel.support() * kernel.support();
-        let samples = (0..=SAMPLES + 1)
+        let values: Vec<[f32; 2]> = (0..=SAMPLES + 1)
             .map(|k| {
                 if k >= SAMPLES {
                     return [0.0, 0.0];
@@ -127,6 +129,12 @@ impl KernelTable {
                 [w, f]
             })
             .collect();
+        let samples = (0..values.len())
+            .map(|k| {
+                let (a, b) = (values[k], values[(k + 1).min(SAMPLES + 1)]);
+                [a[0], b[0] - a[0], a[1], b[1] - a[1]]
+            })
+            .collect();
         Self {
             inv_dr2: SAMPLES as f32 / h2,
             samples,
@@ -139,8 +147,8 @@ impl KernelTable {
         let t = (r2 * self.inv_dr2).min((SAMPLES + 1) as f32);
         let i = t as usize;
         let frac = t - i as f32;
-        let (a, b) = (self.samples[i], self.samples[(i + 1).min(SAMPLES + 1)]);
-        (a[0] + frac * (b[0] - a[0]), a[1] + frac * (b[1] - a[1]))
+        let [w, dw, f, df] = self.samples[i];
+        (w + frac * dw, f + frac * df)
     }
 }
 

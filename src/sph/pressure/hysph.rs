@@ -67,19 +67,20 @@ impl PressureSolver for Hysph {
             .extend(fluid.x.iter().zip(&fluid.v).map(|(x, v)| *x + dt * *v));
         let inv_rho0 = 1.0 / pairs.rest_density;
         let mut iterations = 0;
-        let (mut avg, mut max);
-        loop {
+        // Algorithm 1's loop: while (ρ_error > η) ∨ (iter < solver_iter), each iteration evaluates the
+        // densities at x*, corrects x* by them and takes their error as ρ_error. The error that ends the
+        // loop is thus the one before the last correction (one density pass per iteration, none after
+        // the last): what the solve leaves is lower still, and the next step's start measures it exactly.
+        let (mut avg, mut max) = (f64::INFINITY, f64::INFINITY);
+        while (iterations < tol.min_iterations || avg > tol.density as f64)
+            && iterations < tol.max_iterations
+        {
             // The start-of-step gradients are not needed any more: the cache now holds those at x*.
             pairs.density_and_alpha(&self.predicted_x, &mut self.density, None, cache);
             for d in self.density.iter_mut() {
                 *d *= inv_rho0;
             }
             (avg, max) = compression_error(&self.density);
-            if (iterations >= tol.min_iterations && avg <= tol.density as f64)
-                || iterations >= tol.max_iterations
-            {
-                break;
-            }
             // −λ_i = α_i C_i for C_i > 0 (Eq. 19); Δx_i = −g_i(−λ) (Eq. 20). With warm start the first
             // correction also carries half of last step's summed −λ (our addition, as DFSPH's warm start;
             // docs/solvers.md), at no extra pass.
@@ -110,6 +111,9 @@ impl PressureSolver for Hysph {
                 *c -= *dx;
             }
             iterations += 1;
+        }
+        if iterations == 0 {
+            (avg, max) = (0.0, 0.0);
         }
         if iterations > 0 {
             // Stored per Δt², as a position correction from a steady pressure grows with Δt².
