@@ -745,14 +745,23 @@ fn bench_command(
             "## Solvers: {} for {end_time} simulated seconds\n\nMachine: {cores} cores, {threads} worker threads. Settings as SPlisHSPlasH's defaults: CFL Δt = 0.4 · 0.5 · 2r / v_max,\nat most 5 ms; η_ρ = 0.01 %, η_div = 0.1 %; 2 to 100 iterations. Each solver runs in a child process of its own, one\nafter the other, so peak memory is its own.\n\n",
             scene.display()
         ));
+        if !sets.is_empty() {
+            let shown: Vec<String> = sets.iter().map(|s| format!("`--set {s}`")).collect();
+            md.push_str(&format!("Overrides for every run: {}.\n\n", shown.join(" ")));
+        }
         md.push_str(&bench::table(&figs));
         md.push_str(&figure_block(&lines));
-        // The default scene keeps the `solvers` section; another scene gets a section of its own.
+        // The default scene without overrides keeps the `solvers` section; another scene, or the same
+        // with overrides, gets a section of its own.
         let stem = scene.file_stem().unwrap_or_default().to_string_lossy();
-        let section = match stem.as_ref() {
+        let mut section = match stem.as_ref() {
             "dam_break_59k" => "solvers".to_string(),
             s => format!("solvers-{s}"),
         };
+        for s in sets {
+            section.push('+');
+            section.push_str(s);
+        }
         write_report_section(report, &section, &md)?;
     }
     Ok(())
