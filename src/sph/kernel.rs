@@ -109,6 +109,8 @@ pub struct KernelTable {
 }
 
 const SAMPLES: usize = 2048;
+/// Length of the padded table: the next power of two above SAMPLES + 1 (entries past it are zero).
+const TABLE_LEN: usize = 4096;
 
 impl KernelTable {
     pub fn new(kernel: &CubicSpline) -> Self {
@@ -129,8 +131,11 @@ impl KernelTable {
                 [w, f]
             })
             .collect();
-        let samples = (0..values.len())
+        let samples = (0..TABLE_LEN)
             .map(|k| {
+                if k > SAMPLES + 1 {
+                    return [0.0; 4];
+                }
                 let (a, b) = (values[k], values[(k + 1).min(SAMPLES + 1)]);
                 [a[0], b[0] - a[0], a[1], b[1] - a[1]]
             })
@@ -144,10 +149,14 @@ impl KernelTable {
     /// (W, F) at squared distance `r2` ≥ 0; (0, 0) at and beyond the support.
     #[inline(always)]
     pub fn w_and_factor(&self, r2: f32) -> (f32, f32) {
+        // r2 ≥ 0, and `min` maps +∞ and NaN to SAMPLES + 1 as well, so t is finite in [0, SAMPLES + 1].
         let t = (r2 * self.inv_dr2).min((SAMPLES + 1) as f32);
-        let i = t as usize;
+        // SAFETY: t is finite and within [0, SAMPLES + 1] (above), so the truncation fits an i32; a plain
+        // `as` adds the saturation checks of a general float-to-int cast to every pair.
+        let i = unsafe { t.to_int_unchecked::<i32>() } as usize;
         let frac = t - i as f32;
-        let [w, dw, f, df] = self.samples[i];
+        // The table is padded to a power of two, so the mask proves the index in bounds.
+        let [w, dw, f, df] = self.samples[i & (TABLE_LEN - 1)];
         (w + frac * dw, f + frac * df)
     }
 }
