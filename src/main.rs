@@ -264,10 +264,12 @@ fn run(command: Command, log: LogFormat) -> anyhow::Result<()> {
         }
         Command::Simulate { scene, out } => {
             let loaded = scene::load(&scene.scene, &scene.sets)?;
+            print_warnings(&loaded);
             simulate_stage(&loaded, &out, log)
         }
         Command::Run { scene, out } => {
             let loaded = scene::load(&scene.scene, &scene.sets)?;
+            print_warnings(&loaded);
             run_all(&loaded, &out, log)
         }
         Command::Reconstruct(a) => stage_command(&reconstruct::Surface, a, log),
@@ -361,6 +363,7 @@ fn run(command: Command, log: LogFormat) -> anyhow::Result<()> {
         Command::Check { scene } => {
             let loaded = scene::load(&scene.scene, &scene.sets)?;
             loaded.check_meshes()?;
+            print_warnings(&loaded);
             print!("{}", loaded.resolved_toml());
             Ok(())
         }
@@ -414,6 +417,13 @@ fn run_all(loaded: &scene::LoadedScene, out: &Path, log: LogFormat) -> anyhow::R
         per_frame_stage(stage, loaded, out, None, log)?;
     }
     Ok(())
+}
+
+/// The scene's warnings ([`scene::LoadedScene::warnings`]) on stderr.
+fn print_warnings(loaded: &scene::LoadedScene) {
+    for w in loaded.warnings() {
+        eprintln!("warning: {w}");
+    }
 }
 
 /// `hysph reconstruct|export|preview`.
@@ -747,7 +757,10 @@ fn bench_command(
         ));
         if !sets.is_empty() {
             let shown: Vec<String> = sets.iter().map(|s| format!("`--set {s}`")).collect();
-            md.push_str(&format!("Overrides for every run: {}.\n\n", shown.join(" ")));
+            md.push_str(&format!(
+                "Overrides for every run: {}.\n\n",
+                shown.join(" ")
+            ));
         }
         md.push_str(&bench::table(&figs));
         md.push_str(&figure_block(&lines));

@@ -276,11 +276,46 @@ fn check_prints_the_resolved_scene_with_overrides() {
         text.contains("solver = \"dfsph\"") && text.contains("velocity = [1.0, 0.0, 0.0]"),
         "{text}"
     );
+    assert!(
+        o.stderr.is_empty(),
+        "no warning for plain water: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     let help = run(hysph().arg("--help"));
     let help = String::from_utf8_lossy(&help.stdout);
     for sub in ["run", "simulate", "check", "bench"] {
         assert!(help.contains(sub), "--help lists {sub}");
     }
+}
+
+/// The paper's micropolar form is valid input but gains energy: check (and simulate, run) say so on
+/// stderr, naming the file and keys, and still succeed; the conservative form gets no warning.
+#[test]
+fn the_energy_gaining_micropolar_form_is_warned_about() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = write_scene(tmp.path(), SMALL);
+    let o = run(hysph()
+        .arg("check")
+        .arg(&scene)
+        .args(["--set", "simulation.turbulence=micropolar"]));
+    assert!(o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    for needle in [
+        "warning:",
+        scene.to_str().unwrap(),
+        "micropolar_form = \"paper\"",
+        "adds energy",
+        "docs/turbulence.md",
+    ] {
+        assert!(err.contains(needle), "{needle:?} in {err}");
+    }
+    let o = run(hysph().arg("check").arg(&scene).args([
+        "--set",
+        "simulation.turbulence=micropolar",
+        "--set",
+        "simulation.micropolar_form=conservative",
+    ]));
+    assert!(o.status.success() && o.stderr.is_empty());
 }
 
 #[test]

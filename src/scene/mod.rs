@@ -759,6 +759,30 @@ impl LoadedScene {
     }
 
     /// The scene with every default written out, as TOML, headed by the tool version.
+    /// Settings that are valid but known to misbehave, each as one sentence naming the key, for
+    /// `hysph check`, `simulate` and `run` to print before they start.
+    pub fn warnings(&self) -> Vec<String> {
+        use crate::sph::forces::{micropolar::Form, TurbulenceKind};
+        let s = &self.scene.simulation;
+        let mut w = Vec::new();
+        if s.turbulence == TurbulenceKind::Micropolar
+            && s.micropolar_form == Form::Paper
+            && s.transfer_coefficient + s.viscosity > 0.0
+        {
+            w.push(format!(
+                "{}: simulation.turbulence = \"micropolar\" with micropolar_form = \"paper\" and \
+                 transfer_coefficient = {} adds energy: the paper's Eqs. 27-28 are not dissipative (in our \
+                 baffle and hemisphere dam breaks the total energy rose to 1.8 and 2.5 times its start \
+                 within 0.6 s and 1 s; docs/turbulence.md, \"Energy\"); \
+                 micropolar_form = \"conservative\" keeps energy and angular momentum but acts as a \
+                 viscosity of ν + ν_t",
+                self.file.display(),
+                s.transfer_coefficient
+            ));
+        }
+        w
+    }
+
     pub fn resolved_toml(&self) -> String {
         let mut scene = self.scene.clone();
         scene.name = Some(self.name.clone());
