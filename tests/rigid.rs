@@ -234,7 +234,9 @@ fn bakes_with_bodies_are_deterministic_and_resume_bit_for_bit() {
 }
 
 /// A spar buoy from the generated OBJ (a closed mesh body, Poisson-disk samples) dropped into a small tank
-/// floats: after 1.5 s it rests near the surface, stays upright, and no water particle is inside it.
+/// floats: after 1.5 s it rests near the surface, stays upright, and no water particle is inside it. Its
+/// ballast sits 3 cm above the foot: at 6 cm the buoy, floating high on its particle shell, leaned over
+/// slowly with every solver (docs/rigid-bodies.md).
 #[test]
 fn a_mesh_body_floats_upright_and_keeps_the_water_out() {
     let toml = format!(
@@ -254,7 +256,7 @@ mesh = "{}"
 scale = 0.5
 translate = [0.0, 0.3, 0.0]
 density = 400.0
-centre_of_mass = [0.0, 0.06, 0.0]
+centre_of_mass = [0.0, 0.03, 0.0]
 "#,
         common::root().join("assets/meshes/spar_buoy.obj").display()
     );
