@@ -134,7 +134,7 @@ fn taylor_green(sets: &[&str]) -> VortexRun {
 /// are not dissipative (d/dt ½∫(|v|² + Θ|ω|²) = 2ν_t ∫ ω·(∇×v − ω) + surface terms, positive once ω
 /// approaches ½∇×v), and in this box the energy grew to about 230 times its start in 2 s.
 #[test]
-#[ignore = "physics disagrees: with the paper's Eqs. 27-28 at nu_t = 0.5 the total energy grows (x200 in 2 s here); see docs/turbulence.md"]
+#[ignore = "physics disagrees: with the paper's Eqs. 27-28 at nu_t = 0.5 the total energy grows (x210 in 2 s here); see docs/turbulence.md"]
 fn micropolar_vortex_box_energy_never_rises() {
     let micropolar = taylor_green(&["simulation.turbulence=micropolar"]);
     assert!(

@@ -93,7 +93,9 @@ pub struct SimulationSettings {
     pub divergence_min_iterations: u32,
     pub divergence_max_iterations: u32,
     pub warm_start: bool,
-    /// Steps between z-order re-sorts of the fluid particles (0: never).
+    /// Steps between z-order re-sorts of the fluid particles (0: never). Default 4: the fluid–fluid
+    /// search shares gathered cell blocks between consecutive particles, which needs them in order
+    /// (every 16 steps: 26–27 ms of neighbour search a step at 59K, every 4: 21 ms).
     pub sort_interval: u32,
     /// WCSPH only: numerical speed of sound c, m/s.
     pub speed_of_sound: f64,
@@ -130,7 +132,7 @@ impl Default for SimulationSettings {
             divergence_min_iterations: 1,
             divergence_max_iterations: 100,
             warm_start: true,
-            sort_interval: 16,
+            sort_interval: 4,
             speed_of_sound: 40.0,
             tait_gamma: 7.0,
         }
