@@ -758,7 +758,6 @@ impl LoadedScene {
         }
     }
 
-    /// The scene with every default written out, as TOML, headed by the tool version.
     /// Settings that are valid but known to misbehave, each as one sentence naming the key, for
     /// `hysph check`, `simulate` and `run` to print before they start.
     pub fn warnings(&self) -> Vec<String> {
@@ -783,6 +782,7 @@ impl LoadedScene {
         w
     }
 
+    /// The scene with every default written out, as TOML, headed by the tool version.
     pub fn resolved_toml(&self) -> String {
         let mut scene = self.scene.clone();
         scene.name = Some(self.name.clone());

@@ -295,7 +295,7 @@ impl UniformGrid {
 
     /// Appends to `out` every binned point strictly within `sqrt(r2)` of `p`, scanning the 5 × 5 rows of
     /// 5 cells around p's cell (cells in z, y, x order, points by index inside a cell): the query of a
-    /// point from another set, e.g. fluid → boundary, where few queries share cells (measured: 2.5 ms
+    /// point from another set, e.g. fluid → boundary, where few queries share cells (measured: 2.3 ms
     /// against 4.0 ms with the blocks of [`Self::gather`] on the 59K dam break).
     #[inline(always)]
     fn scan(&self, p: Vec3A, r2: f32, buf: &mut Vec<u32>, out: &mut Vec<u32>) {

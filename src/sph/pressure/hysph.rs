@@ -112,15 +112,15 @@ impl PressureSolver for Hysph {
             }
             iterations += 1;
         }
-        if iterations == 0 {
-            (avg, max) = (0.0, 0.0);
-        }
         if iterations > 0 {
             // Stored per Δt², as a position correction from a steady pressure grows with Δt².
             let inv_dt2 = 1.0 / (dt * dt);
             for (k, t) in fluid.kappa.iter_mut().zip(&self.total) {
                 *k = t * inv_dt2;
             }
+        } else {
+            // Only with max_iterations = 0 (scenes require ≥ 1): nothing was evaluated.
+            (avg, max) = (0.0, 0.0);
         }
         let inv_dt = 1.0 / dt;
         for i in 0..n {
