@@ -13,10 +13,10 @@ pub struct Fluid {
     pub density: Vec<f32>,
     /// DFSPH factor α_i (Eq. 12 with the sign taken positive; volumes instead of masses, see docs/solvers.md).
     pub alpha: Vec<f32>,
-    /// Warm start of the density solve, in the running solver's own form: DFSPH's summed κ_i Δt², or
-    /// HYSPH's summed −λ_i / Δt² (one solver per run, and both are checkpointed).
+    /// Warm start of the density solve: last step's summed κ_i (DFSPH), or summed −λ_i / Δt² (HYSPH, the
+    /// same quantity: a position correction −λ over Δt²). Checkpointed.
     pub kappa: Vec<f32>,
-    /// Warm start of the divergence-free solve: last step's summed κ_i^v Δt².
+    /// Warm start of the divergence-free solve: last step's summed κ_i^v.
     pub kappa_v: Vec<f32>,
     pub id: Vec<u32>,
     /// ω_i, the micro-rotation of the micropolar model (Section 3.1), 1/s; zero without it.

@@ -554,8 +554,10 @@ pub fn fluid_volume(config: &SimConfig) -> f32 {
 
 /// Δt = λ_cfl · 2r / v_max (v_max of v + Δt_prev a and of the moving boundary particles' speed
 /// `boundary_speed`), within [dt_min, dt_max], the solver's bound and the conservative micropolar form's
-/// viscous bound, and never past `max_dt`; a remainder below two steps is split evenly so frames land
-/// exactly.
+/// viscous bound. The distance to the next frame, `max_dt`, is then divided into n = ⌈max_dt/Δt⌉ equal
+/// steps, so frames land exactly and Δt changes smoothly (halving the last steps of every frame made the
+/// warm starts over-correct and kick the fluid), unless that would go below dt_min: then full steps and a
+/// shorter last one.
 fn time_step(
     c: &SimConfig,
     solver: &dyn PressureSolver,
@@ -579,13 +581,13 @@ fn time_step(
     if let Some(limit) = forces::micropolar::max_time_step(&c.turbulence, c.viscosity, c.support) {
         dt = dt.min(limit);
     }
-    let dt = dt as f64;
-    let dt = if max_dt <= dt {
-        max_dt
-    } else if max_dt < 2.0 * dt {
-        0.5 * max_dt
+    // A remainder within 1e-5 (relative) of n steps takes n, not n + 1: Δt in f32 is not exact.
+    let steps = (max_dt / dt as f64 * (1.0 - 1e-5)).ceil().max(1.0);
+    let even = max_dt / steps;
+    if even >= c.dt_min as f64 || steps == 1.0 {
+        even as f32
     } else {
-        dt
-    };
-    dt as f32
+        // A fixed step (dt_min near Δt) that does not divide the frame: full steps, then the remainder.
+        dt.min(max_dt as f32)
+    }
 }

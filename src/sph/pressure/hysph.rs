@@ -6,7 +6,9 @@
 //! position-based fluids;
 //! the divergence-free solve of the next step's start is Algorithm 1's second loop. See docs/solvers.md.
 
-use super::{compression_error, PressureReport, PressureSolver, Tolerances};
+use super::{
+    compression_error, projected_increment, PressureReport, PressureSolver, Tolerances, WARM_START,
+};
 use crate::sph::fields::{At, GradientCache, Pairs};
 use crate::sph::particles::Fluid;
 use glam::Vec3A;
@@ -81,18 +83,27 @@ impl PressureSolver for Hysph {
                 *d *= inv_rho0;
             }
             (avg, max) = compression_error(&self.density);
-            // −λ_i = α_i C_i for C_i > 0 (Eq. 19); Δx_i = −g_i(−λ) (Eq. 20). With warm start the first
-            // correction also carries half of last step's summed −λ (our addition, as DFSPH's warm start;
-            // docs/solvers.md), at no extra pass.
+            // −λ_i = α_i C_i (Eq. 19), as a projected update of the accumulated Σ−λ_i ≥ 0, so only
+            // compression is corrected and an over-correction can be taken back (the paper's "if C_i > 0"
+            // on the accumulated value; docs/solvers.md); Δx_i = −g_i(−λ) (Eq. 20). With warm start the
+            // first correction also carries half of last step's summed −λ (our addition, as DFSPH's warm
+            // start), at no extra pass.
             for i in 0..n {
-                self.lambda[i] = (self.density[i] - 1.0).max(0.0) * fluid.alpha[i];
-                if iterations == 0 {
-                    self.total[i] = 0.0;
-                    if tol.warm_start && self.lambda[i] > 0.0 {
-                        self.lambda[i] += 0.5 * fluid.kappa[i] * dt * dt;
-                    }
-                }
-                self.total[i] += self.lambda[i];
+                let carried = if iterations == 0 {
+                    let warm = if tol.warm_start {
+                        WARM_START * fluid.kappa[i] * dt * dt
+                    } else {
+                        0.0
+                    };
+                    self.total[i] = warm;
+                    warm
+                } else {
+                    0.0
+                };
+                let increment =
+                    projected_increment(self.density[i] - 1.0, fluid.alpha[i], self.total[i]);
+                self.total[i] += increment;
+                self.lambda[i] = carried + increment;
             }
             let at_star = Pairs {
                 cache: Some(cache),

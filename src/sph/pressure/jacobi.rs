@@ -1,14 +1,20 @@
 //! The velocity-space Jacobi iteration shared by DFSPH's constant-density solve and the divergence-free
-//! solve (Bender & Koschier 2017; paper Eqs. 9–14). Both drive a non-negative residual b_i to zero:
+//! solve (Bender & Koschier 2017; paper Eqs. 9–14). Both drive a signed residual b_i to zero where the
+//! fluid is compressed:
 //!
-//! - constant density: b_i = max(ρ_i/ρ_0 + Δt (Dρ_i/Dt)/ρ_0 − 1, 0), the predicted compression;
-//! - divergence free:  b_i = max(Δt (Dρ_i/Dt)/ρ_0, 0), zero for particles with too few neighbours;
+//! - constant density: b_i = ρ_i/ρ_0 + Δt (Dρ_i/Dt)/ρ_0 − 1, the predicted compression;
+//! - divergence free:  b_i = Δt (Dρ_i/Dt)/ρ_0; particles with too few neighbours take no part;
 //!
 //! with κ_i = b_i α_i / Δt² (Eq. 12 as κ^v_i Δt = b_i α_i / Δt) and Δv_i = −Δt g_i(κ) (Eqs. 13–14), where
-//! (Dρ_i/Dt)/ρ_0 is Eq. 11 at the current velocities. The summed κ_i Δt² of a step (time-step free) is kept
-//! for the next step's warm start: half of it, for particles whose residual is positive, as SPlisHSPlasH.
+//! (Dρ_i/Dt)/ρ_0 is Eq. 11 at the current velocities. Bender & Koschier (and SPlisHSPlasH) clamp each b_i
+//! at 0, so the pressure of a step only grows; we clamp the accumulated κ_i at 0 instead
+//! ([`super::projected_increment`]), so an iteration can release what the warm start over-pushed. The
+//! stopping error is still the mean of max(b_i, 0). The summed κ_i of a step is kept for the next step's
+//! warm start ([`super::WARM_START`] of it). κ_i is a pressure over density (Δv = −Δt g_i(κ) is the
+//! pressure acceleration times Δt), so it carries over unchanged when Δt changes; SPlisHSPlasH keeps
+//! κ_i Δt² instead, which over-corrects by (Δt_old/Δt_new)² when Δt falls (docs/solvers.md).
 
-use super::Tolerances;
+use super::{projected_increment, Tolerances, WARM_START};
 use crate::sph::fields::{At, Pairs};
 use crate::sph::particles::Fluid;
 use crate::sph::reduce;
@@ -17,12 +23,6 @@ use glam::Vec3A;
 /// Particles with fewer neighbours (fluid + boundary) get no divergence correction: at the free surface the
 /// density rate is unreliable (SPlisHSPlasH uses the same threshold in 3D).
 pub const MIN_NEIGHBOURS: usize = 20;
-
-/// Fraction of last step's summed stiffness a warm start applies.
-const WARM_START: f32 = 0.5;
-
-/// Lower bound of the stored stiffness before a warm start (SPlisHSPlasH's clamp of κ Δt²).
-const WARM_START_FLOOR: f32 = -0.00025;
 
 /// Which residual the iteration drives to zero.
 #[derive(Clone, Copy, PartialEq, Eq)]
@@ -88,19 +88,14 @@ impl JacobiSolver {
                 Residual::Density => &fluid.kappa,
                 Residual::Divergence => &fluid.kappa_v,
             };
-            for ((k, t), (&b, &p)) in self
-                .kappa
-                .iter_mut()
-                .zip(&mut self.total)
-                .zip(self.residual.iter().zip(stored))
-            {
-                *k = if b > 0.0 {
-                    WARM_START * p.max(WARM_START_FLOOR) * inv_dt2
-                } else {
+            for (i, (k, &s)) in self.kappa.iter_mut().zip(stored).enumerate() {
+                *k = if excluded(pairs, warm, i) {
                     0.0
+                } else {
+                    WARM_START * s
                 };
-                *t = *k;
             }
+            self.total.copy_from_slice(&self.kappa);
             self.apply(pairs, fluid, dt);
             self.compute_residual(pairs, fluid, warm, dt);
         }
@@ -112,7 +107,8 @@ impl JacobiSolver {
                 break;
             }
             for i in 0..n {
-                self.kappa[i] = self.residual[i] * fluid.alpha[i] * inv_dt2;
+                self.kappa[i] =
+                    projected_increment(self.residual[i], fluid.alpha[i] * inv_dt2, self.total[i]);
                 self.total[i] += self.kappa[i];
             }
             self.apply(pairs, fluid, dt);
@@ -123,9 +119,7 @@ impl JacobiSolver {
             Residual::Density => &mut fluid.kappa,
             Residual::Divergence => &mut fluid.kappa_v,
         };
-        for (s, t) in stored.iter_mut().zip(&self.total) {
-            *s = t * dt * dt;
-        }
+        stored.copy_from_slice(&self.total);
         Outcome {
             iterations,
             avg,
@@ -139,16 +133,14 @@ impl JacobiSolver {
         self.residual_from_rate(pairs, fluid, kind, dt);
     }
 
-    /// b_i from the density rate in `self.rate`.
+    /// b_i from the density rate in `self.rate` (0 for particles that take no part).
     fn residual_from_rate(&mut self, pairs: &Pairs, fluid: &Fluid, kind: Residual, dt: f32) {
         let inv_rho0 = 1.0 / pairs.rest_density;
         for i in 0..fluid.len() {
             self.residual[i] = match kind {
-                Residual::Density => {
-                    (fluid.density[i] * inv_rho0 + dt * self.rate[i] - 1.0).max(0.0)
-                }
-                Residual::Divergence if pairs.neighbour_count(i) < MIN_NEIGHBOURS => 0.0,
-                Residual::Divergence => (dt * self.rate[i]).max(0.0),
+                _ if excluded(pairs, kind, i) => 0.0,
+                Residual::Density => fluid.density[i] * inv_rho0 + dt * self.rate[i] - 1.0,
+                Residual::Divergence => dt * self.rate[i],
             };
         }
     }
@@ -163,9 +155,15 @@ impl JacobiSolver {
     }
 }
 
-/// Mean and maximum of the (non-negative) residuals.
+/// Whether particle i takes no part in the solve: in the divergence-free solve, one with too few
+/// neighbours, whose density rate is unreliable. It keeps no stiffness.
+fn excluded(pairs: &Pairs, kind: Residual, i: usize) -> bool {
+    kind == Residual::Divergence && pairs.neighbour_count(i) < MIN_NEIGHBOURS
+}
+
+/// Mean and maximum of the compression max(b_i, 0).
 fn mean_and_max(residual: &[f32]) -> (f64, f64) {
     let n = residual.len();
-    let r = |i: usize| residual[i] as f64;
+    let r = |i: usize| (residual[i] as f64).max(0.0);
     (reduce::mean(n, r), reduce::max(n, r))
 }

@@ -23,8 +23,31 @@ pub struct Tolerances {
     pub divergence_min_iterations: u32,
     pub divergence_max_iterations: u32,
     /// Start each solve from half of the previous step's summed stiffness (DFSPH's warm start; HYSPH's
-    /// first correction carries half of its last summed λ the same way).
+    /// first correction carries half of its last summed λ the same way; [`WARM_START`]).
     pub warm_start: bool,
+}
+
+/// Fraction of last step's summed stiffness a warm start applies (SPlisHSPlasH's ½; a full warm start
+/// over-corrects and blows the dam break up).
+pub const WARM_START: f32 = 0.5;
+
+/// Relaxation ω of a pressure release: a negative residual (expansion) lowers the accumulated stiffness
+/// by ω α_i b_i only. Unrelaxed (ω = 1), releases overshoot and the Jacobi iteration diverges at large Δt
+/// (a resting tank at Δt = 5 ms blew up in one step with ω = 0.5; docs/solvers.md).
+pub const RELEASE_RELAXATION: f32 = 0.25;
+
+/// One projected Jacobi update of a particle's accumulated stiffness s_i (DFSPH's Σκ_i, HYSPH's Σ−λ_i):
+/// the increment α_i b_i for the signed residual b_i (compression > 0), a release relaxed by
+/// [`RELEASE_RELAXATION`], clamped so that s_i stays ≥ 0. The pressure only pushes and is zero where the
+/// fluid is not compressed (0 ≤ s_i ⟂ b_i ≤ 0): clamping the accumulated value rather than each
+/// increment lets an iteration take back what the warm start or an earlier iteration over-pushed.
+pub fn projected_increment(residual: f32, alpha: f32, accumulated: f32) -> f32 {
+    let b = if residual < 0.0 {
+        RELEASE_RELAXATION * residual
+    } else {
+        residual
+    };
+    (b * alpha).max(-accumulated)
 }
 
 /// What a pressure solve reports for stats.csv.
