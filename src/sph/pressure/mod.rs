@@ -32,8 +32,8 @@ pub struct Tolerances {
 pub const WARM_START: f32 = 0.5;
 
 /// Relaxation ω of a pressure release: a negative residual (expansion) lowers the accumulated stiffness
-/// by ω α_i b_i only. Unrelaxed (ω = 1), releases overshoot and the Jacobi iteration diverges at large Δt
-/// (a resting tank at Δt = 5 ms blew up in one step with ω = 0.5; docs/solvers.md).
+/// by ω α_i b_i only. Unrelaxed, releases overshoot and the Jacobi iteration diverges at large Δt (with
+/// ω = ½, DFSPH's resting tank at Δt = 5 ms loses a particle through the floor at step 12; docs/solvers.md).
 pub const RELEASE_RELAXATION: f32 = 0.25;
 
 /// One projected Jacobi update of a particle's accumulated stiffness s_i (DFSPH's Σκ_i, HYSPH's Σ−λ_i):
