@@ -149,10 +149,10 @@ fn dfsph_holds_a_resting_column() {
 }
 
 /// Density should grow with depth (hydrostatic compression within the tolerance). It does not quite:
-/// after 2 s every layer is at or above ρ_0 but the bottom one is below the next (see docs/validation.md
-/// for the figures). Kept as a failing, ignored test until the physics is fixed.
+/// after 2 s every layer is at or above ρ_0, but the layer means are not in depth order (see
+/// docs/validation.md for the figures). Kept as a failing, ignored test until the physics is fixed.
 #[test]
-#[ignore = "known gap: the bottom layer is less compressed than the one above it (docs/validation.md)"]
+#[ignore = "known gap: every layer is at or above rho_0 but not in depth order (docs/validation.md)"]
 fn density_grows_with_depth() {
     for solver in ["hysph", "dfsph"] {
         eprintln!(
