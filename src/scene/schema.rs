@@ -93,9 +93,9 @@ pub struct SimulationSettings {
     pub divergence_min_iterations: u32,
     pub divergence_max_iterations: u32,
     pub warm_start: bool,
-    /// Steps between z-order re-sorts of the fluid particles (0: never). Default 4: the fluid–fluid
-    /// search shares gathered cell blocks between consecutive particles, which needs them in order
-    /// (every 16 steps: 26–27 ms of neighbour search a step at 59K, every 4: 21 ms).
+    /// Steps between z-order re-sorts of the fluid particles (0: never), for cache locality of the
+    /// neighbour sums. Default 4 (at 59K every 2 steps cost 1.4 ms a step more; every 4 and every 16
+    /// cost the same).
     pub sort_interval: u32,
     /// WCSPH only: numerical speed of sound c, m/s.
     pub speed_of_sound: f64,

@@ -182,6 +182,7 @@ impl<'a> Pairs<'a> {
                 for (k, r) in rho.iter_mut().enumerate() {
                     let i = first + k;
                     let xi = x[i];
+                    let ui = if RATE { u[i] } else { Vec3A::ZERO };
                     let (o, ob) = (
                         self.fluid.offsets[i] - self.fluid.offsets[first],
                         self.boundary_lists.offsets[i] - self.boundary_lists.offsets[first],
@@ -202,7 +203,7 @@ impl<'a> Pairs<'a> {
                             grad_sq += g.length_squared();
                         }
                         if RATE {
-                            div += (u[i] - u[j as usize]).dot(fac * xij);
+                            div += (ui - u[j as usize]).dot(fac * xij);
                         }
                     }
                     let fbi = &mut fb[ob as usize..ob as usize + self.boundary_lists.of(i).len()];
@@ -217,7 +218,7 @@ impl<'a> Pairs<'a> {
                             grad_sum += (vb * fac) * xib;
                         }
                         if RATE {
-                            divb += vb * self.boundary.relative(u[i], b).dot(fac * xib);
+                            divb += vb * self.boundary.relative(ui, b).dot(fac * xib);
                         }
                     }
                     *r = self.rest_density * (self.volume * (self.kernel.w_zero() + s) + sb);

@@ -3,10 +3,11 @@
 //! the result is a CSR list stored in blocks. Lists are ordered (cells in z, y, x order, particles by index
 //! inside a cell), so every neighbour sum is reproducible.
 //!
-//! Two ways to one result: a set queried against itself (fluid–fluid) gathers the candidates of each
-//! 2 × 2 × 2 block of cells once into coordinate arrays and tests them four at a time into a bit mask
-//! (on the 59K dam break 14.7 ms instead of 21 ms); queries into another set (fluid → boundary, mostly
-//! near-empty cells) scan their 5 × 5 rows of cells (2.3 ms; the blocks took 4.0 ms there).
+//! Every query (fluid–fluid and fluid → boundary alike) scans the 5 × 5 rows of 5 cells around its cell.
+//! A row is contiguous in the grid's cell-sorted coordinate arrays (one per axis), so it is tested in
+//! place, 8 candidates at a time in SSE registers, into a bit mask. On the 59K dam break at t = 0.3 s:
+//! fluid–fluid 15.4 ms (the earlier copy of each 2 × 2 × 2 block's candidates took 15.5 ms), fluid →
+//! boundary 2.0 ms (2.3 ms), on 2 cores.
 
 use glam::Vec3A;
 use rayon::prelude::*;
@@ -55,10 +56,13 @@ pub struct UniformGrid {
     dims: [u32; 3],
     /// `cell_start[c]..cell_start[c + 1]` indexes `sorted` for cell c.
     cell_start: Vec<u32>,
-    /// Point indices, grouped by cell, ascending inside a cell.
+    /// Point indices, grouped by cell, ascending inside a cell (padded with [`LANES`] × `u32::MAX`).
     sorted: Vec<u32>,
-    /// The points in the order of `sorted`.
-    cell_points: Vec<Vec3A>,
+    /// The points' coordinates in the order of `sorted`, one array per axis, padded with [`LANES`]
+    /// points at infinity (which no distance test passes).
+    xs: Vec<f32>,
+    ys: Vec<f32>,
+    zs: Vec<f32>,
     /// Per cell, whether any binned point lies in the cells a query from it scans ([`Self::mark_reach`]);
     /// empty when not computed.
     reach: Vec<bool>,
@@ -68,83 +72,9 @@ pub struct UniformGrid {
 /// instead of 27 h³ with cells of size h (measured: 1.6× faster on the 59K dam break).
 const CELLS_PER_SUPPORT: f32 = 2.0;
 
-/// The candidates of a block of 2 × 2 × 2 cells ([`UniformGrid::gather`]): point indices and coordinates
-/// as separate arrays, padded to a multiple of 4.
-#[derive(Default)]
-struct Block {
-    index: Vec<u32>,
-    x: Vec<f32>,
-    y: Vec<f32>,
-    z: Vec<f32>,
-}
-
-impl Block {
-    fn clear(&mut self) {
-        self.index.clear();
-        self.x.clear();
-        self.y.clear();
-        self.z.clear();
-    }
-
-    /// Pads the arrays to a multiple of 4 with points at infinity, which no test passes.
-    fn pad(&mut self) {
-        while !self.index.len().is_multiple_of(4) {
-            self.index.push(u32::MAX);
-            self.x.push(f32::INFINITY);
-            self.y.push(f32::INFINITY);
-            self.z.push(f32::INFINITY);
-        }
-    }
-
-    /// Bit k − `start` set for each candidate k in `start..end` (at most 64, multiples of 4) closer to `p`
-    /// than sqrt(`r2`), four at a time in SSE registers.
-    #[cfg(target_arch = "x86_64")]
-    #[inline(always)]
-    fn mask(&self, p: Vec3A, r2: f32, start: usize, end: usize) -> u64 {
-        use std::arch::x86_64::*;
-        let (xs, ys, zs) = (
-            &self.x[start..end],
-            &self.y[start..end],
-            &self.z[start..end],
-        );
-        let mut bits = 0u64;
-        // SAFETY: SSE is part of the x86_64 baseline, so the intrinsics are always available. The arrays
-        // are padded to a multiple of 4 ([`Self::pad`]) and `start`, `end` are multiples of 4, so the
-        // four floats loaded from each k lie inside each slice (unaligned loads need no more).
-        unsafe {
-            let (px, py, pz, r2) = (
-                _mm_set1_ps(p.x),
-                _mm_set1_ps(p.y),
-                _mm_set1_ps(p.z),
-                _mm_set1_ps(r2),
-            );
-            for k in (0..end - start).step_by(4) {
-                let x = _mm_loadu_ps(xs.as_ptr().add(k));
-                let y = _mm_loadu_ps(ys.as_ptr().add(k));
-                let z = _mm_loadu_ps(zs.as_ptr().add(k));
-                let (dx, dy, dz) = (_mm_sub_ps(x, px), _mm_sub_ps(y, py), _mm_sub_ps(z, pz));
-                let d2 = _mm_add_ps(
-                    _mm_add_ps(_mm_mul_ps(dx, dx), _mm_mul_ps(dy, dy)),
-                    _mm_mul_ps(dz, dz),
-                );
-                bits |= (_mm_movemask_ps(_mm_cmplt_ps(d2, r2)) as u64) << k;
-            }
-        }
-        bits
-    }
-
-    /// The same test, one candidate at a time.
-    #[cfg(not(target_arch = "x86_64"))]
-    #[inline(always)]
-    fn mask(&self, p: Vec3A, r2: f32, start: usize, end: usize) -> u64 {
-        let mut bits = 0u64;
-        for k in start..end {
-            let (dx, dy, dz) = (self.x[k] - p.x, self.y[k] - p.y, self.z[k] - p.z);
-            bits |= ((dx * dx + dy * dy + dz * dz < r2) as u64) << (k - start);
-        }
-        bits
-    }
-}
+/// Candidates tested per distance test: 8, two SSE registers, which covers a row of 5 cells of the h/2
+/// grid (about 5 particles) in one test.
+const LANES: usize = 8;
 
 /// Query points per parallel task: large enough to amortise, small enough to balance two cores.
 const CHUNK: usize = 512;
@@ -160,8 +90,10 @@ impl UniformGrid {
             inv_cell: 1.0 / cell,
             dims: [1, 1, 1],
             cell_start: vec![0; 2],
-            sorted: Vec::new(),
-            cell_points: Vec::new(),
+            sorted: vec![u32::MAX; LANES],
+            xs: vec![f32::INFINITY; LANES],
+            ys: vec![f32::INFINITY; LANES],
+            zs: vec![f32::INFINITY; LANES],
             reach: Vec::new(),
         }
     }
@@ -235,100 +167,113 @@ impl UniformGrid {
             self.cell_start[c] += self.cell_start[c - 1];
         }
         let mut fill = self.cell_start.clone();
-        self.sorted.resize(points.len(), 0);
+        self.sorted.clear();
+        // Padded like the coordinates (the lanes past the last point read these).
+        self.sorted.resize(points.len() + LANES, u32::MAX);
         for (i, &c) in cells.iter().enumerate() {
             let slot = &mut fill[c as usize];
             self.sorted[*slot as usize] = i as u32;
             *slot += 1;
         }
-        self.cell_points.clear();
-        self.cell_points
-            .extend(self.sorted.iter().map(|&i| points[i as usize]));
+        for (axis, out) in [&mut self.xs, &mut self.ys, &mut self.zs]
+            .into_iter()
+            .enumerate()
+        {
+            out.clear();
+            out.extend(
+                self.sorted[..points.len()]
+                    .iter()
+                    .map(|&i| points[i as usize][axis]),
+            );
+            // Padding, so a test of LANES candidates from any point of the last row stays in bounds.
+            out.extend([f32::INFINITY; LANES]);
+        }
         self.reach.clear();
     }
 
-    /// Gathers into `block` the points of the 6 × 6 × 6 cells around the 2 × 2 × 2 cells whose lowest
-    /// corner is `corner` (even coordinates): every candidate of a query from any of those 8 cells, in the
-    /// order of a query's scan (cells in z, y, x order, points by index inside a cell).
-    fn gather(&self, corner: [u32; 3], block: &mut Block) {
-        let reach = CELLS_PER_SUPPORT as u32;
-        let lo = |a: u32| a.saturating_sub(reach);
-        let hi = |a: u32, d: u32| (a + 1 + reach).min(d - 1);
-        block.clear();
-        for z in lo(corner[2])..=hi(corner[2], self.dims[2]) {
-            for y in lo(corner[1])..=hi(corner[1], self.dims[1]) {
-                let row = self.linear([0, y, z]);
-                let start = self.cell_start[row + lo(corner[0]) as usize] as usize;
-                let end = self.cell_start[row + hi(corner[0], self.dims[0]) as usize + 1] as usize;
-                let points = &self.cell_points[start..end];
-                block.index.extend_from_slice(&self.sorted[start..end]);
-                block.x.extend(points.iter().map(|p| p.x));
-                block.y.extend(points.iter().map(|p| p.y));
-                block.z.extend(points.iter().map(|p| p.z));
-            }
-        }
-        block.pad();
-    }
-
-    /// Appends to `out` every point j ≠ `skip` of `block` strictly within `sqrt(r2)` of `p`, in block
-    /// order. The block is a superset of p's 5 × 5 × 5 cells in the same order, so the list is the one a
-    /// scan of p's own cells gives; the squared distance is summed as `Vec3A::length_squared` sums it,
-    /// (x² + y²) + z², so the same points pass the test. The test runs on 64 candidates at a time into a
-    /// bit mask, and only its set bits are visited: about 30 neighbours among some 216 candidates.
+    /// Bit k set for each candidate `first + k`, k < LANES, closer to `p` than sqrt(`r2`) (lanes past the
+    /// end of a row are masked off by the caller). The squared distance is summed (x² + y²) + z², as
+    /// `Vec3A::length_squared` sums it.
+    #[cfg(target_arch = "x86_64")]
     #[inline(always)]
-    fn collect(p: Vec3A, r2: f32, skip: u32, block: &Block, out: &mut Vec<u32>) {
-        let n = block.index.len();
-        let mut base = 0;
-        while base < n {
-            let end = (base + 64).min(n);
-            let mut bits = block.mask(p, r2, base, end);
-            while bits != 0 {
-                let j = block.index[base + bits.trailing_zeros() as usize];
-                if j != skip {
-                    out.push(j);
-                }
-                bits &= bits - 1;
-            }
-            base = end;
+    fn mask(&self, p: Vec3A, r2: f32, first: usize) -> u32 {
+        use std::arch::x86_64::*;
+        assert!(first + LANES <= self.xs.len());
+        // SAFETY: SSE is part of the x86_64 baseline, so the intrinsics are always available; the assert
+        // above keeps the eight floats read from each array in bounds (the arrays are padded by LANES).
+        unsafe {
+            let (px, py, pz, r2) = (
+                _mm_set1_ps(p.x),
+                _mm_set1_ps(p.y),
+                _mm_set1_ps(p.z),
+                _mm_set1_ps(r2),
+            );
+            let test = |k: usize| {
+                let dx = _mm_sub_ps(_mm_loadu_ps(self.xs.as_ptr().add(k)), px);
+                let dy = _mm_sub_ps(_mm_loadu_ps(self.ys.as_ptr().add(k)), py);
+                let dz = _mm_sub_ps(_mm_loadu_ps(self.zs.as_ptr().add(k)), pz);
+                let d2 = _mm_add_ps(
+                    _mm_add_ps(_mm_mul_ps(dx, dx), _mm_mul_ps(dy, dy)),
+                    _mm_mul_ps(dz, dz),
+                );
+                _mm_movemask_ps(_mm_cmplt_ps(d2, r2)) as u32
+            };
+            test(first) | (test(first + 4) << 4)
         }
     }
 
-    /// Appends to `out` every binned point strictly within `sqrt(r2)` of `p`, scanning the 5 × 5 rows of
-    /// 5 cells around p's cell (cells in z, y, x order, points by index inside a cell): the query of a
-    /// point from another set, e.g. fluid → boundary, where few queries share cells (measured: 2.3 ms
-    /// against 4.0 ms with the blocks of [`Self::gather`] on the 59K dam break).
+    /// The same test, one candidate at a time.
+    #[cfg(not(target_arch = "x86_64"))]
     #[inline(always)]
-    fn scan(&self, p: Vec3A, r2: f32, buf: &mut Vec<u32>, out: &mut Vec<u32>) {
+    fn mask(&self, p: Vec3A, r2: f32, first: usize) -> u32 {
+        let mut bits = 0u32;
+        for k in 0..LANES {
+            let (dx, dy, dz) = (
+                self.xs[first + k] - p.x,
+                self.ys[first + k] - p.y,
+                self.zs[first + k] - p.z,
+            );
+            bits |= ((dx * dx + dy * dy + dz * dz < r2) as u32) << k;
+        }
+        bits
+    }
+
+    /// Appends to `out` every binned point j ≠ `skip` strictly within `sqrt(r2)` of `p`, scanning the
+    /// 5 × 5 rows of 5 cells around p's cell (cells in z, y, x order, points by index inside a cell). A
+    /// row is contiguous in the cell-sorted coordinate arrays, so it is tested in place, [`LANES`]
+    /// candidates at a time, with no copy; only the set bits of a test are visited (about 30 neighbours
+    /// among some 125 candidates).
+    #[inline(always)]
+    fn query(&self, p: Vec3A, r2: f32, skip: u32, out: &mut Vec<u32>) {
         let c = self.cell_of(p);
         let reach = CELLS_PER_SUPPORT as u32;
         let lo = |a: u32| a.saturating_sub(reach);
         let hi = |a: u32, d: u32| (a + reach).min(d - 1);
-        let mut m = 0;
         for z in lo(c[2])..=hi(c[2], self.dims[2]) {
             for y in lo(c[1])..=hi(c[1], self.dims[1]) {
                 let row = self.linear([0, y, z]);
                 let start = self.cell_start[row + lo(c[0]) as usize] as usize;
                 let end = self.cell_start[row + hi(c[0], self.dims[0]) as usize + 1] as usize;
-                if buf.len() < m + (end - start) {
-                    buf.resize(2 * (m + end - start), 0);
-                }
-                // Branch-free: every candidate is written, the length advances only for a neighbour (in a
-                // disordered fluid the test is a coin toss for the branch predictor; measured 15 % faster).
-                for (&j, &x) in self.sorted[start..end]
-                    .iter()
-                    .zip(&self.cell_points[start..end])
-                {
-                    buf[m] = j;
-                    m += ((x - p).length_squared() < r2) as usize;
+                out.reserve(end - start);
+                let mut first = start;
+                while first < end {
+                    let live = (end - first).min(LANES);
+                    let mut bits = self.mask(p, r2, first) & ((1u32 << live) - 1);
+                    while bits != 0 {
+                        let j = self.sorted[first + bits.trailing_zeros() as usize];
+                        if j != skip {
+                            out.push(j);
+                        }
+                        bits &= bits - 1;
+                    }
+                    first += LANES;
                 }
             }
         }
-        out.extend_from_slice(&buf[..m]);
     }
 
     /// Neighbour lists of `queries` among the binned points within `radius` (strictly closer). With
-    /// `skip_self`, query i never lists point i (queries == points, searched block by block); without,
-    /// each query scans its own cells.
+    /// `skip_self`, query i never lists point i (queries == points).
     pub fn neighbours(&self, queries: &[Vec3A], radius: f32, skip_self: bool, out: &mut Csr) {
         let r2 = radius * radius;
         let n_blocks = queries.len().div_ceil(CHUNK);
@@ -341,29 +286,14 @@ impl UniformGrid {
             .for_each(|(ci, (chunk, (idx, counts)))| {
                 idx.clear();
                 counts.clear();
-                // Queries from the binned set itself come in z-order, so consecutive ones mostly share
-                // a block of 2 × 2 × 2 cells, whose candidates are gathered once for all of them.
-                let mut block = Block::default();
-                let mut corner = [u32::MAX; 3];
-                let mut buf = Vec::new();
                 for (k, &p) in chunk.iter().enumerate() {
                     let i = (ci * CHUNK + k) as u32;
-                    let c = self.cell_of(p);
-                    if !self.reach.is_empty() && !self.reach[self.linear(c)] {
+                    if !self.reach.is_empty() && !self.reach[self.linear(self.cell_of(p))] {
                         counts.push(0);
                         continue;
                     }
                     let before = idx.len();
-                    if skip_self {
-                        let even = c.map(|v| v & !1);
-                        if even != corner {
-                            self.gather(even, &mut block);
-                            corner = even;
-                        }
-                        Self::collect(p, r2, i, &block, idx);
-                    } else {
-                        self.scan(p, r2, &mut buf, idx);
-                    }
+                    self.query(p, r2, if skip_self { i } else { u32::MAX }, idx);
                     counts.push((idx.len() - before) as u32);
                 }
             });

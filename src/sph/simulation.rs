@@ -16,6 +16,7 @@ use super::reduce;
 use super::{diagnostics, forces::Turbulence};
 use crate::rigid::{BodyPose, RigidBodies};
 use glam::Vec3A;
+use rayon::prelude::*;
 use std::time::Instant;
 
 /// Physical and numerical settings of a run (the scene's `[simulation]`, in solver units).
@@ -476,9 +477,11 @@ impl Simulation {
         );
         // The water's viscous friction on the bodies, for the Δt the acceleration now gets.
         forces::viscosity::reaction(&pairs, at, &fluid.v, self.config.viscosity, dt);
-        for (v, a) in fluid.v.iter_mut().zip(&self.acc) {
-            *v += dt * *a;
-        }
+        fluid
+            .v
+            .par_iter_mut()
+            .zip(&self.acc)
+            .for_each(|(v, a)| *v += dt * *a);
         if turbulence.kind == TurbulenceKind::Micropolar {
             // Algorithm 2, last line: ω(t + Δt) = ω(t) + Δt τ / (m Θ).
             for (w, dw) in fluid.omega.iter_mut().zip(&self.angular) {

@@ -6,6 +6,7 @@ use super::jacobi::{JacobiSolver, Residual};
 use super::{PressureReport, PressureSolver, Tolerances};
 use crate::sph::fields::{GradientCache, Pairs};
 use crate::sph::particles::Fluid;
+use rayon::prelude::*;
 
 pub struct Dfsph {
     tol: Tolerances,
@@ -53,9 +54,11 @@ impl PressureSolver for Dfsph {
             t.max_iterations,
             &t,
         );
-        for (x, v) in fluid.x.iter_mut().zip(&fluid.v) {
-            *x += dt * *v;
-        }
+        fluid
+            .x
+            .par_iter_mut()
+            .zip(&fluid.v)
+            .for_each(|(x, v)| *x += dt * *v);
         PressureReport {
             iterations: o.iterations,
             avg_density_error: o.avg,

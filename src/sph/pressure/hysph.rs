@@ -12,6 +12,7 @@ use super::{
 use crate::sph::fields::{At, GradientCache, Pairs};
 use crate::sph::particles::Fluid;
 use glam::Vec3A;
+use rayon::prelude::*;
 
 pub struct Hysph {
     tol: Tolerances,
@@ -66,7 +67,7 @@ impl PressureSolver for Hysph {
         self.correction.resize(n, Vec3A::ZERO);
         self.predicted_x.clear();
         self.predicted_x
-            .extend(fluid.x.iter().zip(&fluid.v).map(|(x, v)| *x + dt * *v));
+            .par_extend(fluid.x.par_iter().zip(&fluid.v).map(|(x, v)| *x + dt * *v));
         let inv_rho0 = 1.0 / pairs.rest_density;
         let mut iterations = 0;
         // Algorithm 1's loop: while (ρ_error > η) ∨ (iter < solver_iter), each iteration evaluates the
@@ -79,32 +80,37 @@ impl PressureSolver for Hysph {
         {
             // The start-of-step gradients are not needed any more: the cache now holds those at x*.
             pairs.density_and_alpha(&self.predicted_x, &mut self.density, None, cache);
-            for d in self.density.iter_mut() {
-                *d *= inv_rho0;
-            }
+            self.density.par_iter_mut().for_each(|d| *d *= inv_rho0);
             (avg, max) = compression_error(&self.density);
             // −λ_i = α_i C_i (Eq. 19), as a projected update of the accumulated Σ−λ_i ≥ 0, so only
             // compression is corrected and an over-correction can be taken back (the paper's "if C_i > 0"
             // on the accumulated value; docs/solvers.md); Δx_i = −g_i(−λ) (Eq. 20). With warm start the
             // first correction also carries half of last step's summed −λ (our addition, as DFSPH's warm
             // start), at no extra pass.
-            for i in 0..n {
-                let carried = if iterations == 0 {
-                    let warm = if tol.warm_start {
-                        WARM_START * fluid.kappa[i] * dt * dt
+            let first = iterations == 0;
+            (
+                &mut self.lambda,
+                &mut self.total,
+                &self.density,
+                (&fluid.alpha, &fluid.kappa),
+            )
+                .into_par_iter()
+                .for_each(|(lambda, total, &density, (&alpha, &kappa))| {
+                    let carried = if first {
+                        let warm = if tol.warm_start {
+                            WARM_START * kappa * dt * dt
+                        } else {
+                            0.0
+                        };
+                        *total = warm;
+                        warm
                     } else {
                         0.0
                     };
-                    self.total[i] = warm;
-                    warm
-                } else {
-                    0.0
-                };
-                let increment =
-                    projected_increment(self.density[i] - 1.0, fluid.alpha[i], self.total[i]);
-                self.total[i] += increment;
-                self.lambda[i] = carried + increment;
-            }
+                    let increment = projected_increment(density - 1.0, alpha, *total);
+                    *total += increment;
+                    *lambda = carried + increment;
+                });
             let at_star = Pairs {
                 cache: Some(cache),
                 ..*pairs
@@ -112,15 +118,12 @@ impl PressureSolver for Hysph {
             at_star.symmetric_gradient(At::Cached(&self.predicted_x), &self.lambda, &mut self.dx);
             // Δv_i = −Δx_i/Δt: the bodies take the reaction of the boundary part.
             at_star.record_reaction(At::Cached(&self.predicted_x), &self.lambda, 1.0 / dt);
-            for ((x, c), dx) in self
-                .predicted_x
-                .iter_mut()
-                .zip(&mut self.correction)
-                .zip(&self.dx)
-            {
-                *x -= *dx;
-                *c -= *dx;
-            }
+            (&mut self.predicted_x, &mut self.correction, &self.dx)
+                .into_par_iter()
+                .for_each(|(x, c, dx)| {
+                    *x -= *dx;
+                    *c -= *dx;
+                });
             iterations += 1;
         }
         if iterations > 0 {
@@ -134,10 +137,10 @@ impl PressureSolver for Hysph {
             (avg, max) = (0.0, 0.0);
         }
         let inv_dt = 1.0 / dt;
-        for i in 0..n {
-            fluid.v[i] += self.correction[i] * inv_dt;
-            fluid.x[i] = self.predicted_x[i];
-        }
+        (&mut fluid.v, &self.correction)
+            .into_par_iter()
+            .for_each(|(v, c)| *v += *c * inv_dt);
+        fluid.x.copy_from_slice(&self.predicted_x);
         PressureReport {
             iterations,
             avg_density_error: avg,

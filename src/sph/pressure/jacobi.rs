@@ -19,6 +19,7 @@ use crate::sph::fields::{At, Pairs};
 use crate::sph::particles::Fluid;
 use crate::sph::reduce;
 use glam::Vec3A;
+use rayon::prelude::*;
 
 /// Particles with fewer neighbours (fluid + boundary) get no divergence correction: at the free surface the
 /// density rate is unreliable (SPlisHSPlasH uses the same threshold in 3D).
@@ -88,13 +89,17 @@ impl JacobiSolver {
                 Residual::Density => &fluid.kappa,
                 Residual::Divergence => &fluid.kappa_v,
             };
-            for (i, (k, &s)) in self.kappa.iter_mut().zip(stored).enumerate() {
-                *k = if excluded(pairs, warm, i) {
-                    0.0
-                } else {
-                    WARM_START * s
-                };
-            }
+            self.kappa
+                .par_iter_mut()
+                .zip(stored)
+                .enumerate()
+                .for_each(|(i, (k, &s))| {
+                    *k = if excluded(pairs, warm, i) {
+                        0.0
+                    } else {
+                        WARM_START * s
+                    };
+                });
             self.total.copy_from_slice(&self.kappa);
             self.apply(pairs, fluid, dt);
             self.compute_residual(pairs, fluid, warm, dt);
@@ -106,11 +111,17 @@ impl JacobiSolver {
             if (iterations >= min && avg <= eta as f64) || iterations >= max {
                 break;
             }
-            for i in 0..n {
-                self.kappa[i] =
-                    projected_increment(self.residual[i], fluid.alpha[i] * inv_dt2, self.total[i]);
-                self.total[i] += self.kappa[i];
-            }
+            (
+                &mut self.kappa,
+                &mut self.total,
+                &self.residual,
+                &fluid.alpha,
+            )
+                .into_par_iter()
+                .for_each(|(k, t, &b, &a)| {
+                    *k = projected_increment(b, a * inv_dt2, *t);
+                    *t += *k;
+                });
             self.apply(pairs, fluid, dt);
             self.compute_residual(pairs, fluid, warm, dt);
             iterations += 1;
@@ -136,22 +147,25 @@ impl JacobiSolver {
     /// b_i from the density rate in `self.rate` (0 for particles that take no part).
     fn residual_from_rate(&mut self, pairs: &Pairs, fluid: &Fluid, kind: Residual, dt: f32) {
         let inv_rho0 = 1.0 / pairs.rest_density;
-        for i in 0..fluid.len() {
-            self.residual[i] = match kind {
+        let rate = &self.rate;
+        self.residual.par_iter_mut().enumerate().for_each(|(i, b)| {
+            *b = match kind {
                 _ if excluded(pairs, kind, i) => 0.0,
-                Residual::Density => fluid.density[i] * inv_rho0 + dt * self.rate[i] - 1.0,
-                Residual::Divergence => dt * self.rate[i],
+                Residual::Density => fluid.density[i] * inv_rho0 + dt * rate[i] - 1.0,
+                Residual::Divergence => dt * rate[i],
             };
-        }
+        });
     }
 
     /// v_i −= Δt g_i(κ)  (Eqs. 13–14).
     fn apply(&mut self, pairs: &Pairs, fluid: &mut Fluid, dt: f32) {
         pairs.symmetric_gradient(At::Cached(&fluid.x), &self.kappa, &mut self.dv);
         pairs.record_reaction(At::Cached(&fluid.x), &self.kappa, dt);
-        for (v, dv) in fluid.v.iter_mut().zip(&self.dv) {
-            *v -= dt * *dv;
-        }
+        fluid
+            .v
+            .par_iter_mut()
+            .zip(&self.dv)
+            .for_each(|(v, dv)| *v -= dt * *dv);
     }
 }
 
