@@ -164,7 +164,8 @@ fn dfsph_holds_a_resting_column() {
 /// pattern is static, not solver noise: averaged over 40 more steps the layer means are unchanged to
 /// 3·10⁻⁶ ρ_0, while the pressure is hydrostatic ([`the_pressure_is_hydrostatic`]). An incompressible
 /// solve leaves up to η_ρ = 10⁻⁴ of compression anywhere, and which layers keep it depends on how the
-/// particles packed while settling. Kept as a failing, ignored test: the issue asks for it.
+/// particles packed while settling; at η_ρ = 10⁻⁵ the layers are ten times closer to ρ_0 and still out of
+/// order. Kept as a failing, ignored test: the issue asks for it.
 #[test]
 #[ignore = "known gap: every layer is at or above rho_0 but not in depth order (docs/validation.md)"]
 fn density_grows_with_depth() {

@@ -1,13 +1,14 @@
-//! Neighbour search on a uniform grid (DESIGN.md, with cells of half the support radius): particles are
+//! Neighbour search on a uniform grid (cells of half the support radius h): particles are
 //! binned by a counting sort, positions are copied in cell order so a query scans contiguous memory, and
 //! the result is a CSR list stored in blocks. Lists are ordered (cells in z, y, x order, particles by index
 //! inside a cell), so every neighbour sum is reproducible.
 //!
 //! Every query (fluid–fluid and fluid → boundary alike) scans the 5 × 5 rows of 5 cells around its cell.
 //! A row is contiguous in the grid's cell-sorted coordinate arrays (one per axis), so it is tested in
-//! place, 8 candidates at a time in SSE registers, into a bit mask. On the 59K dam break at t = 0.3 s:
-//! fluid–fluid 15.4 ms (the earlier copy of each 2 × 2 × 2 block's candidates took 15.5 ms), fluid →
-//! boundary 2.0 ms (2.3 ms), on 2 cores.
+//! place, 8 candidates at a time in SSE registers, into a bit mask, and the hits are packed into the
+//! list through a table of bit patterns, without a branch per hit. On the 59K dam break at t = 0.3 s,
+//! single-threaded: fluid–fluid 23.2 ms (31 ms with a loop over the set bits, about the same as the
+//! earlier copies of each 2 × 2 × 2 block's candidates).
 
 use glam::Vec3A;
 use rayon::prelude::*;
@@ -68,13 +69,35 @@ pub struct UniformGrid {
     reach: Vec<bool>,
 }
 
-/// Cells per support radius along an axis: with cells of h/2 a query tests (5/2)³ = 15.6 h³ of candidates
-/// instead of 27 h³ with cells of size h (measured: 1.6× faster on the 59K dam break).
+/// Cells per support radius along an axis: cells of h/2, so a query scans 5 × 5 rows of 5 cells
+/// ((5/2)³ = 15.6 h³ of candidates, about 125). Cells of h (3 × 3 rows of 3 cells, 27 h³) were faster
+/// with the packed tests (single-threaded on the 59K dam break 20.4 ms against 23.2 ms), but they change
+/// the order of every list and with it the rounding of every sum; see docs/solvers.md for why that was
+/// not taken yet.
 const CELLS_PER_SUPPORT: f32 = 2.0;
 
-/// Candidates tested per distance test: 8, two SSE registers, which covers a row of 5 cells of the h/2
-/// grid (about 5 particles) in one test.
+/// Candidates tested per distance test: 8, two SSE registers, which covers a row of 5 cells of h/2
+/// (about 5 particles) in one test.
 const LANES: usize = 8;
+
+/// For each pattern of LANES hit bits, the hit lanes in ascending order (then zeros): the gather order
+/// that packs a test's hits to the front.
+const COMPACT: [[u8; LANES]; 1 << LANES] = {
+    let mut table = [[0u8; LANES]; 1 << LANES];
+    let mut bits = 0;
+    while bits < 1 << LANES {
+        let (mut k, mut n) = (0, 0);
+        while k < LANES {
+            if bits & (1 << k) != 0 {
+                table[bits][n] = k as u8;
+                n += 1;
+            }
+            k += 1;
+        }
+        bits += 1;
+    }
+    table
+};
 
 /// Query points per parallel task: large enough to amortise, small enough to balance two cores.
 const CHUNK: usize = 512;
@@ -82,8 +105,9 @@ const CHUNK: usize = 512;
 impl UniformGrid {
     /// An empty grid for queries of radius up to `support`.
     pub fn new(support: f32) -> Self {
-        // 0.1 % larger than h/2, so that rounding in the cell coordinates can never put two points closer
-        // than h three cells apart (particles on a lattice of spacing h/2 sit exactly on cell borders).
+        // 0.1 % larger than h / CELLS_PER_SUPPORT, so that rounding in the cell coordinates can never put
+        // two points closer than h farther apart than the cells a query scans (particles on a lattice of
+        // spacing h/2 sit exactly on cell borders).
         let cell = support / CELLS_PER_SUPPORT * 1.001;
         Self {
             origin: Vec3A::ZERO,
@@ -191,14 +215,14 @@ impl UniformGrid {
         self.reach.clear();
     }
 
-    /// Bit k set for each candidate `first + k`, k < LANES, closer to `p` than sqrt(`r2`) (lanes past the
-    /// end of a row are masked off by the caller). The squared distance is summed (x² + y²) + z², as
+    /// Bit k set for each candidate `first + k`, k < LANES, other than point `skip`, closer to `p` than
+    /// sqrt(`r2`) (lanes past the end of a row are masked off by the caller). The squared distance is summed (x² + y²) + z², as
     /// `Vec3A::length_squared` sums it.
     #[cfg(target_arch = "x86_64")]
     #[inline(always)]
-    fn mask(&self, p: Vec3A, r2: f32, first: usize) -> u32 {
+    fn mask(&self, p: Vec3A, r2: f32, skip: u32, first: usize) -> u32 {
         use std::arch::x86_64::*;
-        assert!(first + LANES <= self.xs.len());
+        assert!(first + LANES <= self.xs.len() && first + LANES <= self.sorted.len());
         // SAFETY: SSE is part of the x86_64 baseline, so the intrinsics are always available; the assert
         // above keeps the eight floats read from each array in bounds (the arrays are padded by LANES).
         unsafe {
@@ -218,16 +242,24 @@ impl UniformGrid {
                 );
                 _mm_movemask_ps(_mm_cmplt_ps(d2, r2)) as u32
             };
-            test(first) | (test(first + 4) << 4)
+            let skip = _mm_set1_epi32(skip as i32);
+            let is_skip = |k: usize| {
+                let j = _mm_loadu_si128(self.sorted.as_ptr().add(k) as *const __m128i);
+                _mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(j, skip))) as u32
+            };
+            (test(first) | (test(first + 4) << 4)) & !(is_skip(first) | (is_skip(first + 4) << 4))
         }
     }
 
     /// The same test, one candidate at a time.
     #[cfg(not(target_arch = "x86_64"))]
     #[inline(always)]
-    fn mask(&self, p: Vec3A, r2: f32, first: usize) -> u32 {
+    fn mask(&self, p: Vec3A, r2: f32, skip: u32, first: usize) -> u32 {
         let mut bits = 0u32;
         for k in 0..LANES {
+            if self.sorted[first + k] == skip {
+                continue;
+            }
             let (dx, dy, dz) = (
                 self.xs[first + k] - p.x,
                 self.ys[first + k] - p.y,
@@ -254,20 +286,31 @@ impl UniformGrid {
                 let row = self.linear([0, y, z]);
                 let start = self.cell_start[row + lo(c[0]) as usize] as usize;
                 let end = self.cell_start[row + hi(c[0], self.dims[0]) as usize + 1] as usize;
-                out.reserve(end - start);
+                // Branch-free compaction: each test's hits are written in lane order through the table
+                // of bit patterns, all LANES slots at once, and the length advances by their count (a
+                // loop over the set bits mispredicts its exit at about every test).
+                out.reserve(end - start + LANES);
+                let spare = out.spare_capacity_mut();
+                let mut m = 0;
                 let mut first = start;
                 while first < end {
                     let live = (end - first).min(LANES);
-                    let mut bits = self.mask(p, r2, first) & ((1u32 << live) - 1);
-                    while bits != 0 {
-                        let j = self.sorted[first + bits.trailing_zeros() as usize];
-                        if j != skip {
-                            out.push(j);
-                        }
-                        bits &= bits - 1;
+                    let bits = self.mask(p, r2, skip, first) & ((1u32 << live) - 1);
+                    let order = &COMPACT[bits as usize];
+                    let src: &[u32; LANES] = self.sorted[first..first + LANES]
+                        .try_into()
+                        .expect("LANES entries");
+                    let dst: &mut [_; LANES] =
+                        (&mut spare[m..m + LANES]).try_into().expect("LANES slots");
+                    for (d, &k) in dst.iter_mut().zip(order) {
+                        d.write(src[k as usize % LANES]);
                     }
+                    m += bits.count_ones() as usize;
                     first += LANES;
                 }
+                // SAFETY: the first m slots of the spare capacity were written above (every test writes
+                // LANES slots from m on, and m grows by at most LANES per test, within the reserve).
+                unsafe { out.set_len(out.len() + m) };
             }
         }
     }
