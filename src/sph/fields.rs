@@ -187,25 +187,16 @@ impl<'a> Pairs<'a> {
                         self.fluid.offsets[i] - self.fluid.offsets[first],
                         self.boundary_lists.offsets[i] - self.boundary_lists.offsets[first],
                     );
-                    let (mut s, mut sb) = (0.0, 0.0);
-                    let mut grad_sum = Vec3A::ZERO;
-                    let mut grad_sq = 0.0;
-                    let (mut div, mut divb) = (0.0f32, 0.0f32);
-                    let ffi = &mut ff[o as usize..o as usize + self.fluid.of(i).len()];
-                    for (&j, f) in self.fluid.of(i).iter().zip(ffi) {
-                        let xij = xi - x[j as usize];
-                        let (w, fac) = self.table.w_and_factor(xij.length_squared());
-                        s += w;
-                        *f = fac;
-                        if ALPHA {
-                            let g = (self.volume * fac) * xij;
-                            grad_sum += g;
-                            grad_sq += g.length_squared();
-                        }
-                        if RATE {
-                            div += (ui - u[j as usize]).dot(fac * xij);
-                        }
-                    }
+                    let list = self.fluid.of(i);
+                    let ffi = &mut ff[o as usize..o as usize + list.len()];
+                    let FluidSums {
+                        w: s,
+                        grad: mut grad_sum,
+                        grad_sq,
+                        div,
+                    } = self.fluid_density_sums::<ALPHA, RATE>(xi, ui, list, x, u, ffi);
+                    let mut sb = 0.0;
+                    let mut divb = 0.0f32;
                     let fbi = &mut fb[ob as usize..ob as usize + self.boundary_lists.of(i).len()];
                     for (&b, f) in self.boundary_lists.of(i).iter().zip(fbi) {
                         let b = b as usize;
@@ -231,6 +222,144 @@ impl<'a> Pairs<'a> {
                     }
                 }
             });
+    }
+
+    /// The fluid-pair sums of the density pass for the particle at `xi` with velocity `ui` over its
+    /// neighbours `list`, added in list order: Σ_j W_ij, with `ALPHA` Σ_j V∇W_ij and Σ_j |V∇W_ij|², with
+    /// `RATE` Σ_j (u_i − u_j)·∇W_ij (Eq. 11's fluid part, as [`Self::density_rate`] sums it); each pair's
+    /// gradient factor F_ij goes to `factors`. On x86_64 the pair terms are evaluated four at a time in
+    /// SSE lanes ([`Self::fluid_density_lanes`]), bit for bit the scalar ones below, which take the pairs
+    /// left over.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn fluid_density_sums<const ALPHA: bool, const RATE: bool>(
+        &self,
+        xi: Vec3A,
+        ui: Vec3A,
+        list: &[u32],
+        x: &[Vec3A],
+        u: &[Vec3A],
+        factors: &mut [f32],
+    ) -> FluidSums {
+        let mut sums = FluidSums::default();
+        #[cfg(target_arch = "x86_64")]
+        let done = self.fluid_density_lanes::<ALPHA, RATE>(xi, ui, list, x, u, factors, &mut sums);
+        #[cfg(not(target_arch = "x86_64"))]
+        let done = 0;
+        for (&j, f) in list[done..].iter().zip(&mut factors[done..]) {
+            let xij = xi - x[j as usize];
+            let (w, fac) = self.table.w_and_factor(xij.length_squared());
+            sums.w += w;
+            *f = fac;
+            if ALPHA {
+                let g = (self.volume * fac) * xij;
+                sums.grad += g;
+                sums.grad_sq += g.length_squared();
+            }
+            if RATE {
+                sums.div += (ui - u[j as usize]).dot(fac * xij);
+            }
+        }
+        sums
+    }
+
+    /// The pairs of [`Self::fluid_density_sums`] four at a time, as far as whole fours go (returns how
+    /// many pairs it took): coordinates in columns (x₀ x₁ x₂ x₃), … so each lane does one pair's
+    /// arithmetic, the same operations in the same order as the scalar loop (|x|² as (x² + y²) + z²,
+    /// as glam sums it; the kernel through [`KernelTable::w_and_factor_x4`]), and the four terms are
+    /// added to `sums` one by one in list order.
+    #[cfg(target_arch = "x86_64")]
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn fluid_density_lanes<const ALPHA: bool, const RATE: bool>(
+        &self,
+        xi: Vec3A,
+        ui: Vec3A,
+        list: &[u32],
+        x: &[Vec3A],
+        u: &[Vec3A],
+        factors: &mut [f32],
+        sums: &mut FluidSums,
+    ) -> usize {
+        use std::arch::x86_64::*;
+        /// Transposes four rows (a₀ a₁ a₂ a₃), … into four columns (a₀ b₀ c₀ d₀), ….
+        #[inline(always)]
+        fn transpose(a: __m128, b: __m128, c: __m128, d: __m128) -> [__m128; 4] {
+            // SAFETY: SSE is part of the x86_64 baseline; register operations only.
+            unsafe {
+                let (ab_lo, cd_lo) = (_mm_unpacklo_ps(a, b), _mm_unpacklo_ps(c, d));
+                let (ab_hi, cd_hi) = (_mm_unpackhi_ps(a, b), _mm_unpackhi_ps(c, d));
+                [
+                    _mm_movelh_ps(ab_lo, cd_lo),
+                    _mm_movehl_ps(cd_lo, ab_lo),
+                    _mm_movelh_ps(ab_hi, cd_hi),
+                    _mm_movehl_ps(cd_hi, ab_hi),
+                ]
+            }
+        }
+        fn lanes(v: __m128) -> [f32; 4] {
+            let mut l = [0.0f32; 4];
+            // SAFETY: SSE is part of the x86_64 baseline; `l` holds the four floats stored.
+            unsafe { _mm_storeu_ps(l.as_mut_ptr(), v) };
+            l
+        }
+        let done = list.len() / 4 * 4;
+        // SAFETY: SSE is part of the x86_64 baseline; the only store through a pointer writes four
+        // factors into a chunk of exactly four.
+        unsafe {
+            let (xx, xy, xz) = (_mm_set1_ps(xi.x), _mm_set1_ps(xi.y), _mm_set1_ps(xi.z));
+            let (ux, uy, uz) = (_mm_set1_ps(ui.x), _mm_set1_ps(ui.y), _mm_set1_ps(ui.z));
+            let volume = _mm_set1_ps(self.volume);
+            for (js, f_out) in list[..done]
+                .chunks_exact(4)
+                .zip(factors[..done].chunks_exact_mut(4))
+            {
+                let [a, b, c, d] = [0, 1, 2, 3].map(|k| __m128::from(x[js[k] as usize]));
+                let [px, py, pz, _] = transpose(a, b, c, d);
+                let (dx, dy, dz) = (_mm_sub_ps(xx, px), _mm_sub_ps(xy, py), _mm_sub_ps(xz, pz));
+                let r2 = _mm_add_ps(
+                    _mm_add_ps(_mm_mul_ps(dx, dx), _mm_mul_ps(dy, dy)),
+                    _mm_mul_ps(dz, dz),
+                );
+                let (w, f) = self.table.w_and_factor_x4(r2);
+                _mm_storeu_ps(f_out.as_mut_ptr(), f);
+                let w = lanes(w);
+                let (mut g, mut g_sq) = ([Vec3A::ZERO; 4], [0.0f32; 4]);
+                if ALPHA {
+                    let vf = _mm_mul_ps(volume, f);
+                    let (gx, gy, gz) = (_mm_mul_ps(vf, dx), _mm_mul_ps(vf, dy), _mm_mul_ps(vf, dz));
+                    g = transpose(gx, gy, gz, _mm_setzero_ps()).map(Vec3A::from);
+                    g_sq = lanes(_mm_add_ps(
+                        _mm_add_ps(_mm_mul_ps(gx, gx), _mm_mul_ps(gy, gy)),
+                        _mm_mul_ps(gz, gz),
+                    ));
+                }
+                let mut div = [0.0f32; 4];
+                if RATE {
+                    let [a, b, c, d] = [0, 1, 2, 3].map(|k| __m128::from(u[js[k] as usize]));
+                    let [qx, qy, qz, _] = transpose(a, b, c, d);
+                    let (vx, vy, vz) = (_mm_sub_ps(ux, qx), _mm_sub_ps(uy, qy), _mm_sub_ps(uz, qz));
+                    div = lanes(_mm_add_ps(
+                        _mm_add_ps(
+                            _mm_mul_ps(vx, _mm_mul_ps(f, dx)),
+                            _mm_mul_ps(vy, _mm_mul_ps(f, dy)),
+                        ),
+                        _mm_mul_ps(vz, _mm_mul_ps(f, dz)),
+                    ));
+                }
+                for k in 0..4 {
+                    sums.w += w[k];
+                    if ALPHA {
+                        sums.grad += g[k];
+                        sums.grad_sq += g_sq[k];
+                    }
+                    if RATE {
+                        sums.div += div[k];
+                    }
+                }
+            }
+        }
+        done
     }
 
     /// The positions and, where they are the start-of-step ones, the cached gradient factors.
@@ -541,6 +670,19 @@ impl std::ops::Add for CurlPair {
     fn add(self, o: CurlPair) -> CurlPair {
         CurlPair(self.0 + o.0, self.1 + o.1)
     }
+}
+
+/// The fluid-pair sums of one particle in the density pass ([`Pairs::fluid_density_sums`]).
+#[derive(Clone, Copy, Default)]
+struct FluidSums {
+    /// Σ_j W_ij.
+    w: f32,
+    /// Σ_j V ∇W_ij.
+    grad: Vec3A,
+    /// Σ_j |V ∇W_ij|².
+    grad_sq: f32,
+    /// Σ_j (u_i − u_j)·∇W_ij.
+    div: f32,
 }
 
 /// Particles per parallel block of the density pass.

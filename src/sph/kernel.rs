@@ -159,6 +159,43 @@ impl KernelTable {
         let [w, dw, f, df] = self.samples[i & (TABLE_LEN - 1)];
         (w + frac * dw, f + frac * df)
     }
+
+    /// [`Self::w_and_factor`] for four squared distances at once (SSE2), bit for bit the same values.
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    pub fn w_and_factor_x4(
+        &self,
+        r2: std::arch::x86_64::__m128,
+    ) -> (std::arch::x86_64::__m128, std::arch::x86_64::__m128) {
+        use std::arch::x86_64::*;
+        // SAFETY: SSE2 is part of the x86_64 baseline. The same steps as the scalar lookup, lane by lane:
+        // `_mm_min_ps` also maps NaN to its second operand, and the truncation and the mask keep every
+        // index inside the table (indexed with bounds checks).
+        unsafe {
+            let t = _mm_min_ps(
+                _mm_mul_ps(r2, _mm_set1_ps(self.inv_dr2)),
+                _mm_set1_ps((SAMPLES + 1) as f32),
+            );
+            let i = _mm_cvttps_epi32(t);
+            let frac = _mm_sub_ps(t, _mm_cvtepi32_ps(i));
+            let mut idx = [0i32; 4];
+            _mm_storeu_si128(
+                idx.as_mut_ptr() as *mut __m128i,
+                _mm_and_si128(i, _mm_set1_epi32((TABLE_LEN - 1) as i32)),
+            );
+            let row = |k: usize| _mm_loadu_ps(self.samples[idx[k] as usize].as_ptr());
+            let (a, b, c, d) = (row(0), row(1), row(2), row(3));
+            // Rows [W, ΔW, F, ΔF] of the four samples into columns.
+            let (ab_lo, cd_lo) = (_mm_unpacklo_ps(a, b), _mm_unpacklo_ps(c, d));
+            let (ab_hi, cd_hi) = (_mm_unpackhi_ps(a, b), _mm_unpackhi_ps(c, d));
+            let (w, dw) = (_mm_movelh_ps(ab_lo, cd_lo), _mm_movehl_ps(cd_lo, ab_lo));
+            let (f, df) = (_mm_movelh_ps(ab_hi, cd_hi), _mm_movehl_ps(cd_hi, ab_hi));
+            (
+                _mm_add_ps(w, _mm_mul_ps(frac, dw)),
+                _mm_add_ps(f, _mm_mul_ps(frac, df)),
+            )
+        }
+    }
 }
 
 #[cfg(test)]
@@ -243,5 +280,44 @@ mod tests {
         assert!(ew < 1e-6 && ef < 1e-4, "W {ew}, F {ef}");
         assert_eq!(t.w_and_factor(0.0101), (0.0, 0.0));
         assert_eq!(t.w_and_factor(1.0), (0.0, 0.0));
+    }
+
+    /// The four-lane lookup gives the scalar lookup's values bit for bit, over the support, at its
+    /// border, beyond it and at infinity.
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn four_lane_lookup_is_the_scalar_one() {
+        use std::arch::x86_64::*;
+        let t = KernelTable::new(&CubicSpline::new(0.1));
+        let mut r2: Vec<f32> = (0..12_000).map(|n| 0.0125 * n as f32 / 10_000.0).collect();
+        r2.extend([
+            0.0,
+            0.01,
+            0.01 * (1.0 - f32::EPSILON),
+            1.0,
+            f32::MAX,
+            f32::INFINITY,
+        ]);
+        while !r2.len().is_multiple_of(4) {
+            r2.push(0.003);
+        }
+        for q in r2.chunks_exact(4) {
+            let (mut w, mut f) = ([0.0f32; 4], [0.0f32; 4]);
+            // SAFETY: SSE is part of the x86_64 baseline; the loads and stores are of four floats.
+            unsafe {
+                let (wv, fv) = t.w_and_factor_x4(_mm_loadu_ps(q.as_ptr()));
+                _mm_storeu_ps(w.as_mut_ptr(), wv);
+                _mm_storeu_ps(f.as_mut_ptr(), fv);
+            }
+            for k in 0..4 {
+                let (ws, fs) = t.w_and_factor(q[k]);
+                assert_eq!(
+                    (w[k].to_bits(), f[k].to_bits()),
+                    (ws.to_bits(), fs.to_bits()),
+                    "r² = {}",
+                    q[k]
+                );
+            }
+        }
     }
 }
