@@ -732,3 +732,86 @@ impl Blocks {
         out
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    /// The density pass's fluid sums (four pairs at a time where the list allows) are bit for bit those of
+    /// a plain loop over the pairs in list order, for every list length modulo 4 and each kind of pass.
+    #[test]
+    fn fluid_sums_equal_the_plain_loop_bit_for_bit() {
+        let h = 0.1;
+        let kernel = CubicSpline::new(h);
+        let table = KernelTable::new(&kernel);
+        let (fluid, boundary_lists, boundary) =
+            (Csr::default(), Csr::default(), Boundary::default());
+        let pairs = Pairs {
+            kernel: &kernel,
+            table: &table,
+            volume: 1.3e-4,
+            rest_density: 1000.0,
+            fluid: &fluid,
+            boundary_lists: &boundary_lists,
+            boundary: &boundary,
+            cache: None,
+            bodies: None,
+        };
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let mut v3 = |s: f32| {
+            Vec3A::new(
+                rng.gen_range(-s..s),
+                rng.gen_range(-s..s),
+                rng.gen_range(-s..s),
+            )
+        };
+        let x: Vec<Vec3A> = (0..40).map(|_| v3(0.08)).collect();
+        let u: Vec<Vec3A> = (0..40).map(|_| v3(2.0)).collect();
+        let (xi, ui) = (v3(0.02), v3(2.0));
+        let bits = |s: &FluidSums, f: &[f32]| {
+            let g = s.grad.to_array().map(f32::to_bits);
+            let sums = [s.w, s.grad_sq, s.div].map(f32::to_bits);
+            (sums, g, f.iter().map(|f| f.to_bits()).collect::<Vec<_>>())
+        };
+        for len in 0..=13 {
+            let list: Vec<u32> = (0..len).map(|k| (7 * k + 3) % 40).collect();
+            let mut plain = FluidSums::default();
+            let mut expected = vec![0.0f32; len as usize];
+            for (&j, f) in list.iter().zip(&mut expected) {
+                let xij = xi - x[j as usize];
+                let (w, fac) = table.w_and_factor(xij.length_squared());
+                plain.w += w;
+                *f = fac;
+                let g = (pairs.volume * fac) * xij;
+                plain.grad += g;
+                plain.grad_sq += g.length_squared();
+                plain.div += (ui - u[j as usize]).dot(fac * xij);
+            }
+            let mut factors = vec![0.0f32; len as usize];
+            let all = pairs.fluid_density_sums::<true, true>(xi, ui, &list, &x, &u, &mut factors);
+            assert_eq!(bits(&all, &factors), bits(&plain, &expected), "{len} pairs");
+            let w_only =
+                pairs.fluid_density_sums::<false, false>(xi, ui, &list, &x, &u, &mut factors);
+            assert_eq!(
+                w_only.w.to_bits(),
+                plain.w.to_bits(),
+                "{len} pairs, density only"
+            );
+            let alpha =
+                pairs.fluid_density_sums::<true, false>(xi, ui, &list, &x, &u, &mut factors);
+            assert_eq!(
+                (
+                    alpha.grad.to_array().map(f32::to_bits),
+                    alpha.grad_sq.to_bits()
+                ),
+                (
+                    plain.grad.to_array().map(f32::to_bits),
+                    plain.grad_sq.to_bits()
+                )
+            );
+            let rate = pairs.fluid_density_sums::<false, true>(xi, ui, &list, &x, &u, &mut factors);
+            assert_eq!(rate.div.to_bits(), plain.div.to_bits(), "{len} pairs, rate");
+        }
+    }
+}

@@ -283,7 +283,7 @@ mod tests {
     }
 
     /// The four-lane lookup gives the scalar lookup's values bit for bit, over the support, at its
-    /// border, beyond it and at infinity.
+    /// border, beyond it, at infinity and for NaN.
     #[cfg(target_arch = "x86_64")]
     #[test]
     fn four_lane_lookup_is_the_scalar_one() {
@@ -297,6 +297,7 @@ mod tests {
             1.0,
             f32::MAX,
             f32::INFINITY,
+            f32::NAN,
         ]);
         while !r2.len().is_multiple_of(4) {
             r2.push(0.003);

@@ -82,7 +82,7 @@ const LANES: usize = 8;
 
 /// For each pattern of LANES hit bits, the hit lanes in ascending order (then zeros): the gather order
 /// that packs a test's hits to the front.
-const COMPACT: [[u8; LANES]; 1 << LANES] = {
+static COMPACT: [[u8; LANES]; 1 << LANES] = {
     let mut table = [[0u8; LANES]; 1 << LANES];
     let mut bits = 0;
     while bits < 1 << LANES {
@@ -222,9 +222,15 @@ impl UniformGrid {
     #[inline(always)]
     fn mask(&self, p: Vec3A, r2: f32, skip: u32, first: usize) -> u32 {
         use std::arch::x86_64::*;
-        assert!(first + LANES <= self.xs.len() && first + LANES <= self.sorted.len());
-        // SAFETY: SSE is part of the x86_64 baseline, so the intrinsics are always available; the assert
-        // above keeps the eight floats read from each array in bounds (the arrays are padded by LANES).
+        let end = first + LANES;
+        assert!(
+            end <= self.xs.len()
+                && end <= self.ys.len()
+                && end <= self.zs.len()
+                && end <= self.sorted.len()
+        );
+        // SAFETY: SSE and SSE2 are part of the x86_64 baseline, so the intrinsics are always available;
+        // the assert above keeps the eight values read from each array in bounds (all are padded by LANES).
         unsafe {
             let (px, py, pz, r2) = (
                 _mm_set1_ps(p.x),
@@ -273,8 +279,8 @@ impl UniformGrid {
     /// Appends to `out` every binned point j ≠ `skip` strictly within `sqrt(r2)` of `p`, scanning the
     /// 5 × 5 rows of 5 cells around p's cell (cells in z, y, x order, points by index inside a cell). A
     /// row is contiguous in the cell-sorted coordinate arrays, so it is tested in place, [`LANES`]
-    /// candidates at a time, with no copy; only the set bits of a test are visited (about 30 neighbours
-    /// among some 125 candidates).
+    /// candidates at a time, with no copy, and a test's hits are packed into `out` through [`COMPACT`]
+    /// (about 30 neighbours among some 125 candidates).
     #[inline(always)]
     fn query(&self, p: Vec3A, r2: f32, skip: u32, out: &mut Vec<u32>) {
         let c = self.cell_of(p);
@@ -308,8 +314,9 @@ impl UniformGrid {
                     m += bits.count_ones() as usize;
                     first += LANES;
                 }
-                // SAFETY: the first m slots of the spare capacity were written above (every test writes
-                // LANES slots from m on, and m grows by at most LANES per test, within the reserve).
+                // SAFETY: every test wrote the LANES slots from m on and m then grew by its hits, so the
+                // first m slots are written. Hits are candidates tested, so m ≤ first − start <
+                // end − start and m + LANES stays within the reserve.
                 unsafe { out.set_len(out.len() + m) };
             }
         }
@@ -479,6 +486,33 @@ mod tests {
         assert_eq!(sorted_lists(&csr), brute(&pts, &pts, 2.0 * d, true));
         grid.neighbours(&shifted, 2.0 * d, false, &mut csr);
         assert_eq!(sorted_lists(&csr), brute(&pts, &shifted, 2.0 * d, false));
+    }
+
+    /// Rows of many candidates (a lattice of spacing h/8: some 20 points per row of cells), so the hits
+    /// of several tests of one row are packed after each other; and queries into an unbuilt and an empty
+    /// grid find nothing.
+    #[test]
+    fn dense_rows_and_empty_grids() {
+        let h = 0.1f32;
+        let pts: Vec<Vec3A> = (0..4096)
+            .map(|q| {
+                Vec3A::new((q % 16) as f32, ((q / 16) % 16) as f32, (q / 256) as f32) * (h / 8.0)
+            })
+            .collect();
+        let mut grid = UniformGrid::new(h);
+        let mut csr = Csr::default();
+        grid.neighbours(&pts[..10], h, false, &mut csr);
+        assert_eq!(csr.pairs(), 0, "an unbuilt grid has no points");
+        grid.build(&[]);
+        grid.neighbours(&pts[..10], h, false, &mut csr);
+        assert_eq!((csr.len(), csr.pairs()), (10, 0));
+        grid.build(&pts);
+        grid.neighbours(&pts, h, true, &mut csr);
+        assert!(
+            csr.of(8 + 16 * 8 + 256 * 8).len() > 1000,
+            "the centre point has over 1000 neighbours"
+        );
+        assert_eq!(sorted_lists(&csr), brute(&pts, &pts, h, true));
     }
 
     #[test]
