@@ -281,22 +281,9 @@ impl<'a> Pairs<'a> {
         factors: &mut [f32],
         sums: &mut FluidSums,
     ) -> usize {
+        use super::kernel::transpose4 as transpose;
         use std::arch::x86_64::*;
-        /// Transposes four rows (a₀ a₁ a₂ a₃), … into four columns (a₀ b₀ c₀ d₀), ….
-        #[inline(always)]
-        fn transpose(a: __m128, b: __m128, c: __m128, d: __m128) -> [__m128; 4] {
-            // SAFETY: SSE is part of the x86_64 baseline; register operations only.
-            unsafe {
-                let (ab_lo, cd_lo) = (_mm_unpacklo_ps(a, b), _mm_unpacklo_ps(c, d));
-                let (ab_hi, cd_hi) = (_mm_unpackhi_ps(a, b), _mm_unpackhi_ps(c, d));
-                [
-                    _mm_movelh_ps(ab_lo, cd_lo),
-                    _mm_movehl_ps(cd_lo, ab_lo),
-                    _mm_movelh_ps(ab_hi, cd_hi),
-                    _mm_movehl_ps(cd_hi, ab_hi),
-                ]
-            }
-        }
+        /// The four lanes of `v`, lane 0 first.
         fn lanes(v: __m128) -> [f32; 4] {
             let mut l = [0.0f32; 4];
             // SAFETY: SSE is part of the x86_64 baseline; `l` holds the four floats stored.

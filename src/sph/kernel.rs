@@ -184,17 +184,37 @@ impl KernelTable {
                 _mm_and_si128(i, _mm_set1_epi32((TABLE_LEN - 1) as i32)),
             );
             let row = |k: usize| _mm_loadu_ps(self.samples[idx[k] as usize].as_ptr());
-            let (a, b, c, d) = (row(0), row(1), row(2), row(3));
             // Rows [W, ΔW, F, ΔF] of the four samples into columns.
-            let (ab_lo, cd_lo) = (_mm_unpacklo_ps(a, b), _mm_unpacklo_ps(c, d));
-            let (ab_hi, cd_hi) = (_mm_unpackhi_ps(a, b), _mm_unpackhi_ps(c, d));
-            let (w, dw) = (_mm_movelh_ps(ab_lo, cd_lo), _mm_movehl_ps(cd_lo, ab_lo));
-            let (f, df) = (_mm_movelh_ps(ab_hi, cd_hi), _mm_movehl_ps(cd_hi, ab_hi));
+            let [w, dw, f, df] = transpose4(row(0), row(1), row(2), row(3));
             (
                 _mm_add_ps(w, _mm_mul_ps(frac, dw)),
                 _mm_add_ps(f, _mm_mul_ps(frac, df)),
             )
         }
+    }
+}
+
+/// Transposes four SSE rows (a₀ a₁ a₂ a₃), (b₀ …), (c₀ …), (d₀ …) into the columns (a₀ b₀ c₀ d₀), …: how
+/// the four-lane pair loops turn four points or table samples into one register per component.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+pub fn transpose4(
+    a: std::arch::x86_64::__m128,
+    b: std::arch::x86_64::__m128,
+    c: std::arch::x86_64::__m128,
+    d: std::arch::x86_64::__m128,
+) -> [std::arch::x86_64::__m128; 4] {
+    use std::arch::x86_64::*;
+    // SAFETY: SSE is part of the x86_64 baseline; register operations only.
+    unsafe {
+        let (ab_lo, cd_lo) = (_mm_unpacklo_ps(a, b), _mm_unpacklo_ps(c, d));
+        let (ab_hi, cd_hi) = (_mm_unpackhi_ps(a, b), _mm_unpackhi_ps(c, d));
+        [
+            _mm_movelh_ps(ab_lo, cd_lo),
+            _mm_movehl_ps(cd_lo, ab_lo),
+            _mm_movelh_ps(ab_hi, cd_hi),
+            _mm_movehl_ps(cd_hi, ab_hi),
+        ]
     }
 }
 
