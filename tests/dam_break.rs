@@ -1,5 +1,6 @@
 //! The 12K dam break of assets/scenes: the wave crosses the tank and hits the far wall, and no water leaks
-//! through the closed container at any step.
+//! through the closed container at any step: the boundary particles keep it in by themselves (the
+//! non-penetration step after each step, sph::collision, never has to move a particle).
 
 mod common;
 use std::path::Path;
@@ -15,8 +16,14 @@ fn run(solver: &str) {
     let mut sim = loaded.build();
     let mut front = f32::MIN;
     while 1.2 - sim.time > 1e-9 {
-        sim.step(1.2 - sim.time)
+        let st = sim
+            .step(1.2 - sim.time)
             .unwrap_or_else(|e| panic!("{solver}: {e}"));
+        assert_eq!(
+            st.pushed_out, 0,
+            "{solver}: at t = {} particles entered a wall and had to be moved back out",
+            sim.time
+        );
         for (i, x) in sim.fluid.x.iter().enumerate() {
             let inside = (0..3).all(|a| x[a] as f64 >= c.min[a] && x[a] as f64 <= c.max[a]);
             assert!(

@@ -166,6 +166,58 @@ end = 0.6
     assert_eq!(inside, 0, "{inside} particles inside the paddle");
 }
 
+/// A drop at rest, without gravity, in the path of a plate scripted to move at 3 m/s. A box body's
+/// particles lie r inside its box, and the pressure stops a lone drop only about r/2 from them, so without
+/// the non-penetration step (sph::collision) the drop would ride inside the plate's box.
+fn swept_drop(solver: &str) {
+    let toml = r#"
+[simulation]
+particle_radius = 0.01
+gravity = [0.0, 0.0, 0.0]
+end_time = 0.15
+[container]
+min = [0.0, 0.0, 0.0]
+max = [1.2, 1.0, 1.0]
+[[fluid]]
+min = [0.58, 0.48, 0.48]
+max = [0.62, 0.52, 0.52]
+[[rigid_bodies]]
+name = "plate"
+box = { min = [0.27, 0.3, 0.3], max = [0.33, 0.7, 0.7] }
+kinematic = true
+velocity = [3.0, 0.0, 0.0]
+end = 0.15
+"#;
+    let mut sim = common::scene(toml, &[&format!("simulation.solver={solver}")]).build();
+    assert_eq!(sim.fluid.len(), 1);
+    let mut pushed = 0;
+    while 0.15 - sim.time > 1e-9 {
+        let st = sim.step(0.15 - sim.time).unwrap();
+        pushed += st.pushed_out;
+        let (x, plate) = (sim.fluid.x[0].x, sim.body_poses()[0].translation[0]);
+        assert!(
+            x - plate >= 0.03,
+            "{solver}: at t = {} the drop is {} m in front of the plate's centre, inside its box (half \
+             thickness 0.03 m)",
+            sim.time,
+            x - plate
+        );
+    }
+    assert!(pushed > 0, "{solver}: the plate never reached the drop");
+    let vx = sim.fluid.v[0].x;
+    assert!(
+        vx >= 3.0 - 1e-4,
+        "{solver}: the drop moves at {vx} m/s, slower than the plate pushing it"
+    );
+}
+
+#[test]
+fn a_moving_plate_pushes_a_drop_ahead_without_it_entering() {
+    for solver in ["hysph", "dfsph"] {
+        swept_drop(solver);
+    }
+}
+
 fn bake(scene: &Path, out: &Path, threads: &str, sets: &[&str]) {
     let mut cmd = hysph();
     cmd.arg("simulate")

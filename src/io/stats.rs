@@ -11,7 +11,7 @@ use std::fmt::Write;
 pub const HEADER: &str =
     "step,time,dt,avg_density_error_pct,max_density_error_pct,start_density_error_pct,\
 density_iterations,divergence_iterations,divergence_error_pct,max_speed,neighbour_pairs,\
-ms_neighbours,ms_density_alpha,ms_divergence,ms_forces,ms_pressure,ms_step,\
+pushed_out,ms_neighbours,ms_density_alpha,ms_divergence,ms_forces,ms_pressure,ms_step,\
 kinetic_energy,rotational_energy,potential_energy,total_energy,mean_omega";
 
 pub const FRAMES_HEADER: &str = "frame,time,kinetic_energy,rotational_energy,potential_energy,\
@@ -54,7 +54,7 @@ pub fn write_row(out: &mut String, s: &StepStats) {
         s.ms_neighbours + s.ms_density_alpha + s.ms_divergence + s.ms_forces + s.ms_pressure;
     writeln!(
         out,
-        "{},{:.9},{:.9},{:.6},{:.6},{:.6},{},{},{:.6},{:.6},{},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e}",
+        "{},{:.9},{:.9},{:.6},{:.6},{:.6},{},{},{:.6},{:.6},{},{},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e}",
         s.step,
         s.time,
         s.dt,
@@ -66,6 +66,7 @@ pub fn write_row(out: &mut String, s: &StepStats) {
         100.0 * s.divergence.avg_density_error,
         s.max_speed,
         s.neighbours,
+        s.pushed_out,
         s.ms_neighbours,
         s.ms_density_alpha,
         s.ms_divergence,

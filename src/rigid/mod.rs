@@ -10,6 +10,7 @@
 //! no reaction. Body states are checkpointed in full (rapier's serde state), so a resumed run continues bit
 //! for bit.
 
+use crate::sph::collision::{Contact, Frame};
 use crate::sph::fields::Wrench;
 use glam::{Quat, Vec3, Vec3A};
 use rapier3d::prelude::*;
@@ -220,6 +221,35 @@ impl RigidBodies {
             .iter()
             .map(|b| Vec3A::from(self.world.bodies[b.handle].center_of_mass()))
             .collect()
+    }
+
+    /// Each body's frame and velocities now, for the fluid's contacts with it.
+    pub fn frames(&self) -> Vec<Frame> {
+        self.bodies
+            .iter()
+            .map(|b| {
+                let rb = &self.world.bodies[b.handle];
+                let p = rb.position();
+                Frame {
+                    rotation: p.rotation,
+                    translation: Vec3A::from(p.translation),
+                    centre_of_mass: Vec3A::from(rb.center_of_mass()),
+                    velocity: Vec3A::from(rb.linvel()),
+                    angular_velocity: Vec3A::from(rb.angvel()),
+                }
+            })
+            .collect()
+    }
+
+    /// Gives each dynamic body the reaction of the fluid particles (of `mass`) pushed out of it, in order.
+    pub fn take_contacts(&mut self, contacts: &[Contact], mass: f32) {
+        for c in contacts {
+            let b = &self.bodies[c.body];
+            if let Motion::Dynamic { .. } = b.spec.motion {
+                let rb = &mut self.world.bodies[b.handle];
+                rb.apply_impulse_at_point(Vec3::from(-mass * c.dv), Vec3::from(c.point), true);
+            }
+        }
     }
 
     /// Sets the kinematic bodies' velocities for the step starting at `time`.

@@ -2,6 +2,7 @@
 //! and turn the scene into particles and a [`SimConfig`].
 
 pub mod bodies;
+pub mod colliders;
 pub mod geometry;
 pub mod sampling;
 pub mod schema;
@@ -867,8 +868,13 @@ impl LoadedScene {
     ) -> Result<crate::sph::Simulation, SceneError> {
         let mut sim =
             crate::sph::Simulation::new(self.sim_config(), p.fluid_x, p.fluid_v, p.boundary);
-        if !self.scene.rigid_bodies.is_empty() {
-            sim.add_bodies(bodies::rigid_bodies(self, mesh_cache)?);
+        let rigid = match self.scene.rigid_bodies.is_empty() {
+            true => None,
+            false => Some(bodies::rigid_bodies(self, mesh_cache)?),
+        };
+        sim.set_colliders(colliders::colliders(self, rigid.as_ref())?);
+        if let Some(rigid) = rigid {
+            sim.add_bodies(rigid);
         }
         Ok(sim)
     }

@@ -2,6 +2,7 @@
 //! non-pressure forces and the time step. No I/O here (DESIGN.md).
 
 pub mod boundary;
+pub mod collision;
 pub mod diagnostics;
 pub mod fields;
 pub mod forces;

@@ -1,14 +1,14 @@
-//! Neighbour search on a uniform grid (cells of half the support radius h): particles are
+//! Neighbour search on a uniform grid (cells of the support radius h): particles are
 //! binned by a counting sort, positions are copied in cell order so a query scans contiguous memory, and
 //! the result is a CSR list stored in blocks. Lists are ordered (cells in z, y, x order, particles by index
 //! inside a cell), so every neighbour sum is reproducible.
 //!
-//! Every query (fluid–fluid and fluid → boundary alike) scans the 5 × 5 rows of 5 cells around its cell.
+//! Every query (fluid–fluid and fluid → boundary alike) scans the 3 × 3 rows of 3 cells around its cell.
 //! A row is contiguous in the grid's cell-sorted coordinate arrays (one per axis), so it is tested in
 //! place, 8 candidates at a time in SSE registers, into a bit mask, and the hits are packed into the
 //! list through a table of bit patterns, without a branch per hit. On the 59K dam break at t = 0.3 s,
-//! single-threaded: fluid–fluid 23.2 ms (31 ms with a loop over the set bits, about the same as the
-//! earlier copies of each 2 × 2 × 2 block's candidates).
+//! single-threaded: fluid–fluid 20.4 ms with cells of h, 23.2 ms with cells of h/2 (31 ms with a loop
+//! over the set bits, about the same as the earlier copies of each 2 × 2 × 2 block's candidates).
 
 use glam::Vec3A;
 use rayon::prelude::*;
@@ -69,15 +69,14 @@ pub struct UniformGrid {
     reach: Vec<bool>,
 }
 
-/// Cells per support radius along an axis: cells of h/2, so a query scans 5 × 5 rows of 5 cells
-/// ((5/2)³ = 15.6 h³ of candidates, about 125). Cells of h (3 × 3 rows of 3 cells, 27 h³) were faster
-/// with the packed tests (single-threaded on the 59K dam break 20.4 ms against 23.2 ms), but they change
-/// the order of every list and with it the rounding of every sum; see docs/solvers.md for why that was
-/// not taken yet.
-const CELLS_PER_SUPPORT: f32 = 2.0;
+/// Cells per support radius along an axis: cells of h, so a query scans 3 × 3 rows of 3 cells (27 h³ of
+/// candidates, about 216 in the bulk). Cells of h/2 (5 × 5 rows of 5 cells, 15.6 h³, about 125) test
+/// fewer candidates but in rows of about 5, which fill an 8-lane test badly: in the 59K dam break the
+/// neighbour phase took 18.3 ms a step with them against 15.8 ms with cells of h (docs/solvers.md).
+const CELLS_PER_SUPPORT: f32 = 1.0;
 
-/// Candidates tested per distance test: 8, two SSE registers, which covers a row of 5 cells of h/2
-/// (about 5 particles) in one test.
+/// Candidates tested per distance test: 8, two SSE registers (a row of 3 cells of h holds about 24
+/// particles in the bulk: three tests).
 const LANES: usize = 8;
 
 /// For each pattern of LANES hit bits, the hit lanes in ascending order (then zeros): the gather order
@@ -277,10 +276,10 @@ impl UniformGrid {
     }
 
     /// Appends to `out` every binned point j ≠ `skip` strictly within `sqrt(r2)` of `p`, scanning the
-    /// 5 × 5 rows of 5 cells around p's cell (cells in z, y, x order, points by index inside a cell). A
+    /// 3 × 3 rows of 3 cells around p's cell (cells in z, y, x order, points by index inside a cell). A
     /// row is contiguous in the cell-sorted coordinate arrays, so it is tested in place, [`LANES`]
     /// candidates at a time, with no copy, and a test's hits are packed into `out` through [`COMPACT`]
-    /// (about 30 neighbours among some 125 candidates).
+    /// (about 30 neighbours among some 216 candidates).
     #[inline(always)]
     fn query(&self, p: Vec3A, r2: f32, skip: u32, out: &mut Vec<u32>) {
         let c = self.cell_of(p);

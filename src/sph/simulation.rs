@@ -3,6 +3,7 @@
 //! v* = v + Δt a → pressure solver (updates x, v) → blow-up check.
 
 use super::boundary;
+use super::collision::Colliders;
 use super::fields::{At, BodyCoupling, GradientCache, Pairs};
 use super::forces::{self, TurbulenceKind};
 use super::kernel::{CubicSpline, KernelTable};
@@ -61,6 +62,8 @@ pub struct StepStats {
     pub divergence: PressureReport,
     pub max_speed: f64,
     pub neighbours: usize,
+    /// Fluid particles whose centres had entered a solid, moved back out after the step.
+    pub pushed_out: usize,
     pub ms_neighbours: f64,
     pub ms_density_alpha: f64,
     pub ms_divergence: f64,
@@ -166,6 +169,8 @@ pub struct Simulation {
     angular: Vec<Vec3A>,
     micropolar: forces::micropolar::Scratch,
     confinement: forces::vorticity_confinement::Scratch,
+    /// The solids fluid centres are kept out of after every step.
+    colliders: Colliders,
 }
 
 impl Simulation {
@@ -221,6 +226,7 @@ impl Simulation {
             angular: Vec::new(),
             micropolar: Default::default(),
             confinement: Default::default(),
+            colliders: Colliders::default(),
             config,
         }
     }
@@ -245,6 +251,25 @@ impl Simulation {
         });
         self.rigid = Some(rigid);
         self.place_bodies();
+    }
+
+    /// Sets the solids whose insides fluid centres are kept out of ([`super::collision`]).
+    pub fn set_colliders(&mut self, colliders: Colliders) {
+        self.colliders = colliders;
+    }
+
+    /// Moves the fluid out of every solid at the bodies' current poses; dynamic bodies take the reaction.
+    /// Returns how many particles it moved.
+    fn collide(&mut self) -> usize {
+        let frames = self.rigid.as_ref().map(|r| r.frames()).unwrap_or_default();
+        let done = self
+            .colliders
+            .resolve(&frames, &mut self.fluid.x, &mut self.fluid.v);
+        let mass = self.particle_mass();
+        if let Some(rigid) = &mut self.rigid {
+            rigid.take_contacts(&done.contacts, mass);
+        }
+        done.moved
     }
 
     /// Moves the body particles to their bodies' current poses and re-bins the boundary.
@@ -496,10 +521,13 @@ impl Simulation {
         if let (Some(rigid), Some(c)) = (&mut self.rigid, &self.space.bodies) {
             rigid.step(&c.wrenches(), dt, self.time);
         }
-        let t5 = Instant::now();
-
+        // A particle thrown out of the domain is a blow-up, not a contact: stop before moving it back.
         self.steps += 1;
         self.time += dt as f64;
+        self.check()?;
+        st.pushed_out = self.collide();
+        let t5 = Instant::now();
+
         self.dt_prev = dt;
         st.time = self.time;
         st.dt = dt as f64;
@@ -512,7 +540,6 @@ impl Simulation {
         st.ms_forces = ms(t3, t4);
         st.ms_pressure = ms(t4, t5);
         st.energy = self.energies();
-        self.check()?;
         Ok(st)
     }
 
