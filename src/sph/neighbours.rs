@@ -275,6 +275,26 @@ impl UniformGrid {
         bits
     }
 
+    /// Calls `row(start, end)` for each of the 3 × 3 rows of 3 cells around p's cell a query scans (z,
+    /// then y) with the range of `sorted` (and of the coordinate arrays) it covers.
+    #[inline(always)]
+    fn for_each_row(&self, p: Vec3A, mut row: impl FnMut(usize, usize)) {
+        let c = self.cell_of(p);
+        let reach = CELLS_PER_SUPPORT as u32;
+        let lo = |a: u32| a.saturating_sub(reach);
+        let hi = |a: u32, d: u32| (a + reach).min(d - 1);
+        let (x0, x1) = (lo(c[0]) as usize, hi(c[0], self.dims[0]) as usize);
+        for z in lo(c[2])..=hi(c[2], self.dims[2]) {
+            for y in lo(c[1])..=hi(c[1], self.dims[1]) {
+                let first = self.linear([0, y, z]);
+                row(
+                    self.cell_start[first + x0] as usize,
+                    self.cell_start[first + x1 + 1] as usize,
+                );
+            }
+        }
+    }
+
     /// Appends to `out` every binned point j ≠ `skip` strictly within `sqrt(r2)` of `p`, scanning the
     /// 3 × 3 rows of 3 cells around p's cell (cells in z, y, x order, points by index inside a cell). A
     /// row is contiguous in the cell-sorted coordinate arrays, so it is tested in place, [`LANES`]
@@ -282,48 +302,113 @@ impl UniformGrid {
     /// (about 30 neighbours among some 216 candidates).
     #[inline(always)]
     fn query(&self, p: Vec3A, r2: f32, skip: u32, out: &mut Vec<u32>) {
-        let c = self.cell_of(p);
-        let reach = CELLS_PER_SUPPORT as u32;
-        let lo = |a: u32| a.saturating_sub(reach);
-        let hi = |a: u32, d: u32| (a + reach).min(d - 1);
-        for z in lo(c[2])..=hi(c[2], self.dims[2]) {
-            for y in lo(c[1])..=hi(c[1], self.dims[1]) {
-                let row = self.linear([0, y, z]);
-                let start = self.cell_start[row + lo(c[0]) as usize] as usize;
-                let end = self.cell_start[row + hi(c[0], self.dims[0]) as usize + 1] as usize;
-                // Branch-free compaction: each test's hits are written in lane order through the table
-                // of bit patterns, all LANES slots at once, and the length advances by their count (a
-                // loop over the set bits mispredicts its exit at about every test).
-                out.reserve(end - start + LANES);
-                let spare = out.spare_capacity_mut();
-                let mut m = 0;
-                let mut first = start;
-                while first < end {
-                    let live = (end - first).min(LANES);
-                    let bits = self.mask(p, r2, skip, first) & ((1u32 << live) - 1);
-                    let order = &COMPACT[bits as usize];
-                    let src: &[u32; LANES] = self.sorted[first..first + LANES]
-                        .try_into()
-                        .expect("LANES entries");
-                    let dst: &mut [_; LANES] =
-                        (&mut spare[m..m + LANES]).try_into().expect("LANES slots");
-                    for (d, &k) in dst.iter_mut().zip(order) {
-                        d.write(src[k as usize % LANES]);
-                    }
-                    m += bits.count_ones() as usize;
-                    first += LANES;
+        self.for_each_row(p, |start, end| {
+            // Branch-free compaction: each test's hits are written in lane order through the table
+            // of bit patterns, all LANES slots at once, and the length advances by their count (a
+            // loop over the set bits mispredicts its exit at about every test).
+            out.reserve(end - start + LANES);
+            let spare = out.spare_capacity_mut();
+            let mut m = 0;
+            let mut first = start;
+            while first < end {
+                let live = (end - first).min(LANES);
+                let bits = self.mask(p, r2, skip, first) & ((1u32 << live) - 1);
+                let order = &COMPACT[bits as usize];
+                let src: &[u32; LANES] = self.sorted[first..first + LANES]
+                    .try_into()
+                    .expect("LANES entries");
+                let dst: &mut [_; LANES] =
+                    (&mut spare[m..m + LANES]).try_into().expect("LANES slots");
+                for (d, &k) in dst.iter_mut().zip(order) {
+                    d.write(src[k as usize % LANES]);
                 }
-                // SAFETY: every test wrote the LANES slots from m on and m then grew by its hits, so the
-                // first m slots are written. Hits are candidates tested, so m ≤ first − start <
-                // end − start and m + LANES stays within the reserve.
-                unsafe { out.set_len(out.len() + m) };
+                m += bits.count_ones() as usize;
+                first += LANES;
             }
-        }
+            // SAFETY: every test wrote the LANES slots from m on and m then grew by its hits, so the
+            // first m slots are written. Hits are candidates tested, so m ≤ first − start <
+            // end − start and m + LANES stays within the reserve.
+            unsafe { out.set_len(out.len() + m) };
+        });
+    }
+
+    /// [`Self::query`] with AVX2: one 8-lane register per test, and the hits packed by one lane
+    /// permutation instead of eight moves. The same operations (no fused multiply-add: the squared
+    /// distance is still (x² + y²) + z² rounded after each step), so the same lists, bit for bit.
+    ///
+    /// # Safety
+    /// The CPU must have AVX2 (`is_x86_feature_detected!("avx2")`).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn query_avx2(&self, p: Vec3A, r2: f32, skip: u32, out: &mut Vec<u32>) {
+        use std::arch::x86_64::*;
+        let (px, py, pz, r2v) = (
+            _mm256_set1_ps(p.x),
+            _mm256_set1_ps(p.y),
+            _mm256_set1_ps(p.z),
+            _mm256_set1_ps(r2),
+        );
+        let skipv = _mm256_set1_epi32(skip as i32);
+        self.for_each_row(p, |start, end| {
+            out.reserve(end - start + LANES);
+            let len = out.len();
+            let dst = out.as_mut_ptr().add(len);
+            let mut m = 0;
+            let mut first = start;
+            while first < end {
+                let live = (end - first).min(LANES);
+                assert!(
+                    first + LANES <= self.xs.len()
+                        && first + LANES <= self.ys.len()
+                        && first + LANES <= self.zs.len()
+                        && first + LANES <= self.sorted.len()
+                );
+                // SAFETY (this block and the store below): the assert keeps the eight values read
+                // from each padded array in bounds; the store writes eight slots from len + m,
+                // within the reserve as in `query` (m ≤ first − start).
+                let dx = _mm256_sub_ps(_mm256_loadu_ps(self.xs.as_ptr().add(first)), px);
+                let dy = _mm256_sub_ps(_mm256_loadu_ps(self.ys.as_ptr().add(first)), py);
+                let dz = _mm256_sub_ps(_mm256_loadu_ps(self.zs.as_ptr().add(first)), pz);
+                let d2 = _mm256_add_ps(
+                    _mm256_add_ps(_mm256_mul_ps(dx, dx), _mm256_mul_ps(dy, dy)),
+                    _mm256_mul_ps(dz, dz),
+                );
+                let j = _mm256_loadu_si256(self.sorted.as_ptr().add(first) as *const __m256i);
+                let near = _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LT_OQ>(d2, r2v)) as u32;
+                let me =
+                    _mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(j, skipv))) as u32;
+                let bits = near & !me & ((1u32 << live) - 1);
+                let order = _mm256_cvtepu8_epi32(_mm_loadl_epi64(
+                    COMPACT[bits as usize].as_ptr() as *const __m128i
+                ));
+                _mm256_storeu_si256(
+                    dst.add(m) as *mut __m256i,
+                    _mm256_permutevar8x32_epi32(j, order),
+                );
+                m += bits.count_ones() as usize;
+                first += LANES;
+            }
+            // SAFETY: as in `query`: the first m slots from len are written.
+            out.set_len(len + m);
+        });
     }
 
     /// Neighbour lists of `queries` among the binned points within `radius` (strictly closer). With
     /// `skip_self`, query i never lists point i (queries == points).
     pub fn neighbours(&self, queries: &[Vec3A], radius: f32, skip_self: bool, out: &mut Csr) {
+        self.neighbours_with(queries, radius, skip_self, has_avx2() && !force_sse(), out);
+    }
+
+    /// [`Self::neighbours`], with the AVX2 test if `avx2` (which the CPU must have) or the SSE one.
+    fn neighbours_with(
+        &self,
+        queries: &[Vec3A],
+        radius: f32,
+        skip_self: bool,
+        avx2: bool,
+        out: &mut Csr,
+    ) {
+        assert!(!avx2 || has_avx2(), "AVX2 requested on a CPU without it");
         let r2 = radius * radius;
         let n_blocks = queries.len().div_ceil(CHUNK);
         out.blocks.resize_with(n_blocks, Vec::new);
@@ -342,7 +427,13 @@ impl UniformGrid {
                         continue;
                     }
                     let before = idx.len();
-                    self.query(p, r2, if skip_self { i } else { u32::MAX }, idx);
+                    let skip = if skip_self { i } else { u32::MAX };
+                    match avx2 {
+                        // SAFETY: the CPU has AVX2 (asserted above).
+                        #[cfg(target_arch = "x86_64")]
+                        true => unsafe { self.query_avx2(p, r2, skip, idx) },
+                        _ => self.query(p, r2, skip, idx),
+                    }
                     counts.push((idx.len() - before) as u32);
                 }
             });
@@ -357,6 +448,21 @@ impl UniformGrid {
             }
         }
     }
+}
+
+/// Whether the CPU has AVX2 (the neighbour test then runs eight lanes in one register).
+fn has_avx2() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    return std::arch::is_x86_feature_detected!("avx2");
+    #[cfg(not(target_arch = "x86_64"))]
+    false
+}
+
+/// Whether `HYSPH_NO_AVX2` is set: the search then takes the SSE path even on a CPU with AVX2 (to compare
+/// the two, which give the same lists).
+fn force_sse() -> bool {
+    static NO_AVX2: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    *NO_AVX2.get_or_init(|| std::env::var_os("HYSPH_NO_AVX2").is_some())
 }
 
 /// Interleaves the low 10 bits of x, y, z into a 30-bit Morton (z-order) code.
@@ -414,6 +520,39 @@ mod tests {
                 v
             })
             .collect()
+    }
+
+    /// The AVX2 test and the SSE test give the same lists, in the same order, fluid–fluid and against a
+    /// second point set, so a run does not depend on the CPU it runs on.
+    #[test]
+    fn avx2_and_sse_give_the_same_lists() {
+        if !has_avx2() {
+            eprintln!("no AVX2 on this CPU: only the SSE path runs");
+            return;
+        }
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let mut cloud = |n: usize| -> Vec<Vec3A> {
+            (0..n)
+                .map(|_| Vec3A::new(rng.gen(), rng.gen(), rng.gen()) * 0.6)
+                .collect()
+        };
+        let (points, others) = (cloud(4000), cloud(1500));
+        for h in [0.05, 0.08, 0.13] {
+            let mut grid = UniformGrid::new(h);
+            grid.build(&points);
+            let mut other = UniformGrid::new(h);
+            other.build(&others);
+            for (g, skip) in [(&grid, true), (&other, false)] {
+                let (mut a, mut b) = (Csr::default(), Csr::default());
+                g.neighbours_with(&points, h, skip, true, &mut a);
+                g.neighbours_with(&points, h, skip, false, &mut b);
+                assert_eq!(a.offsets, b.offsets, "h = {h}");
+                assert!(a.pairs() > 0);
+                for i in 0..points.len() {
+                    assert_eq!(a.of(i), b.of(i), "h = {h}, query {i}");
+                }
+            }
+        }
     }
 
     #[test]
