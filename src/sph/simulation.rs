@@ -407,8 +407,10 @@ impl Simulation {
 
         let fluid = &mut self.fluid;
         let uses_divergence = self.solver.uses_divergence_solver();
-        if uses_divergence {
-            // The divergence-free solve's first density rate comes with the density pass.
+        // The divergence-free solve's first density rate comes with the density pass, unless a warm
+        // start changes the velocities before the first residual (which then needs a pass of its own).
+        let initial_rate = uses_divergence && !self.config.tolerances.warm_start;
+        if initial_rate {
             self.rate.resize(fluid.len(), 0.0);
             self.space.pairs(None).density_alpha_and_rate(
                 &fluid.x,
@@ -437,7 +439,7 @@ impl Simulation {
             st.divergence = self.divergence.solve(
                 &pairs,
                 fluid,
-                &self.rate,
+                initial_rate.then_some(&self.rate[..]),
                 self.dt_prev,
                 &self.config.tolerances,
             );

@@ -15,13 +15,14 @@ pub struct DivergenceSolver {
 
 impl DivergenceSolver {
     /// Corrects `fluid.v` in place; reports iterations and the final average (and max) of
-    /// max(Dρ_i/Dt, 0)·Δt/ρ_0 (a fraction) as the density error fields. `rate` is (Dρ_i/Dt)/ρ_0 at the
-    /// current velocities, as the density pass computed it ([`Pairs::density_alpha_and_rate`]).
+    /// max(Dρ_i/Dt, 0)·Δt/ρ_0 (a fraction) as the density error fields. `rate`, if given, is
+    /// (Dρ_i/Dt)/ρ_0 at the current velocities, as the density pass computed it
+    /// ([`Pairs::density_alpha_and_rate`]); it saves a pass when there is no warm start.
     pub fn solve(
         &mut self,
         pairs: &Pairs,
         fluid: &mut Fluid,
-        rate: &[f32],
+        rate: Option<&[f32]>,
         dt: f32,
         tol: &Tolerances,
     ) -> PressureReport {
@@ -29,7 +30,7 @@ impl DivergenceSolver {
             pairs,
             fluid,
             Residual::Divergence,
-            Some(rate),
+            rate,
             dt,
             tol.divergence,
             tol.divergence_min_iterations,

@@ -54,8 +54,9 @@ impl JacobiSolver {
     /// Corrects `fluid.v` at the start-of-step positions until the mean residual is at most `eta`, within
     /// `min`..=`max` iterations. `warm` is the stored stiffness of the kind solved (`Fluid::kappa` or
     /// `kappa_v`), read for the warm start and overwritten with this step's sum. `initial_rate`, if given,
-    /// is (Dρ_i/Dt)/ρ_0 at the current velocities, already computed (by the density pass), so the first
-    /// residual needs no pass of its own.
+    /// is (Dρ_i/Dt)/ρ_0 at the current velocities, already computed (by the density pass), so without a
+    /// warm start the first residual needs no pass of its own (with one, the warm start changes the
+    /// velocities first, and the rate is computed after it).
     #[allow(clippy::too_many_arguments)]
     pub fn solve(
         &mut self,
@@ -77,13 +78,6 @@ impl JacobiSolver {
         self.total.resize(n, 0.0);
         self.dv.resize(n, Vec3A::ZERO);
         let inv_dt2 = 1.0 / (dt * dt);
-        match initial_rate {
-            Some(rate) => {
-                self.rate.copy_from_slice(rate);
-                self.residual_from_rate(pairs, fluid, warm, dt);
-            }
-            None => self.compute_residual(pairs, fluid, warm, dt),
-        }
         if tol.warm_start {
             let stored = match warm {
                 Residual::Density => &fluid.kappa,
@@ -102,7 +96,15 @@ impl JacobiSolver {
                 });
             self.total.copy_from_slice(&self.kappa);
             self.apply(pairs, fluid, dt);
-            self.compute_residual(pairs, fluid, warm, dt);
+        }
+        // The first residual, at the (warm-started) velocities: from the density pass's rate where
+        // the velocities are still the ones it saw.
+        match initial_rate {
+            Some(rate) if !tol.warm_start => {
+                self.rate.copy_from_slice(rate);
+                self.residual_from_rate(pairs, fluid, warm, dt);
+            }
+            _ => self.compute_residual(pairs, fluid, warm, dt),
         }
         let mut iterations = 0;
         let (mut avg, mut worst);
