@@ -130,9 +130,20 @@ impl<'a> Pairs<'a> {
         alpha: Option<&mut [f32]>,
         cache: &mut GradientCache,
     ) {
+        let none = (&[][..], &mut [][..]);
         match alpha {
-            Some(a) => self.density_pass::<true, false>(x, density, a, &[], &mut [], cache),
-            None => self.density_pass::<false, false>(x, density, &mut [], &[], &mut [], cache),
+            Some(a) => {
+                self.density_pass::<true, false, false>(x, density, a, &[], &mut [], none, cache)
+            }
+            None => self.density_pass::<false, false, false>(
+                x,
+                density,
+                &mut [],
+                &[],
+                &mut [],
+                none,
+                cache,
+            ),
         }
     }
 
@@ -148,19 +159,37 @@ impl<'a> Pairs<'a> {
         rate: &mut [f32],
         cache: &mut GradientCache,
     ) {
-        self.density_pass::<true, true>(x, density, alpha, u, rate, cache);
+        let none = (&[][..], &mut [][..]);
+        self.density_pass::<true, true, false>(x, density, alpha, u, rate, none, cache);
     }
 
-    /// The density pass: ρ_i and the gradient cache, with `ALPHA` also α_i and with `RATE` also
-    /// (Dρ_i/Dt)/ρ_0 of `u`. The rate's sums use the same factors and order as [`Self::gradient_sum`].
+    /// [`Self::density_and_alpha`] plus the symmetric gradient sum g_i(s) of `s` at `x`, as
+    /// [`Self::symmetric_gradient`] computes it (bit for bit), into `sym`, in the same pass over the pairs:
+    /// the divergence-free solve's warm start costs no pass of its own.
+    pub fn density_alpha_and_symmetric_gradient(
+        &self,
+        x: &[Vec3A],
+        density: &mut [f32],
+        alpha: &mut [f32],
+        s: &[f32],
+        sym: &mut [Vec3A],
+        cache: &mut GradientCache,
+    ) {
+        self.density_pass::<true, false, true>(x, density, alpha, &[], &mut [], (s, sym), cache);
+    }
+
+    /// The density pass: ρ_i and the gradient cache, with `ALPHA` also α_i, with `RATE` also
+    /// (Dρ_i/Dt)/ρ_0 of `u`, and with `SYM` also g_i(s) of `sym.0` into `sym.1`. The rate's and the
+    /// gradient's sums use the same factors and order as [`Self::gradient_sum`].
     #[allow(clippy::too_many_arguments)]
-    fn density_pass<const ALPHA: bool, const RATE: bool>(
+    fn density_pass<const ALPHA: bool, const RATE: bool, const SYM: bool>(
         &self,
         x: &[Vec3A],
         density: &mut [f32],
         alpha: &mut [f32],
         u: &[Vec3A],
         rate: &mut [f32],
+        (s, sym): (&[f32], &mut [Vec3A]),
         cache: &mut GradientCache,
     ) {
         cache.fluid.resize(self.fluid.pairs(), 0.0);
@@ -171,18 +200,21 @@ impl<'a> Pairs<'a> {
         let rho = blocks.split_even(density);
         let al = blocks.split_optional::<ALPHA, _>(alpha);
         let ra = blocks.split_optional::<RATE, _>(rate);
+        let sy = blocks.split_optional::<SYM, _>(sym);
         ff.into_par_iter()
             .zip(fb)
             .zip(rho)
             .zip(al)
             .zip(ra)
+            .zip(sy)
             .enumerate()
-            .for_each(|(blk, ((((ff, fb), rho), al), ra))| {
+            .for_each(|(blk, (((((ff, fb), rho), al), ra), sy))| {
                 let first = blk * BLOCK;
                 for (k, r) in rho.iter_mut().enumerate() {
                     let i = first + k;
                     let xi = x[i];
                     let ui = if RATE { u[i] } else { Vec3A::ZERO };
+                    let si = if SYM { s[i] } else { 0.0 };
                     let (o, ob) = (
                         self.fluid.offsets[i] - self.fluid.offsets[first],
                         self.boundary_lists.offsets[i] - self.boundary_lists.offsets[first],
@@ -190,13 +222,15 @@ impl<'a> Pairs<'a> {
                     let list = self.fluid.of(i);
                     let ffi = &mut ff[o as usize..o as usize + list.len()];
                     let FluidSums {
-                        w: s,
+                        w: sw,
                         grad: mut grad_sum,
                         grad_sq,
                         div,
-                    } = self.fluid_density_sums::<ALPHA, RATE>(xi, ui, list, x, u, ffi);
+                        sym: sym_sum,
+                    } = self.fluid_density_sums::<ALPHA, RATE, SYM>(xi, ui, si, list, x, u, s, ffi);
                     let mut sb = 0.0;
                     let mut divb = 0.0f32;
+                    let mut symb = Vec3A::ZERO;
                     let fbi = &mut fb[ob as usize..ob as usize + self.boundary_lists.of(i).len()];
                     for (&b, f) in self.boundary_lists.of(i).iter().zip(fbi) {
                         let b = b as usize;
@@ -211,14 +245,20 @@ impl<'a> Pairs<'a> {
                         if RATE {
                             divb += vb * self.boundary.relative(ui, b).dot(fac * xib);
                         }
+                        if SYM {
+                            symb += vb * (fac * xib);
+                        }
                     }
-                    *r = self.rest_density * (self.volume * (self.kernel.w_zero() + s) + sb);
+                    *r = self.rest_density * (self.volume * (self.kernel.w_zero() + sw) + sb);
                     if ALPHA {
                         let denom = grad_sum.length_squared() + grad_sq;
                         al[k] = if denom > ALPHA_EPS { 1.0 / denom } else { 0.0 };
                     }
                     if RATE {
                         ra[k] = self.volume * div + divb;
+                    }
+                    if SYM {
+                        sy[k] = self.volume * sym_sum + si * symb;
                     }
                 }
             });
@@ -227,23 +267,32 @@ impl<'a> Pairs<'a> {
     /// The fluid-pair sums of the density pass for the particle at `xi` with velocity `ui` over its
     /// neighbours `list`, added in list order: Σ_j W_ij, with `ALPHA` Σ_j V∇W_ij and Σ_j |V∇W_ij|², with
     /// `RATE` Σ_j (u_i − u_j)·∇W_ij (Eq. 11's fluid part, as [`Self::density_rate`] sums it); each pair's
-    /// gradient factor F_ij goes to `factors`. On x86_64 the pair terms are evaluated four at a time in
+    /// gradient factor F_ij goes to `factors`; with `SYM` Σ_j (s_i + s_j) ∇W_ij (as
+    /// [`Self::symmetric_gradient`] sums it). On x86_64 the pair terms are evaluated four at a time in
     /// SSE lanes ([`Self::fluid_density_lanes`]), bit for bit the scalar ones below, which take the pairs
     /// left over.
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
-    fn fluid_density_sums<const ALPHA: bool, const RATE: bool>(
+    fn fluid_density_sums<const ALPHA: bool, const RATE: bool, const SYM: bool>(
         &self,
         xi: Vec3A,
         ui: Vec3A,
+        si: f32,
         list: &[u32],
         x: &[Vec3A],
         u: &[Vec3A],
+        s: &[f32],
         factors: &mut [f32],
     ) -> FluidSums {
         let mut sums = FluidSums::default();
         #[cfg(target_arch = "x86_64")]
-        let done = self.fluid_density_lanes::<ALPHA, RATE>(xi, ui, list, x, u, factors, &mut sums);
+        let done = self.fluid_density_lanes::<ALPHA, RATE, SYM>(
+            (xi, ui, si),
+            list,
+            (x, u, s),
+            factors,
+            &mut sums,
+        );
         #[cfg(not(target_arch = "x86_64"))]
         let done = 0;
         for (&j, f) in list[done..].iter().zip(&mut factors[done..]) {
@@ -259,6 +308,9 @@ impl<'a> Pairs<'a> {
             if RATE {
                 sums.div += (ui - u[j as usize]).dot(fac * xij);
             }
+            if SYM {
+                sums.sym += (si + s[j as usize]) * (fac * xij);
+            }
         }
         sums
     }
@@ -271,13 +323,11 @@ impl<'a> Pairs<'a> {
     #[cfg(target_arch = "x86_64")]
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
-    fn fluid_density_lanes<const ALPHA: bool, const RATE: bool>(
+    fn fluid_density_lanes<const ALPHA: bool, const RATE: bool, const SYM: bool>(
         &self,
-        xi: Vec3A,
-        ui: Vec3A,
+        (xi, ui, si): (Vec3A, Vec3A, f32),
         list: &[u32],
-        x: &[Vec3A],
-        u: &[Vec3A],
+        (x, u, s): (&[Vec3A], &[Vec3A], &[f32]),
         factors: &mut [f32],
         sums: &mut FluidSums,
     ) -> usize {
@@ -334,6 +384,17 @@ impl<'a> Pairs<'a> {
                         _mm_mul_ps(vz, _mm_mul_ps(f, dz)),
                     ));
                 }
+                let mut sym = [Vec3A::ZERO; 4];
+                if SYM {
+                    let sj = [0, 1, 2, 3].map(|k| s[js[k] as usize]);
+                    let sij = _mm_add_ps(_mm_set1_ps(si), _mm_loadu_ps(sj.as_ptr()));
+                    let (tx, ty, tz) = (
+                        _mm_mul_ps(sij, _mm_mul_ps(f, dx)),
+                        _mm_mul_ps(sij, _mm_mul_ps(f, dy)),
+                        _mm_mul_ps(sij, _mm_mul_ps(f, dz)),
+                    );
+                    sym = transpose(tx, ty, tz, _mm_setzero_ps()).map(Vec3A::from);
+                }
                 for k in 0..4 {
                     sums.w += w[k];
                     if ALPHA {
@@ -342,6 +403,9 @@ impl<'a> Pairs<'a> {
                     }
                     if RATE {
                         sums.div += div[k];
+                    }
+                    if SYM {
+                        sums.sym += sym[k];
                     }
                 }
             }
@@ -670,6 +734,8 @@ struct FluidSums {
     grad_sq: f32,
     /// Σ_j (u_i − u_j)·∇W_ij.
     div: f32,
+    /// Σ_j (s_i + s_j) ∇W_ij.
+    sym: Vec3A,
 }
 
 /// Particles per parallel block of the density pass.
@@ -755,11 +821,18 @@ mod tests {
         };
         let x: Vec<Vec3A> = (0..40).map(|_| v3(0.08)).collect();
         let u: Vec<Vec3A> = (0..40).map(|_| v3(2.0)).collect();
-        let (xi, ui) = (v3(0.02), v3(2.0));
+        let st: Vec<f32> = (0..40).map(|k| 0.3 + 0.07 * k as f32).collect();
+        let (xi, ui, si) = (v3(0.02), v3(2.0), 1.7f32);
         let bits = |s: &FluidSums, f: &[f32]| {
             let g = s.grad.to_array().map(f32::to_bits);
             let sums = [s.w, s.grad_sq, s.div].map(f32::to_bits);
-            (sums, g, f.iter().map(|f| f.to_bits()).collect::<Vec<_>>())
+            let sym = s.sym.to_array().map(f32::to_bits);
+            (
+                sums,
+                g,
+                sym,
+                f.iter().map(|f| f.to_bits()).collect::<Vec<_>>(),
+            )
         };
         for len in 0..=13 {
             let list: Vec<u32> = (0..len).map(|k| (7 * k + 3) % 40).collect();
@@ -774,19 +847,46 @@ mod tests {
                 plain.grad += g;
                 plain.grad_sq += g.length_squared();
                 plain.div += (ui - u[j as usize]).dot(fac * xij);
+                // As Pairs::symmetric_gradient sums it: (s_i + s_j) times the cached gradient.
+                plain.sym += (si + st[j as usize]) * (fac * xij);
             }
             let mut factors = vec![0.0f32; len as usize];
-            let all = pairs.fluid_density_sums::<true, true>(xi, ui, &list, &x, &u, &mut factors);
+            let all = pairs.fluid_density_sums::<true, true, true>(
+                xi,
+                ui,
+                si,
+                &list,
+                &x,
+                &u,
+                &st,
+                &mut factors,
+            );
             assert_eq!(bits(&all, &factors), bits(&plain, &expected), "{len} pairs");
-            let w_only =
-                pairs.fluid_density_sums::<false, false>(xi, ui, &list, &x, &u, &mut factors);
+            let w_only = pairs.fluid_density_sums::<false, false, false>(
+                xi,
+                ui,
+                si,
+                &list,
+                &x,
+                &u,
+                &st,
+                &mut factors,
+            );
             assert_eq!(
                 w_only.w.to_bits(),
                 plain.w.to_bits(),
                 "{len} pairs, density only"
             );
-            let alpha =
-                pairs.fluid_density_sums::<true, false>(xi, ui, &list, &x, &u, &mut factors);
+            let alpha = pairs.fluid_density_sums::<true, false, false>(
+                xi,
+                ui,
+                si,
+                &list,
+                &x,
+                &u,
+                &st,
+                &mut factors,
+            );
             assert_eq!(
                 (
                     alpha.grad.to_array().map(f32::to_bits),
@@ -797,7 +897,31 @@ mod tests {
                     plain.grad_sq.to_bits()
                 )
             );
-            let rate = pairs.fluid_density_sums::<false, true>(xi, ui, &list, &x, &u, &mut factors);
+            let sym = pairs.fluid_density_sums::<false, false, true>(
+                xi,
+                ui,
+                si,
+                &list,
+                &x,
+                &u,
+                &st,
+                &mut factors,
+            );
+            assert_eq!(
+                sym.sym.to_array().map(f32::to_bits),
+                plain.sym.to_array().map(f32::to_bits),
+                "{len} pairs, symmetric gradient"
+            );
+            let rate = pairs.fluid_density_sums::<false, true, false>(
+                xi,
+                ui,
+                si,
+                &list,
+                &x,
+                &u,
+                &st,
+                &mut factors,
+            );
             assert_eq!(rate.div.to_bits(), plain.div.to_bits(), "{len} pairs, rate");
         }
     }

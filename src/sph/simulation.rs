@@ -160,6 +160,8 @@ pub struct Simulation {
     cache: GradientCache,
     /// (Dρ_i/Dt)/ρ_0 at the start of the step, from the density pass, for the divergence-free solve.
     rate: Vec<f32>,
+    /// g_i of the divergence-free solve's warm-start κ^v, from the density pass.
+    warm_g: Vec<Vec3A>,
     acc: Vec<Vec3A>,
     scratch: Vec<Vec3A>,
     rigid: Option<RigidBodies>,
@@ -219,6 +221,7 @@ impl Simulation {
             divergence: DivergenceSolver::default(),
             cache: GradientCache::default(),
             rate: Vec::new(),
+            warm_g: Vec::new(),
             acc: vec![Vec3A::ZERO; n],
             scratch: Vec::new(),
             rigid: None,
@@ -407,10 +410,24 @@ impl Simulation {
 
         let fluid = &mut self.fluid;
         let uses_divergence = self.solver.uses_divergence_solver();
-        // The divergence-free solve's first density rate comes with the density pass, unless a warm
-        // start changes the velocities before the first residual (which then needs a pass of its own).
-        let initial_rate = uses_divergence && !self.config.tolerances.warm_start;
-        if initial_rate {
+        // The divergence-free solve's first step comes with the density pass: its warm start (g_i of
+        // the warm κ^v, applied right after) or, without one, its first density rate.
+        let warmed = uses_divergence && self.config.tolerances.warm_start;
+        let initial_rate = uses_divergence && !warmed;
+        if warmed {
+            self.warm_g.resize(fluid.len(), Vec3A::ZERO);
+            let kappa = self
+                .divergence
+                .warm_stiffness(&self.space.pairs(None), fluid);
+            self.space.pairs(None).density_alpha_and_symmetric_gradient(
+                &fluid.x,
+                &mut fluid.density,
+                &mut fluid.alpha,
+                kappa,
+                &mut self.warm_g,
+                &mut self.cache,
+            );
+        } else if initial_rate {
             self.rate.resize(fluid.len(), 0.0);
             self.space.pairs(None).density_alpha_and_rate(
                 &fluid.x,
@@ -436,10 +453,15 @@ impl Simulation {
         let t2 = Instant::now();
 
         if uses_divergence {
+            if warmed {
+                self.divergence
+                    .apply_warm(&pairs, fluid, &self.warm_g, self.dt_prev);
+            }
             st.divergence = self.divergence.solve(
                 &pairs,
                 fluid,
                 initial_rate.then_some(&self.rate[..]),
+                warmed,
                 self.dt_prev,
                 &self.config.tolerances,
             );

@@ -48,6 +48,7 @@ impl PressureSolver for Dfsph {
             fluid,
             Residual::Density,
             None,
+            false,
             dt,
             t.density,
             t.min_iterations,

@@ -6,6 +6,7 @@ use super::jacobi::{JacobiSolver, Residual};
 use super::{PressureReport, Tolerances};
 use crate::sph::fields::Pairs;
 use crate::sph::particles::Fluid;
+use glam::Vec3A;
 
 /// The divergence-free pass, with its reusable buffers.
 #[derive(Default)]
@@ -14,15 +15,30 @@ pub struct DivergenceSolver {
 }
 
 impl DivergenceSolver {
+    /// The warm start's stiffness κ^v_i, for a density pass that computes g_i(κ^v) on the way
+    /// ([`Pairs::density_alpha_and_symmetric_gradient`]); then [`Self::apply_warm`] and
+    /// [`Self::solve`] with `warmed`.
+    pub fn warm_stiffness(&mut self, pairs: &Pairs, fluid: &Fluid) -> &[f32] {
+        self.jacobi
+            .warm_stiffness(pairs, fluid, Residual::Divergence)
+    }
+
+    /// v_i −= Δt g_i(κ^v) with `g` from the density pass.
+    pub fn apply_warm(&self, pairs: &Pairs, fluid: &mut Fluid, g: &[Vec3A], dt: f32) {
+        self.jacobi.apply_warm(pairs, fluid, g, dt);
+    }
+
     /// Corrects `fluid.v` in place; reports iterations and the final average (and max) of
     /// max(Dρ_i/Dt, 0)·Δt/ρ_0 (a fraction) as the density error fields. `rate`, if given, is
     /// (Dρ_i/Dt)/ρ_0 at the current velocities, as the density pass computed it
-    /// ([`Pairs::density_alpha_and_rate`]); it saves a pass when there is no warm start.
+    /// ([`Pairs::density_alpha_and_rate`]); it saves a pass when there is no warm start. `warmed`: the
+    /// warm start is applied already ([`Self::apply_warm`]).
     pub fn solve(
         &mut self,
         pairs: &Pairs,
         fluid: &mut Fluid,
         rate: Option<&[f32]>,
+        warmed: bool,
         dt: f32,
         tol: &Tolerances,
     ) -> PressureReport {
@@ -31,6 +47,7 @@ impl DivergenceSolver {
             fluid,
             Residual::Divergence,
             rate,
+            warmed,
             dt,
             tol.divergence,
             tol.divergence_min_iterations,

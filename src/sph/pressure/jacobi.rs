@@ -57,6 +57,8 @@ impl JacobiSolver {
     /// is (Dρ_i/Dt)/ρ_0 at the current velocities, already computed (by the density pass), so without a
     /// warm start the first residual needs no pass of its own (with one, the warm start changes the
     /// velocities first, and the rate is computed after it).
+    /// `warmed`: the caller already applied the warm start ([`Self::warm_stiffness`], then
+    /// [`Self::apply_warm`] with g_i of it from its own pass).
     #[allow(clippy::too_many_arguments)]
     pub fn solve(
         &mut self,
@@ -64,6 +66,7 @@ impl JacobiSolver {
         fluid: &mut Fluid,
         warm: Residual,
         initial_rate: Option<&[f32]>,
+        warmed: bool,
         dt: f32,
         eta: f32,
         min: u32,
@@ -74,33 +77,20 @@ impl JacobiSolver {
         self.rate.resize(n, 0.0);
         self.residual.resize(n, 0.0);
         self.kappa.resize(n, 0.0);
-        self.total.clear();
-        self.total.resize(n, 0.0);
         self.dv.resize(n, Vec3A::ZERO);
         let inv_dt2 = 1.0 / (dt * dt);
-        if tol.warm_start {
-            let stored = match warm {
-                Residual::Density => &fluid.kappa,
-                Residual::Divergence => &fluid.kappa_v,
-            };
-            self.kappa
-                .par_iter_mut()
-                .zip(stored)
-                .enumerate()
-                .for_each(|(i, (k, &s))| {
-                    *k = if excluded(pairs, warm, i) {
-                        0.0
-                    } else {
-                        WARM_START * s
-                    };
-                });
-            self.total.copy_from_slice(&self.kappa);
-            self.apply(pairs, fluid, dt);
+        if !warmed {
+            self.total.clear();
+            self.total.resize(n, 0.0);
+            if tol.warm_start {
+                self.warm_stiffness(pairs, fluid, warm);
+                self.apply(pairs, fluid, dt);
+            }
         }
         // The first residual, at the (warm-started) velocities: from the density pass's rate where
         // the velocities are still the ones it saw.
         match initial_rate {
-            Some(rate) if !tol.warm_start => {
+            Some(rate) if !tol.warm_start && !warmed => {
                 self.rate.copy_from_slice(rate);
                 self.residual_from_rate(pairs, fluid, warm, dt);
             }
@@ -159,16 +149,53 @@ impl JacobiSolver {
         });
     }
 
+    /// The warm start's stiffness κ_i, [`WARM_START`] of the stored one of `kind` (0 for particles that
+    /// take no part), which also starts this step's sum. A caller that computes g_i(κ) in a pass of its
+    /// own applies it with [`Self::apply_warm`] and solves with `warmed`.
+    pub fn warm_stiffness(&mut self, pairs: &Pairs, fluid: &Fluid, kind: Residual) -> &[f32] {
+        let n = fluid.len();
+        self.kappa.resize(n, 0.0);
+        self.total.resize(n, 0.0);
+        let stored = match kind {
+            Residual::Density => &fluid.kappa,
+            Residual::Divergence => &fluid.kappa_v,
+        };
+        self.kappa
+            .par_iter_mut()
+            .zip(stored)
+            .enumerate()
+            .for_each(|(i, (k, &s))| {
+                *k = if excluded(pairs, kind, i) {
+                    0.0
+                } else {
+                    WARM_START * s
+                };
+            });
+        self.total.copy_from_slice(&self.kappa);
+        &self.kappa
+    }
+
+    /// v_i −= Δt g_i(κ) for the warm start's κ, with `g` = g_i(κ) computed by the caller
+    /// ([`Pairs::density_alpha_and_symmetric_gradient`]).
+    pub fn apply_warm(&self, pairs: &Pairs, fluid: &mut Fluid, g: &[Vec3A], dt: f32) {
+        kick(pairs, fluid, &self.kappa, g, dt);
+    }
+
     /// v_i −= Δt g_i(κ)  (Eqs. 13–14).
     fn apply(&mut self, pairs: &Pairs, fluid: &mut Fluid, dt: f32) {
         pairs.symmetric_gradient(At::Cached(&fluid.x), &self.kappa, &mut self.dv);
-        pairs.record_reaction(At::Cached(&fluid.x), &self.kappa, dt);
-        fluid
-            .v
-            .par_iter_mut()
-            .zip(&self.dv)
-            .for_each(|(v, dv)| *v -= dt * *dv);
+        kick(pairs, fluid, &self.kappa, &self.dv, dt);
     }
+}
+
+/// v_i −= Δt g_i for the stiffness `kappa` whose g_i(κ) is `g`; the bodies take the reaction.
+fn kick(pairs: &Pairs, fluid: &mut Fluid, kappa: &[f32], g: &[Vec3A], dt: f32) {
+    pairs.record_reaction(At::Cached(&fluid.x), kappa, dt);
+    fluid
+        .v
+        .par_iter_mut()
+        .zip(g)
+        .for_each(|(v, dv)| *v -= dt * *dv);
 }
 
 /// Whether particle i takes no part in the solve: in the divergence-free solve, one with too few
