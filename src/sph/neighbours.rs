@@ -5,10 +5,11 @@
 //!
 //! Every query (fluid–fluid and fluid → boundary alike) scans the 3 × 3 rows of 3 cells around its cell.
 //! A row is contiguous in the grid's cell-sorted coordinate arrays (one per axis), so it is tested in
-//! place, 8 candidates at a time in SSE registers, into a bit mask, and the hits are packed into the
-//! list through a table of bit patterns, without a branch per hit. On the 59K dam break at t = 0.3 s,
-//! single-threaded: fluid–fluid 20.4 ms with cells of h, 23.2 ms with cells of h/2 (31 ms with a loop
-//! over the set bits, about the same as the earlier copies of each 2 × 2 × 2 block's candidates).
+//! place, 8 candidates at a time (one AVX2 register where the CPU has it, else two SSE registers), into
+//! a bit mask, and the hits are packed into the list through a table of bit patterns, without a branch
+//! per hit. On the 59K dam break at t = 0.3 s, single-threaded: fluid–fluid 20.4 ms with cells of h,
+//! 23.2 ms with cells of h/2 (31 ms with a loop over the set bits, about the same as the earlier copies of
+//! each 2 × 2 × 2 block's candidates); on 2 threads with cells of h, 10.6 ms with SSE, 7.8 ms with AVX2.
 
 use glam::Vec3A;
 use rayon::prelude::*;
