@@ -49,3 +49,46 @@ fn hysph_dam_break_stays_in_the_tank() {
 fn dfsph_dam_break_stays_in_the_tank() {
     run("dfsph");
 }
+
+/// A lone drop thrown at 5 m/s, without gravity, at a plate: walls can only take energy away, so it must
+/// never move faster than it was thrown. With HYSPH it comes back from the plate at 9 m/s (t = 0.061 s),
+/// then from the far wall at 57 m/s, and the run stops (a particle left the container) at t = 0.12 s
+/// (DFSPH and WCSPH pass: they bounce at 3.6 and 1.7 m/s). The warm start carries the
+/// impact's correction into the next steps, where it pushes a drop that has already left the contact, and
+/// HYSPH turns that push into velocity (v = v* + ΣΔx/Δt). Without the warm start the drop stops at the
+/// plate; warm-starting only particles compressed at x* fixes it too, but took 9 % more steps on the 59K
+/// dam break (faster corner jets), so it was not taken yet (docs/validation.md).
+#[test]
+#[ignore = "fails for hysph: a lone drop bounces ever faster and blows the run up (docs/validation.md)"]
+fn a_lone_drop_never_speeds_up() {
+    let toml = r#"
+[simulation]
+particle_radius = 0.01
+gravity = [0.0, 0.0, 0.0]
+end_time = 0.4
+[container]
+min = [0.0, 0.0, 0.0]
+max = [1.0, 1.0, 1.0]
+[[fluid]]
+min = [0.2, 0.48, 0.48]
+max = [0.24, 0.52, 0.52]
+velocity = [5.0, 0.0, 0.0]
+[[obstacle]]
+min = [0.5, 0.0, 0.0]
+max = [0.52, 1.0, 1.0]
+"#;
+    for solver in ["dfsph", "wcsph", "hysph"] {
+        let mut sim = common::scene(toml, &[&format!("simulation.solver={solver}")]).build();
+        assert_eq!(sim.fluid.len(), 1);
+        while 0.4 - sim.time > 1e-9 {
+            sim.step(0.4 - sim.time)
+                .unwrap_or_else(|e| panic!("{solver}: {e}"));
+            let speed = sim.fluid.v[0].length();
+            assert!(
+                speed <= 5.0 * 1.001,
+                "{solver}: the drop moves at {speed} m/s at t = {}, faster than the 5 m/s it was thrown at",
+                sim.time
+            );
+        }
+    }
+}
