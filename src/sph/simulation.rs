@@ -1,6 +1,7 @@
 //! The time step shared by every solver (Algorithm 1 / DFSPH's step):
 //! neighbour search → ρ_i, α_i → divergence-free solve (dfsph, hysph) → non-pressure forces → CFL Δt →
-//! v* = v + Δt a → pressure solver (updates x, v) → blow-up check.
+//! v* = v + Δt a → pressure solver (updates x, v) → blow-up check → non-penetration of solids
+//! ([`super::collision`]).
 
 use super::boundary;
 use super::collision::Colliders;
