@@ -186,7 +186,7 @@ pub struct Colliders {
     pub statics: Vec<Region>,
     /// Each rigid body's region, in its frame, by body index.
     pub bodies: Vec<(usize, Region)>,
-    /// r, the particle radius: the skin is [`SKIN`] of it.
+    /// r, the particle radius: pushed particles land 10⁻³ r outside a solid.
     pub radius: f32,
 }
 
