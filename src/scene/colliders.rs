@@ -2,15 +2,12 @@
 //! solid as the scene declares it (the container's box, an obstacle's box, a hemisphere, a closed mesh, a
 //! body's box or mesh), whatever the distance of its boundary particles to that surface.
 
+use super::sampling::vec3 as v3;
 use super::{LoadedScene, SceneError};
 use crate::geometry::{check_closed, Mesh};
 use crate::rigid::{RigidBodies, Shape};
 use crate::sph::collision::{Colliders, MeshRegion, Region};
 use glam::Vec3A;
-
-fn v3(p: [f64; 3]) -> Vec3A {
-    Vec3A::new(p[0] as f32, p[1] as f32, p[2] as f32)
-}
 
 /// A closed mesh's region (its inside and every point within `margin` of it); `None` for an open mesh.
 fn mesh_region(mesh: &Mesh, margin: f32) -> Option<Region> {

@@ -41,7 +41,8 @@ fn lattice(min: [f64; 3], max: [f64; 3], d: f64) -> Vec<[f64; 3]> {
     out
 }
 
-fn vec3(p: [f64; 3]) -> Vec3A {
+/// A scene point (f64) in the simulation's f32.
+pub(crate) fn vec3(p: [f64; 3]) -> Vec3A {
     Vec3A::new(p[0] as f32, p[1] as f32, p[2] as f32)
 }
 

@@ -168,6 +168,12 @@ pub struct Contact {
     pub point: Vec3A,
 }
 
+/// The velocity change that removes the part of `v` moving into a solid (outward normal `n`) relative
+/// to its surface velocity `surface`; zero where the particle moves away from it.
+fn stop_into(v: Vec3A, n: Vec3A, surface: Vec3A) -> Vec3A {
+    -(v - surface).dot(n).min(0.0) * n
+}
+
 /// What [`Colliders::resolve`] did.
 #[derive(Debug, Default, PartialEq)]
 pub struct Resolved {
@@ -235,7 +241,7 @@ impl Colliders {
             for region in &self.statics {
                 if let Some((q, n)) = region.exit(*x, skin, &in_container) {
                     *x = q;
-                    *v -= v.dot(n).min(0.0) * n;
+                    *v += stop_into(*v, n, Vec3A::ZERO);
                 }
             }
             for (body, region) in &self.bodies {
@@ -243,8 +249,7 @@ impl Colliders {
                 let allowed = |q: Vec3A| in_container(f.to_world(q));
                 if let Some((q, n)) = region.exit(f.to_local(*x), skin, &allowed) {
                     let (q, n) = (f.to_world(q), f.rotation * n);
-                    let into = (*v - f.velocity_at(q)).dot(n).min(0.0);
-                    let dv = -into * n;
+                    let dv = stop_into(*v, n, f.velocity_at(q));
                     *x = q;
                     *v += dv;
                     if dv != Vec3A::ZERO {

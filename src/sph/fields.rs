@@ -851,42 +851,30 @@ mod tests {
                 plain.sym += (si + st[j as usize]) * (fac * xij);
             }
             let mut factors = vec![0.0f32; len as usize];
-            let all = pairs.fluid_density_sums::<true, true, true>(
-                xi,
-                ui,
-                si,
-                &list,
-                &x,
-                &u,
-                &st,
-                &mut factors,
-            );
+            // One pass kind (ALPHA, RATE, SYM) over this list.
+            macro_rules! sums {
+                ($alpha:literal, $rate:literal, $sym:literal) => {
+                    pairs.fluid_density_sums::<$alpha, $rate, $sym>(
+                        xi,
+                        ui,
+                        si,
+                        &list,
+                        &x,
+                        &u,
+                        &st,
+                        &mut factors,
+                    )
+                };
+            }
+            let all = sums!(true, true, true);
             assert_eq!(bits(&all, &factors), bits(&plain, &expected), "{len} pairs");
-            let w_only = pairs.fluid_density_sums::<false, false, false>(
-                xi,
-                ui,
-                si,
-                &list,
-                &x,
-                &u,
-                &st,
-                &mut factors,
-            );
+            let w_only = sums!(false, false, false);
             assert_eq!(
                 w_only.w.to_bits(),
                 plain.w.to_bits(),
                 "{len} pairs, density only"
             );
-            let alpha = pairs.fluid_density_sums::<true, false, false>(
-                xi,
-                ui,
-                si,
-                &list,
-                &x,
-                &u,
-                &st,
-                &mut factors,
-            );
+            let alpha = sums!(true, false, false);
             assert_eq!(
                 (
                     alpha.grad.to_array().map(f32::to_bits),
@@ -897,31 +885,13 @@ mod tests {
                     plain.grad_sq.to_bits()
                 )
             );
-            let sym = pairs.fluid_density_sums::<false, false, true>(
-                xi,
-                ui,
-                si,
-                &list,
-                &x,
-                &u,
-                &st,
-                &mut factors,
-            );
+            let sym = sums!(false, false, true);
             assert_eq!(
                 sym.sym.to_array().map(f32::to_bits),
                 plain.sym.to_array().map(f32::to_bits),
                 "{len} pairs, symmetric gradient"
             );
-            let rate = pairs.fluid_density_sums::<false, true, false>(
-                xi,
-                ui,
-                si,
-                &list,
-                &x,
-                &u,
-                &st,
-                &mut factors,
-            );
+            let rate = sums!(false, true, false);
             assert_eq!(rate.div.to_bits(), plain.div.to_bits(), "{len} pairs, rate");
         }
     }
