@@ -51,15 +51,12 @@ fn dfsph_dam_break_stays_in_the_tank() {
 }
 
 /// A lone drop thrown at 5 m/s, without gravity, at a plate: walls can only take energy away, so it must
-/// never move faster than it was thrown. With HYSPH it comes back from the plate at 9 m/s (t = 0.061 s),
-/// then from the far wall at 57 m/s, and the run stops (a particle left the container) at t = 0.12 s
-/// (DFSPH and WCSPH pass: they bounce at 3.6 and 1.7 m/s). The warm start carries the
-/// impact's correction into the next steps, where it pushes a drop that has already left the contact, and
-/// HYSPH turns that push into velocity (v = v* + ΣΔx/Δt). Without the warm start the drop stops at the
-/// plate; warm-starting only particles compressed at x* fixes it too, but took 9 % more steps on the 59K
-/// dam break (faster corner jets), so it was not taken yet (docs/validation.md).
+/// never move faster than it was thrown, with the adaptive step and (the implicit solvers) with a fixed one. Before HYSPH's warm
+/// start was limited to last step's impulse when Δt grows (docs/solvers.md), it came back from the plate
+/// at 9 m/s, from the far wall at 57 m/s, and left the container at t = 0.12 s: the drop stops at the
+/// plate in a 1.2 ms step, its rest lets Δt grow to 4.7 ms, and Δt² of the impact's pressure threw it
+/// back. Now all three solvers bounce (hysph at 1.5 m/s).
 #[test]
-#[ignore = "fails for hysph: a lone drop bounces ever faster and blows the run up (docs/validation.md)"]
 fn a_lone_drop_never_speeds_up() {
     let toml = r#"
 [simulation]
@@ -77,16 +74,28 @@ velocity = [5.0, 0.0, 0.0]
 min = [0.5, 0.0, 0.0]
 max = [0.52, 1.0, 1.0]
 "#;
-    for solver in ["dfsph", "wcsph", "hysph"] {
-        let mut sim = common::scene(toml, &[&format!("simulation.solver={solver}")]).build();
+    let fixed = ["simulation.dt_min=0.0002", "simulation.dt_max=0.0002"];
+    // WCSPH only with its adaptive step: at a fixed 0.2 ms its Tait spring bounces the drop almost
+    // elastically, and the explicit step's error then comes back 0.6 % faster (5.03 m/s).
+    let runs = [("wcsph", &[][..])].into_iter().chain(
+        ["dfsph", "hysph"]
+            .into_iter()
+            .flat_map(|s| [(s, &[][..]), (s, &fixed[..])]),
+    );
+    for (solver, step) in runs {
+        let solver_key = format!("simulation.solver={solver}");
+        let sets: Vec<&str> = std::iter::once(solver_key.as_str())
+            .chain(step.iter().copied())
+            .collect();
+        let mut sim = common::scene(toml, &sets).build();
         assert_eq!(sim.fluid.len(), 1);
         while 0.4 - sim.time > 1e-9 {
             sim.step(0.4 - sim.time)
-                .unwrap_or_else(|e| panic!("{solver}: {e}"));
+                .unwrap_or_else(|e| panic!("{solver} {step:?}: {e}"));
             let speed = sim.fluid.v[0].length();
             assert!(
                 speed <= 5.0 * 1.001,
-                "{solver}: the drop moves at {speed} m/s at t = {}, faster than the 5 m/s it was thrown at",
+                "{solver} {step:?}: the drop moves at {speed} m/s at t = {}, faster than the 5 m/s it was thrown at",
                 sim.time
             );
         }

@@ -540,9 +540,13 @@ impl Simulation {
         }
         let t4 = Instant::now();
 
-        st.pressure = self
-            .solver
-            .solve(&self.space.pairs(None), &mut self.cache, fluid, dt);
+        st.pressure = self.solver.solve(
+            &self.space.pairs(None),
+            &mut self.cache,
+            fluid,
+            dt,
+            self.dt_prev,
+        );
         if let (Some(rigid), Some(c)) = (&mut self.rigid, &self.space.bodies) {
             rigid.step(&c.wrenches(), dt, self.time);
         }

@@ -37,6 +37,7 @@ impl PressureSolver for Dfsph {
         cache: &mut GradientCache,
         fluid: &mut Fluid,
         dt: f32,
+        _dt_prev: f32,
     ) -> PressureReport {
         let t = self.tol;
         let pairs = Pairs {

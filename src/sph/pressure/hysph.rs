@@ -56,6 +56,7 @@ impl PressureSolver for Hysph {
         cache: &mut GradientCache,
         fluid: &mut Fluid,
         dt: f32,
+        dt_prev: f32,
     ) -> PressureReport {
         let n = fluid.len();
         let tol = self.tol;
@@ -69,6 +70,12 @@ impl PressureSolver for Hysph {
         self.predicted_x
             .par_extend(fluid.x.par_iter().zip(&fluid.v).map(|(x, v)| *x + dt * *v));
         let inv_rho0 = 1.0 / pairs.rest_density;
+        // The warm start's push is ½ Σ−λ/Δt_prev² (last step's pressure) times Δt²: it assumes that
+        // pressure lasts the whole new step. When Δt grows, that extrapolates a transient (an impact)
+        // beyond the time it acted, and HYSPH's density at x* cannot take the over-push back once it has
+        // moved a particle out of the contact (the density saturates; DFSPH's linear residual does not).
+        // So over a longer step it carries last step's impulse instead: Δt Δt_prev, not Δt².
+        let warm_dt = dt.min(dt_prev);
         let mut iterations = 0;
         // Algorithm 1's loop: while (ρ_error > η) ∨ (iter < solver_iter), each iteration evaluates the
         // densities at x*, corrects x* by them and takes their error as ρ_error. The error that ends the
@@ -85,8 +92,8 @@ impl PressureSolver for Hysph {
             // −λ_i = α_i C_i (Eq. 19), as a projected update of the accumulated Σ−λ_i ≥ 0, so only
             // compression is corrected and an over-correction can be taken back (the paper's "if C_i > 0"
             // on the accumulated value; docs/solvers.md); Δx_i = −g_i(−λ) (Eq. 20). With warm start the
-            // first correction also carries half of last step's summed −λ (our addition, as DFSPH's warm
-            // start), at no extra pass.
+            // first correction also carries half of last step's summed −λ, rescaled to this step (our
+            // addition, as DFSPH's warm start), at no extra pass.
             let first = iterations == 0;
             (
                 &mut self.lambda,
@@ -98,7 +105,7 @@ impl PressureSolver for Hysph {
                 .for_each(|(lambda, total, &density, (&alpha, &kappa))| {
                     let carried = if first {
                         let warm = if tol.warm_start {
-                            WARM_START * kappa * dt * dt
+                            WARM_START * kappa * dt * warm_dt
                         } else {
                             0.0
                         };

@@ -63,7 +63,8 @@ pub struct PressureReport {
 /// One pressure solver. On entry `fluid.v` holds v* = v + Δt a_non-pressure and `fluid.x`, `density`,
 /// `alpha` are those of the start of the step; on exit `x` and `v` are the end-of-step state. `cache` holds
 /// the kernel gradients at the start-of-step positions (`pairs` has none attached); a solver that works at
-/// other positions may overwrite it, which saves a second per-pair array.
+/// other positions may overwrite it, which saves a second per-pair array. `dt_prev` is the previous
+/// step's Δt, the one the stored stiffnesses (`kappa`) were measured over.
 pub trait PressureSolver: Send {
     fn name(&self) -> &'static str;
     /// Whether the step begins with DFSPH's divergence-free solve (Bender & Koschier 2017).
@@ -78,6 +79,7 @@ pub trait PressureSolver: Send {
         cache: &mut GradientCache,
         fluid: &mut Fluid,
         dt: f32,
+        dt_prev: f32,
     ) -> PressureReport;
 }
 

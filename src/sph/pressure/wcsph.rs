@@ -49,6 +49,7 @@ impl PressureSolver for Wcsph {
         cache: &mut GradientCache,
         fluid: &mut Fluid,
         dt: f32,
+        _dt_prev: f32,
     ) -> PressureReport {
         let pairs = Pairs {
             cache: Some(cache),
