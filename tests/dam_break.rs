@@ -101,3 +101,43 @@ max = [0.52, 1.0, 1.0]
         }
     }
 }
+
+/// A tank whose sides are not a whole number of particle spacings (1 m at r = 0.04, 12.5 spacings): the
+/// water starts at rest density, nowhere compressed against a wall, and the first steps at Δt = 5 ms stay
+/// calm. With round(L/2r) − 1 particles a side the corners started 22 % compressed and the first step
+/// threw a particle out of the tank.
+#[test]
+fn a_block_of_any_size_starts_uncompressed_and_calm() {
+    let toml = r#"
+[simulation]
+particle_radius = 0.04
+end_time = 0.1
+[container]
+min = [0.0, 0.0, 0.0]
+max = [1.0, 3.0, 1.0]
+[[fluid]]
+min = [0.0, 0.0, 0.0]
+max = [1.0, 2.0, 1.0]
+"#;
+    for solver in ["hysph", "dfsph"] {
+        let mut sim = common::scene(toml, &[&format!("simulation.solver={solver}")]).build();
+        let rho0 = sim.config.rest_density;
+        let densest = sim.current_density().into_iter().fold(0.0f32, f32::max);
+        assert!(
+            densest <= rho0 * 1.001,
+            "{solver}: starts compressed, density up to {densest}"
+        );
+        while 0.1 - sim.time > 1e-9 {
+            let st = sim
+                .step(0.1 - sim.time)
+                .unwrap_or_else(|e| panic!("{solver}: {e}"));
+            // Free fall for 0.1 s reaches 1 m/s; a blow-up is far faster.
+            assert!(
+                st.max_speed < 2.0,
+                "{solver}: {} m/s at t = {}",
+                st.max_speed,
+                sim.time
+            );
+        }
+    }
+}

@@ -14,10 +14,13 @@ use parry3d::query::PointQuery;
 use parry3d::shape::TriMesh;
 use std::path::Path;
 
-/// Particles along a side of length `len` at spacing `d`: round(len/d) − 1, so a block touching a wall keeps
-/// one spacing from the wall's boundary particles (SPlisHSPlasH's convention). 0 if none fits.
+/// Particles along a side of length `len` at spacing `d`: ⌊len/d⌋ − 1, centred, so a block touching a wall
+/// keeps at least one spacing (up to 1.5) from the wall's boundary particles. SPlisHSPlasH's round(len/d) − 1
+/// is the same where len/d is whole (the paper's dam breaks) but otherwise comes as close as ¾ spacing:
+/// a 1 m block at r = 0.04 then starts 22 % compressed in its corners and blew up in its first step. The
+/// 10⁻⁹ keeps a whole len/d that rounding left just below its integer whole. 0 if none fits.
 pub fn lattice_count(len: f64, d: f64) -> i64 {
-    ((len / d).round() as i64 - 1).max(0)
+    ((len / d * (1.0 + 1e-9)).floor() as i64 - 1).max(0)
 }
 
 /// Lattice positions filling the box `[min, max]`, centred in it.
@@ -384,6 +387,21 @@ mod tests {
             let pts = lattice([-1.95, 0.05, -0.5], [-0.95, 1.05, 0.5], 2.0 * r);
             assert_eq!(pts.len(), n as usize * n as usize * n as usize);
             assert!((pts[0][0] - (-1.95 + 2.0 * r)).abs() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn a_block_keeps_a_spacing_from_its_faces_whatever_its_size() {
+        let d = 0.08;
+        for len in [0.8, 0.84, 0.9, 0.96, 0.99, 1.0, 1.03] {
+            let n = lattice_count(len, d);
+            let pts = lattice([0.0; 3], [len, len, len], d);
+            assert_eq!(pts.len(), (n * n * n) as usize);
+            let gap = pts[0][0];
+            assert!(
+                gap >= d * (1.0 - 1e-9) && gap < 1.5 * d,
+                "side {len}: first particle {gap} from the face (spacing {d})"
+            );
         }
     }
 
