@@ -51,11 +51,11 @@ fn dfsph_dam_break_stays_in_the_tank() {
 }
 
 /// A lone drop thrown at 5 m/s, without gravity, at a plate: walls can only take energy away, so it must
-/// never move faster than it was thrown, with the adaptive step and (the implicit solvers) with a fixed one. Before HYSPH's warm
-/// start was limited to last step's impulse when Δt grows (docs/solvers.md), it came back from the plate
-/// at 9 m/s, from the far wall at 57 m/s, and left the container at t = 0.12 s: the drop stops at the
-/// plate in a 1.2 ms step, its rest lets Δt grow to 4.7 ms, and Δt² of the impact's pressure threw it
-/// back. Now all three solvers bounce (hysph at 1.5 m/s).
+/// never move faster than it was thrown, with the adaptive step and (the implicit solvers) with a fixed
+/// one. Before HYSPH's warm start was limited to last step's impulse when Δt grows (docs/solvers.md), it
+/// came back from the plate at 9 m/s, from the far wall at 57 m/s, and left the container at t = 0.12 s:
+/// the drop stops at the plate in a 1.2 ms step, its rest lets Δt grow to 4.7 ms, and Δt² of the impact's
+/// pressure threw it back. Now all three solvers bounce (hysph at 1.5 m/s).
 #[test]
 fn a_lone_drop_never_speeds_up() {
     let toml = r#"
