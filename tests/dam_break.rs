@@ -74,19 +74,20 @@ velocity = [5.0, 0.0, 0.0]
 min = [0.5, 0.0, 0.0]
 max = [0.52, 1.0, 1.0]
 "#;
-    let fixed = ["simulation.dt_min=0.0002", "simulation.dt_max=0.0002"];
+    let fixed: &[&str] = &["simulation.dt_min=0.0002", "simulation.dt_max=0.0002"];
     // WCSPH only with its adaptive step: at a fixed 0.2 ms its Tait spring bounces the drop almost
     // elastically, and the explicit step's error then comes back 0.6 % faster (5.03 m/s).
-    let runs = [("wcsph", &[][..])].into_iter().chain(
-        ["dfsph", "hysph"]
-            .into_iter()
-            .flat_map(|s| [(s, &[][..]), (s, &fixed[..])]),
-    );
+    let runs = [
+        ("wcsph", &[][..]),
+        ("dfsph", &[]),
+        ("dfsph", fixed),
+        ("hysph", &[]),
+        ("hysph", fixed),
+    ];
     for (solver, step) in runs {
         let solver_key = format!("simulation.solver={solver}");
-        let sets: Vec<&str> = std::iter::once(solver_key.as_str())
-            .chain(step.iter().copied())
-            .collect();
+        let mut sets = vec![solver_key.as_str()];
+        sets.extend_from_slice(step);
         let mut sim = common::scene(toml, &sets).build();
         assert_eq!(sim.fluid.len(), 1);
         while 0.4 - sim.time > 1e-9 {
