@@ -2,7 +2,8 @@
 # Installs what hysph and its tests need on a fresh Debian machine with a Rust toolchain: the OpenVDB build
 # dependencies of openvdb-sys and the tests' VDB readers (vdb_print, pyopenvdb under /usr/bin/python3), Python 3
 # with the plyfile package (the independent PLY reader of the tests), and the font libraries and a font for the
-# preview plots; Blender for pipeline/blender/ and its test. Idempotent, non-interactive.
+# preview plots; Blender for pipeline/blender/ and its test; SPlisHSPlasH (pysplishsplash) for the bench's peer
+# comparison and its test. Idempotent, non-interactive.
 set -euo pipefail
 export DEBIAN_FRONTEND=noninteractive
 SUDO=""
@@ -56,3 +57,6 @@ if ! command -v blender >/dev/null 2>&1; then
   fi
 fi
 echo "setup: $(blender --version 2>/dev/null | head -n 1) ready"
+
+# SPlisHSPlasH for `hysph bench --peer splishsplash` and its test (pipeline/peers/setup.sh; ~10 s).
+bash "$(dirname "$0")/peers/setup.sh"

@@ -13,6 +13,8 @@ pub struct SolverFigures {
     pub solver: String,
     pub particles: usize,
     pub boundary_particles: usize,
+    /// Worker threads the run had.
+    pub threads: usize,
     pub steps: usize,
     pub simulated_seconds: f64,
     pub wall_seconds: f64,
@@ -73,6 +75,7 @@ pub fn run_solver(
         solver: sim.solver_name().to_string(),
         particles: sim.fluid.len(),
         boundary_particles: sim.space.boundary.x.len(),
+        threads: rayon::current_num_threads(),
         steps: stats.len(),
         simulated_seconds: sim.time,
         wall_seconds: wall,
@@ -176,6 +179,55 @@ pub fn figure_lines(figs: &[SolverFigures]) -> Vec<String> {
         }
     }
     lines
+}
+
+/// The peer's figure line and its ratios against our solvers of the same run (hysph first, then dfsph).
+pub fn peer_lines(figs: &[SolverFigures], p: &crate::peer::PeerFigures) -> Vec<String> {
+    let mut lines = vec![format!(
+        "{} dfsph: {} particles, {} steps, avg dt {:.3} ms, iterations {:.2} density + {:.2} divergence, {:.1} ms/step (neighbour search {:.1}), {:.1} s per simulated s, peak {:.0} MB (with its Python)",
+        p.peer,
+        p.particles,
+        p.steps,
+        p.avg_dt_ms,
+        p.avg_density_iterations,
+        p.avg_divergence_iterations,
+        p.ms_per_step,
+        p.neighbour_ms_per_step,
+        p.s_per_simulated_second,
+        p.peak_memory_mb
+    )];
+    for ours in ["hysph", "dfsph"] {
+        if let Some(f) = figs.iter().find(|f| f.solver == ours) {
+            lines.push(format!(
+                "ratio {ours}/SPlisHSPlasH: {:.2} wall per simulated second, {:.2} per step",
+                f.s_per_simulated_second / p.s_per_simulated_second,
+                f.ms_per_step / p.ms_per_step
+            ));
+        }
+    }
+    lines
+}
+
+/// The peer's row, under the solver table.
+pub fn peer_table(p: &crate::peer::PeerFigures) -> String {
+    format!(
+        "\nThe same scene in a peer simulator, in the same bench run ({} worker threads; its own step timer, which \
+         leaves out building its volume maps; its density error is not reported):\n\n\
+         | peer | particles | steps | avg Δt ms | density iters | divergence iters | neighbour search ms/step | ms/step | s per simulated s | peak MB |\n\
+         |---|---|---|---|---|---|---|---|---|---|\n\
+         | {} dfsph | {} | {} | {:.3} | {:.2} | {:.2} | {:.1} | {:.1} | {:.1} | {:.0} |\n",
+        p.threads,
+        p.peer,
+        p.particles,
+        p.steps,
+        p.avg_dt_ms,
+        p.avg_density_iterations,
+        p.avg_divergence_iterations,
+        p.neighbour_ms_per_step,
+        p.ms_per_step,
+        p.s_per_simulated_second,
+        p.peak_memory_mb
+    )
 }
 
 /// `hysph bench reconstruct`: one particle frame reconstructed by us and by the splashsurf CLI at equal

@@ -8,11 +8,13 @@
 //! - [`surface`]: surface reconstruction by marching cubes.
 //! - [`preview`]: particle renders, contact sheets and plots to PNG.
 //! - [`bench`]: `hysph bench`.
+//! - [`peer`]: the same scene in a peer simulator (SPlisHSPlasH), for `hysph bench --peer`.
 
 pub mod bench;
 pub mod compare;
 pub mod geometry;
 pub mod io;
+pub mod peer;
 pub mod pipeline;
 pub mod preview;
 pub mod rigid;

@@ -188,7 +188,17 @@ enum Command {
         /// Run the (single) solver here and print its figures as JSON (what each child of the bench does).
         #[arg(long, hide = true)]
         child: bool,
+        /// solvers: also run the scene in this peer simulator, after our solvers, and compare (box scenes
+        /// only; install it with `bash pipeline/peers/setup.sh`). Its files go to OUT/peer.
+        #[arg(long, value_enum)]
+        peer: Option<Peer>,
     },
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum Peer {
+    /// SPlisHSPlasH's DFSPH with its volume-map boundaries (the PyPI package pysplishsplash).
+    Splishsplash,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -376,6 +386,7 @@ fn run(command: Command, log: LogFormat) -> anyhow::Result<()> {
             report,
             sets,
             child,
+            peer,
         } => {
             let first = || {
                 scene
@@ -386,7 +397,15 @@ fn run(command: Command, log: LogFormat) -> anyhow::Result<()> {
             match (what, child) {
                 (BenchKind::Solvers, true) => bench_child(&first(), end_time, &solvers, &sets),
                 (BenchKind::Solvers, false) => {
-                    bench_command(&first(), end_time, &solvers, &report, &sets)
+                    let peer = peer.map(|Peer::Splishsplash| out.join("peer"));
+                    bench_command(
+                        &first(),
+                        end_time,
+                        &solvers,
+                        &report,
+                        &sets,
+                        peer.as_deref(),
+                    )
                 }
                 (BenchKind::Sampling, _) => {
                     let file = scene
@@ -719,18 +738,38 @@ fn bench_command(
     solvers: &[String],
     report: &Path,
     sets: &[String],
+    peer_work: Option<&Path>,
 ) -> anyhow::Result<()> {
+    // The peer's scene and installation are checked before any run, so a bench that cannot compare stops
+    // at once.
+    let peer = match peer_work {
+        Some(work) => {
+            let mut all = sets.to_vec();
+            all.push(format!("simulation.end_time={end_time}"));
+            let loaded = scene::load(scene, &all)?;
+            let spec = hysph::peer::PeerSpec::of(&loaded.scene, rayon::current_num_threads())
+                .with_context(|| format!("--peer with {}", scene.display()))?;
+            let python = hysph::peer::python();
+            let script = hysph::peer::prepare(&python, work)?;
+            Some((spec, python, script, work))
+        }
+        None => None,
+    };
     // Each solver in a child process of its own, one after the other: the same binary, scene and machine,
     // and a peak-memory figure that no earlier run inflates.
     let exe = std::env::current_exe()?;
     let mut figs = Vec::new();
     for solver in solvers {
         let mut cmd = std::process::Command::new(&exe);
+        // The child runs on this process's worker count (`--threads` or RAYON_NUM_THREADS), not its own
+        // default.
         cmd.args(["bench", "--child", "--scene"]).arg(scene).args([
             "--end-time",
             &end_time.to_string(),
             "--solvers",
             solver,
+            "--threads",
+            &rayon::current_num_threads().to_string(),
         ]);
         for s in sets {
             cmd.args(["--set", s]);
@@ -739,9 +778,28 @@ fn bench_command(
         anyhow::ensure!(out.status.success(), "bench run with {solver} failed");
         let f: bench::SolverFigures =
             serde_json::from_slice(&out.stdout).context("bench child output")?;
+        anyhow::ensure!(
+            f.threads == rayon::current_num_threads(),
+            "bench run with {solver} ran on {} worker threads, not {}",
+            f.threads,
+            rayon::current_num_threads()
+        );
         figs.push(f);
     }
-    let lines = bench::figure_lines(&figs);
+    let peer_figs = match peer {
+        Some((spec, python, script, work)) => {
+            eprintln!(
+                "[bench] {} in SPlisHSPlasH for {end_time} s …",
+                scene.display()
+            );
+            Some(hysph::peer::run(&python, &script, &spec, work)?)
+        }
+        None => None,
+    };
+    let mut lines = bench::figure_lines(&figs);
+    if let Some(p) = &peer_figs {
+        lines.extend(bench::peer_lines(&figs, p));
+    }
     for l in &lines {
         println!("{l}");
     }
@@ -749,7 +807,10 @@ fn bench_command(
         let cores = std::thread::available_parallelism()
             .map(|n| n.get())
             .unwrap_or(1);
-        let threads = rayon::current_num_threads();
+        // The runs' own count (each child reports it).
+        let threads = figs
+            .first()
+            .map_or(rayon::current_num_threads(), |f| f.threads);
         let mut md = String::new();
         md.push_str(&format!(
             "## Solvers: {} for {end_time} simulated seconds\n\nMachine: {cores} cores, {threads} worker threads. Settings as SPlisHSPlasH's defaults: CFL Δt = 0.4 · 0.5 · 2r / v_max,\nat most 5 ms; η_ρ = 0.01 %, η_div = 0.1 %; 2 to 100 iterations. Each solver runs in a child process of its own, one\nafter the other, so peak memory is its own.\n\n",
@@ -763,6 +824,9 @@ fn bench_command(
             ));
         }
         md.push_str(&bench::table(&figs));
+        if let Some(p) = &peer_figs {
+            md.push_str(&bench::peer_table(p));
+        }
         md.push_str(&figure_block(&lines));
         // The default scene without overrides keeps the `solvers` section; another scene, or the same
         // with overrides, gets a section of its own.

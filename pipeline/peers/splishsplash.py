@@ -1,0 +1,200 @@
+#!/usr/bin/env python3
+"""Runs a box scene in SPlisHSPlasH (DFSPH) for `hysph bench --peer`, and prints its figures as one JSON object.
+
+Usage: splishsplash.py SPEC.json WORKDIR
+       splishsplash.py --check       (exit status 0 and the version if pysplishsplash imports)
+
+SPEC is written by hysph (src/bench.rs, `PeerSpec`): particle radius, gravity, end time, CFL factor and step
+bounds, tolerances and iteration bounds, viscosity, the container box, fluid boxes and obstacle boxes. This
+script only maps it onto SPlisHSPlasH's scene format (DFSPH, its volume-map boundaries of Bender et al. 2019,
+the "Standard" viscosity), runs the simulator without its GUI and reads the figures SPlisHSPlasH prints at
+exit (its own step timer, step count, iterations). Needs the PyPI package pysplishsplash (pipeline/peers/setup.sh).
+"""
+
+import json
+import os
+import re
+import resource
+import subprocess
+import sys
+
+# The PyPI wheel bundles its own libGLdispatch; next to Debian's libGLX (pulled in by other packages) the bundled
+# copy crashes on import. Preloading Debian's copy makes both use one.
+GL_DISPATCH = "/lib/x86_64-linux-gnu/libGLdispatch.so.0"
+
+
+def box_body(lo, hi, unit_box, wall):
+    """A static box rigid body spanning lo..hi; `wall`: the container (the fluid inside it)."""
+    centre = [(a + b) / 2 for a, b in zip(lo, hi)]
+    size = [b - a for a, b in zip(lo, hi)]
+    # Volume-map resolution: SPlisHSPlasH's dam break uses 10 cells per metre (40 × 30 × 15 on 4 × 3 × 1.5 m).
+    res = [max(4, round(10 * s)) for s in size]
+    return {
+        "geometryFile": unit_box,
+        "translation": centre,
+        "rotationAxis": [1, 0, 0],
+        "rotationAngle": 0,
+        "scale": size,
+        "isDynamic": False,
+        "isWall": wall,
+        "mapInvert": wall,
+        "mapThickness": 0.0,
+        "mapResolution": res,
+    }
+
+
+def scene_json(spec, unit_box):
+    r = spec["particle_radius"]
+    dfsph = {
+        "minIterations": spec["min_iterations"],
+        "maxIterations": spec["max_iterations"],
+        "maxError": spec["density_tolerance_pct"],
+        "maxIterationsV": spec["divergence_max_iterations"],
+        "maxErrorV": spec["divergence_tolerance_pct"],
+        "enableDivergenceSolver": True,
+    }
+    material = {"id": "Fluid", "density0": spec["rest_density"], "viscosityMethod": 0}
+    if spec["viscosity"] > 0:
+        material["viscosityMethod"] = 1
+        material["Standard viscosity"] = {"viscosity": spec["viscosity"]}
+    bodies = [box_body(*spec["container"], unit_box, True)]
+    bodies += [box_body(lo, hi, unit_box, False) for lo, hi in spec["obstacles"]]
+    return {
+        "Configuration": {
+            "particleRadius": r,
+            "simulationMethod": 4,
+            "gravitation": spec["gravity"],
+            "timeStepSize": spec["dt_max"],
+            "cflMethod": 1,
+            "cflFactor": spec["cfl_factor"],
+            "cflMinTimeStepSize": spec["dt_min"],
+            "cflMaxTimeStepSize": spec["dt_max"],
+            "boundaryHandlingMethod": 2,
+            "stopAt": spec["end_time"],
+            "enablePartioExport": False,
+            "enableVTKExport": False,
+            "enableStateExport": False,
+            "DFSPH": dfsph,
+        },
+        "Materials": [material],
+        "RigidBodies": bodies,
+        "FluidBlocks": [
+            {"denseMode": 0, "start": lo, "end": hi, "translation": [0, 0, 0], "scale": [1, 1, 1]}
+            for lo, hi in spec["fluid_blocks"]
+        ],
+    }
+
+
+def unit_box_obj(work):
+    """A unit cube centred at the origin, faces wound outward, as SPlisHSPlasH's own UnitBox.obj."""
+    path = os.path.join(work, "unit_box.obj")
+    v = [(x, y, z) for z in (-0.5, 0.5) for y in (-0.5, 0.5) for x in (-0.5, 0.5)]
+    # Vertex k has x = bit 0, y = bit 1, z = bit 2; two counter-clockwise triangles per face seen from outside.
+    quads = [(0, 2, 3, 1), (4, 5, 7, 6), (0, 1, 5, 4), (2, 6, 7, 3), (0, 4, 6, 2), (1, 3, 7, 5)]
+    with open(path, "w") as f:
+        for p in v:
+            f.write("v %g %g %g\n" % p)
+        for a, b, c, d in quads:
+            f.write("f %d %d %d\nf %d %d %d\n" % (a + 1, b + 1, c + 1, a + 1, c + 1, d + 1))
+    return path
+
+
+def run_child(scene_path, work):
+    """In this process: run the scene, then print the peak memory (SPlisHSPlasH prints its particle count and
+    timers itself)."""
+    import pysplishsplash as sph
+
+    base = sph.Exec.SimulatorBase()
+    base.init(["splishsplash", "--no-gui", "--output-dir", os.path.join(work, "output"), scene_path], "hysph peer")
+    # The simulator keeps a bare pointer to its GUI object: it must outlive the run (a temporary is freed at
+    # once and the run crashes). With --no-gui it opens no window.
+    gui = sph.GUI.Simulator_GUI_imgui(base)
+    base.setGui(gui)
+    base.run()
+    peak_kb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    print("HYSPH_PEER peak_kb %d" % peak_kb, flush=True)
+
+
+def figure(text, label):
+    m = re.search(re.escape(label) + r":\s*([-+0-9.eE]+)", text)
+    if not m:
+        raise SystemExit("SPlisHSPlasH printed no '%s'" % label)
+    return float(m.group(1))
+
+
+def preload_env():
+    env = dict(os.environ)
+    if os.path.exists(GL_DISPATCH):
+        env["LD_PRELOAD"] = GL_DISPATCH
+    return env
+
+
+def main():
+    if len(sys.argv) == 2 and sys.argv[1] == "--check":
+        probe = subprocess.run([sys.executable, "-c", "import pysplishsplash"], env=preload_env(),
+                               stderr=subprocess.PIPE, text=True)
+        if probe.returncode != 0:
+            raise SystemExit("cannot import pysplishsplash: " + (probe.stderr.strip().splitlines() or ["crashed"])[-1])
+        import importlib.metadata as md
+
+        print("SPlisHSPlasH", md.version("pysplishsplash"))
+        return
+    if len(sys.argv) == 4 and sys.argv[1] == "--child":
+        run_child(sys.argv[2], sys.argv[3])
+        return
+    if len(sys.argv) != 3:
+        raise SystemExit(__doc__)
+    spec_path, work = sys.argv[1], sys.argv[2]
+    with open(spec_path) as f:
+        spec = json.load(f)
+    os.makedirs(work, exist_ok=True)
+    scene_path = os.path.join(work, "scene.json")
+    with open(scene_path, "w") as f:
+        json.dump(scene_json(spec, unit_box_obj(work)), f, indent=1)
+    env = preload_env()
+    env["OMP_NUM_THREADS"] = str(spec["threads"])
+    proc = subprocess.run(
+        [sys.executable, os.path.abspath(__file__), "--child", scene_path, work],
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+    )
+    with open(os.path.join(work, "log.txt"), "w") as f:
+        f.write(proc.stdout)
+    if proc.returncode != 0:
+        sys.stderr.write(proc.stdout[-4000:])
+        raise SystemExit("SPlisHSPlasH exited with status %d" % proc.returncode)
+    text = proc.stdout
+    peak = re.search(r"HYSPH_PEER peak_kb (\d+)", text)
+    particles = re.search(r"Number of fluid particles: (\d+)", text)
+    if not peak or not particles:
+        raise SystemExit("SPlisHSPlasH printed no particle count or the run did not finish")
+    step_ms_total = figure(text, "Time sum: SimStep")
+    simulated = figure(text, "Total number: Time step size")
+    avg_dt = figure(text, "Average number: Time step size")
+    steps = round(simulated / avg_dt)
+    import importlib.metadata as md
+
+    print(
+        json.dumps(
+            {
+                "peer": "SPlisHSPlasH %s (pysplishsplash)" % md.version("pysplishsplash"),
+                "particles": int(particles.group(1)),
+                "threads": spec["threads"],
+                "steps": steps,
+                "simulated_seconds": simulated,
+                "avg_dt_ms": 1e3 * avg_dt,
+                "avg_density_iterations": figure(text, "Average number: DFSPH - iterations"),
+                "avg_divergence_iterations": figure(text, "Average number: DFSPH - iterationsV"),
+                "ms_per_step": step_ms_total / steps,
+                "neighbour_ms_per_step": figure(text, "Average time: neighborhood_search"),
+                "s_per_simulated_second": step_ms_total / 1e3 / simulated,
+                "peak_memory_mb": int(peak.group(1)) / 1024.0,
+            }
+        )
+    )
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,253 @@
+//! A peer simulator on the same scene, for `hysph bench --peer splishsplash`: SPlisHSPlasH (DFSPH) through its
+//! PyPI package, driven by pipeline/peers/splishsplash.py (embedded here, so the bench runs from any folder).
+//! hysph describes the scene in SPlisHSPlasH's terms ([`PeerSpec`]); the script writes SPlisHSPlasH's scene
+//! file, runs it without its GUI and prints the figures SPlisHSPlasH's own timers report ([`PeerFigures`]).
+
+use crate::scene::schema::Scene;
+use anyhow::{bail, ensure, Context};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// The driver script, written next to the run's files.
+const SCRIPT: &str = include_str!("../pipeline/peers/splishsplash.py");
+
+/// Where pipeline/peers/setup.sh puts the Python environment with pysplishsplash.
+const DEFAULT_VENV_PYTHON: &str = "target/peers-venv/bin/python";
+
+/// A box scene in the terms of SPlisHSPlasH's scene file: what pipeline/peers/splishsplash.py maps.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PeerSpec {
+    pub particle_radius: f64,
+    pub rest_density: f64,
+    pub gravity: [f64; 3],
+    pub end_time: f64,
+    /// SPlisHSPlasH's cflFactor: its Δt = cflFactor · 0.4 · 2r / v_max, ours λ_cfl · 2r / v_max.
+    pub cfl_factor: f64,
+    pub dt_min: f64,
+    pub dt_max: f64,
+    pub density_tolerance_pct: f64,
+    pub divergence_tolerance_pct: f64,
+    pub min_iterations: u32,
+    pub max_iterations: u32,
+    pub divergence_max_iterations: u32,
+    /// Kinematic viscosity for its "Standard" (explicit Laplacian) viscosity; 0 = none.
+    pub viscosity: f64,
+    /// (min, max) of the container.
+    pub container: [[f64; 3]; 2],
+    pub fluid_blocks: Vec<[[f64; 3]; 2]>,
+    pub obstacles: Vec<[[f64; 3]; 2]>,
+    pub threads: usize,
+}
+
+impl PeerSpec {
+    /// The spec of `scene`, or why SPlisHSPlasH cannot run the same work: only boxes (container, fluid
+    /// blocks at rest, obstacles), the cubic kernel of support 4r, no turbulence model or XSPH.
+    pub fn of(scene: &Scene, threads: usize) -> anyhow::Result<Self> {
+        let s = &scene.simulation;
+        let unsupported = |key: &str, allowed: &str| {
+            anyhow::anyhow!("the SPlisHSPlasH peer runs box scenes only: `{key}` must be {allowed}")
+        };
+        if !scene.rigid_bodies.is_empty() {
+            return Err(unsupported("rigid_bodies", "empty"));
+        }
+        if !scene.boundaries.is_empty() {
+            return Err(unsupported("boundaries", "empty"));
+        }
+        if !scene.hemisphere.is_empty() {
+            return Err(unsupported("hemisphere", "empty"));
+        }
+        if s.support_factor != 4.0 {
+            return Err(unsupported("simulation.support_factor", "4"));
+        }
+        if s.turbulence != crate::sph::forces::TurbulenceKind::None {
+            return Err(unsupported("simulation.turbulence", "\"none\""));
+        }
+        if s.xsph != 0.0 {
+            return Err(unsupported("simulation.xsph", "0"));
+        }
+        let mut fluid_blocks = Vec::new();
+        for (k, b) in scene.fluid.iter().enumerate() {
+            match (b.min, b.max) {
+                (Some(min), Some(max))
+                    if b.mesh.is_none()
+                        && b.translate.is_none()
+                        && b.rotate.is_none()
+                        && b.scale.is_none()
+                        && b.velocity == [0.0; 3] =>
+                {
+                    fluid_blocks.push([min, max])
+                }
+                _ => {
+                    return Err(unsupported(
+                        &format!("fluid[{k}]"),
+                        "a box (min, max) at rest, without mesh or placement",
+                    ))
+                }
+            }
+        }
+        Ok(Self {
+            particle_radius: s.particle_radius,
+            rest_density: s.rest_density,
+            gravity: s.gravity,
+            end_time: s.end_time,
+            cfl_factor: s.cfl / 0.4,
+            dt_min: s.dt_min,
+            dt_max: s.dt_max,
+            density_tolerance_pct: s.density_tolerance_pct,
+            divergence_tolerance_pct: s.divergence_tolerance_pct,
+            min_iterations: s.min_iterations,
+            max_iterations: s.max_iterations,
+            divergence_max_iterations: s.divergence_max_iterations,
+            viscosity: s.viscosity,
+            container: [scene.container.min, scene.container.max],
+            fluid_blocks,
+            obstacles: scene.obstacle.iter().map(|o| [o.min, o.max]).collect(),
+            threads,
+        })
+    }
+}
+
+/// What SPlisHSPlasH reported for its run.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+pub struct PeerFigures {
+    /// Name and version, e.g. "SPlisHSPlasH 2.19.0 (pysplishsplash)".
+    pub peer: String,
+    pub particles: usize,
+    pub threads: usize,
+    pub steps: usize,
+    pub simulated_seconds: f64,
+    pub avg_dt_ms: f64,
+    pub avg_density_iterations: f64,
+    pub avg_divergence_iterations: f64,
+    /// Its step timer (SimStep) per step: the volume-map construction before the first step is not in it.
+    pub ms_per_step: f64,
+    pub neighbour_ms_per_step: f64,
+    /// Its step timer's sum over the simulated time.
+    pub s_per_simulated_second: f64,
+    /// Peak resident memory of the process that ran it (with the Python interpreter), MB.
+    pub peak_memory_mb: f64,
+}
+
+/// The Python with pysplishsplash: $HYSPH_PEER_PYTHON, else the environment of pipeline/peers/setup.sh if
+/// it is there, else `python3`.
+pub fn python() -> PathBuf {
+    if let Some(p) = std::env::var_os("HYSPH_PEER_PYTHON") {
+        return p.into();
+    }
+    if Path::new(DEFAULT_VENV_PYTHON).exists() {
+        return DEFAULT_VENV_PYTHON.into();
+    }
+    "python3".into()
+}
+
+/// Writes the driver into `work` and checks that `python` can import pysplishsplash; returns the script.
+pub fn prepare(python: &Path, work: &Path) -> anyhow::Result<PathBuf> {
+    std::fs::create_dir_all(work).with_context(|| format!("creating {}", work.display()))?;
+    let script = work.join("splishsplash.py");
+    crate::io::atomic::write_bytes(&script, SCRIPT.as_bytes())
+        .with_context(|| format!("writing {}", script.display()))?;
+    let out = Command::new(python)
+        .arg(&script)
+        .arg("--check")
+        .output()
+        .with_context(|| format!("running {}", python.display()))?;
+    if !out.status.success() {
+        bail!(
+            "SPlisHSPlasH is not available to {}: {} (install it with `bash pipeline/peers/setup.sh`, or point \
+             HYSPH_PEER_PYTHON at a Python that has the pysplishsplash package)",
+            python.display(),
+            String::from_utf8_lossy(&out.stderr).trim()
+        );
+    }
+    Ok(script)
+}
+
+/// Runs `spec` in SPlisHSPlasH with the driver `script` (from [`prepare`]), its files in `work`.
+pub fn run(
+    python: &Path,
+    script: &Path,
+    spec: &PeerSpec,
+    work: &Path,
+) -> anyhow::Result<PeerFigures> {
+    let spec_file = work.join("spec.json");
+    crate::io::atomic::write_bytes(&spec_file, serde_json::to_string_pretty(spec)?.as_bytes())?;
+    let out = Command::new(python)
+        .arg(script)
+        .arg(&spec_file)
+        .arg(work)
+        .stderr(std::process::Stdio::inherit())
+        .output()
+        .with_context(|| format!("running {}", python.display()))?;
+    ensure!(
+        out.status.success(),
+        "the SPlisHSPlasH run failed (its output: {})",
+        work.join("log.txt").display()
+    );
+    serde_json::from_slice(&out.stdout).context("SPlisHSPlasH figures")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scene(toml: &str) -> Scene {
+        toml::from_str(toml).expect("scene")
+    }
+
+    #[test]
+    fn the_dam_break_maps_onto_splishsplash_terms() {
+        let s = scene(
+            "[simulation]\nparticle_radius = 0.0125\nviscosity = 0.01\nend_time = 0.5\n\
+             [container]\nmin = [-2, 0, -0.75]\nmax = [2, 3, 0.75]\n\
+             [[fluid]]\nmin = [-1.95, 0.05, -0.5]\nmax = [-0.95, 1.05, 0.5]\n\
+             [[obstacle]]\nmin = [0, 0, -0.75]\nmax = [0.1, 0.5, 0.75]\n",
+        );
+        let spec = PeerSpec::of(&s, 2).expect("a box scene");
+        assert_eq!(spec.particle_radius, 0.0125);
+        // Our default λ_cfl = 0.2 is SPlisHSPlasH's 0.4 · 0.5.
+        assert!((spec.cfl_factor - 0.5).abs() < 1e-12);
+        assert_eq!(spec.density_tolerance_pct, 0.01);
+        assert_eq!(spec.divergence_tolerance_pct, 0.1);
+        assert_eq!((spec.min_iterations, spec.max_iterations), (2, 100));
+        assert_eq!(spec.viscosity, 0.01);
+        assert_eq!(spec.container, [[-2.0, 0.0, -0.75], [2.0, 3.0, 0.75]]);
+        assert_eq!(
+            spec.fluid_blocks,
+            vec![[[-1.95, 0.05, -0.5], [-0.95, 1.05, 0.5]]]
+        );
+        assert_eq!(spec.obstacles, vec![[[0.0, 0.0, -0.75], [0.1, 0.5, 0.75]]]);
+        assert_eq!(spec.threads, 2);
+    }
+
+    #[test]
+    fn scenes_beyond_boxes_are_refused_with_the_key() {
+        let base = "[container]\nmin = [-1, 0, -1]\nmax = [1, 2, 1]\n";
+        for (extra, key) in [
+            (
+                "[[fluid]]\nmin = [-0.5, 0.1, -0.5]\nmax = [0, 0.6, 0]\nvelocity = [1, 0, 0]\n",
+                "fluid[0]",
+            ),
+            (
+                "[[hemisphere]]\ncenter = [0, 0, 0]\nradius = 0.3\n",
+                "hemisphere",
+            ),
+            (
+                "[simulation]\nturbulence = \"micropolar\"\n",
+                "simulation.turbulence",
+            ),
+            (
+                "[simulation]\nsupport_factor = 3\n",
+                "simulation.support_factor",
+            ),
+        ] {
+            let toml = if extra.starts_with("[simulation]") {
+                format!("{extra}{base}")
+            } else {
+                format!("{base}{extra}")
+            };
+            let err = PeerSpec::of(&scene(&toml), 2).expect_err(key).to_string();
+            assert!(err.contains(&format!("`{key}`")), "{err}");
+        }
+    }
+}

@@ -1,0 +1,100 @@
+//! `hysph bench solvers` as a user runs it: its children run on the thread count asked for, and the
+//! SPlisHSPlasH peer (pipeline/peers/setup.sh, which the test command's setup runs) runs the same dam break in
+//! the same bench and lands in the report next to ours.
+
+mod common;
+use common::{hysph, root, run};
+use std::fs;
+
+#[test]
+fn bench_runs_its_solvers_on_the_thread_count_asked_for() {
+    let tmp = tempfile::tempdir().unwrap();
+    let report = tmp.path().join("benchmarks.md");
+    let o = run(hysph()
+        .current_dir(root())
+        .env_remove("RAYON_NUM_THREADS")
+        .args([
+            "--threads",
+            "1",
+            "bench",
+            "--scene",
+            "assets/scenes/dam_break_12k.toml",
+        ])
+        .args(["--end-time", "0.02", "--solvers", "hysph,dfsph", "--report"])
+        .arg(&report));
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let md = fs::read_to_string(&report).unwrap();
+    // The header gives the count the children report for themselves (they used to take all cores).
+    assert!(md.contains(" cores, 1 worker threads."), "{md}");
+}
+
+#[test]
+fn the_splishsplash_peer_runs_the_same_dam_break_in_the_same_bench() {
+    let tmp = tempfile::tempdir().unwrap();
+    let report = tmp.path().join("benchmarks.md");
+    let o = run(hysph()
+        .current_dir(root())
+        .args([
+            "bench",
+            "--scene",
+            "assets/scenes/dam_break_12k.toml",
+            "--end-time",
+            "0.05",
+        ])
+        .args(["--solvers", "hysph", "--peer", "splishsplash", "--out"])
+        .arg(tmp.path().join("out"))
+        .arg("--report")
+        .arg(&report));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "{}\n{stdout}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let md = fs::read_to_string(&report).unwrap();
+    let row = md
+        .lines()
+        .find(|l| l.starts_with("| SPlisHSPlasH"))
+        .unwrap_or_else(|| panic!("no peer row in\n{md}"));
+    let cells: Vec<&str> = row.split('|').map(str::trim).collect();
+    // The same fluid block: 23³ particles on its lattice as on ours.
+    assert_eq!(cells[2], "12167", "{row}");
+    let steps: usize = cells[3].parse().unwrap();
+    assert!(steps >= 10, "0.05 s at Δt ≤ 5 ms: {row}");
+    let iterations: f64 = cells[5].parse().unwrap();
+    assert!(
+        iterations >= 2.0,
+        "at least its minimum of 2 density iterations: {row}"
+    );
+    assert!(stdout.contains("ratio hysph/SPlisHSPlasH: "), "{stdout}");
+}
+
+#[test]
+fn the_peer_refuses_a_scene_beyond_boxes_before_running_anything() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = tmp.path().join("dome.toml");
+    fs::write(
+        &scene,
+        "[simulation]\nparticle_radius = 0.05\nend_time = 0.05\n[container]\nmin = [-1, 0, -1]\nmax = [1, 2, 1]\n\
+         [[fluid]]\nmin = [-0.9, 0.1, -0.9]\nmax = [-0.2, 0.8, 0.9]\n[[hemisphere]]\ncenter = [0.5, 0, 0]\nradius = 0.3\n",
+    )
+    .unwrap();
+    let report = tmp.path().join("benchmarks.md");
+    let o = run(hysph()
+        .current_dir(root())
+        .arg("bench")
+        .arg("--scene")
+        .arg(&scene)
+        .args(["--solvers", "hysph", "--peer", "splishsplash", "--out"])
+        .arg(tmp.path().join("out"))
+        .arg("--report")
+        .arg(&report));
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("dome.toml") && err.contains("`hemisphere`"),
+        "{err}"
+    );
+    assert!(!err.contains("with hysph for"), "no solver ran: {err}");
+    assert!(!report.exists());
+}
