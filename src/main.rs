@@ -786,13 +786,21 @@ fn bench_command(
         );
         figs.push(f);
     }
+    // A failed peer run still leaves our rows written (the bench then fails with its error).
+    let mut peer_error = None;
     let peer_figs = match peer {
         Some((spec, python, script, work)) => {
             eprintln!(
                 "[bench] {} in SPlisHSPlasH for {end_time} s …",
                 scene.display()
             );
-            Some(hysph::peer::run(&python, &script, &spec, work)?)
+            match hysph::peer::run(&python, &script, &spec, work) {
+                Ok(f) => Some(f),
+                Err(e) => {
+                    peer_error = Some(e);
+                    None
+                }
+            }
         }
         None => None,
     };
@@ -841,5 +849,8 @@ fn bench_command(
         }
         write_report_section(report, &section, &md)?;
     }
-    Ok(())
+    match peer_error {
+        Some(e) => Err(e),
+        None => Ok(()),
+    }
 }

@@ -56,7 +56,8 @@ def scene_json(spec, unit_box):
     material = {"id": "Fluid", "density0": spec["rest_density"], "viscosityMethod": 0}
     if spec["viscosity"] > 0:
         material["viscosityMethod"] = 1
-        material["Standard viscosity"] = {"viscosity": spec["viscosity"]}
+        # hysph's explicit Laplacian acts against the walls with the same ν (SPlisHSPlasH's default there is 0).
+        material["Standard viscosity"] = {"viscosity": spec["viscosity"], "viscosityBoundary": spec["viscosity"]}
     bodies = [box_body(*spec["container"], unit_box, True)]
     bodies += [box_body(lo, hi, unit_box, False) for lo, hi in spec["obstacles"]]
     return {
@@ -144,7 +145,8 @@ def main():
         return
     if len(sys.argv) != 3:
         raise SystemExit(__doc__)
-    spec_path, work = sys.argv[1], sys.argv[2]
+    # Absolute: SPlisHSPlasH resolves a relative scene path against its executable's folder.
+    spec_path, work = sys.argv[1], os.path.abspath(sys.argv[2])
     with open(spec_path) as f:
         spec = json.load(f)
     os.makedirs(work, exist_ok=True)
