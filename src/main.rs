@@ -188,8 +188,8 @@ enum Command {
         /// Run the (single) solver here and print its figures as JSON (what each child of the bench does).
         #[arg(long, hide = true)]
         child: bool,
-        /// solvers: also run the scene in this peer simulator, after our solvers, and compare (box scenes
-        /// only; install it with `bash pipeline/peers/setup.sh`). Its files go to OUT/peer.
+        /// solvers: also run the scene in this peer simulator, after our solvers, and compare (boxes and static
+        /// meshes only; install it with `bash pipeline/peers/setup.sh`). Its files go to OUT/peer.
         #[arg(long, value_enum)]
         peer: Option<Peer>,
     },

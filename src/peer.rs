@@ -15,7 +15,7 @@ const SCRIPT: &str = include_str!("../pipeline/peers/splishsplash.py");
 /// Where pipeline/peers/setup.sh puts the Python environment with pysplishsplash.
 const DEFAULT_VENV_PYTHON: &str = "target/peers-venv/bin/python";
 
-/// A box scene in the terms of SPlisHSPlasH's scene file: what pipeline/peers/splishsplash.py maps.
+/// A scene of boxes and static meshes in the terms of SPlisHSPlasH's scene file: what pipeline/peers/splishsplash.py maps.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct PeerSpec {
     pub particle_radius: f64,
@@ -37,22 +37,36 @@ pub struct PeerSpec {
     pub container: [[f64; 3]; 2],
     pub fluid_blocks: Vec<[[f64; 3]; 2]>,
     pub obstacles: Vec<[[f64; 3]; 2]>,
+    /// The static mesh boundaries.
+    pub meshes: Vec<PeerMesh>,
     pub threads: usize,
 }
 
+/// A static mesh boundary placed as SPlisHSPlasH places a rigid body: x ↦ R(scale ⊙ x) + translation, R a
+/// rotation by `rotation_angle` (radians) about `rotation_axis`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PeerMesh {
+    /// The OBJ file, absolute (the loaded scene resolves it).
+    pub file: String,
+    pub translation: [f64; 3],
+    pub rotation_axis: [f64; 3],
+    pub rotation_angle: f64,
+    pub scale: [f64; 3],
+}
+
 impl PeerSpec {
-    /// The spec of `scene`, or why SPlisHSPlasH cannot run the same work: only boxes (container, fluid
-    /// blocks at rest, obstacles), the cubic kernel of support 4r, no turbulence model or XSPH.
+    /// The spec of `scene`, or why SPlisHSPlasH cannot run the same work: boxes (container, fluid blocks at
+    /// rest, obstacles) and static mesh boundaries only, the cubic kernel of support 4r, no turbulence model
+    /// or XSPH.
     pub fn of(scene: &Scene, threads: usize) -> anyhow::Result<Self> {
         let s = &scene.simulation;
         let unsupported = |key: &str, allowed: &str| {
-            anyhow::anyhow!("the SPlisHSPlasH peer runs box scenes only: `{key}` must be {allowed}")
+            anyhow::anyhow!(
+                "the SPlisHSPlasH peer runs boxes and static meshes only: `{key}` must be {allowed}"
+            )
         };
         if !scene.rigid_bodies.is_empty() {
             return Err(unsupported("rigid_bodies", "empty"));
-        }
-        if !scene.boundaries.is_empty() {
-            return Err(unsupported("boundaries", "empty"));
         }
         if !scene.hemisphere.is_empty() {
             return Err(unsupported("hemisphere", "empty"));
@@ -103,8 +117,25 @@ impl PeerSpec {
             container: [scene.container.min, scene.container.max],
             fluid_blocks,
             obstacles: scene.obstacle.iter().map(|o| [o.min, o.max]).collect(),
+            meshes: scene.boundaries.iter().map(PeerMesh::of).collect(),
             threads,
         })
+    }
+}
+
+impl PeerMesh {
+    fn of(b: &crate::scene::schema::MeshBoundary) -> Self {
+        // Degrees about the fixed x, then y, then z axis: R = R_z R_y R_x, as the scene reads them.
+        let r = b.rotate.map(f64::to_radians);
+        let (axis, angle) =
+            glam::DQuat::from_euler(glam::EulerRot::ZYX, r[2], r[1], r[0]).to_axis_angle();
+        Self {
+            file: b.mesh.clone(),
+            translation: b.translate,
+            rotation_axis: axis.to_array(),
+            rotation_angle: angle,
+            scale: b.scale.axes(),
+        }
     }
 }
 
@@ -217,7 +248,30 @@ mod tests {
             vec![[[-1.95, 0.05, -0.5], [-0.95, 1.05, 0.5]]]
         );
         assert_eq!(spec.obstacles, vec![[[0.0, 0.0, -0.75], [0.1, 0.5, 0.75]]]);
+        assert!(spec.meshes.is_empty());
         assert_eq!(spec.threads, 2);
+    }
+
+    #[test]
+    fn a_mesh_boundary_keeps_its_placement() {
+        let s = scene(
+            "[container]\nmin = [-2, 0, -0.75]\nmax = [2, 3, 0.75]\n\
+             [[fluid]]\nmin = [-1.95, 0.05, -0.5]\nmax = [-0.95, 1.05, 0.5]\n\
+             [[boundaries]]\nmesh = \"/m/lighthouse.obj\"\ntranslate = [1.2, 0, 0.3]\n\
+             rotate = [0, 45, 0]\nscale = [1, 2, 1]\n",
+        );
+        let spec = PeerSpec::of(&s, 2).expect("boxes and a mesh");
+        let m = &spec.meshes[0];
+        assert_eq!(m.file, "/m/lighthouse.obj");
+        assert_eq!(m.translation, [1.2, 0.0, 0.3]);
+        assert_eq!(m.scale, [1.0, 2.0, 1.0]);
+        // 45° about y.
+        assert!((m.rotation_angle - std::f64::consts::FRAC_PI_4).abs() < 1e-12);
+        let a = m.rotation_axis;
+        assert!(
+            a[0].abs() < 1e-12 && (a[1] - 1.0).abs() < 1e-12 && a[2].abs() < 1e-12,
+            "{a:?}"
+        );
     }
 
     #[test]

@@ -1,11 +1,12 @@
 #!/usr/bin/env python3
-"""Runs a box scene in SPlisHSPlasH (DFSPH) for `hysph bench --peer`, and prints its figures as one JSON object.
+"""Runs a scene of boxes and static meshes in SPlisHSPlasH (DFSPH) for `hysph bench --peer`, and prints its figures as one JSON object.
 
 Usage: splishsplash.py SPEC.json WORKDIR
        splishsplash.py --check       (exit status 0 and the version if pysplishsplash imports)
 
-SPEC is written by hysph (src/bench.rs, `PeerSpec`): particle radius, gravity, end time, CFL factor and step
-bounds, tolerances and iteration bounds, viscosity, the container box, fluid boxes and obstacle boxes. This
+SPEC is written by hysph (src/peer.rs, `PeerSpec`): particle radius, gravity, end time, CFL factor and step
+bounds, tolerances and iteration bounds, viscosity, the container box, fluid boxes, obstacle boxes and static
+OBJ meshes with their placement. This
 script only maps it onto SPlisHSPlasH's scene format (DFSPH, its volume-map boundaries of Bender et al. 2019,
 the "Standard" viscosity), runs the simulator without its GUI and reads the figures SPlisHSPlasH prints at
 exit (its own step timer, step count, iterations). Needs the PyPI package pysplishsplash (pipeline/peers/setup.sh).
@@ -43,6 +44,31 @@ def box_body(lo, hi, unit_box, wall):
     }
 
 
+def mesh_body(m):
+    """A static mesh rigid body; its volume map has 40 cells along the mesh's longest (scaled) side."""
+    lo, hi = [float("inf")] * 3, [float("-inf")] * 3
+    with open(m["file"]) as f:
+        for line in f:
+            if line.startswith("v "):
+                p = [float(c) * s for c, s in zip(line.split()[1:4], m["scale"])]
+                lo = [min(a, b) for a, b in zip(lo, p)]
+                hi = [max(a, b) for a, b in zip(hi, p)]
+    size = [b - a for a, b in zip(lo, hi)]
+    longest = max(size)
+    return {
+        "geometryFile": m["file"],
+        "translation": m["translation"],
+        "rotationAxis": m["rotation_axis"],
+        "rotationAngle": m["rotation_angle"],
+        "scale": m["scale"],
+        "isDynamic": False,
+        "isWall": False,
+        "mapInvert": False,
+        "mapThickness": 0.0,
+        "mapResolution": [max(10, round(40 * s / longest)) for s in size],
+    }
+
+
 def scene_json(spec, unit_box):
     r = spec["particle_radius"]
     dfsph = {
@@ -60,6 +86,7 @@ def scene_json(spec, unit_box):
         material["Standard viscosity"] = {"viscosity": spec["viscosity"], "viscosityBoundary": spec["viscosity"]}
     bodies = [box_body(*spec["container"], unit_box, True)]
     bodies += [box_body(lo, hi, unit_box, False) for lo, hi in spec["obstacles"]]
+    bodies += [mesh_body(m) for m in spec["meshes"]]
     return {
         "Configuration": {
             "particleRadius": r,
