@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""Runs a scene of boxes and static meshes in SPlisHSPlasH (DFSPH) for `hysph bench --peer`, and prints its figures as one JSON object.
+"""Runs a scene of boxes and static meshes in SPlisHSPlasH (DFSPH) for `hysph bench --peer`, and prints its figures
+as one JSON object.
 
 Usage: splishsplash.py SPEC.json WORKDIR
        splishsplash.py --check       (exit status 0 and the version if pysplishsplash imports)
