@@ -15,7 +15,8 @@ const SCRIPT: &str = include_str!("../pipeline/peers/splishsplash.py");
 /// Where pipeline/peers/setup.sh puts the Python environment with pysplishsplash.
 const DEFAULT_VENV_PYTHON: &str = "target/peers-venv/bin/python";
 
-/// A scene of boxes and static meshes in the terms of SPlisHSPlasH's scene file: what pipeline/peers/splishsplash.py maps.
+/// A scene of boxes and static meshes in the terms of SPlisHSPlasH's scene file: what
+/// pipeline/peers/splishsplash.py maps.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct PeerSpec {
     pub particle_radius: f64,

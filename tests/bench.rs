@@ -75,8 +75,10 @@ fn the_peer_refuses_a_scene_beyond_boxes_before_running_anything() {
     let scene = tmp.path().join("dome.toml");
     fs::write(
         &scene,
-        "[simulation]\nparticle_radius = 0.05\nend_time = 0.05\n[container]\nmin = [-1, 0, -1]\nmax = [1, 2, 1]\n\
-         [[fluid]]\nmin = [-0.9, 0.1, -0.9]\nmax = [-0.2, 0.8, 0.9]\n[[hemisphere]]\ncenter = [0.5, 0, 0]\nradius = 0.3\n",
+        "[simulation]\nparticle_radius = 0.05\nend_time = 0.05\n\
+         [container]\nmin = [-1, 0, -1]\nmax = [1, 2, 1]\n\
+         [[fluid]]\nmin = [-0.9, 0.1, -0.9]\nmax = [-0.2, 0.8, 0.9]\n\
+         [[hemisphere]]\ncenter = [0.5, 0, 0]\nradius = 0.3\n",
     )
     .unwrap();
     let report = tmp.path().join("benchmarks.md");
