@@ -815,10 +815,8 @@ fn bench_command(
         let cores = std::thread::available_parallelism()
             .map(|n| n.get())
             .unwrap_or(1);
-        // The runs' own count (each child reports it).
-        let threads = figs
-            .first()
-            .map_or(rayon::current_num_threads(), |f| f.threads);
+        // Each child's own count was checked against this one above.
+        let threads = rayon::current_num_threads();
         let mut md = String::new();
         md.push_str(&format!(
             "## Solvers: {} for {end_time} simulated seconds\n\nMachine: {cores} cores, {threads} worker threads. Settings as SPlisHSPlasH's defaults: CFL Δt = 0.4 · 0.5 · 2r / v_max,\nat most 5 ms; η_ρ = 0.01 %, η_div = 0.1 %; 2 to 100 iterations. Each solver runs in a child process of its own, one\nafter the other, so peak memory is its own.\n\n",
