@@ -24,7 +24,8 @@ fn bench_runs_its_solvers_on_the_thread_count_asked_for() {
         .arg(&report));
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let md = fs::read_to_string(&report).unwrap();
-    // The header gives the count the children report for themselves (they used to take all cores).
+    // The bench succeeds only if every child reports the count it was given (they used to take all
+    // cores), and the header gives that count.
     assert!(md.contains(" cores, 1 worker threads."), "{md}");
 }
 
