@@ -1,7 +1,8 @@
 //! A resting water column: after settling, the pressure solver holds the average density error below its
 //! tolerance, nothing rises above the initial surface by more than one particle diameter, and the column
 //! comes to rest with a hydrostatic pressure, for hysph and dfsph. One more property the issue asks for
-//! fails today and is kept as an ignored test: the density growing with depth.
+//! fails for them and is kept as an ignored test: the density growing with depth. It holds, at the slope
+//! of its equation of state, for wcsph, the compressible solver, in the same column.
 
 mod common;
 use glam::Vec3A;
@@ -44,9 +45,11 @@ struct Settled {
 fn settled(solver: &str) -> &'static Settled {
     static HYSPH: OnceLock<Settled> = OnceLock::new();
     static DFSPH: OnceLock<Settled> = OnceLock::new();
+    static WCSPH: OnceLock<Settled> = OnceLock::new();
     let cell = match solver {
         "hysph" => &HYSPH,
         "dfsph" => &DFSPH,
+        "wcsph" => &WCSPH,
         _ => unreachable!(),
     };
     cell.get_or_init(|| settle(solver))
@@ -165,7 +168,9 @@ fn dfsph_holds_a_resting_column() {
 /// 3·10⁻⁶ ρ_0, while the pressure is hydrostatic ([`the_pressure_is_hydrostatic`]). An incompressible
 /// solve leaves up to η_ρ = 10⁻⁴ of compression anywhere, and which layers keep it depends on how the
 /// particles packed while settling; at η_ρ = 10⁻⁵ the layers are ten times closer to ρ_0 and still out of
-/// order. Kept as a failing, ignored test: the issue asks for it.
+/// order. Kept as a failing, ignored test: the issue asks for it. In the compressible WCSPH the density
+/// is what holds the column up, and there it grows with depth as it should
+/// ([`wcsph_density_grows_with_depth_as_its_equation_of_state_says`]).
 #[test]
 #[ignore = "known gap: every layer is at or above rho_0 but not in depth order (docs/validation.md)"]
 fn density_grows_with_depth() {
@@ -186,6 +191,45 @@ fn density_grows_with_depth() {
     }
 }
 
+/// Where the fluid is compressible, the density does grow with depth, at the slope its equation of state
+/// gives: WCSPH's Tait pressure is p ≈ ρ_0 c² (ρ/ρ_0 − 1) near ρ_0 (Eq. 7 to first order), so holding
+/// p = ρ_0 |g| d takes ρ − ρ_0 = ρ_0 |g| d / c², i.e. dρ/d(depth) = ρ_0 |g| / c² (6.13 kg/m³ per m at
+/// c = 40 m/s). The same settled column as above: the layer means fall layer by layer upward and their
+/// least-squares slope is within 5 % of that (measured 1.014 of it; the second-order Tait term adds
+/// 3 (ρ/ρ_0 − 1) ≈ 0.9 % at the bottom).
+#[test]
+fn wcsph_density_grows_with_depth_as_its_equation_of_state_says() {
+    let s = settled("wcsph");
+    let (y, rho) = (&s.layer_heights, &s.layers);
+    eprintln!("wcsph: layer heights {y:?}, densities {rho:?}");
+    for w in rho.windows(2) {
+        assert!(
+            w[0] > w[1],
+            "wcsph: density does not grow with depth: {rho:?}"
+        );
+    }
+    let slope = -least_squares_slope(y, rho);
+    let c = s.config.wcsph_speed_of_sound as f64;
+    let expected = s.config.rest_density as f64 * s.config.gravity.length() as f64 / (c * c);
+    let ratio = slope / expected;
+    eprintln!("wcsph: dρ/d(depth) = {slope:.3} kg/m⁴, {ratio:.3} of ρ_0 |g| / c²");
+    assert!(
+        (ratio - 1.0).abs() < 0.05,
+        "wcsph: dρ/d(depth) = {slope} kg/m⁴, {ratio} of ρ_0 |g| / c² = {expected} (expected within 5 %)"
+    );
+}
+
+/// Least-squares slope of `v` over `y`.
+fn least_squares_slope(y: &[f64], v: &[f64]) -> f64 {
+    let n = y.len() as f64;
+    let (my, mv) = (y.iter().sum::<f64>() / n, v.iter().sum::<f64>() / n);
+    y.iter()
+        .zip(v)
+        .map(|(y, v)| (y - my) * (v - mv))
+        .sum::<f64>()
+        / y.iter().map(|y| (y - my) * (y - my)).sum::<f64>()
+}
+
 /// The pressure the solvers hold the column up with is hydrostatic: the stored stiffness κ_i (p_i/ρ_0,
 /// docs/solvers.md) grows layer by layer with depth, at a slope dκ/d(depth) within 10 % of |g| (p = ρ_0 g d).
 /// Measured: 1.027 |g| (hysph) and 1.026 |g| (dfsph); the discrete SPH gradient of the cubic spline over
@@ -203,15 +247,7 @@ fn the_pressure_is_hydrostatic() {
                 "{solver}: pressure does not grow with depth: {k:?}"
             );
         }
-        // Least-squares slope of κ over height.
-        let n = y.len() as f64;
-        let (my, mk) = (y.iter().sum::<f64>() / n, k.iter().sum::<f64>() / n);
-        let slope = y
-            .iter()
-            .zip(k)
-            .map(|(y, k)| (y - my) * (k - mk))
-            .sum::<f64>()
-            / y.iter().map(|y| (y - my) * (y - my)).sum::<f64>();
+        let slope = least_squares_slope(y, k);
         let g = s.config.gravity.length() as f64;
         let ratio = -slope / g;
         eprintln!("{solver}: dκ/d(depth) = {:.3} m/s², {ratio:.3} |g|", -slope);
