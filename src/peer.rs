@@ -126,10 +126,9 @@ impl PeerSpec {
 
 impl PeerMesh {
     fn of(b: &crate::scene::schema::MeshBoundary) -> Self {
-        // Degrees about the fixed x, then y, then z axis: R = R_z R_y R_x, as the scene reads them.
-        let r = b.rotate.map(f64::to_radians);
-        let (axis, angle) =
-            glam::DQuat::from_euler(glam::EulerRot::ZYX, r[2], r[1], r[0]).to_axis_angle();
+        // The rotation the sampler places the mesh with, as an axis and an angle.
+        let r = crate::scene::geometry::placement(b).rotation();
+        let (axis, angle) = glam::DQuat::from_mat3(&r).to_axis_angle();
         Self {
             file: b.mesh.clone(),
             translation: b.translate,
