@@ -740,6 +740,9 @@ fn bench_command(
     sets: &[String],
     peer_work: Option<&Path>,
 ) -> anyhow::Result<()> {
+    // The bench's time step is the CFL step alone, SPlisHSPlasH's default (cflMethod 1), which the issue's
+    // figures use; `--set simulation.time_step=cfl_iterations` benches the scenes' default instead.
+    let sets = &[vec!["simulation.time_step=cfl".to_string()], sets.to_vec()].concat();
     // The peer's scene and installation are checked before any run, so a bench that cannot compare stops
     // at once.
     let peer = match peer_work {

@@ -81,6 +81,11 @@ impl PeerSpec {
         if s.xsph != 0.0 {
             return Err(unsupported("simulation.xsph", "0"));
         }
+        // SPlisHSPlasH's scene takes cflMethod 1, the CFL step alone (its iteration-driven mode follows
+        // rules of its own).
+        if s.time_step != crate::sph::step_control::TimeStepControl::Cfl {
+            return Err(unsupported("simulation.time_step", "\"cfl\""));
+        }
         let mut fluid_blocks = Vec::new();
         for (k, b) in scene.fluid.iter().enumerate() {
             match (b.min, b.max) {
@@ -230,6 +235,7 @@ mod tests {
     fn the_dam_break_maps_onto_splishsplash_terms() {
         let s = scene(
             "[simulation]\nparticle_radius = 0.0125\nviscosity = 0.01\nend_time = 0.5\n\
+             time_step = \"cfl\"\n\
              [container]\nmin = [-2, 0, -0.75]\nmax = [2, 3, 0.75]\n\
              [[fluid]]\nmin = [-1.95, 0.05, -0.5]\nmax = [-0.95, 1.05, 0.5]\n\
              [[obstacle]]\nmin = [0, 0, -0.75]\nmax = [0.1, 0.5, 0.75]\n",
@@ -255,7 +261,8 @@ mod tests {
     #[test]
     fn a_mesh_boundary_keeps_its_placement() {
         let s = scene(
-            "[container]\nmin = [-2, 0, -0.75]\nmax = [2, 3, 0.75]\n\
+            "[simulation]\ntime_step = \"cfl\"\n\
+             [container]\nmin = [-2, 0, -0.75]\nmax = [2, 3, 0.75]\n\
              [[fluid]]\nmin = [-1.95, 0.05, -0.5]\nmax = [-0.95, 1.05, 0.5]\n\
              [[boundaries]]\nmesh = \"/m/lighthouse.obj\"\ntranslate = [1.2, 0, 0.3]\n\
              rotate = [0, 45, 0]\nscale = [1, 2, 1]\n",
@@ -277,29 +284,32 @@ mod tests {
     #[test]
     fn scenes_beyond_boxes_are_refused_with_the_key() {
         let base = "[container]\nmin = [-1, 0, -1]\nmax = [1, 2, 1]\n";
-        for (extra, key) in [
+        // (lines of [simulation], other tables, the key named)
+        for (sim, extra, key) in [
             (
+                "",
                 "[[fluid]]\nmin = [-0.5, 0.1, -0.5]\nmax = [0, 0.6, 0]\nvelocity = [1, 0, 0]\n",
                 "fluid[0]",
             ),
             (
+                "",
                 "[[hemisphere]]\ncenter = [0, 0, 0]\nradius = 0.3\n",
                 "hemisphere",
             ),
+            ("turbulence = \"micropolar\"\n", "", "simulation.turbulence"),
+            ("support_factor = 3\n", "", "simulation.support_factor"),
             (
-                "[simulation]\nturbulence = \"micropolar\"\n",
-                "simulation.turbulence",
-            ),
-            (
-                "[simulation]\nsupport_factor = 3\n",
-                "simulation.support_factor",
+                "time_step = \"cfl_iterations\"\n",
+                "",
+                "simulation.time_step",
             ),
         ] {
-            let toml = if extra.starts_with("[simulation]") {
-                format!("{extra}{base}")
+            let time_step = if sim.contains("time_step") {
+                ""
             } else {
-                format!("{base}{extra}")
+                "time_step = \"cfl\"\n"
             };
+            let toml = format!("[simulation]\n{sim}{time_step}{base}{extra}");
             let err = PeerSpec::of(&scene(&toml), 2).expect_err(key).to_string();
             assert!(err.contains(&format!("`{key}`")), "{err}");
         }

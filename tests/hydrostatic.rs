@@ -12,11 +12,15 @@ use std::sync::OnceLock;
 /// 1 × 0.6 × 1 m of water in a 1 × 1 × 1 m tank, r = 1/60 m: 29 × 17 × 29 = 14 297 particles. The
 /// viscosity is SPlisHSPlasH's DamBreakModel value: without any, the start from a lattice leaves ~0.2 m/s of
 /// noise that an inviscid fluid never damps (docs/validation.md), and the column never comes to rest.
+/// The column is tested at the CFL step alone, which in still water is `dt_max` = 5 ms: the default
+/// iteration bound (tests/time_step.rs) takes it to about 1.2 ms, where the lattice start's noise damps
+/// more slowly (mean speed 1.4 cm/s at 2 s; a fixed 1 ms step: 1.7 cm/s, against 0.5 cm/s at 5 ms).
 const TANK: &str = r#"
 [simulation]
 particle_radius = 0.016666666666666666
 viscosity = 0.01
 end_time = 2.0
+time_step = "cfl"
 [container]
 min = [0.0, 0.0, 0.0]
 max = [1.0, 1.0, 1.0]
@@ -124,18 +128,12 @@ fn check(solver: &str) {
     let tol = config.tolerances.density as f64;
     let diameter = 2.0 * config.particle_radius;
     // The last 20 steps (the settled state): the solver converged below η_ρ, within its iteration limit.
-    for s in &stats[stats.len() - 20..] {
-        assert!(
-            s.pressure.avg_density_error <= tol,
-            "{solver}: avg density error {} > {tol} at t = {}",
-            s.pressure.avg_density_error,
-            s.time
-        );
-        assert!(
-            s.pressure.iterations < config.tolerances.max_iterations,
-            "{solver}: hit the iteration limit"
-        );
-    }
+    common::assert_converged(
+        solver,
+        &stats[stats.len() - 20..],
+        tol,
+        config.tolerances.max_iterations,
+    );
     let last = stats.last().unwrap();
     eprintln!(
         "{solver}: {} steps, last avg error {:.5} %, start-of-step error {:.5} %, {} iterations, max speed {:.4} m/s, rise {:.4} m",

@@ -2,6 +2,8 @@
 //! [`SimState`] behind a magic and a version, written atomically. Integrity is the manifest's BLAKE3 hash;
 //! the reader still checks sizes, so a truncated file is an error, never a silently shorter state.
 //! Version 2 appends ω_i (the micropolar model's angular velocities); version 1 files read with ω = 0.
+//! Version 3 adds the time step's iteration bound after Δt_prev (crate::sph::step_control); earlier
+//! versions read with none.
 //! Scenes with rigid bodies end with the length and bytes of rapier's serialised state (crate::rigid).
 
 use super::atomic;
@@ -10,7 +12,8 @@ use glam::Vec3A;
 use std::io::{self, Write};
 use std::path::Path;
 
-const MAGIC: &[u8; 8] = b"HYSPHCK2";
+const MAGIC: &[u8; 8] = b"HYSPHCK3";
+const MAGIC_V2: &[u8; 8] = b"HYSPHCK2";
 const MAGIC_V1: &[u8; 8] = b"HYSPHCK1";
 
 /// Writes `state` to `path` atomically.
@@ -20,6 +23,7 @@ pub fn write(path: &Path, state: &SimState) -> io::Result<()> {
         w.write_all(&state.steps.to_le_bytes())?;
         w.write_all(&state.time.to_le_bytes())?;
         w.write_all(&state.dt_prev.to_le_bytes())?;
+        w.write_all(&state.dt_iterations.to_le_bytes())?;
         w.write_all(&(state.x.len() as u64).to_le_bytes())?;
         for v in [&state.x, &state.v] {
             for p in v.iter() {
@@ -59,14 +63,21 @@ pub fn read(path: &Path) -> io::Result<SimState> {
             format!("{}: {what}", path.display()),
         )
     };
-    if bytes.len() < 36 || (&bytes[..8] != MAGIC && &bytes[..8] != MAGIC_V1) {
+    let magic = bytes.get(..8);
+    let version = [MAGIC_V1, MAGIC_V2, MAGIC]
+        .iter()
+        .position(|m| magic == Some(&m[..]))
+        .map(|k| k + 1);
+    // Header: magic, steps, time, Δt_prev, (version 3) the iteration bound, the particle count.
+    let head = if version == Some(3) { 40 } else { 36 };
+    let Some(version) = version.filter(|_| bytes.len() >= head) else {
         return Err(bad("not a hysph checkpoint"));
-    }
-    let with_omega = &bytes[..8] == MAGIC;
+    };
+    let with_omega = version >= 2;
     let u64_at = |o: usize| u64::from_le_bytes(bytes[o..o + 8].try_into().unwrap());
     let f32_at = |o: usize| f32::from_le_bytes(bytes[o..o + 4].try_into().unwrap());
-    let n = u64_at(28) as usize;
-    let particles_end = 36 + n * (12 + 12 + 4 + 4 + 4 + if with_omega { 12 } else { 0 });
+    let n = u64_at(head - 8) as usize;
+    let particles_end = head + n * (12 + 12 + 4 + 4 + 4 + if with_omega { 12 } else { 0 });
     let body_len = if bytes.len() >= particles_end + 8 {
         u64_at(particles_end) as usize
     } else {
@@ -94,9 +105,9 @@ pub fn read(path: &Path) -> io::Result<SimState> {
             })
             .collect()
     };
-    let x = vecs(36);
-    let v = vecs(36 + 12 * n);
-    let base = 36 + 24 * n;
+    let x = vecs(head);
+    let v = vecs(head + 12 * n);
+    let base = head + 24 * n;
     let kappa = (0..n).map(|i| f32_at(base + 4 * i)).collect();
     let kappa_v = (0..n).map(|i| f32_at(base + 4 * n + 4 * i)).collect();
     let id = (0..n)
@@ -117,6 +128,11 @@ pub fn read(path: &Path) -> io::Result<SimState> {
         steps: u64_at(8),
         time: f64::from_le_bytes(bytes[16..24].try_into().unwrap()),
         dt_prev: f32_at(24),
+        dt_iterations: if version >= 3 {
+            f32_at(28)
+        } else {
+            f32::INFINITY
+        },
         x,
         v,
         kappa,
@@ -143,6 +159,7 @@ mod tests {
             steps: 42,
             time: 0.125,
             dt_prev: 1e-3,
+            dt_iterations: 2.5e-3,
             x: vec![Vec3A::new(1.0, 2.0, 3.0), Vec3A::new(-1.0, 0.5, 0.25)],
             v: vec![Vec3A::new(0.1, 0.2, 0.3), Vec3A::ZERO],
             kappa: vec![0.5, -0.25],

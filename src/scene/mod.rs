@@ -820,6 +820,7 @@ impl LoadedScene {
             cfl: s.cfl as f32,
             dt_min: s.dt_min as f32,
             dt_max: s.dt_max as f32,
+            time_step: s.time_step,
             tolerances: Tolerances {
                 density: (s.density_tolerance_pct / 100.0) as f32,
                 divergence: (s.divergence_tolerance_pct / 100.0) as f32,

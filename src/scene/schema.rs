@@ -84,6 +84,9 @@ pub struct SimulationSettings {
     pub cfl: f64,
     pub dt_min: f64,
     pub dt_max: f64,
+    /// "cfl_iterations": the CFL step, also bounded while the density solve takes many iterations (deep
+    /// still water; crate::sph::step_control); "cfl": the CFL step alone, as SPlisHSPlasH's default.
+    pub time_step: crate::sph::step_control::TimeStepControl,
     /// η_ρ: average density error tolerance, percent.
     pub density_tolerance_pct: f64,
     /// η_div: divergence error tolerance, percent.
@@ -125,6 +128,7 @@ impl Default for SimulationSettings {
             cfl: 0.2,
             dt_min: 1e-5,
             dt_max: 5e-3,
+            time_step: crate::sph::step_control::TimeStepControl::CflIterations,
             density_tolerance_pct: 0.01,
             divergence_tolerance_pct: 0.1,
             min_iterations: 2,

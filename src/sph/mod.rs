@@ -12,5 +12,6 @@ pub mod particles;
 pub mod pressure;
 pub mod reduce;
 pub mod simulation;
+pub mod step_control;
 
 pub use simulation::{SimConfig, SimError, SimState, Simulation, StepStats};

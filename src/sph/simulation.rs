@@ -15,6 +15,7 @@ use super::pressure::{
     PressureSolver, SolverKind, Tolerances,
 };
 use super::reduce;
+use super::step_control::{IterationBound, TimeStepControl};
 use super::{diagnostics, forces::Turbulence};
 use crate::rigid::{BodyPose, RigidBodies};
 use glam::Vec3A;
@@ -40,6 +41,8 @@ pub struct SimConfig {
     pub cfl: f32,
     pub dt_min: f32,
     pub dt_max: f32,
+    /// Whether the density solve's iterations bound Δt too (crate::sph::step_control).
+    pub time_step: TimeStepControl,
     pub tolerances: Tolerances,
     /// Re-sort fluid particles along a z-order curve every this many steps (0: never).
     pub sort_interval: u32,
@@ -137,6 +140,8 @@ pub struct SimState {
     pub steps: u64,
     pub time: f64,
     pub dt_prev: f32,
+    /// The iteration bound on Δt (crate::sph::step_control; +∞: none).
+    pub dt_iterations: f32,
     /// Per fluid particle, in slot order.
     pub x: Vec<Vec3A>,
     pub v: Vec<Vec3A>,
@@ -156,6 +161,7 @@ pub struct Simulation {
     pub time: f64,
     pub steps: u64,
     dt_prev: f32,
+    iteration_bound: IterationBound,
     solver: Box<dyn PressureSolver>,
     divergence: DivergenceSolver,
     cache: GradientCache,
@@ -218,6 +224,7 @@ impl Simulation {
             time: 0.0,
             steps: 0,
             dt_prev: config.dt_max,
+            iteration_bound: IterationBound::default(),
             solver,
             divergence: DivergenceSolver::default(),
             cache: GradientCache::default(),
@@ -301,6 +308,7 @@ impl Simulation {
             steps: self.steps,
             time: self.time,
             dt_prev: self.dt_prev,
+            dt_iterations: self.iteration_bound.dt,
             x: f.x.clone(),
             v: f.v.clone(),
             kappa: f.kappa.clone(),
@@ -328,6 +336,9 @@ impl Simulation {
         self.steps = state.steps;
         self.time = state.time;
         self.dt_prev = state.dt_prev;
+        self.iteration_bound = IterationBound {
+            dt: state.dt_iterations,
+        };
         let f = &mut self.fluid;
         f.x = state.x;
         f.v = state.v;
@@ -516,9 +527,16 @@ impl Simulation {
                 &mut self.angular,
             ),
         }
+        // The solver's own bound (WCSPH's acoustic one) and the pressure-iteration bound, which
+        // never goes below dt_min.
+        let limit = self
+            .solver
+            .max_time_step()
+            .unwrap_or(f32::INFINITY)
+            .min(self.iteration_bound.dt.max(self.config.dt_min));
         let dt = time_step(
             &self.config,
-            &*self.solver,
+            limit,
             &fluid.v,
             &self.acc,
             body_speed,
@@ -558,6 +576,14 @@ impl Simulation {
         let t5 = Instant::now();
 
         self.dt_prev = dt;
+        if self.config.time_step == TimeStepControl::CflIterations {
+            self.iteration_bound.update(
+                st.pressure.iterations,
+                self.config.tolerances.min_iterations,
+                dt,
+                self.config.dt_max,
+            );
+        }
         st.time = self.time;
         st.dt = dt as f64;
         let v = &self.fluid.v;
@@ -612,14 +638,15 @@ pub fn fluid_volume(config: &SimConfig) -> f32 {
 }
 
 /// Δt = λ_cfl · 2r / v_max (v_max of v + Δt_prev a and of the moving boundary particles' speed
-/// `boundary_speed`), within [dt_min, dt_max], the solver's bound and the conservative micropolar form's
-/// viscous bound. The distance to the next frame, `max_dt`, is then divided into n = ⌈max_dt/Δt⌉ equal
+/// `boundary_speed`), within [dt_min, dt_max], then within `limit` (the solver's bound and the
+/// pressure-iteration bound of crate::sph::step_control) and the conservative micropolar form's viscous
+/// bound. The distance to the next frame, `max_dt`, is then divided into n = ⌈max_dt/Δt⌉ equal
 /// steps, so frames land exactly and Δt changes smoothly (halving the last steps of every frame made the
 /// warm starts over-correct and kick the fluid), unless that would go below dt_min: then full steps and a
 /// shorter last one.
 fn time_step(
     c: &SimConfig,
-    solver: &dyn PressureSolver,
+    limit: f32,
     v: &[Vec3A],
     acc: &[Vec3A],
     boundary_speed: f32,
@@ -633,10 +660,7 @@ fn time_step(
     } else {
         c.dt_max
     };
-    dt = dt.clamp(c.dt_min, c.dt_max);
-    if let Some(limit) = solver.max_time_step() {
-        dt = dt.min(limit);
-    }
+    dt = dt.clamp(c.dt_min, c.dt_max).min(limit);
     if let Some(limit) = forces::micropolar::max_time_step(&c.turbulence, c.viscosity, c.support) {
         dt = dt.min(limit);
     }

@@ -26,6 +26,29 @@ pub fn scene(toml: &str, sets: &[&str]) -> LoadedScene {
     scene::parse(toml, "test.toml", Path::new("test.toml"), &sets).expect("test scene is valid")
 }
 
+/// Each of `steps` (a settled state) converged below the density tolerance `tol` without hitting the
+/// iteration limit `max_iterations`.
+pub fn assert_converged(
+    label: &str,
+    steps: &[hysph::sph::StepStats],
+    tol: f64,
+    max_iterations: u32,
+) {
+    for s in steps {
+        assert!(
+            s.pressure.avg_density_error <= tol,
+            "{label}: avg density error {} > {tol} at t = {}",
+            s.pressure.avg_density_error,
+            s.time
+        );
+        assert!(
+            s.pressure.iterations < max_iterations,
+            "{label}: hit the iteration limit at t = {}",
+            s.time
+        );
+    }
+}
+
 /// The hysph binary built for these tests.
 pub fn hysph() -> Command {
     Command::new(env!("CARGO_BIN_EXE_hysph"))
