@@ -742,6 +742,7 @@ fn bench_command(
 ) -> anyhow::Result<()> {
     // The bench's time step is the CFL step alone, SPlisHSPlasH's default (cflMethod 1), which the issue's
     // figures use; `--set simulation.time_step=cfl_iterations` benches the scenes' default instead.
+    let user_sets = sets;
     let sets = &[vec!["simulation.time_step=cfl".to_string()], sets.to_vec()].concat();
     // The peer's scene and installation are checked before any run, so a bench that cannot compare stops
     // at once.
@@ -822,11 +823,11 @@ fn bench_command(
         let threads = rayon::current_num_threads();
         let mut md = String::new();
         md.push_str(&format!(
-            "## Solvers: {} for {end_time} simulated seconds\n\nMachine: {cores} cores, {threads} worker threads. Settings as SPlisHSPlasH's defaults: CFL Δt = 0.4 · 0.5 · 2r / v_max,\nat most 5 ms; η_ρ = 0.01 %, η_div = 0.1 %; 2 to 100 iterations. Each solver runs in a child process of its own, one\nafter the other, so peak memory is its own.\n\n",
+            "## Solvers: {} for {end_time} simulated seconds\n\nMachine: {cores} cores, {threads} worker threads. Settings as SPlisHSPlasH's defaults: CFL Δt = 0.4 · 0.5 · 2r / v_max\n(`time_step = \"cfl\"`), at most 5 ms; η_ρ = 0.01 %, η_div = 0.1 %; 2 to 100 iterations. Each solver runs in a child process of its own, one\nafter the other, so peak memory is its own.\n\n",
             scene.display()
         ));
-        if !sets.is_empty() {
-            let shown: Vec<String> = sets.iter().map(|s| format!("`--set {s}`")).collect();
+        if !user_sets.is_empty() {
+            let shown: Vec<String> = user_sets.iter().map(|s| format!("`--set {s}`")).collect();
             md.push_str(&format!(
                 "Overrides for every run: {}.\n\n",
                 shown.join(" ")
@@ -844,7 +845,7 @@ fn bench_command(
             "dam_break_59k" => "solvers".to_string(),
             s => format!("solvers-{s}"),
         };
-        for s in sets {
+        for s in user_sets {
             section.push('+');
             section.push_str(s);
         }

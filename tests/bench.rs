@@ -53,6 +53,14 @@ fn the_splishsplash_peer_runs_the_same_dam_break_in_the_same_bench() {
         String::from_utf8_lossy(&o.stderr)
     );
     let md = fs::read_to_string(&report).unwrap();
+    // The bench's own `time_step = "cfl"` (SPlisHSPlasH's step rule) is said in the header, not taken for
+    // a user override: the scene keeps its section.
+    assert!(
+        md.contains("<!-- bench:solvers-dam_break_12k -->")
+            && md.contains("(`time_step = \"cfl\"`)"),
+        "{md}"
+    );
+    assert!(!md.contains("Overrides for every run"), "{md}");
     let row = md
         .lines()
         .find(|l| l.starts_with("| SPlisHSPlasH"))
