@@ -180,12 +180,7 @@ fn density_grows_with_depth() {
     }
     for solver in ["hysph", "dfsph"] {
         let mean = &settled(solver).layers;
-        for w in mean.windows(2) {
-            assert!(
-                w[0] > w[1],
-                "{solver}: density does not grow with depth: {mean:?}"
-            );
-        }
+        assert_grows_with_depth(solver, "density", mean);
     }
 }
 
@@ -200,12 +195,7 @@ fn wcsph_density_grows_with_depth_as_its_equation_of_state_says() {
     let s = settled("wcsph");
     let (y, rho) = (&s.layer_heights, &s.layers);
     eprintln!("wcsph: layer heights {y:?}, densities {rho:?}");
-    for w in rho.windows(2) {
-        assert!(
-            w[0] > w[1],
-            "wcsph: density does not grow with depth: {rho:?}"
-        );
-    }
+    assert_grows_with_depth("wcsph", "density", rho);
     let slope = -least_squares_slope(y, rho);
     let c = s.config.wcsph_speed_of_sound as f64;
     let expected = s.config.rest_density as f64 * s.config.gravity.length() as f64 / (c * c);
@@ -215,6 +205,16 @@ fn wcsph_density_grows_with_depth_as_its_equation_of_state_says() {
         (ratio - 1.0).abs() < 0.05,
         "wcsph: dρ/d(depth) = {slope} kg/m⁴, {ratio} of ρ_0 |g| / c² = {expected} (expected within 5 %)"
     );
+}
+
+/// The layer means `layers` (bottom to top) fall strictly from each layer to the one above it.
+fn assert_grows_with_depth(solver: &str, what: &str, layers: &[f64]) {
+    for w in layers.windows(2) {
+        assert!(
+            w[0] > w[1],
+            "{solver}: {what} does not grow with depth: {layers:?}"
+        );
+    }
 }
 
 /// Least-squares slope of `v` over `y`.
@@ -239,12 +239,7 @@ fn the_pressure_is_hydrostatic() {
         let s = settled(solver);
         let (y, k) = (&s.layer_heights, &s.layer_kappa);
         eprintln!("{solver}: layer heights {y:?}, κ {k:?}");
-        for w in k.windows(2) {
-            assert!(
-                w[0] > w[1],
-                "{solver}: pressure does not grow with depth: {k:?}"
-            );
-        }
+        assert_grows_with_depth(solver, "pressure", k);
         let slope = least_squares_slope(y, k);
         let g = s.config.gravity.length() as f64;
         let ratio = -slope / g;
