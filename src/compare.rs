@@ -4,7 +4,7 @@
 //! picture of the same frame per variant (the preview renderer) and a table, written as a section of a
 //! Markdown report (docs/turbulence.md) with the pictures beside it.
 
-use crate::pipeline::simulate;
+use crate::pipeline::{layout, sim};
 use crate::preview::{self, plots, RenderSettings, Splats};
 use crate::scene::{self, LoadedScene};
 use crate::sph::forces::TurbulenceKind;
@@ -120,7 +120,7 @@ const SERIES: [(&str, &str, &str); 4] = [
 /// Returns the figures and the lines printed.
 pub fn run(
     o: &Options,
-    mut progress: impl FnMut(&str, &simulate::FrameProgress),
+    mut progress: impl FnMut(&str, &sim::FrameProgress),
 ) -> anyhow::Result<(Vec<Figures>, Vec<String>)> {
     let base = scene::load(o.scene, o.sets)?;
     let stem = base.name.clone();
@@ -136,10 +136,10 @@ pub fn run(
         sets.push(format!("name={stem}-{}", v.label()));
         let loaded = scene::load(o.scene, &sets)?;
         let label = v.title();
-        let summary = simulate::run(&loaded, o.out, |p| progress(&label, p))?;
+        let summary = sim::run(&loaded, o.out, |p| progress(&label, p))?;
         let f = figures(&loaded, &summary.dir, &label)?;
         let s = &loaded.scene.simulation;
-        let frames = simulate::frame_count(s.end_time, s.fps);
+        let frames = layout::frame_count(s.end_time, s.fps);
         picture_frame = match o.picture_time {
             Some(t) => ((t * s.fps).round() as usize + 1).clamp(1, frames),
             None => frames,
@@ -147,7 +147,7 @@ pub fn run(
         let name = format!("{stem}_{}.png", v.label());
         picture(
             &loaded,
-            &summary.dir.join(simulate::frame_name(picture_frame)),
+            &summary.dir.join(layout::frame_name(picture_frame)),
             o.picture_size,
             &pictures.join(&name),
         )?;
@@ -191,8 +191,8 @@ pub fn run(
 
 /// Reads a finished variant's `frames.csv` and `stats.csv`.
 fn figures(scene: &LoadedScene, dir: &Path, title: &str) -> anyhow::Result<Figures> {
-    let frames = plots::Table::read(&dir.join("frames.csv"))?;
-    let stats = plots::Table::read(&dir.join("stats.csv"))?;
+    let frames = plots::Table::read(&dir.join(layout::FRAMES_CSV))?;
+    let stats = plots::Table::read(&dir.join(layout::STATS))?;
     let series = SERIES
         .iter()
         .map(|(key, _, _)| frames.points("time", key))
@@ -205,7 +205,7 @@ fn figures(scene: &LoadedScene, dir: &Path, title: &str) -> anyhow::Result<Figur
     let ms = col(&stats, "ms_step")?;
     let rotational = col(&frames, "rotational_energy")?;
     let speed = col(&stats, "max_speed")?;
-    let particles = crate::io::ply::read_particles(&dir.join(simulate::frame_name(1)))?
+    let particles = crate::io::ply::read_particles(&dir.join(layout::frame_name(1)))?
         .x
         .len();
     let _ = scene;

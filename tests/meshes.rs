@@ -21,7 +21,7 @@ fn lighthouse() -> Mesh {
 
 /// Points on `mesh` spread by area, `per_area` per m² (deterministic), plus every vertex.
 fn surface_points(mesh: &Mesh, per_area: f64) -> Vec<Vec3> {
-    let mut out: Vec<Vec3> = mesh.vertices.clone();
+    let mut out: Vec<Vec3> = mesh.points();
     for (n, &t) in mesh.triangles.iter().enumerate() {
         let [a, b, c] = mesh.corners(t);
         let k = (mesh.triangle_area(t) * per_area).ceil() as usize;
@@ -125,15 +125,15 @@ fn samples_cover_the_lighthouse() {
 fn akinci_volumes_give_near_rest_density_at_a_sampled_wall() {
     let d = 0.025f32;
     let kernel = CubicSpline::new(2.0 * d);
-    let plate = Mesh {
-        vertices: vec![
-            Vec3::new(-0.5, 0.0, -0.5),
-            Vec3::new(0.5, 0.0, -0.5),
-            Vec3::new(0.5, 0.0, 0.5),
-            Vec3::new(-0.5, 0.0, 0.5),
+    let plate = Mesh::new(
+        vec![
+            glam::Vec3A::new(-0.5, 0.0, -0.5),
+            glam::Vec3A::new(0.5, 0.0, -0.5),
+            glam::Vec3A::new(0.5, 0.0, 0.5),
+            glam::Vec3A::new(-0.5, 0.0, 0.5),
         ],
-        triangles: vec![[0, 2, 1], [0, 3, 2]],
-    };
+        vec![[0, 2, 1], [0, 3, 2]],
+    );
     let s = sample_local(&plate, SAMPLE_DISTANCE * d as f64, &kernel);
     let v = hysph::sph::boundary::lattice_volume(&kernel, d);
     // A fluid lattice above the plate, its first layer one spacing up.

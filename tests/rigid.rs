@@ -320,14 +320,14 @@ centre_of_mass = [0.0, 0.03, 0.0]
         let pose = &sim.body_poses()[0];
         let rotation = glam::Quat::from_array(pose.rotation);
         let translation = glam::Vec3::from_array(pose.translation);
-        let posed = hysph::geometry::Mesh {
-            vertices: local
+        let posed = hysph::geometry::Mesh::new(
+            local
                 .vertices
                 .iter()
-                .map(|v| rotation * glam::Vec3::from(*v) + translation)
+                .map(|v| glam::Vec3A::from(rotation * glam::Vec3::from(*v) + translation))
                 .collect(),
-            triangles: local.triangles.clone(),
-        };
+            local.triangles.clone(),
+        );
         let solid = hysph::scene::sampling::Solid::new(&posed);
         let inside = sim
             .fluid

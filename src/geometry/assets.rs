@@ -5,7 +5,7 @@
 
 use super::mesh::{check_closed, Mesh};
 use super::obj;
-use glam::Vec3;
+use glam::Vec3A;
 use std::f64::consts::{FRAC_PI_2, TAU};
 use std::path::Path;
 
@@ -20,7 +20,7 @@ pub fn lathe(profile: &[(f64, f64)], segments: usize) -> Mesh {
     for &(r, y) in profile {
         for s in 0..segments {
             let a = TAU * s as f64 / segments as f64;
-            m.vertices.push(Vec3::new(
+            m.vertices.push(Vec3A::new(
                 (r * a.cos()) as f32,
                 y as f32,
                 (r * a.sin()) as f32,
@@ -117,7 +117,7 @@ pub fn wigley_hull() -> Mesh {
             let y = deck * (j as f64 / ny as f64).powf(1.5);
             for i in 0..=nx {
                 let xi = -1.0 + 2.0 * i as f64 / nx as f64;
-                m.vertices.push(Vec3::new(
+                m.vertices.push(Vec3A::new(
                     (0.5 * l * xi) as f32,
                     y as f32,
                     (side * half(xi, y)) as f32,

@@ -1,17 +1,22 @@
-//! Triangle meshes as the scene uses them: a vertex and a triangle list, placed by a [`Placement`] (scale,
-//! then rotation, then translation), checked for closure and orientation, and handed to parry3d as a
-//! [`TriMesh`] for point-inside and distance queries.
+//! The crate's one triangle mesh, [`Mesh`]: the scene's meshes (read from OBJ, generated assets, rigid
+//! bodies), placed by a [`Placement`] (scale, then rotation, then translation), checked for closure and
+//! orientation, handed to parry3d as a [`TriMesh`] for point-inside and distance queries; and the
+//! reconstructed water surfaces, with vertex normals and Taubin smoothing. Area and volume are summed in
+//! double precision over triangles in index order.
 
-use glam::{DMat3, DVec3, Vec3};
+use glam::{DMat3, DVec3, Vec3, Vec3A};
 use parry3d::shape::{TriMesh, TriMeshFlags};
+use rayon::prelude::*;
 use std::collections::HashMap;
 
-/// An indexed triangle mesh. Triangles are counter-clockwise seen from outside (outward normals) in a
-/// mesh that passed [`check_closed`].
+/// An indexed triangle mesh in single precision. Triangles are counter-clockwise seen from outside
+/// (outward normals) in a mesh that passed [`check_closed`].
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Mesh {
-    pub vertices: Vec<Vec3>,
+    pub vertices: Vec<Vec3A>,
     pub triangles: Vec<[u32; 3]>,
+    /// Unit vertex normals, one per vertex, or empty (until [`Mesh::compute_normals`]).
+    pub normals: Vec<Vec3A>,
 }
 
 /// Where a mesh goes in the scene: x ↦ R (s ⊙ x) + t, with s the per-axis scale, R the rotation and t the
@@ -53,6 +58,15 @@ impl Placement {
 }
 
 impl Mesh {
+    /// A mesh without normals.
+    pub fn new(vertices: Vec<Vec3A>, triangles: Vec<[u32; 3]>) -> Self {
+        Self {
+            vertices,
+            triangles,
+            normals: Vec::new(),
+        }
+    }
+
     /// The mesh scaled per axis (the part of a placement that changes distances).
     pub fn scaled(&self, s: DVec3) -> Mesh {
         self.map(|p| p * s)
@@ -64,15 +78,15 @@ impl Mesh {
         self.map(|x| r * (x * p.scale) + p.translate)
     }
 
+    /// The vertices moved by `f` in double precision (normals dropped).
     fn map(&self, f: impl Fn(DVec3) -> DVec3) -> Mesh {
-        Mesh {
-            vertices: self
-                .vertices
+        Mesh::new(
+            self.vertices
                 .iter()
-                .map(|v| f(v.as_dvec3()).as_vec3())
+                .map(|v| f(v.as_dvec3()).as_vec3a())
                 .collect(),
-            triangles: self.triangles.clone(),
-        }
+            self.triangles.clone(),
+        )
     }
 
     /// Merges vertices at exactly the same position (an OBJ file may repeat them per face group), keeping
@@ -91,14 +105,13 @@ impl Mesh {
                 })
             })
             .collect();
-        Mesh {
+        Mesh::new(
             vertices,
-            triangles: self
-                .triangles
+            self.triangles
                 .iter()
                 .map(|t| t.map(|i| remap[i as usize]))
                 .collect(),
-        }
+        )
     }
 
     /// The mesh without its degenerate triangles (a repeated vertex or zero area), and how many there were.
@@ -114,8 +127,8 @@ impl Mesh {
         let dropped = self.triangles.len() - keep.len();
         (
             Mesh {
-                vertices: self.vertices.clone(),
                 triangles: keep,
+                ..self.clone()
             },
             dropped,
         )
@@ -149,22 +162,91 @@ impl Mesh {
     }
 
     /// Axis-aligned bounds (min, max).
-    pub fn bounds(&self) -> (Vec3, Vec3) {
+    pub fn bounds(&self) -> (Vec3A, Vec3A) {
         self.vertices.iter().fold(
-            (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)),
+            (Vec3A::splat(f32::MAX), Vec3A::splat(f32::MIN)),
             |(lo, hi), &v| (lo.min(v), hi.max(v)),
         )
+    }
+
+    /// The vertices as parry3d and rapier take them.
+    pub fn points(&self) -> Vec<Vec3> {
+        self.vertices.iter().map(|&v| Vec3::from(v)).collect()
     }
 
     /// The mesh as a parry3d `TriMesh` with pseudo-normals, so `contains_point` works (for a closed,
     /// outward-oriented mesh; see [`check_closed`]).
     pub fn to_trimesh(&self) -> TriMesh {
         TriMesh::with_flags(
-            self.vertices.clone(),
+            self.points(),
             self.triangles.clone(),
             TriMeshFlags::ORIENTED,
         )
         .expect("a mesh with triangles")
+    }
+
+    /// Area-weighted vertex normals n_i = Σ (b − a) × (c − a) over the triangles at vertex i, normalised;
+    /// summed over triangles in index order (deterministic).
+    pub fn compute_normals(&mut self) {
+        let mut n = vec![Vec3A::ZERO; self.vertices.len()];
+        for t in &self.triangles {
+            let [a, b, c] = t.map(|i| self.vertices[i as usize]);
+            let face = (b - a).cross(c - a);
+            for &i in t {
+                n[i as usize] += face;
+            }
+        }
+        self.normals = n.into_iter().map(|v| v.normalize_or_zero()).collect();
+    }
+
+    /// Each vertex's neighbours (CSR: offsets, indices), sorted, from the triangle edges.
+    fn adjacency(&self) -> (Vec<u32>, Vec<u32>) {
+        let mut edges: Vec<(u32, u32)> = Vec::with_capacity(self.triangles.len() * 6);
+        for t in &self.triangles {
+            for k in 0..3 {
+                let (a, b) = (t[k], t[(k + 1) % 3]);
+                edges.push((a, b));
+                edges.push((b, a));
+            }
+        }
+        edges.par_sort_unstable();
+        edges.dedup();
+        let mut offsets = vec![0u32; self.vertices.len() + 1];
+        for &(a, _) in &edges {
+            offsets[a as usize + 1] += 1;
+        }
+        for i in 0..self.vertices.len() {
+            offsets[i + 1] += offsets[i];
+        }
+        (offsets, edges.into_iter().map(|(_, b)| b).collect())
+    }
+
+    /// Taubin's λ|μ smoothing (1995): `iterations` pairs of Laplacian steps x_i ← x_i + f (x̄_i − x_i)
+    /// (x̄_i the mean of i's neighbours) with f = λ = 0.5, then f = μ = −0.53, which smooth the
+    /// marching-cubes staircase without shrinking the volume the way plain Laplacian smoothing does. Each
+    /// step reads the previous positions only, so it is deterministic.
+    pub fn smooth(&mut self, iterations: usize) {
+        if iterations == 0 {
+            return;
+        }
+        let (offsets, neighbours) = self.adjacency();
+        let step = |x: &[Vec3A], factor: f32| -> Vec<Vec3A> {
+            (0..x.len())
+                .into_par_iter()
+                .map(|i| {
+                    let ns = &neighbours[offsets[i] as usize..offsets[i + 1] as usize];
+                    if ns.is_empty() {
+                        return x[i];
+                    }
+                    let mean = ns.iter().map(|&j| x[j as usize]).sum::<Vec3A>() / ns.len() as f32;
+                    x[i] + factor * (mean - x[i])
+                })
+                .collect()
+        };
+        for _ in 0..iterations {
+            self.vertices = step(&self.vertices, 0.5);
+            self.vertices = step(&self.vertices, -0.53);
+        }
     }
 }
 
@@ -214,7 +296,7 @@ pub fn check_closed(mesh: &Mesh) -> Result<(), NotClosed> {
             directed.entry((t[k], t[(k + 1) % 3])).or_default().push(n);
         }
     }
-    let v = |i: u32| mesh.vertices[i as usize];
+    let v = |i: u32| Vec3::from(mesh.vertices[i as usize]);
     // Visit edges in triangle order so the first problem reported does not depend on hashing.
     let mut open = Vec::new();
     for t in &mesh.triangles {
@@ -270,7 +352,7 @@ mod tests {
     /// The unit cube as 12 outward triangles.
     pub(crate) fn cube() -> Mesh {
         let vertices = (0..8)
-            .map(|i| Vec3::new((i & 1) as f32, ((i >> 1) & 1) as f32, ((i >> 2) & 1) as f32))
+            .map(|i| Vec3A::new((i & 1) as f32, ((i >> 1) & 1) as f32, ((i >> 2) & 1) as f32))
             .collect();
         let quads = [
             [0, 2, 3, 1], // z = 0, normal −z
@@ -284,10 +366,7 @@ mod tests {
             .iter()
             .flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]])
             .collect();
-        Mesh {
-            vertices,
-            triangles,
-        }
+        Mesh::new(vertices, triangles)
     }
 
     #[test]
@@ -331,14 +410,13 @@ mod tests {
     fn welding_and_degenerate_triangles() {
         let c = cube();
         // Split every triangle onto its own three vertices, as some exporters do.
-        let split = Mesh {
-            vertices: c
-                .triangles
+        let split = Mesh::new(
+            c.triangles
                 .iter()
                 .flat_map(|t| t.map(|i| c.vertices[i as usize]))
                 .collect(),
-            triangles: (0..12).map(|n| [3 * n, 3 * n + 1, 3 * n + 2]).collect(),
-        };
+            (0..12).map(|n| [3 * n, 3 * n + 1, 3 * n + 2]).collect(),
+        );
         assert!(check_closed(&split).is_err());
         let w = split.welded();
         assert_eq!(w.vertices.len(), 8);
@@ -348,6 +426,37 @@ mod tests {
         d.triangles.push([0, 1, 0]);
         let (clean, dropped) = d.without_degenerate();
         assert_eq!((dropped, clean.triangles.len()), (2, 12));
+    }
+
+    /// The outward tetrahedron (0, X, Y, Z).
+    fn tetrahedron() -> Mesh {
+        Mesh::new(
+            vec![Vec3A::ZERO, Vec3A::X, Vec3A::Y, Vec3A::Z],
+            vec![[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]],
+        )
+    }
+
+    #[test]
+    fn tetrahedron_volume_and_closure() {
+        let m = tetrahedron();
+        assert!((m.signed_volume() - 1.0 / 6.0).abs() < 1e-12);
+        assert_eq!(check_closed(&m), Ok(()));
+        let mut open = m.clone();
+        open.triangles.pop();
+        assert!(matches!(check_closed(&open), Err(NotClosed::Hole { .. })));
+        let mut flipped = m;
+        flipped.triangles[3] = [1, 3, 2];
+        assert!(check_closed(&flipped).is_err());
+    }
+
+    #[test]
+    fn normals_point_outwards() {
+        let mut m = tetrahedron();
+        m.compute_normals();
+        let centre = Vec3A::splat(0.25);
+        for (v, n) in m.vertices.iter().zip(&m.normals) {
+            assert!((*v - centre).dot(*n) > 0.0);
+        }
     }
 
     #[test]

@@ -4,7 +4,7 @@
 //! which tobj accepts, are rejected with their line.
 
 use super::mesh::Mesh;
-use glam::Vec3;
+use glam::Vec3A;
 use std::io::{self, BufRead, Write};
 use std::path::{Path, PathBuf};
 
@@ -184,7 +184,7 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<LoadedObj, ObjError> {
             m.mesh
                 .positions
                 .chunks_exact(3)
-                .map(|p| Vec3::new(p[0], p[1], p[2])),
+                .map(|p| Vec3A::new(p[0], p[1], p[2])),
         );
         mesh.triangles.extend(
             m.mesh

@@ -95,15 +95,15 @@ mod tests {
     use super::*;
 
     fn square(side: f32) -> Mesh {
-        Mesh {
-            vertices: vec![
-                Vec3::ZERO,
-                Vec3::new(side, 0.0, 0.0),
-                Vec3::new(side, side, 0.0),
-                Vec3::new(0.0, side, 0.0),
+        Mesh::new(
+            vec![
+                glam::Vec3A::ZERO,
+                glam::Vec3A::new(side, 0.0, 0.0),
+                glam::Vec3A::new(side, side, 0.0),
+                glam::Vec3A::new(0.0, side, 0.0),
             ],
-            triangles: vec![[0, 1, 2], [0, 2, 3]],
-        }
+            vec![[0, 1, 2], [0, 2, 3]],
+        )
     }
 
     #[test]

@@ -2,7 +2,7 @@
 //! vertex_indices as a uchar-counted uint list) and as Wavefront OBJ. Both written atomically.
 
 use super::atomic;
-use crate::surface::Mesh;
+use crate::geometry::Mesh;
 use ply_rs_bw::ply::{
     Addable, ElementDef, Encoding, Header, PropertyAccess, PropertyDef, PropertyType, ScalarType,
 };

@@ -1,54 +1,44 @@
-//! `hysph status`, `verify` and `clean` over a cache root `OUT/` holding `OUT/<scene>/<stage>/`.
+//! `hysph status`, `verify` and `clean` over a cache root `OUT/` holding `OUT/<scene>/<stage>/`, for every
+//! stage of [`STAGES`].
 
+use super::layout;
 use super::manifest::Manifest;
-use super::simulate;
+use super::stage::{self, Kind, Stage, STAGES};
 use crate::scene;
 use std::path::{Path, PathBuf};
+
+/// Kept for the CLI until it moves to `src/cli` (the table is [`super::stage`]).
+pub use super::stage::frame_stages;
 
 /// Scene folders under the root (those with a scene.resolved.toml), sorted by name.
 fn scene_dirs(root: &Path) -> anyhow::Result<Vec<PathBuf>> {
     let mut dirs: Vec<PathBuf> = std::fs::read_dir(root)
         .map_err(|e| anyhow::anyhow!("{}: cannot read the cache folder: {e}", root.display()))?
         .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.join("scene.resolved.toml").is_file())
+        .filter(|p| p.join(layout::RESOLVED_SCENE).is_file())
         .collect();
     dirs.sort();
     Ok(dirs)
 }
 
-/// The stages the tool has, in pipeline order.
-pub const STAGES: [&str; 5] = [
-    super::import::STAGE,
-    simulate::STAGE,
-    super::reconstruct::STAGE,
-    super::export::STAGE,
-    super::preview::STAGE,
-];
-
-/// The per-frame stages, in the order `hysph run` runs them (each reads only the simulation).
-pub fn frame_stages() -> [&'static dyn super::frames::FrameStage; 3] {
-    [
-        &super::reconstruct::Surface,
-        &super::export::Export,
-        &super::preview::Preview,
-    ]
-}
-
-/// The cache key `stage` would have for `scene` now.
-pub fn current_key(stage: &str, s: &scene::LoadedScene) -> String {
-    match stage {
-        simulate::STAGE => simulate::cache_key(s),
-        super::import::STAGE => super::import::cache_key(s),
-        _ => match frame_stages().into_iter().find(|f| f.name() == stage) {
-            Some(f) => super::frames::cache_key(f, s, &simulate::cache_key(s)),
-            None => String::new(),
-        },
+/// The cache key `stage` would have for `scene` now (a per-frame stage's includes its upstream's).
+pub fn current_key(stage: &Stage, s: &scene::LoadedScene) -> String {
+    match stage.kind {
+        Kind::Import => super::import::cache_key(s),
+        Kind::Sim => super::sim::cache_key(s),
+        Kind::PerFrame(f) => {
+            let upstream = stage
+                .upstream
+                .and_then(stage::find)
+                .expect("a per-frame stage has an upstream in the table");
+            super::frames::cache_key(f, s, &current_key(upstream, s))
+        }
     }
 }
 
 /// One stage's state, as `status` prints it.
-fn stage_state(scene_dir: &Path, stage: &str) -> String {
-    let dir = scene_dir.join(stage);
+fn stage_state(scene_dir: &Path, stage: &Stage) -> String {
+    let dir = scene_dir.join(stage.name);
     let Some(m) = Manifest::load(&dir) else {
         return if dir.exists() {
             "damaged (no readable manifest)".into()
@@ -56,7 +46,7 @@ fn stage_state(scene_dir: &Path, stage: &str) -> String {
             "missing".into()
         };
     };
-    let current = scene::load(&scene_dir.join("scene.resolved.toml"), &[])
+    let current = scene::load(&scene_dir.join(layout::RESOLVED_SCENE), &[])
         .map(|s| current_key(stage, &s))
         .ok();
     let bad = m.verify(&dir);
@@ -72,23 +62,23 @@ fn stage_state(scene_dir: &Path, stage: &str) -> String {
     } else {
         "partial, valid so far".to_string()
     };
-    if stage == simulate::STAGE {
-        format!(
+    match stage.kind {
+        Kind::Sim => format!(
             "{what}: {}/{} frames, {} checkpoints",
             m.frames.len(),
             m.frames_total,
             m.checkpoints.len()
-        )
-    } else if stage == super::import::STAGE {
-        format!("{what}: {}/{} files", m.frames.len(), m.frames_total)
-    } else {
-        let frames: std::collections::BTreeSet<usize> = m
-            .frames
-            .iter()
-            .map(|e| e.frame)
-            .filter(|&f| f > 0)
-            .collect();
-        format!("{what}: {}/{} frames", frames.len(), m.frames_total)
+        ),
+        Kind::Import => format!("{what}: {}/{} files", m.frames.len(), m.frames_total),
+        Kind::PerFrame(_) => {
+            let frames: std::collections::BTreeSet<usize> = m
+                .frames
+                .iter()
+                .map(|e| e.frame)
+                .filter(|&f| f > 0)
+                .collect();
+            format!("{what}: {}/{} frames", frames.len(), m.frames_total)
+        }
     }
 }
 
@@ -99,8 +89,8 @@ pub fn status(root: &Path) -> anyhow::Result<()> {
     }
     for d in dirs {
         println!("{}", d.file_name().unwrap_or_default().to_string_lossy());
-        for stage in STAGES {
-            println!("  {stage:<10} {}", stage_state(&d, stage));
+        for stage in &STAGES {
+            println!("  {:<10} {}", stage.name, stage_state(&d, stage));
         }
     }
     Ok(())
@@ -110,8 +100,8 @@ pub fn verify(root: &Path) -> anyhow::Result<()> {
     let mut bad = 0;
     let mut files = 0;
     for d in scene_dirs(root)? {
-        for stage in STAGES {
-            let dir = d.join(stage);
+        for stage in &STAGES {
+            let dir = d.join(stage.name);
             if let Some(m) = Manifest::load(&dir) {
                 files += m.frames.len() + m.checkpoints.len() + m.bodies.len();
                 for b in m.verify(&dir) {
@@ -138,9 +128,9 @@ pub fn verify(root: &Path) -> anyhow::Result<()> {
 pub fn clean(root: &Path, stage: Option<&str>) -> anyhow::Result<()> {
     if let Some(s) = stage {
         anyhow::ensure!(
-            STAGES.contains(&s),
+            stage::find(s).is_some(),
             "unknown stage `{s}`; stages: {}",
-            STAGES.join(", ")
+            STAGES.iter().map(|s| s.name).collect::<Vec<_>>().join(", ")
         );
     }
     for d in scene_dirs(root)? {
@@ -151,9 +141,9 @@ pub fn clean(root: &Path, stage: Option<&str>) -> anyhow::Result<()> {
                 .unwrap_or_default()
                 .to_string_lossy()
                 .into_owned();
-            let backup = STAGES.iter().any(|s| name.starts_with(&format!("{s}@")));
+            let backup = STAGES.iter().any(|s| layout::is_aside_of(&name, s.name));
             // The sampled mesh boundaries go with the import stage.
-            let meshes = name == super::import::MESHES && stage == Some(super::import::STAGE);
+            let meshes = name == layout::MESHES && stage == Some(layout::IMPORT);
             if p.is_dir() && (backup || meshes || Some(name.as_str()) == stage) {
                 std::fs::remove_dir_all(&p)?;
                 println!("removed {}", p.display());

@@ -5,6 +5,7 @@
 //! chains each scene's arrays behind its simulation with `afterok` dependencies.
 
 use super::batch::Batch;
+use super::{layout, stage};
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
 
@@ -82,20 +83,25 @@ pub fn write_slurm(
             )
         };
         let mut job = String::new();
-        header(&mut job, "sim", &format!("sim_{name}_%j"), "")?;
-        writeln!(job, "exec {}", command("simulate"))?;
-        let file = scripts.join(format!("sim_{name}.sbatch"));
+        let sim = stage::find(layout::SIM).expect("the table has the simulation");
+        header(&mut job, sim.name, &format!("{}_{name}_%j", sim.name), "")?;
+        writeln!(job, "exec {}", command(sim.command))?;
+        let file = scripts.join(format!("{}_{name}.sbatch", sim.name));
         crate::io::atomic::write_bytes(&file, job.as_bytes())?;
         written.push(file);
-        writeln!(submit, "sim=$(sbatch --parsable sim_{name}.sbatch)")?;
+        writeln!(
+            submit,
+            "sim=$(sbatch --parsable {}_{name}.sbatch)",
+            sim.name
+        )?;
         writeln!(submit, "echo \"{name}: simulation job $sim\"")?;
 
         // Each per-frame stage as an array: task k takes frames (k−1)·n + 1 ..= min(k·n, total).
         let s = &v.scene.scene.simulation;
-        let total = super::simulate::frame_count(s.end_time, s.fps);
+        let total = layout::frame_count(s.end_time, s.fps);
         let tasks = total.div_ceil(per_task);
-        for f in super::cache::frame_stages() {
-            let stage = f.name();
+        for f in stage::STAGES.iter().filter(|f| f.per_frame().is_some()) {
+            let stage = f.name;
             let mut job = String::new();
             let array = format!("#SBATCH --array=1-{tasks}\n");
             header(&mut job, stage, &format!("{stage}_{name}_%A_%a"), &array)?;
@@ -105,11 +111,7 @@ pub fn write_slurm(
             )?;
             writeln!(job, "last=$(( SLURM_ARRAY_TASK_ID * {per_task} ))")?;
             writeln!(job, "if [ \"$last\" -gt {total} ]; then last={total}; fi")?;
-            writeln!(
-                job,
-                "exec {} --frames \"$first-$last\"",
-                command(f.command())
-            )?;
+            writeln!(job, "exec {} --frames \"$first-$last\"", command(f.command))?;
             let file = scripts.join(format!("{stage}_{name}.sbatch"));
             crate::io::atomic::write_bytes(&file, job.as_bytes())?;
             written.push(file);

@@ -1,4 +1,4 @@
-//! Per-frame stages (surface, and later export and preview): each frame's files depend only on that frame of
+//! Per-frame stages (`surface`, `vdb`, `preview`; [`super::stage::STAGES`]): each frame's files depend only on that frame of
 //! the simulation, so a stage can run on a range of frames (`--frames 10-20`), and several processes — farm
 //! array tasks — can work on disjoint ranges of one cache at once.
 //!
@@ -7,6 +7,7 @@
 //! if the process dies), re-read from disk and merged entry by entry, so no process overwrites another's
 //! entries. A frame whose entries hash right is never made again; a bad or missing one is re-made.
 
+use super::layout;
 use super::manifest::{FileEntry, Manifest};
 use crate::scene::LoadedScene;
 use anyhow::Context;
@@ -61,10 +62,8 @@ impl FrameRange {
 
 /// One per-frame stage.
 pub trait FrameStage: Sync {
-    /// Folder name under `OUT/<scene>/`, e.g. `surface`.
+    /// The stage's name in [`super::stage::STAGES`] (its folder under `OUT/<scene>/`), e.g. `surface`.
     fn name(&self) -> &'static str;
-    /// The `hysph` subcommand that runs the stage, e.g. `reconstruct`.
-    fn command(&self) -> &'static str;
     /// The stage's parameters as text, hashed into its cache key together with the upstream key.
     fn parameters(&self, scene: &LoadedScene) -> String;
     /// The files frame `frame` makes, relative to the stage folder.
@@ -105,7 +104,7 @@ struct ManifestLock(File);
 
 impl ManifestLock {
     fn take(scene_dir: &Path, stage: &str) -> anyhow::Result<Self> {
-        let path = scene_dir.join(format!(".{stage}.lock"));
+        let path = scene_dir.join(layout::lock_name(stage));
         let f = File::options()
             .create(true)
             .truncate(false)
@@ -158,7 +157,7 @@ pub fn run(
         .with_context(|| format!("no readable manifest in {}", upstream.display()))?;
     let total = up.frames_total;
     let range = FrameRange::within(range, total)?;
-    let scene_dir = out.join(&scene.name);
+    let scene_dir = layout::scene_dir(out, &scene.name);
     let dir = scene_dir.join(stage.name());
     let key = cache_key(stage, scene, upstream_key);
     {
@@ -167,7 +166,7 @@ pub fn run(
             Some(m) if m.key == key => {}
             other => {
                 match other {
-                    Some(old) => super::simulate::set_aside(&dir, &old.key)?,
+                    Some(old) => layout::set_aside(&dir, &old.key)?,
                     None if dir.exists() => std::fs::remove_dir_all(&dir)?,
                     None => {}
                 }
@@ -191,7 +190,7 @@ pub fn run(
         if good {
             cached += 1;
         } else {
-            let input = upstream.join(super::simulate::frame_name(frame));
+            let input = upstream.join(layout::frame_name(frame));
             let entry = up.frames.iter().find(|e| e.frame == frame);
             match entry.and_then(|e| e.check(upstream)) {
                 None if entry.is_some() => {}

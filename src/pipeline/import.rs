@@ -5,16 +5,15 @@
 //! in `OUT/<scene>/meshes/`, keyed by the mesh file's hash and the sampling parameters, so a changed scene
 //! with the same meshes does not resample them.
 
+use super::layout::{self, IMPORT_FILES as FILES};
 use super::manifest::{FileEntry, Manifest};
 use crate::io::particles;
 use crate::scene::{LoadedScene, Prepared};
 use anyhow::Context;
 use std::path::Path;
 
-pub const STAGE: &str = "import";
-const FILES: [&str; 2] = ["fluid.bin", "boundary.bin"];
-/// The folder beside the stages' that keeps sampled mesh boundaries.
-pub const MESHES: &str = "meshes";
+/// Kept for the CLI until it moves to `src/cli` (the name is [`layout::IMPORT`]).
+pub use super::layout::IMPORT as STAGE;
 
 /// BLAKE3 of the tool version and the fields sampling depends on.
 pub fn cache_key(scene: &LoadedScene) -> String {
@@ -59,7 +58,8 @@ pub struct Imported {
 
 /// The import stage's output for `scene` under `out`, made or taken from the cache (after verifying it).
 pub fn ensure(scene: &LoadedScene, out: &Path) -> anyhow::Result<Imported> {
-    let dir = out.join(&scene.name).join(STAGE);
+    let root = layout::scene_dir(out, &scene.name);
+    let dir = root.join(STAGE);
     let key = cache_key(scene);
     if let Some(m) = Manifest::load(&dir) {
         if m.key == key && m.complete && m.verify(&dir).is_empty() {
@@ -71,12 +71,12 @@ pub fn ensure(scene: &LoadedScene, out: &Path) -> anyhow::Result<Imported> {
                 });
             }
         }
-        super::simulate::set_aside(&dir, &m.key)?;
+        layout::set_aside(&dir, &m.key)?;
     } else if dir.exists() {
         std::fs::remove_dir_all(&dir)?;
     }
     std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    let (prepared, reports) = scene.prepare_in(Some(&out.join(&scene.name).join(MESHES)))?;
+    let (prepared, reports) = scene.prepare_in(Some(&root.join(layout::MESHES)))?;
     for r in &reports {
         let file = r.file.file_name().unwrap_or_default().to_string_lossy();
         let how = match (r.fluid, r.cached) {

@@ -1,6 +1,6 @@
-//! Stage manifests (`<stage>/manifest.json`, DESIGN.md): the stage's cache key and, per output file, its
-//! name, size and BLAKE3 hash, so a cached file is verified before it is trusted. Written atomically after
-//! the files it lists.
+//! Stage manifests (`<stage>/manifest.json`, `docs/architecture.md`): the stage's cache key and, per output
+//! file, its name, size and BLAKE3 hash, so a cached file is verified before it is trusted. Written
+//! atomically after the files it lists.
 
 use crate::io::atomic;
 use serde::{Deserialize, Serialize};

@@ -1,16 +1,37 @@
-//! Pipeline stages. Each stage is a function of the resolved scene and the upstream stage's output that
-//! writes its own cache folder with a manifest (DESIGN.md). So far: import and simulate (`hysph run` runs
-//! them in order; each stage first makes sure its upstream is valid), the cache commands status, verify and
-//! clean, local batches and Slurm scripts.
+//! The pipeline: stages, each a function of the resolved scene and its upstream stage's output that writes
+//! its own cache folder `OUT/<scene>/<stage>/` with a manifest (`docs/architecture.md`). The stages, in the
+//! order of [`stage::STAGES`]: [`import`] (particles at t = 0), [`sim`] (frames, stats, checkpoints;
+//! resumable), and the per-frame stages ([`frames`]) [`surface`] (meshes), [`vdb`] (OpenVDB volumes) and
+//! [`preview`] (pictures). [`layout`] names every folder and file. `hysph run` runs them in order, each first
+//! making sure its upstream is valid; [`cache`] is `status`, `verify` and `clean`; [`batch`] runs many scenes
+//! locally and [`farm`] writes Slurm scripts for them; [`progress`] reports frames to people and farms.
 
 pub mod batch;
 pub mod cache;
-pub mod export;
 pub mod farm;
 pub mod frames;
 pub mod import;
+pub mod layout;
 pub mod manifest;
 pub mod preview;
 pub mod progress;
-pub mod reconstruct;
-pub mod simulate;
+pub mod sim;
+pub mod stage;
+pub mod surface;
+pub mod vdb;
+
+/// Kept for the CLI until it moves to `src/cli`: the `sim` stage under its old module name.
+pub mod simulate {
+    pub use super::layout::{frame_count, frame_name, SIM as STAGE};
+    pub use super::sim::*;
+}
+
+/// Kept for the CLI until it moves to `src/cli`: the `surface` stage under its old module name.
+pub mod reconstruct {
+    pub use super::surface::Surface;
+}
+
+/// Kept for the CLI until it moves to `src/cli`: the `vdb` stage under its old module name.
+pub mod export {
+    pub use super::vdb::Vdb as Export;
+}

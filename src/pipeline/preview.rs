@@ -1,23 +1,18 @@
-//! The preview stage: `preview/frame_0001.png …`, each simulation frame's particles from the scene's camera,
+//! The `preview` stage: `preview/frame_0001.png …`, each simulation frame's particles from the scene's camera,
 //! coloured by speed with a colour bar (one fixed range for the whole run, so colours compare between
 //! frames), and once every frame is there `contact_sheet.png` and the plots of `sim/stats.csv`
 //! (`density_error.png`, `iterations.png`). A per-frame stage ([`super::frames`]) drawn by
 //! [`crate::preview`].
 
 use super::frames::FrameStage;
+use super::layout::{self, picture_name};
 use crate::io::ply;
 use crate::preview::{self, Camera, RenderSettings, Splats};
 use crate::scene::LoadedScene;
 use anyhow::Context;
 use std::path::Path;
 
-pub const STAGE: &str = "preview";
-
-/// `frame_0001.png` for F = 1.
-pub fn picture_name(frame: usize) -> String {
-    format!("frame_{frame:04}.png")
-}
-
+/// The `preview` stage.
 pub struct Preview;
 
 /// The top of the speed colour bar: the scene's, or the free-fall speed from the container's top.
@@ -43,11 +38,7 @@ fn camera(scene: &LoadedScene) -> Camera {
 
 impl FrameStage for Preview {
     fn name(&self) -> &'static str {
-        STAGE
-    }
-
-    fn command(&self) -> &'static str {
-        "preview"
+        layout::PREVIEW
     }
 
     fn parameters(&self, scene: &LoadedScene) -> String {
@@ -100,7 +91,7 @@ impl FrameStage for Preview {
         dir: &Path,
     ) -> anyhow::Result<Vec<String>> {
         let s = &scene.scene.simulation;
-        let total = super::simulate::frame_count(s.end_time, s.fps);
+        let total = layout::frame_count(s.end_time, s.fps);
         // At most 24 tiles, evenly spread over the run.
         let step = total.div_ceil(24).max(1);
         let frames: Vec<_> = (1..=total)
@@ -108,13 +99,13 @@ impl FrameStage for Preview {
             .map(|f| (f, dir.join(picture_name(f))))
             .collect();
         preview::contact_sheet::write_contact_sheet(
-            &dir.join("contact_sheet.png"),
+            &dir.join(layout::CONTACT_SHEET),
             &frames,
             &preview::contact_sheet::SheetLayout::default(),
         )
         .context("cannot write the contact sheet")?;
-        let mut files = vec!["contact_sheet.png".to_string()];
-        for p in preview::plots::plot_stats(&upstream.join("stats.csv"), dir)? {
+        let mut files = vec![layout::CONTACT_SHEET.to_string()];
+        for p in preview::plots::plot_stats(&upstream.join(layout::STATS), dir)? {
             files.push(
                 p.file_name()
                     .expect("plots have names")

@@ -1,7 +1,7 @@
 //! Progress of a stage for people and for farms: an indicatif bar with ETA on a terminal, a text line per
 //! frame when stderr is not one, or (`--log-format json`) one JSON object per frame on stdout.
 
-use super::simulate::FrameProgress;
+use super::sim::FrameProgress;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::{IsTerminal, Write};
 

@@ -14,11 +14,11 @@
 use super::geometry::{self, SceneMesh};
 use super::sampling::{boundary_layers, box_shell};
 use super::{BoxSpec, LoadedScene, Scene, SceneError};
+use crate::geometry::Mesh;
 use crate::rigid::{BodySpec, Motion, RigidBodies, Shape, StaticShape};
 use crate::sph::boundary;
 use crate::sph::kernel::CubicSpline;
 use crate::sph::simulation::fluid_volume;
-use crate::surface::mesh::Mesh;
 use glam::{EulerRot, Quat, Vec3, Vec3A};
 use rapier3d::prelude::MassProperties;
 use std::path::Path;
@@ -67,12 +67,7 @@ pub fn body_mesh(ls: &LoadedScene, k: usize) -> Result<Mesh, SceneError> {
         return Ok(box_mesh(Vec3A::from((v3(c.max) - v3(c.min)) * 0.5)));
     }
     let m = ls.body_mesh(k)?;
-    let local = m.obj.mesh.scaled(m.placement.scale);
-    Ok(Mesh {
-        vertices: local.vertices.iter().map(|&v| Vec3A::from(v)).collect(),
-        triangles: local.triangles.clone(),
-        normals: Vec::new(),
-    })
+    Ok(m.obj.mesh.scaled(m.placement.scale))
 }
 
 /// A box of half extents `h` centred on the origin, 8 corners and 12 outward-wound triangles.
@@ -93,15 +88,11 @@ fn box_mesh(h: Vec3A) -> Mesh {
         [0, 4, 6], [0, 6, 2], // −x
         [1, 3, 7], [1, 7, 5], // +x
     ];
-    Mesh {
-        vertices,
-        triangles,
-        normals: Vec::new(),
-    }
+    Mesh::new(vertices, triangles)
 }
 
 /// The mesh bodies' meshes placed at their initial poses, for keeping fluid particles out of them.
-pub fn placed_body_meshes(ls: &LoadedScene) -> Result<Vec<crate::geometry::Mesh>, SceneError> {
+pub fn placed_body_meshes(ls: &LoadedScene) -> Result<Vec<Mesh>, SceneError> {
     (0..ls.scene.rigid_bodies.len())
         .filter(|&k| ls.scene.rigid_bodies[k].mesh.is_some())
         .map(|k| ls.body_mesh(k).map(|m| m.placed()))
@@ -172,7 +163,7 @@ pub fn rigid_bodies(ls: &LoadedScene, cache: Option<&Path>) -> Result<RigidBodie
                 Sampled {
                     solid_volume: local.signed_volume(),
                     shape: Shape::Mesh {
-                        vertices: local.vertices,
+                        vertices: local.points(),
                         triangles: local.triangles,
                     },
                     translation: v3(b.translate),
@@ -255,7 +246,7 @@ fn statics(ls: &LoadedScene) -> Result<Vec<StaticShape>, SceneError> {
         let placed = m.placed();
         out.push(StaticShape {
             shape: Shape::Mesh {
-                vertices: placed.vertices,
+                vertices: placed.points(),
                 triangles: placed.triangles,
             },
             translation: Vec3::ZERO,

@@ -16,8 +16,8 @@ fn mesh_region(mesh: &Mesh, margin: f32) -> Option<Region> {
     Some(Region::Mesh(Box::new(MeshRegion {
         trimesh: mesh.to_trimesh(),
         margin,
-        lo: Vec3A::from(lo) - Vec3A::splat(margin),
-        hi: Vec3A::from(hi) + Vec3A::splat(margin),
+        lo: lo - Vec3A::splat(margin),
+        hi: hi + Vec3A::splat(margin),
     })))
 }
 
@@ -53,10 +53,10 @@ pub fn colliders(ls: &LoadedScene, rigid: Option<&RigidBodies>) -> Result<Collid
                 vertices,
                 triangles,
             } => mesh_region(
-                &Mesh {
-                    vertices: vertices.clone(),
-                    triangles: triangles.clone(),
-                },
+                &Mesh::new(
+                    vertices.iter().map(|&v| Vec3A::from(v)).collect(),
+                    triangles.clone(),
+                ),
                 0.0,
             ),
         };

@@ -70,13 +70,14 @@ impl Solid {
         // Pseudo-normals only where inside means something: an open mesh measures plain distances.
         let trimesh = match closed {
             true => mesh.to_trimesh(),
-            false => TriMesh::new(mesh.vertices.clone(), mesh.triangles.clone())
-                .expect("a mesh with triangles"),
+            false => {
+                TriMesh::new(mesh.points(), mesh.triangles.clone()).expect("a mesh with triangles")
+            }
         };
         Self {
             trimesh,
-            lo,
-            hi,
+            lo: lo.into(),
+            hi: hi.into(),
             closed,
         }
     }

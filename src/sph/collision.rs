@@ -322,8 +322,8 @@ mod tests {
     #[test]
     fn a_mesh_keeps_points_out_of_it_and_out_of_its_margin() {
         // The unit cube, triangles wound counter-clockwise seen from outside.
-        let vertices: Vec<Vec3> = (0..8)
-            .map(|k| Vec3::new((k & 1) as f32, (k >> 1 & 1) as f32, (k >> 2 & 1) as f32))
+        let vertices: Vec<Vec3A> = (0..8)
+            .map(|k| Vec3A::new((k & 1) as f32, (k >> 1 & 1) as f32, (k >> 2 & 1) as f32))
             .collect();
         let quads = [
             [0, 2, 3, 1],
@@ -337,10 +337,7 @@ mod tests {
             .iter()
             .flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]])
             .collect();
-        let cube = crate::geometry::Mesh {
-            vertices,
-            triangles,
-        };
+        let cube = crate::geometry::Mesh::new(vertices, triangles);
         assert!(cube.signed_volume() > 0.99, "outward winding");
         let m = Region::Mesh(Box::new(MeshRegion {
             trimesh: cube.to_trimesh(),

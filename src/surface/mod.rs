@@ -1,5 +1,5 @@
 //! Surface reconstruction: particles → colour field on a sparse block grid ([`density_map`]) → marching
-//! cubes per block ([`marching_cubes`]) → one indexed mesh, optionally smoothed, with normals ([`mesh`]).
+//! cubes per block ([`marching_cubes`]) → one indexed [`Mesh`], optionally smoothed, with normals.
 //!
 //! Entry point: [`reconstruct`]. Deterministic: blocks are sampled and triangulated independently, vertices
 //! are keyed by the grid edge they lie on and merged in key order, so the same particles give the same
@@ -8,10 +8,9 @@
 
 pub mod density_map;
 pub mod marching_cubes;
-pub mod mesh;
 pub mod volume;
 
-pub use mesh::Mesh;
+use crate::geometry::Mesh;
 
 use density_map::{Block, BLOCK, POINTS};
 use glam::Vec3A;
@@ -149,11 +148,7 @@ pub fn reconstruct_timed(positions: &[Vec3A], radius: f32, p: &Parameters) -> (M
             t.iter().map(move |t| t.map(|l| map[l as usize]))
         })
         .collect();
-    let mut mesh = Mesh {
-        vertices,
-        triangles,
-        normals: vec![],
-    };
+    let mut mesh = Mesh::new(vertices, triangles);
     drop(per_block);
     timings.merge = ms(t);
     let t = std::time::Instant::now();
@@ -257,8 +252,8 @@ mod tests {
                 ..Default::default()
             };
             let mesh = reconstruct(&x, r, &p);
-            assert_eq!(mesh.closed_manifold_problem(), None);
-            let v = mesh.volume();
+            assert_eq!(crate::geometry::check_closed(&mesh), Ok(()));
+            let v = mesh.signed_volume();
             assert!(
                 (v / volume - 1.0).abs() < 0.03,
                 "{iterations} smoothing iterations: mesh volume {v}, particles' {volume}"

@@ -6,7 +6,9 @@
 //! still hash right up to the last good checkpoint before the first bad or missing frame, restores that
 //! checkpoint and goes on, so a killed or corrupted bake ends byte-identical to an uninterrupted one. A
 //! different key moves the old folder aside as `sim@<first 8 hex of its key>/` (`hysph clean` removes it).
+//! File names come from [`super::layout`].
 
+use super::layout::{self, bodies_name, checkpoint_name, frame_count, frame_name, BodiesFrame};
 use super::manifest::{FileEntry, Manifest};
 use crate::io::{atomic, checkpoint, ply, stats};
 use crate::scene::LoadedScene;
@@ -16,7 +18,7 @@ use anyhow::Context;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-pub const STAGE: &str = "sim";
+const STAGE: &str = layout::SIM;
 
 /// Progress of one finished frame, for the caller to print.
 pub struct FrameProgress<'a> {
@@ -40,28 +42,6 @@ pub struct RunSummary {
     pub wall_seconds: f64,
 }
 
-/// Number of frames from t = 0 to `end_time` inclusive at `fps`.
-pub fn frame_count(end_time: f64, fps: f64) -> usize {
-    (end_time * fps + 1e-9).floor() as usize + 1
-}
-
-/// `frame_0001.ply` for F = 1.
-pub fn frame_name(frame: usize) -> String {
-    format!("frame_{frame:04}.ply")
-}
-
-/// `bodies_0001.json`: the rigid bodies' poses in frame F.
-pub fn bodies_name(frame: usize) -> String {
-    format!("bodies_{frame:04}.json")
-}
-
-/// The content of a `bodies_NNNN.json`.
-#[derive(serde::Serialize, serde::Deserialize)]
-pub struct BodiesFrame {
-    pub time: f64,
-    pub bodies: Vec<crate::rigid::BodyPose>,
-}
-
 fn write_bodies(sim: &Simulation, path: &Path) -> anyhow::Result<()> {
     let frame = BodiesFrame {
         time: sim.time,
@@ -72,19 +52,17 @@ fn write_bodies(sim: &Simulation, path: &Path) -> anyhow::Result<()> {
         .with_context(|| format!("cannot write {}", path.display()))
 }
 
-fn checkpoint_name(frame: usize) -> String {
-    format!("checkpoints/checkpoint_{frame:04}.bin")
-}
-
 /// The stage's cache key: BLAKE3 of the tool version and the resolved scene without the name (a folder
-/// label), the checkpoint interval (which does not change the frames) and the sections of later stages
-/// (`[surface]`, `[export]`, `[preview]`, `[camera]`): only what the simulation reads, so a new or changed
-/// downstream setting never re-runs a bake. (It covers everything the import key covers.)
+/// label), the checkpoint interval (which does not change the frames) and the sections of the stages after
+/// it in [`super::stage::STAGES`] (`[surface]`, `[export]`, `[preview]`, `[camera]`): only what the
+/// simulation reads, so a new or changed downstream setting never re-runs a bake. (It covers everything the
+/// import key covers.)
 pub fn cache_key(scene: &LoadedScene) -> String {
     let mut s = scene.keyed_scene();
     s.simulation.checkpoint_every = 0;
     let mut table = toml::Table::try_from(&s).expect("scene serialises");
-    for later in ["name", "surface", "export", "preview", "camera"] {
+    table.remove("name");
+    for later in super::stage::sections_after(STAGE) {
         table.remove(later);
     }
     let text = format!(
@@ -156,21 +134,10 @@ fn plan(dir: &Path, key: &str, frames: usize, with_bodies: bool) -> anyhow::Resu
             Ok(Resume { manifest, frame })
         }
         other => {
-            if let Some(old) = other {
-                let aside =
-                    dir.with_file_name(format!("{STAGE}@{}", &old.key[..8.min(old.key.len())]));
-                if aside.exists() {
-                    std::fs::remove_dir_all(&aside)?;
-                }
-                std::fs::rename(dir, &aside)
-                    .with_context(|| format!("cannot move the old cache to {}", aside.display()))?;
-                eprintln!(
-                    "[simulate] the scene changed: previous bake kept in {}",
-                    aside.display()
-                );
-            } else {
+            match other {
+                Some(old) => layout::set_aside(dir, &old.key)?,
                 // Not a cache we know (no readable manifest): nothing in it can be trusted.
-                std::fs::remove_dir_all(dir)?;
+                None => std::fs::remove_dir_all(dir)?,
             }
             Ok(Resume {
                 manifest: fresh(),
@@ -180,33 +147,13 @@ fn plan(dir: &Path, key: &str, frames: usize, with_bodies: bool) -> anyhow::Resu
     }
 }
 
-/// Moves a stage folder made with another key to `<stage>@<first 8 hex of that key>/` beside it (replacing
-/// an older one of that name), so a changed parameter never throws away a bake; `hysph clean` removes it.
-pub fn set_aside(dir: &Path, old_key: &str) -> anyhow::Result<()> {
-    let stage = dir
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let aside = dir.with_file_name(format!("{stage}@{}", &old_key[..8.min(old_key.len())]));
-    if aside.exists() {
-        std::fs::remove_dir_all(&aside)?;
-    }
-    std::fs::rename(dir, &aside)
-        .with_context(|| format!("cannot move the old cache to {}", aside.display()))?;
-    eprintln!(
-        "[{stage}] the scene changed: previous cache kept in {}",
-        aside.display()
-    );
-    Ok(())
-}
-
 /// Runs (or resumes) the simulation of `scene`, writing into `out/<scene name>/`.
 pub fn run(
     scene: &LoadedScene,
     out: &Path,
     mut progress: impl FnMut(&FrameProgress),
 ) -> anyhow::Result<RunSummary> {
-    let root = out.join(&scene.name);
+    let root = layout::scene_dir(out, &scene.name);
     let dir = root.join(STAGE);
     let s = &scene.scene.simulation;
     let frames = frame_count(s.end_time, s.fps);
@@ -216,29 +163,22 @@ pub fn run(
         mut manifest,
         frame: done,
     } = plan(&dir, &key, frames, with_bodies)?;
-    std::fs::create_dir_all(dir.join("checkpoints"))
+    std::fs::create_dir_all(dir.join(layout::CHECKPOINTS))
         .with_context(|| format!("cannot create the output folder {}", dir.display()))?;
     remove_temporaries(&dir)?;
-    atomic::write_bytes(
-        &root.join("scene.resolved.toml"),
-        scene.resolved_toml().as_bytes(),
-    )
-    .with_context(|| {
-        format!(
-            "cannot write {}",
-            root.join("scene.resolved.toml").display()
-        )
-    })?;
+    let resolved = root.join(layout::RESOLVED_SCENE);
+    atomic::write_bytes(&resolved, scene.resolved_toml().as_bytes())
+        .with_context(|| format!("cannot write {}", resolved.display()))?;
 
     let start = Instant::now();
     let imported = super::import::ensure(scene, out)?;
-    let mesh_cache = out.join(&scene.name).join(super::import::MESHES);
+    let mesh_cache = root.join(layout::MESHES);
     let mut sim = scene.build_with(imported.particles, Some(&mesh_cache))?;
     let (fluid_particles, boundary_particles) = (sim.fluid.len(), sim.space.boundary.x.len());
-    let stats_path = dir.join("stats.csv");
+    let stats_path = dir.join(layout::STATS);
     let mut csv = String::from(stats::HEADER);
     csv.push('\n');
-    let frames_path = dir.join("frames.csv");
+    let frames_path = dir.join(layout::FRAMES_CSV);
     let mut frames_csv = String::from(stats::FRAMES_HEADER);
     frames_csv.push('\n');
     if done > 0 {
@@ -272,12 +212,12 @@ pub fn run(
             }
             sim.restore(state);
             eprintln!(
-                "[simulate] resuming after frame {done} from {}",
+                "[{STAGE}] resuming after frame {done} from {}",
                 ckpt.display()
             );
         } else {
             eprintln!(
-                "[simulate] {} frames cached and verified in {}",
+                "[{STAGE}] {} frames cached and verified in {}",
                 frames,
                 dir.display()
             );
@@ -342,7 +282,7 @@ pub fn run(
 
 /// Removes the temporary files a killed run may have left (atomic::write_with's `*.tmp-<pid>`).
 fn remove_temporaries(dir: &Path) -> std::io::Result<()> {
-    for d in [dir.to_path_buf(), dir.join("checkpoints")] {
+    for d in [dir.to_path_buf(), dir.join(layout::CHECKPOINTS)] {
         for e in std::fs::read_dir(&d)? {
             let p = e?.path();
             if p.file_name()

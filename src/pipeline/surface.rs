@@ -1,29 +1,20 @@
-//! The surface stage: `OUT/<scene>/surface/surface_0001.ply …` (binary PLY with normals; `.obj` beside it when
-//! `surface.obj` is set), one mesh per simulation frame by [`crate::surface::reconstruct`], with the
+//! The `surface` stage: `OUT/<scene>/surface/surface_0001.ply …` (binary PLY with normals; `.obj` beside it
+//! when `surface.obj` is set), one mesh per simulation frame by [`crate::surface::reconstruct`], with the
 //! parameters of the scene's `[surface]` section. A per-frame stage ([`super::frames`]).
 
 use super::frames::FrameStage;
+use super::layout::{self, surface_name};
 use crate::io::{mesh, ply};
 use crate::scene::LoadedScene;
 use anyhow::Context;
 use std::path::Path;
 
-pub const STAGE: &str = "surface";
-
-/// `surface_0001.ply` for F = 1.
-pub fn mesh_name(frame: usize, ext: &str) -> String {
-    format!("surface_{frame:04}.{ext}")
-}
-
+/// The `surface` stage.
 pub struct Surface;
 
 impl FrameStage for Surface {
     fn name(&self) -> &'static str {
-        STAGE
-    }
-
-    fn command(&self) -> &'static str {
-        "reconstruct"
+        layout::SURFACE
     }
 
     fn parameters(&self, scene: &LoadedScene) -> String {
@@ -35,9 +26,9 @@ impl FrameStage for Surface {
     }
 
     fn files(&self, scene: &LoadedScene, frame: usize) -> Vec<String> {
-        let mut files = vec![mesh_name(frame, "ply")];
+        let mut files = vec![surface_name(frame, "ply")];
         if scene.scene.surface.obj {
-            files.push(mesh_name(frame, "obj"));
+            files.push(surface_name(frame, "obj"));
         }
         files
     }
@@ -60,11 +51,11 @@ impl FrameStage for Surface {
             p.cube_size,
             p.iso
         );
-        let path = dir.join(mesh_name(frame, "ply"));
+        let path = dir.join(surface_name(frame, "ply"));
         mesh::write_ply(&path, &surface, &comment)
             .with_context(|| format!("cannot write {}", path.display()))?;
         if p.obj {
-            let path = dir.join(mesh_name(frame, "obj"));
+            let path = dir.join(surface_name(frame, "obj"));
             mesh::write_obj(&path, &surface, &comment)
                 .with_context(|| format!("cannot write {}", path.display()))?;
         }

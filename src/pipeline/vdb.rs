@@ -1,4 +1,4 @@
-//! The export stage (folder `vdb/`): one OpenVDB file `fluid_0001.vdb …` per simulation frame with a level
+//! The `vdb` stage (configured by the scene's `[export]` section): one OpenVDB file `fluid_0001.vdb …` per simulation frame with a level
 //! set `surface` and fog grids `density` (water volume fraction φ), `velocity` (vec3, m/s) and `vorticity`
 //! (|∇×v|, 1/s), sampled by [`crate::surface::volume`] with the `[surface]` kernel and iso value on voxels
 //! of `[export] voxel_size`, written through `openvdb-sys` (deterministic bytes, docs/vdb.md). A per-frame
@@ -6,7 +6,7 @@
 //! also get `body_<name>_0001.ply …`, each body's surface moved to its pose of the frame.
 
 use super::frames::FrameStage;
-use super::simulate;
+use super::layout::{self, body_mesh_name, volume_name};
 use crate::io::{mesh, ply, vdb};
 use crate::scene::{bodies, LoadedScene, VdbCompression};
 use crate::surface::volume::{self, VolumeSettings};
@@ -14,17 +14,10 @@ use anyhow::Context;
 use glam::Vec3A;
 use std::path::Path;
 
-pub const STAGE: &str = "vdb";
-
-/// `body_<name>_0001.ply`: a rigid body's surface in frame F, in world coordinates.
-pub fn body_mesh_name(body: &str, frame: usize) -> String {
-    format!("body_{body}_{frame:04}.ply")
-}
-
 /// Every rigid body's mesh moved to its pose in the simulation's `bodies_NNNN.json` beside `input`.
 fn write_bodies(scene: &LoadedScene, input: &Path, frame: usize, dir: &Path) -> anyhow::Result<()> {
-    let poses_path = input.with_file_name(simulate::bodies_name(frame));
-    let poses: simulate::BodiesFrame = serde_json::from_slice(
+    let poses_path = input.with_file_name(layout::bodies_name(frame));
+    let poses: layout::BodiesFrame = serde_json::from_slice(
         &std::fs::read(&poses_path)
             .with_context(|| format!("cannot read {}", poses_path.display()))?,
     )
@@ -50,14 +43,10 @@ fn write_bodies(scene: &LoadedScene, input: &Path, frame: usize, dir: &Path) -> 
     Ok(())
 }
 
-/// `fluid_0001.vdb` for F = 1.
-pub fn volume_name(frame: usize) -> String {
-    format!("fluid_{frame:04}.vdb")
-}
+/// The `vdb` stage.
+pub struct Vdb;
 
-pub struct Export;
-
-impl Export {
+impl Vdb {
     fn settings(scene: &LoadedScene) -> VolumeSettings {
         let r = scene.scene.simulation.particle_radius as f32;
         let (s, e) = (&scene.scene.surface, &scene.scene.export);
@@ -72,13 +61,9 @@ impl Export {
     }
 }
 
-impl FrameStage for Export {
+impl FrameStage for Vdb {
     fn name(&self) -> &'static str {
-        STAGE
-    }
-
-    fn command(&self) -> &'static str {
-        "export"
+        layout::VDB
     }
 
     fn parameters(&self, scene: &LoadedScene) -> String {

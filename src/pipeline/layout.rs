@@ -1,0 +1,145 @@
+//! The cache's file layout, in one place: `OUT/<scene>/` holds `scene.resolved.toml`, one folder per stage
+//! (named as the stage: `import`, `sim`, `surface`, `vdb`, `preview`), the sampled mesh boundaries
+//! (`meshes/`), the per-frame stages' lock files (`.<stage>.lock`) and the folders set aside when a stage's
+//! key changed (`<stage>@<first 8 hex of the old key>/`). Every frame file name is made here.
+
+use anyhow::Context;
+use std::path::{Path, PathBuf};
+
+/// The import stage's folder (and name).
+pub const IMPORT: &str = "import";
+/// The simulation stage's folder (and name).
+pub const SIM: &str = "sim";
+/// The surface-mesh stage's folder (and name).
+pub const SURFACE: &str = "surface";
+/// The OpenVDB stage's folder (and name).
+pub const VDB: &str = "vdb";
+/// The preview stage's folder (and name).
+pub const PREVIEW: &str = "preview";
+
+/// The resolved scene, beside the stage folders.
+pub const RESOLVED_SCENE: &str = "scene.resolved.toml";
+/// The folder beside the stages' that keeps sampled mesh boundaries (it goes with the import stage).
+pub const MESHES: &str = "meshes";
+/// The import stage's files, in manifest order (written by [`crate::io::particles`]).
+pub const IMPORT_FILES: [&str; 2] = ["fluid.bin", "boundary.bin"];
+/// The simulation's per-step figures.
+pub const STATS: &str = "stats.csv";
+/// The simulation's per-frame figures (energies, vorticity).
+pub const FRAMES_CSV: &str = "frames.csv";
+/// The simulation's checkpoint folder.
+pub const CHECKPOINTS: &str = "checkpoints";
+/// The preview stage's tiles of the whole run.
+pub const CONTACT_SHEET: &str = "contact_sheet.png";
+
+/// `OUT/<scene>/`.
+pub fn scene_dir(out: &Path, scene: &str) -> PathBuf {
+    out.join(scene)
+}
+
+/// `OUT/<scene>/<stage>/`.
+pub fn stage_dir(out: &Path, scene: &str, stage: &str) -> PathBuf {
+    scene_dir(out, scene).join(stage)
+}
+
+/// Number of frames from t = 0 to `end_time` inclusive at `fps`: frame F is at t = (F − 1)/fps.
+pub fn frame_count(end_time: f64, fps: f64) -> usize {
+    (end_time * fps + 1e-9).floor() as usize + 1
+}
+
+/// `frame_0001.ply` for F = 1: the simulation's particles at t = (F − 1)/fps.
+pub fn frame_name(frame: usize) -> String {
+    format!("frame_{frame:04}.ply")
+}
+
+/// `bodies_0001.json`: the rigid bodies' poses in frame F.
+pub fn bodies_name(frame: usize) -> String {
+    format!("bodies_{frame:04}.json")
+}
+
+/// The content of a `bodies_NNNN.json`, written by the simulation and read by the `vdb` stage.
+#[derive(serde::Serialize, serde::Deserialize)]
+pub struct BodiesFrame {
+    pub time: f64,
+    pub bodies: Vec<crate::rigid::BodyPose>,
+}
+
+/// `checkpoints/checkpoint_0001.bin`: the full state after frame F, relative to the simulation folder.
+pub fn checkpoint_name(frame: usize) -> String {
+    format!("{CHECKPOINTS}/checkpoint_{frame:04}.bin")
+}
+
+/// `surface_0001.ply` (or `.obj`, by `ext`) for F = 1.
+pub fn surface_name(frame: usize, ext: &str) -> String {
+    format!("surface_{frame:04}.{ext}")
+}
+
+/// `fluid_0001.vdb` for F = 1.
+pub fn volume_name(frame: usize) -> String {
+    format!("fluid_{frame:04}.vdb")
+}
+
+/// `body_<name>_0001.ply`: a rigid body's surface in frame F, in world coordinates.
+pub fn body_mesh_name(body: &str, frame: usize) -> String {
+    format!("body_{body}_{frame:04}.ply")
+}
+
+/// `frame_0001.png` for F = 1.
+pub fn picture_name(frame: usize) -> String {
+    format!("frame_{frame:04}.png")
+}
+
+/// `.<stage>.lock` in the scene folder: the lock on a per-frame stage's manifest.
+pub fn lock_name(stage: &str) -> String {
+    format!(".{stage}.lock")
+}
+
+/// `<stage>@<first 8 hex of key>`: where a stage folder made with `key` is kept aside.
+pub fn aside_name(stage: &str, key: &str) -> String {
+    format!("{stage}@{}", &key[..8.min(key.len())])
+}
+
+/// Whether `name` is a folder set aside from `stage`.
+pub fn is_aside_of(name: &str, stage: &str) -> bool {
+    name.strip_prefix(stage)
+        .is_some_and(|rest| rest.starts_with('@'))
+}
+
+/// Moves a stage folder made with another key to [`aside_name`] beside it (replacing an older one of that
+/// name), so a changed parameter never throws away a cache; `hysph clean` removes it.
+pub fn set_aside(dir: &Path, old_key: &str) -> anyhow::Result<()> {
+    let stage = dir
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let aside = dir.with_file_name(aside_name(&stage, old_key));
+    if aside.exists() {
+        std::fs::remove_dir_all(&aside)?;
+    }
+    std::fs::rename(dir, &aside)
+        .with_context(|| format!("cannot move the old cache to {}", aside.display()))?;
+    eprintln!(
+        "[{stage}] the scene changed: previous cache kept in {}",
+        aside.display()
+    );
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_of_frame_one() {
+        assert_eq!(frame_name(1), "frame_0001.ply");
+        assert_eq!(surface_name(12, "obj"), "surface_0012.obj");
+        assert_eq!(volume_name(1), "fluid_0001.vdb");
+        assert_eq!(picture_name(1), "frame_0001.png");
+        assert_eq!(bodies_name(3), "bodies_0003.json");
+        assert_eq!(body_mesh_name("box", 2), "body_box_0002.ply");
+        assert_eq!(checkpoint_name(5), "checkpoints/checkpoint_0005.bin");
+        assert_eq!(aside_name(SIM, "0123456789abcdef"), "sim@01234567");
+        assert!(is_aside_of("sim@01234567", SIM));
+        assert!(!is_aside_of("simx@0", SIM) && !is_aside_of(SIM, SIM));
+    }
+}
