@@ -67,6 +67,11 @@ impl Mesh {
         }
     }
 
+    /// Whether every vertex has a normal.
+    pub fn has_normals(&self) -> bool {
+        self.normals.len() == self.vertices.len() && !self.vertices.is_empty()
+    }
+
     /// The mesh scaled per axis (the part of a placement that changes distances).
     pub fn scaled(&self, s: DVec3) -> Mesh {
         self.map(|p| p * s)

@@ -214,7 +214,8 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<LoadedObj, ObjError> {
     })
 }
 
-/// Writes `mesh` as OBJ text (`v` and `f` lines, 1-based), headed by `comment` lines.
+/// Writes `mesh` as OBJ text headed by `comment` lines: `v` lines, `vn` lines when the mesh has normals,
+/// and `f` lines with 1-based indices (`f a//a b//b c//c` with normals).
 pub fn write(w: &mut impl Write, mesh: &Mesh, comment: &str) -> io::Result<()> {
     for line in comment.lines() {
         writeln!(w, "# {line}")?;
@@ -222,8 +223,19 @@ pub fn write(w: &mut impl Write, mesh: &Mesh, comment: &str) -> io::Result<()> {
     for v in &mesh.vertices {
         writeln!(w, "v {} {} {}", v.x, v.y, v.z)?;
     }
+    let with_normals = mesh.has_normals();
+    if with_normals {
+        for n in &mesh.normals {
+            writeln!(w, "vn {} {} {}", n.x, n.y, n.z)?;
+        }
+    }
     for t in &mesh.triangles {
-        writeln!(w, "f {} {} {}", t[0] + 1, t[1] + 1, t[2] + 1)?;
+        let [a, b, c] = t.map(|i| i + 1);
+        if with_normals {
+            writeln!(w, "f {a}//{a} {b}//{b} {c}//{c}")?;
+        } else {
+            writeln!(w, "f {a} {b} {c}")?;
+        }
     }
     Ok(())
 }

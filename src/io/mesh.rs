@@ -1,13 +1,14 @@
-//! Surface meshes as binary little-endian PLY (ply-rs-bw; `vertex` x y z [nx ny nz] float32, `face`
-//! vertex_indices as a uchar-counted uint list) and as Wavefront OBJ. Both written atomically.
+//! Meshes as binary little-endian PLY (ply-rs-bw; `vertex` x y z [nx ny nz] float32, `face`
+//! vertex_indices as a uchar-counted uint list) and as Wavefront OBJ ([`crate::geometry::obj::write`]).
+//! Both written atomically.
 
 use super::atomic;
-use crate::geometry::Mesh;
+use crate::geometry::{obj, Mesh};
 use ply_rs_bw::ply::{
     Addable, ElementDef, Encoding, Header, PropertyAccess, PropertyDef, PropertyType, ScalarType,
 };
 use ply_rs_bw::writer::Writer;
-use std::io::{self, Write};
+use std::io;
 use std::path::Path;
 
 #[derive(Clone, Copy, Default)]
@@ -41,7 +42,7 @@ impl PropertyAccess for FaceRecord {
 
 /// Writes `mesh` as binary PLY; normals are included when the mesh has them.
 pub fn write_ply(path: &Path, mesh: &Mesh, comment: &str) -> io::Result<()> {
-    let with_normals = mesh.normals.len() == mesh.vertices.len() && !mesh.vertices.is_empty();
+    let with_normals = mesh.has_normals();
     let mut header = Header::new();
     header.encoding = Encoding::BinaryLittleEndian;
     header.comments.push(comment.to_string());
@@ -84,27 +85,7 @@ pub fn write_ply(path: &Path, mesh: &Mesh, comment: &str) -> io::Result<()> {
     })
 }
 
-/// Writes `mesh` as OBJ (`v`, `vn` when present, `f` with 1-based indices).
+/// Writes `mesh` as OBJ (`v`, `vn` when present, `f` with 1-based indices) under a one-line `comment`.
 pub fn write_obj(path: &Path, mesh: &Mesh, comment: &str) -> io::Result<()> {
-    let with_normals = mesh.normals.len() == mesh.vertices.len() && !mesh.vertices.is_empty();
-    atomic::write_with(path, |w| {
-        writeln!(w, "# {comment}")?;
-        for v in &mesh.vertices {
-            writeln!(w, "v {} {} {}", v.x, v.y, v.z)?;
-        }
-        if with_normals {
-            for n in &mesh.normals {
-                writeln!(w, "vn {} {} {}", n.x, n.y, n.z)?;
-            }
-        }
-        for t in &mesh.triangles {
-            let [a, b, c] = t.map(|i| i + 1);
-            if with_normals {
-                writeln!(w, "f {a}//{a} {b}//{b} {c}//{c}")?;
-            } else {
-                writeln!(w, "f {a} {b} {c}")?;
-            }
-        }
-        Ok(())
-    })
+    atomic::write_with(path, |w| obj::write(w, mesh, comment))
 }
