@@ -14,6 +14,7 @@ any, 2 if the script cannot read the tree.
 Usage: python3 pipeline/check_imports.py [SRC]     (SRC defaults to the src/ beside this script's folder)
 """
 
+import itertools
 import re
 import sys
 from pathlib import Path
@@ -72,10 +73,36 @@ def is_module(src: Path, module: list) -> bool:
     return bool(module) and (d.with_suffix(".rs").is_file() or (d / "mod.rs").is_file())
 
 
-def resolve(src: Path, here: list, path: str):
+def inline_spans(text: str) -> list:
+    """(start, end) of every inline `mod name { ... }` block (e.g. `mod tests`) in a file's text."""
+    spans = []
+    for m in re.finditer(r"\bmod\s+\w+\s*\{", text):
+        depth, i = 0, m.end() - 1
+        while i < len(text):
+            depth += {"{": 1, "}": -1}.get(text[i], 0)
+            if depth == 0:
+                break
+            i += 1
+        spans.append((m.start(), i))
+    return spans
+
+
+def resolve(src: Path, here: list, path: str, inline: int = 0):
     """The module (list of names) of the deepest existing module file that `path` names, from module
-    `here`; None if it leaves the crate or names nothing in it."""
+    `here` (from inside `inline` nested inline modules of its file); None if it leaves the crate or
+    names nothing in it."""
     segs = path.split("::")
+    if inline and segs[0] != "crate":
+        # Inside `mod tests { .. }` (depth `inline`), `self` and the first `inline` supers name items of
+        # the file itself; a relative path names the inline module's own items or an outside crate.
+        supers = len(segs) - len(list(itertools.dropwhile(lambda x: x == "super", segs)))
+        if supers < inline:
+            return list(here) if supers or segs[0] == "self" else None
+        segs = segs[inline:]
+        if not segs:
+            return list(here)
+        if segs[0] != "super":
+            segs = ["self"] + segs
     if segs[0] == "crate":
         base, segs = [], segs[1:]
     elif segs[0] == "super":
@@ -98,7 +125,8 @@ def resolve(src: Path, here: list, path: str):
         if is_module(src, cand):
             mod = cand
         else:
-            break
+            # An item a module re-exports (`pub use child::Item`) belongs to the module it comes from.
+            return REEXPORTS.get(tuple(mod), {}).get(s, mod)
     return mod
 
 
@@ -131,10 +159,15 @@ def scan(src: Path):
         text = COMMENT.sub(lambda m: "\n" * m.group(0).count("\n"), file.read_text())
         text = STRING.sub('""', text)
         reexports = set()
+        spans = inline_spans(text)
+
+        def depth(pos):
+            return sum(1 for a, b in spans if a < pos < b)
+
         for m in USE.finditer(text):
             line = text.count("\n", 0, m.start()) + 1
             for p in expand(m.group(2)):
-                to = resolve(src, here, p)
+                to = resolve(src, here, p, depth(m.start()))
                 if to is None:
                     continue
                 if m.group(1):
@@ -144,7 +177,7 @@ def scan(src: Path):
                 edges.append((here, to, file, line))
         for m in INLINE.finditer(USE.sub(lambda u: "\n" * u.group(0).count("\n"), text)):
             line = text.count("\n", 0, m.start()) + 1
-            to = resolve(src, here, m.group(1))
+            to = resolve(src, here, m.group(1), depth(m.start()))
             if to is not None:
                 edges.append((here, to, file, line))
     return edges
