@@ -54,7 +54,7 @@ pub fn run_solver(
 ) -> anyhow::Result<SolverFigures> {
     reset_peak_memory();
     let start = Instant::now();
-    let mut sim: Simulation = scene.build();
+    let mut sim: Simulation = scene.build()?;
     let end = scene.scene.simulation.end_time;
     let mut stats = Vec::new();
     while end - sim.time > 1e-9 {
@@ -379,7 +379,7 @@ pub struct SamplingFigures {
 pub fn sampling(scene: &LoadedScene, repeats: usize) -> anyhow::Result<Vec<SamplingFigures>> {
     use crate::scene::geometry::{sample_local, SAMPLE_DISTANCE};
     let r = scene.scene.simulation.particle_radius;
-    let kernel = crate::sph::kernel::CubicSpline::new(scene.sim_config().support);
+    let kernel = crate::sph::kernel::CubicSpline::new(scene.sim_config()?.support);
     let mut seen = Vec::new();
     let mut figs = Vec::new();
     for m in scene.boundary_meshes()? {

@@ -259,7 +259,7 @@ fn run(command: Command, log: LogFormat) -> anyhow::Result<()> {
             let loaded = scene::load(&scene.scene, &scene.sets)?;
             let i = hysph::pipeline::import::ensure(&loaded, &out)?;
             let resolved = out.join(&loaded.name).join("scene.resolved.toml");
-            hysph::io::atomic::write_bytes(&resolved, loaded.resolved_toml().as_bytes())
+            hysph::io::atomic::write_bytes(&resolved, loaded.resolved_toml()?.as_bytes())
                 .with_context(|| format!("cannot write {}", resolved.display()))?;
             println!(
                 "import: {} fluid and {} boundary particles in {} ({})",
@@ -374,7 +374,7 @@ fn run(command: Command, log: LogFormat) -> anyhow::Result<()> {
             let loaded = scene::load(&scene.scene, &scene.sets)?;
             loaded.check_meshes()?;
             print_warnings(&loaded);
-            print!("{}", loaded.resolved_toml());
+            print!("{}", loaded.resolved_toml()?);
             Ok(())
         }
         Command::Bench {

@@ -73,7 +73,7 @@ fn frames_read_back_by_plyfile_and_land_on_frame_times() {
     simulate(&scene, &out, "2", "hysph");
     let sim = out.join("small/sim");
     let loaded = common::scene(SMALL, &[]);
-    let initial = loaded.build();
+    let initial = loaded.build().unwrap();
 
     let first = common::read_ply_outside(&sim.join("frame_0001.ply"));
     assert_eq!(first["format"], "format binary_little_endian 1.0");

@@ -13,7 +13,7 @@ fn run(solver: &str) {
     ];
     let loaded = hysph::scene::load(Path::new(&file), &sets).unwrap();
     let c = loaded.scene.container.clone();
-    let mut sim = loaded.build();
+    let mut sim = loaded.build().unwrap();
     let mut front = f32::MIN;
     while 1.2 - sim.time > 1e-9 {
         let st = sim
@@ -88,7 +88,7 @@ max = [0.52, 1.0, 1.0]
         let solver_key = format!("simulation.solver={solver}");
         let mut sets = vec![solver_key.as_str()];
         sets.extend_from_slice(step);
-        let mut sim = common::scene(toml, &sets).build();
+        let mut sim = common::scene(toml, &sets).build().unwrap();
         assert_eq!(sim.fluid.len(), 1);
         while 0.4 - sim.time > 1e-9 {
             sim.step(0.4 - sim.time)
@@ -121,7 +121,9 @@ min = [0.0, 0.0, 0.0]
 max = [1.0, 2.0, 1.0]
 "#;
     for solver in ["hysph", "dfsph"] {
-        let mut sim = common::scene(toml, &[&format!("simulation.solver={solver}")]).build();
+        let mut sim = common::scene(toml, &[&format!("simulation.solver={solver}")])
+            .build()
+            .unwrap();
         let rho0 = sim.config.rest_density;
         let densest = sim.current_density().into_iter().fold(0.0f32, f32::max);
         assert!(

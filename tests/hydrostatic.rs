@@ -61,7 +61,7 @@ fn settled(solver: &str) -> &'static Settled {
 
 fn settle(solver: &str) -> Settled {
     let loaded = common::scene(TANK, &[&format!("simulation.solver={solver}")]);
-    let mut sim = loaded.build();
+    let mut sim = loaded.build().unwrap();
     let top0 = sim.fluid.x.iter().map(|p| p.y).fold(f32::MIN, f32::max);
     let mut stats = Vec::new();
     let end = loaded.scene.simulation.end_time;

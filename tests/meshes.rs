@@ -196,7 +196,7 @@ fn no_fluid_inside(body: &str, what: &str, solver: &str) -> usize {
     let what = format!("{what} ({solver})");
     let mesh = loaded.boundary_meshes().unwrap().remove(0).placed();
     let solid = Solid::new(&mesh);
-    let mut sim = loaded.build();
+    let mut sim = loaded.build().unwrap();
     let mut near = std::collections::BTreeSet::new();
     while end - sim.time > 1e-9 {
         sim.step(end - sim.time)
@@ -267,7 +267,7 @@ velocity = [0.0, -1.0, 0.0]
         asset("hemisphere.obj")
     );
     let loaded = common::scene(&toml, &[]);
-    let p = loaded.prepare();
+    let p = loaded.prepare().unwrap();
     let d = 0.04f64;
     let volume = 2.0 / 3.0 * std::f64::consts::PI * 0.125;
     let expected = volume / (d * d * d);
@@ -310,7 +310,7 @@ fn cache_hit_avoids_resampling() {
         again, first,
         "samples from the cache differ from fresh ones"
     );
-    assert_eq!(loaded.prepare(), first);
+    assert_eq!(loaded.prepare().unwrap(), first);
     // A damaged cache file is not used: the mesh is sampled again, with the same result.
     let f = std::fs::read_dir(tmp.path())
         .unwrap()
@@ -474,7 +474,7 @@ fn mesh_scenes_run() {
             "{name}: {} fluid particles",
             p.fluid_x.len()
         );
-        let mut sim = loaded.build_from(p);
+        let mut sim = loaded.build_from(p).unwrap();
         for _ in 0..2 {
             sim.step(1.0).unwrap_or_else(|e| panic!("{name}: {e}"));
         }

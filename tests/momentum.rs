@@ -23,7 +23,7 @@ fn check(solver: &str) {
         common::FREE_BLOCK,
         &[&format!("simulation.solver={solver}")],
     );
-    let mut sim = loaded.build();
+    let mut sim = loaded.build().unwrap();
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
     let drift = Vec3A::new(0.2, -0.1, 0.05);
     for v in sim.fluid.v.iter_mut() {

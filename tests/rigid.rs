@@ -61,7 +61,7 @@ fn water_level(sim: &Simulation, body_x: f32) -> f64 {
 #[test]
 fn a_box_of_half_the_water_density_floats_half_submerged() {
     let scene = common::scene(&tank(500.0), &[]);
-    let mut sim = scene.build();
+    let mut sim = scene.build().unwrap();
     run_to(&mut sim, 3.0);
     // Averaged over the last second (the box still bobs a little).
     let mut fractions = Vec::new();
@@ -86,7 +86,7 @@ fn a_box_of_half_the_water_density_floats_half_submerged() {
 #[test]
 fn a_box_of_twice_the_water_density_sinks_and_rests_on_the_floor() {
     let scene = common::scene(&tank(2000.0), &["simulation.end_time=3.0"]);
-    let mut sim = scene.build();
+    let mut sim = scene.build().unwrap();
     // The contact floor is the water's edge, r above the floor's boundary particles, and contacts keep one
     // spacing of water between the shapes (scene::bodies).
     let resting = R + 2.0 * R + HALF;
@@ -135,7 +135,7 @@ end = 0.6
 "#
     );
     let scene = common::scene(&toml, &[]);
-    let mut sim = scene.build();
+    let mut sim = scene.build().unwrap();
     let level_in = |sim: &Simulation, lo: f32, hi: f32| {
         sim.fluid
             .x
@@ -188,7 +188,9 @@ kinematic = true
 velocity = [3.0, 0.0, 0.0]
 end = 0.15
 "#;
-    let mut sim = common::scene(toml, &[&format!("simulation.solver={solver}")]).build();
+    let mut sim = common::scene(toml, &[&format!("simulation.solver={solver}")])
+        .build()
+        .unwrap();
     assert_eq!(sim.fluid.len(), 1);
     let mut pushed = 0;
     while 0.15 - sim.time > 1e-9 {
@@ -313,7 +315,7 @@ centre_of_mass = [0.0, 0.03, 0.0]
         common::root().join("assets/meshes/spar_buoy.obj").display()
     );
     let scene = common::scene(&toml, &[]);
-    let mut sim = scene.build();
+    let mut sim = scene.build().unwrap();
     let local = hysph::scene::bodies::body_mesh(&scene, 0).unwrap();
     for t in [0.5, 1.0, 1.5] {
         run_to(&mut sim, t);
@@ -412,7 +414,7 @@ density = 1000.0
 velocity = [0.5, 0.0, 0.0]
 "#;
     let scene = common::scene(toml, &[]);
-    let mut sim = scene.build();
+    let mut sim = scene.build().unwrap();
     let body_mass = 1000.0 * 0.2f64.powi(3);
     let momentum = |sim: &Simulation| {
         let m = sim.particle_mass() as f64;

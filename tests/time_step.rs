@@ -25,7 +25,7 @@ max = [0.5, 2.0, 0.5]
 
 fn run(sets: &[&str]) -> (Vec<StepStats>, hysph::sph::Simulation) {
     let loaded = common::scene(DEEP, sets);
-    let mut sim = loaded.build();
+    let mut sim = loaded.build().unwrap();
     let end = loaded.scene.simulation.end_time;
     let mut stats = Vec::new();
     while end - sim.time > 1e-9 {
@@ -61,7 +61,7 @@ fn deep_still_water_meets_the_density_tolerance() {
 #[test]
 fn the_iteration_bound_is_checkpointed() {
     let loaded = common::scene(DEEP, &["simulation.end_time=0.6"]);
-    let mut a = loaded.build();
+    let mut a = loaded.build().unwrap();
     while a.time < 0.4 {
         a.step(0.6 - a.time).unwrap();
     }
@@ -74,7 +74,7 @@ fn the_iteration_bound_is_checkpointed() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("checkpoint.bin");
     hysph::io::checkpoint::write(&path, &state).unwrap();
-    let mut b = loaded.build();
+    let mut b = loaded.build().unwrap();
     b.restore(hysph::io::checkpoint::read(&path).unwrap());
     for _ in 0..30 {
         let (sa, sb) = (a.step(0.6 - a.time).unwrap(), b.step(0.6 - b.time).unwrap());

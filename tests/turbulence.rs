@@ -7,7 +7,7 @@ use hysph::sph::{diagnostics, Simulation};
 
 #[test]
 fn difference_curl_of_a_rigid_rotation_is_twice_its_angular_velocity() {
-    let mut sim = common::scene(common::FREE_BLOCK, &[]).build();
+    let mut sim = common::scene(common::FREE_BLOCK, &[]).build().unwrap();
     let omega = Vec3A::new(0.3, -1.2, 0.7);
     for (v, x) in sim.fluid.v.iter_mut().zip(&sim.fluid.x) {
         *v = omega.cross(*x);
@@ -31,7 +31,7 @@ fn difference_curl_of_a_rigid_rotation_is_twice_its_angular_velocity() {
 
 /// Runs `scene` for `steps` steps and returns the simulation.
 fn steps(toml: &str, sets: &[&str], steps: usize) -> Simulation {
-    let mut sim = common::scene(toml, sets).build();
+    let mut sim = common::scene(toml, sets).build().unwrap();
     for _ in 0..steps {
         sim.step(1.0).unwrap();
     }
@@ -88,7 +88,7 @@ struct VortexRun {
 }
 
 fn taylor_green(sets: &[&str]) -> VortexRun {
-    let mut sim = common::scene(BOX, sets).build();
+    let mut sim = common::scene(BOX, sets).build().unwrap();
     let (a, k) = (0.5f32, std::f32::consts::PI / 0.48);
     for (v, x) in sim.fluid.v.iter_mut().zip(&sim.fluid.x) {
         let (sx, cx) = (k * x.x).sin_cos();
@@ -176,7 +176,7 @@ fn micropolar_enstrophy_after_2_s_beats_plain_sph() {
 
 /// Worst |L(t) − L(0)| / |L(0)| of a spinning block without walls or gravity over 0.05 s.
 fn angular_momentum_drift(sets: &[&str]) -> f64 {
-    let mut sim = common::scene(common::FREE_BLOCK, sets).build();
+    let mut sim = common::scene(common::FREE_BLOCK, sets).build().unwrap();
     let spin = Vec3A::new(0.0, 2.0, 0.5);
     for (v, x) in sim.fluid.v.iter_mut().zip(&sim.fluid.x) {
         *v = spin.cross(*x) + Vec3A::new(0.1 * (7.0 * x.y).sin(), 0.0, 0.1 * (5.0 * x.x).cos());

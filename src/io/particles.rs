@@ -2,11 +2,29 @@
 //! and volumes V_b), little-endian float32 behind a magic and a count.
 
 use super::atomic;
-use crate::scene::Prepared;
-use crate::sph::particles::Boundary;
 use glam::Vec3A;
 use std::io::{self, Write};
 use std::path::Path;
+
+/// The particles of the two files, as read.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Particles {
+    pub fluid_x: Vec<Vec3A>,
+    pub fluid_v: Vec<Vec3A>,
+    pub boundary_x: Vec<Vec3A>,
+    /// The boundary particles' volumes V_b (m³).
+    pub boundary_volume: Vec<f32>,
+}
+
+/// The particles to write, borrowed.
+#[derive(Clone, Copy, Debug)]
+pub struct View<'a> {
+    pub fluid_x: &'a [Vec3A],
+    pub fluid_v: &'a [Vec3A],
+    pub boundary_x: &'a [Vec3A],
+    /// The boundary particles' volumes V_b (m³).
+    pub boundary_volume: &'a [f32],
+}
 
 const FLUID: &[u8; 8] = b"HYSPHFL1";
 const BOUNDARY: &[u8; 8] = b"HYSPHBD2";
@@ -28,19 +46,22 @@ fn write_file(
 }
 
 /// Writes `fluid.bin` and `boundary.bin` into `dir`.
-pub fn write(dir: &Path, p: &Prepared) -> io::Result<()> {
+pub fn write(dir: &Path, p: View<'_>) -> io::Result<()> {
     let fluid = p
         .fluid_x
         .iter()
-        .zip(&p.fluid_v)
+        .zip(p.fluid_v)
         .flat_map(|(x, v)| [x.x, x.y, x.z, v.x, v.y, v.z]);
     write_file(&dir.join("fluid.bin"), FLUID, p.fluid_x.len(), fluid)?;
-    let b = &p.boundary;
-    let boundary =
-        b.x.iter()
-            .zip(&b.volume)
-            .flat_map(|(x, v)| [x.x, x.y, x.z, *v]);
-    write_file(&dir.join("boundary.bin"), BOUNDARY, b.x.len(), boundary)
+    let boundary = (p.boundary_x.iter())
+        .zip(p.boundary_volume)
+        .flat_map(|(x, v)| [x.x, x.y, x.z, *v]);
+    write_file(
+        &dir.join("boundary.bin"),
+        BOUNDARY,
+        p.boundary_x.len(),
+        boundary,
+    )
 }
 
 fn read_file(path: &Path, magic: &[u8; 8], per: usize) -> io::Result<Vec<f32>> {
@@ -69,10 +90,10 @@ fn read_file(path: &Path, magic: &[u8; 8], per: usize) -> io::Result<Vec<f32>> {
 }
 
 /// Reads what [`write`] wrote.
-pub fn read(dir: &Path) -> io::Result<Prepared> {
+pub fn read(dir: &Path) -> io::Result<Particles> {
     let f = read_file(&dir.join("fluid.bin"), FLUID, 6)?;
     let b = read_file(&dir.join("boundary.bin"), BOUNDARY, 4)?;
-    Ok(Prepared {
+    Ok(Particles {
         fluid_x: f
             .chunks_exact(6)
             .map(|c| Vec3A::new(c[0], c[1], c[2]))
@@ -81,12 +102,10 @@ pub fn read(dir: &Path) -> io::Result<Prepared> {
             .chunks_exact(6)
             .map(|c| Vec3A::new(c[3], c[4], c[5]))
             .collect(),
-        boundary: Boundary {
-            x: b.chunks_exact(4)
-                .map(|c| Vec3A::new(c[0], c[1], c[2]))
-                .collect(),
-            volume: b.chunks_exact(4).map(|c| c[3]).collect(),
-            velocity: Vec::new(),
-        },
+        boundary_x: b
+            .chunks_exact(4)
+            .map(|c| Vec3A::new(c[0], c[1], c[2]))
+            .collect(),
+        boundary_volume: b.chunks_exact(4).map(|c| c[3]).collect(),
     })
 }

@@ -63,7 +63,7 @@ pub fn ensure(scene: &LoadedScene, out: &Path) -> anyhow::Result<Imported> {
     let key = cache_key(scene);
     if let Some(m) = Manifest::load(&dir) {
         if m.key == key && m.complete && m.verify(&dir).is_empty() {
-            if let Ok(particles) = particles::read(&dir) {
+            if let Ok(particles) = particles::read(&dir).map(Prepared::from) {
                 return Ok(Imported {
                     key,
                     particles,
@@ -95,7 +95,7 @@ pub fn ensure(scene: &LoadedScene, out: &Path) -> anyhow::Result<Imported> {
             );
         }
     }
-    particles::write(&dir, &prepared)
+    particles::write(&dir, prepared.files())
         .with_context(|| format!("cannot write the particles in {}", dir.display()))?;
     let files = FILES
         .iter()

@@ -221,7 +221,7 @@ pub fn run(
     remove_temporaries(&dir)?;
     atomic::write_bytes(
         &root.join("scene.resolved.toml"),
-        scene.resolved_toml().as_bytes(),
+        scene.resolved_toml()?.as_bytes(),
     )
     .with_context(|| {
         format!(

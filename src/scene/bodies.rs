@@ -11,13 +11,16 @@
 //! Contacts keep one particle spacing between touching shapes (rigid::RigidBodies::new): a box resting on
 //! the floor stands on one layer of water particles.
 
+use super::error::SceneError;
 use super::geometry::{self, SceneMesh};
+use super::loaded::LoadedScene;
 use super::sampling::{boundary_layers, box_shell};
-use super::{BoxSpec, LoadedScene, Scene, SceneError};
+use super::schema::{BoxSpec, Scene};
 use crate::rigid::{BodySpec, Motion, RigidBodies, Shape, StaticShape};
 use crate::sph::boundary;
 use crate::sph::kernel::CubicSpline;
 use crate::sph::simulation::fluid_volume;
+use crate::sph::SimConfig;
 use crate::surface::mesh::Mesh;
 use glam::{EulerRot, Quat, Vec3, Vec3A};
 use rapier3d::prelude::MassProperties;
@@ -128,13 +131,17 @@ struct Sampled {
     solid_volume: f64,
 }
 
-/// The bodies of the scene and the world that moves them; mesh samples come from (and go to) `cache`.
-pub fn rigid_bodies(ls: &LoadedScene, cache: Option<&Path>) -> Result<RigidBodies, SceneError> {
+/// The bodies of the scene and the world that moves them, for the solver settings `config`; mesh samples
+/// come from (and go to) `cache`.
+pub fn rigid_bodies(
+    ls: &LoadedScene,
+    config: &SimConfig,
+    cache: Option<&Path>,
+) -> Result<RigidBodies, SceneError> {
     let scene = &ls.scene;
     let r = scene.simulation.particle_radius;
     let d = 2.0 * r;
     let layers = boundary_layers(scene);
-    let config = ls.sim_config();
     let kernel = CubicSpline::new(config.support);
     let mut specs = Vec::new();
     for (k, b) in scene.rigid_bodies.iter().enumerate() {
@@ -146,11 +153,8 @@ pub fn rigid_bodies(ls: &LoadedScene, cache: Option<&Path>) -> Result<RigidBodie
                     max: [half.x as f64 - r, half.y as f64 - r, half.z as f64 - r],
                 };
                 let (particles, cell) = box_shell(&local, d, layers, false);
-                let volume = boundary::volumes(
-                    fluid_volume(&config),
-                    d as f32,
-                    &vec![cell; particles.len()],
-                );
+                let volume =
+                    boundary::volumes(fluid_volume(config), d as f32, &vec![cell; particles.len()]);
                 let size = 2.0 * half;
                 Sampled {
                     shape: Shape::Cuboid(half),

@@ -2,8 +2,9 @@
 //! solid as the scene declares it (the container's box, an obstacle's box, a hemisphere, a closed mesh, a
 //! body's box or mesh), whatever the distance of its boundary particles to that surface.
 
+use super::error::SceneError;
+use super::loaded::LoadedScene;
 use super::sampling::vec3 as v3;
-use super::{LoadedScene, SceneError};
 use crate::geometry::{check_closed, Mesh};
 use crate::rigid::{RigidBodies, Shape};
 use crate::sph::collision::{Colliders, MeshRegion, Region};

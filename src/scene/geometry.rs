@@ -6,8 +6,9 @@
 //! then posed: the samples and volumes depend on the mesh file, the scale and the kernel only, so two
 //! placements of one mesh share one sampling, and a rigid body can carry the same samples.
 
-use super::schema::MeshBoundary;
-use super::{LoadedScene, SceneError};
+use super::error::SceneError;
+use super::loaded::LoadedScene;
+use super::schema::{MeshBoundary, Scene};
 use crate::geometry::{check_closed, obj, sampling, Mesh, Placement};
 use crate::io::samples;
 use crate::sph::boundary::akinci_volumes;
@@ -130,23 +131,9 @@ impl LoadedScene {
         self.read_mesh(&format!("rigid_bodies[{k}]"), &m, true)
     }
 
-    /// Reads every mesh of the scene, so a bad one is reported before anything runs.
-    pub fn check_meshes(&self) -> Result<(), SceneError> {
-        self.boundary_meshes()?;
-        for k in 0..self.scene.rigid_bodies.len() {
-            if self.scene.rigid_bodies[k].mesh.is_some() {
-                self.body_mesh(k)?;
-            }
-        }
-        for m in self.fluid_meshes()?.iter().flatten() {
-            super::sampling::fluid_solid(self, m)?;
-        }
-        Ok(())
-    }
-
     /// The scene with every mesh path replaced by the BLAKE3 of the file's bytes, for cache keys: a key
     /// follows the mesh's content, not where the file is (unreadable files keep their path).
-    pub fn keyed_scene(&self) -> super::Scene {
+    pub fn keyed_scene(&self) -> Scene {
         let mut s = self.scene.clone();
         let digest = |p: &mut String| {
             if let Ok(bytes) = std::fs::read(&*p) {
@@ -213,7 +200,9 @@ pub fn local_samples(
     }
     let s = sample_local(&mesh.obj.mesh.scaled(scale), distance, kernel);
     if let Some(f) = &file {
-        std::fs::create_dir_all(f.parent().expect("a folder"))?;
+        if let Some(dir) = f.parent() {
+            std::fs::create_dir_all(dir)?;
+        }
         samples::write(f, &key, &s.x, &s.volume)?;
     }
     Ok((s, false))

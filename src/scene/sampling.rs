@@ -3,16 +3,13 @@
 //! at the same spacing, hemispheres on concentric shells, mesh boundaries by Poisson-disk sampling
 //! ([`super::geometry`]).
 
-use super::geometry::{self, SampleReport, SceneMesh};
-use super::{BoxSpec, HemisphereSpec, LoadedScene, Prepared, Scene, SceneError};
-use crate::sph::boundary;
-use crate::sph::kernel::CubicSpline;
-use crate::sph::particles::Boundary;
-use crate::sph::simulation::fluid_volume;
+use super::error::SceneError;
+use super::geometry::SceneMesh;
+use super::loaded::LoadedScene;
+use super::schema::{BoxSpec, HemisphereSpec, Scene};
 use glam::{Vec3, Vec3A};
 use parry3d::query::PointQuery;
 use parry3d::shape::TriMesh;
-use std::path::Path;
 
 /// Particles along a side of length `len` at spacing `d`: ⌊len/d⌋ − 1, centred, so a block touching a wall
 /// keeps at least one spacing (up to 1.5) from the wall's boundary particles. SPlisHSPlasH's round(len/d) − 1
@@ -67,7 +64,8 @@ impl Solid {
     pub fn new(mesh: &crate::geometry::Mesh) -> Self {
         let (lo, hi) = mesh.bounds();
         let closed = crate::geometry::check_closed(mesh).is_ok();
-        // Pseudo-normals only where inside means something: an open mesh measures plain distances.
+        // Pseudo-normals only where inside means something: an open mesh measures plain distances. The
+        // scene's meshes have triangles (obj::load rejects a mesh without), so the TriMesh is built.
         let trimesh = match closed {
             true => mesh.to_trimesh(),
             false => TriMesh::new(mesh.vertices.clone(), mesh.triangles.clone())
@@ -125,12 +123,14 @@ fn mesh_lattice(scene: &Scene, solid: &Solid, d: f64) -> Vec<[f64; 3]> {
 }
 
 /// Fluid positions and velocities of every block, block by block (boxes, and meshes as `fluid_meshes`
-/// gives them), leaving out particles closer than one spacing to an obstacle or a mesh boundary; and the
-/// number of particles of each block.
+/// gives them), leaving out particles closer than one spacing to an obstacle, a hemisphere or one of
+/// `solids` (mesh boundaries and mesh bodies), and those `near_body(p, margin)` puts within `margin` of a
+/// box body; and the number of particles of each block.
 pub fn fluid_particles(
     scene: &Scene,
     fluid_meshes: &[Option<Solid>],
     solids: &[Solid],
+    near_body: impl Fn([f64; 3], f64) -> bool,
 ) -> (Vec<Vec3A>, Vec<Vec3A>, Vec<usize>) {
     let d = 2.0 * scene.simulation.particle_radius;
     let (mut x, mut v, mut counts) = (Vec::new(), Vec::new(), Vec::new());
@@ -158,9 +158,7 @@ pub fn fluid_particles(
             }
             // A body's particles lie r inside its box (scene::bodies).
             let r = 0.5 * d;
-            if (0..scene.rigid_bodies.len())
-                .any(|k| super::bodies::near_body(scene, k, p, 0.999 * d - r))
-            {
+            if near_body(p, 0.999 * d - r) {
                 continue;
             }
             x.push(vec3(p));
@@ -171,76 +169,8 @@ pub fn fluid_particles(
     (x, v, counts)
 }
 
-/// Every particle of the scene at t = 0 ([`LoadedScene::prepare_in`]).
-pub fn prepare(
-    ls: &LoadedScene,
-    cache: Option<&Path>,
-) -> Result<(Prepared, Vec<SampleReport>), SceneError> {
-    let scene = &ls.scene;
-    let d = 2.0 * scene.simulation.particle_radius;
-    let boundary_meshes = ls.boundary_meshes()?;
-    let fluid_meshes = ls.fluid_meshes()?;
-    let mut solids: Vec<Solid> = boundary_meshes
-        .iter()
-        .map(|m| Solid::new(&m.placed()))
-        .collect();
-    // Mesh bodies keep water out like mesh boundaries (their samples are on the surface too).
-    solids.extend(
-        super::bodies::placed_body_meshes(ls)?
-            .iter()
-            .map(Solid::new),
-    );
-    let fluid_solids = fluid_meshes
-        .iter()
-        .map(|m| m.as_ref().map(|m| fluid_solid(ls, m)).transpose())
-        .collect::<Result<Vec<_>, _>>()?;
-    let (fluid_x, fluid_v, per_block) = fluid_particles(scene, &fluid_solids, &solids);
-
-    let config = ls.sim_config();
-    let (mut x, cell) = boundary_particles(scene);
-    let mut volume = boundary::volumes(fluid_volume(&config), 2.0 * config.particle_radius, &cell);
-    let kernel = CubicSpline::new(config.support);
-    let mut reports: Vec<SampleReport> = (fluid_meshes.iter().zip(&per_block))
-        .filter_map(|(m, &n)| {
-            let m = m.as_ref()?;
-            Some(SampleReport {
-                key: m.key.clone(),
-                file: m.file.clone(),
-                particles: n,
-                cached: false,
-                seconds: 0.0,
-                degenerate: m.obj.degenerate,
-                fluid: true,
-            })
-        })
-        .collect();
-    for m in &boundary_meshes {
-        let (s, r) = geometry::boundary_samples(m, d, &kernel, cache).map_err(|e| {
-            ls.error_at(
-                &format!("{}.mesh", m.key),
-                format!("cannot write the sample cache: {e}"),
-            )
-        })?;
-        x.extend(s.x);
-        volume.extend(s.volume);
-        reports.push(r);
-    }
-    Ok((
-        Prepared {
-            fluid_x,
-            fluid_v,
-            boundary: Boundary {
-                x,
-                volume,
-                velocity: Vec::new(),
-            },
-        },
-        reports,
-    ))
-}
-
 /// A fluid block's placed mesh, checked to lie inside the container and clear of the box blocks.
-pub(crate) fn fluid_solid(ls: &LoadedScene, m: &SceneMesh) -> Result<Solid, SceneError> {
+pub fn fluid_solid(ls: &LoadedScene, m: &SceneMesh) -> Result<Solid, SceneError> {
     let solid = Solid::new(&m.placed());
     let c = &ls.scene.container;
     let (lo, hi) = (solid.lo.as_dvec3(), solid.hi.as_dvec3());

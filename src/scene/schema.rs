@@ -298,7 +298,8 @@ impl Scale {
     }
 }
 
-/// The `[export]` section: per-frame OpenVDB volumes (`vdb/fluid_NNNN.vdb`).
+/// The `[export]` section, which configures the `vdb` stage: per-frame OpenVDB volumes
+/// (`vdb/fluid_NNNN.vdb`).
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct ExportSettings {

@@ -1,0 +1,533 @@
+//! Every rule the schema cannot express, section by section, each problem as (key path, what is allowed);
+//! and the warnings about settings that are valid but known to misbehave.
+
+use super::loaded::LoadedScene;
+use super::sampling;
+use super::schema::{
+    BoxSpec, ExportSettings, MeshBoundary, PreviewSettings, Scale, Scene, SimulationSettings,
+};
+
+/// The problems found so far, in the order they were checked.
+struct Checks(Vec<(String, String)>);
+
+impl Checks {
+    /// Records `msg` for `path` unless `ok`.
+    fn check(&mut self, ok: bool, path: String, msg: &str) {
+        if !ok {
+            self.0.push((path, msg.to_string()));
+        }
+    }
+}
+
+/// A finite number > 0.
+fn pos(v: f64) -> bool {
+    v.is_finite() && v > 0.0
+}
+
+/// Three finite numbers.
+fn finite(v: &[f64; 3]) -> bool {
+    v.iter().all(|x| x.is_finite())
+}
+
+/// A finite box with min < max on every axis.
+fn box_ok(b: &BoxSpec) -> bool {
+    finite(&b.min) && finite(&b.max) && (0..3).all(|a| b.min[a] < b.max[a])
+}
+
+/// Whether `[min, max]` lies inside the container `c`.
+fn in_container(c: &BoxSpec, min: &[f64; 3], max: &[f64; 3]) -> bool {
+    (0..3).all(|a| min[a] >= c.min[a] && max[a] <= c.max[a])
+}
+
+/// Every rule the schema cannot express; returns (key path, what is allowed), first problem first.
+pub(super) fn validate(s: &Scene, name: &str) -> Vec<(String, String)> {
+    let mut out = Checks(Vec::new());
+    self::name(&mut out, name);
+    surface(&mut out, &s.surface);
+    preview(&mut out, &s.preview);
+    export(&mut out, &s.export);
+    simulation(&mut out, &s.simulation);
+    container(&mut out, &s.container);
+    fluid(&mut out, s);
+    boundaries(&mut out, &s.boundaries);
+    obstacles(&mut out, s);
+    rigid_bodies(&mut out, s);
+    hemispheres(&mut out, s);
+    grid(&mut out, s);
+    out.0
+}
+
+/// The cache folder name (`name`, or the file stem).
+fn name(out: &mut Checks, name: &str) {
+    out.check(
+        !name.is_empty()
+            && name
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c))
+            && !name.starts_with('.'),
+        "name".into(),
+        "must be a non-empty folder name of letters, digits, '-', '_' and '.'",
+    );
+}
+
+/// `[surface]`: the surface reconstruction's own rules.
+fn surface(out: &mut Checks, surface: &crate::surface::Parameters) {
+    if let Some((key, msg)) = surface.problem() {
+        out.check(false, format!("surface.{key}"), &msg);
+    }
+}
+
+/// `[preview]`: image size and colour scale.
+fn preview(out: &mut Checks, pv: &PreviewSettings) {
+    out.check(
+        (16..=8192).contains(&pv.width) && (16..=8192).contains(&pv.height),
+        "preview.width".into(),
+        "width and height must be between 16 and 8192 pixels",
+    );
+    out.check(
+        pv.speed_max.is_finite() && pv.speed_max >= 0.0,
+        "preview.speed_max".into(),
+        "must be a number ≥ 0 (m/s; 0 = automatic)",
+    );
+}
+
+/// `[export]`: the `vdb` stage's voxels, band and density cut.
+fn export(out: &mut Checks, e: &ExportSettings) {
+    out.check(
+        e.voxel_size.is_finite() && e.voxel_size >= 0.25,
+        "export.voxel_size".into(),
+        "must be a number ≥ 0.25 (voxel edge in particle radii)",
+    );
+    out.check(
+        e.half_width.is_finite() && (1.0..=10.0).contains(&e.half_width),
+        "export.half_width".into(),
+        "must be between 1 and 10 (voxels)",
+    );
+    out.check(
+        e.min_density.is_finite() && (0.0..1.0).contains(&e.min_density),
+        "export.min_density".into(),
+        "must be in [0, 1) (water volume fraction)",
+    );
+}
+
+/// `[simulation]`: radius, kernel, material, time stepping and the pressure solve.
+fn simulation(out: &mut Checks, sim: &SimulationSettings) {
+    out.check(
+        pos(sim.particle_radius),
+        "simulation.particle_radius".into(),
+        "must be a finite number > 0 (metres)",
+    );
+    out.check(
+        sim.support_factor.is_finite() && (2.0..=8.0).contains(&sim.support_factor),
+        "simulation.support_factor".into(),
+        "must be between 2 and 8 (kernel support in particle radii; 4 is standard)",
+    );
+    out.check(
+        pos(sim.rest_density),
+        "simulation.rest_density".into(),
+        "must be a finite number > 0 (kg/m³)",
+    );
+    out.check(
+        sim.gravity.iter().all(|g| g.is_finite()),
+        "simulation.gravity".into(),
+        "must be three finite numbers (m/s²)",
+    );
+    out.check(
+        sim.viscosity.is_finite() && sim.viscosity >= 0.0,
+        "simulation.viscosity".into(),
+        "must be a finite number ≥ 0 (m²/s)",
+    );
+    out.check(
+        sim.xsph.is_finite() && (0.0..=1.0).contains(&sim.xsph),
+        "simulation.xsph".into(),
+        "must be in [0, 1] (XSPH smoothing coefficient; 0 = off)",
+    );
+    out.check(
+        sim.transfer_coefficient.is_finite() && sim.transfer_coefficient >= -sim.viscosity,
+        "simulation.transfer_coefficient".into(),
+        "must be a finite number ≥ −viscosity (micropolar ν_t; the paper uses 0.5)",
+    );
+    out.check(
+        pos(sim.microinertia),
+        "simulation.microinertia".into(),
+        "must be a finite number > 0 (micropolar Θ; the paper uses 2)",
+    );
+    out.check(
+        sim.rotational_viscosity.is_finite() && sim.rotational_viscosity >= 0.0,
+        "simulation.rotational_viscosity".into(),
+        "must be a finite number ≥ 0 (micropolar ζ)",
+    );
+    out.check(
+        sim.confinement.is_finite() && sim.confinement >= 0.0,
+        "simulation.confinement".into(),
+        "must be a finite number ≥ 0 (vorticity confinement ε, m/s; the paper uses 0.5)",
+    );
+    out.check(
+        pos(sim.end_time),
+        "simulation.end_time".into(),
+        "must be a finite number > 0 (seconds)",
+    );
+    out.check(
+        pos(sim.fps) && sim.fps <= 10000.0,
+        "simulation.fps".into(),
+        "must be a finite number in (0, 10000]",
+    );
+    out.check(
+        pos(sim.cfl) && sim.cfl <= 1.0,
+        "simulation.cfl".into(),
+        "must be in (0, 1]",
+    );
+    out.check(
+        pos(sim.dt_min),
+        "simulation.dt_min".into(),
+        "must be a finite number > 0 (seconds)",
+    );
+    out.check(
+        pos(sim.dt_max) && sim.dt_max >= sim.dt_min,
+        "simulation.dt_max".into(),
+        "must be finite and ≥ dt_min",
+    );
+    out.check(
+        pos(sim.density_tolerance_pct),
+        "simulation.density_tolerance_pct".into(),
+        "must be a finite number > 0 (percent)",
+    );
+    out.check(
+        pos(sim.divergence_tolerance_pct),
+        "simulation.divergence_tolerance_pct".into(),
+        "must be a finite number > 0 (percent)",
+    );
+    out.check(
+        sim.max_iterations >= 1 && sim.min_iterations <= sim.max_iterations,
+        "simulation.max_iterations".into(),
+        "must be ≥ 1 and ≥ min_iterations",
+    );
+    out.check(
+        sim.divergence_max_iterations >= 1
+            && sim.divergence_min_iterations <= sim.divergence_max_iterations,
+        "simulation.divergence_max_iterations".into(),
+        "must be ≥ 1 and ≥ divergence_min_iterations",
+    );
+    out.check(
+        pos(sim.speed_of_sound),
+        "simulation.speed_of_sound".into(),
+        "must be a finite number > 0 (m/s)",
+    );
+    out.check(
+        sim.tait_gamma.is_finite() && sim.tait_gamma >= 1.0,
+        "simulation.tait_gamma".into(),
+        "must be a finite number ≥ 1",
+    );
+}
+
+/// `[container]`: a box.
+fn container(out: &mut Checks, c: &BoxSpec) {
+    out.check(
+        box_ok(c),
+        "container.max".into(),
+        "container min and max must be finite with min < max on every axis",
+    );
+}
+
+/// `[[fluid]]`: at least one block; each a box inside the container thick enough for a particle, or a placed mesh; boxes disjoint.
+fn fluid(out: &mut Checks, s: &Scene) {
+    let sim = &s.simulation;
+    out.check(
+        !s.fluid.is_empty(),
+        "fluid".into(),
+        "the scene has no fluid: add at least one [[fluid]] block with min and max",
+    );
+    let d = 2.0 * sim.particle_radius;
+    for (i, f) in s.fluid.iter().enumerate() {
+        out.check(
+            finite(&f.velocity),
+            format!("fluid[{i}].velocity"),
+            "must be three finite numbers (m/s)",
+        );
+        if let Some(m) = f.as_mesh() {
+            out.check(
+                f.min.is_none() && f.max.is_none(),
+                format!("fluid[{i}].mesh"),
+                "a fluid block is either a box (min and max) or a mesh, not both",
+            );
+            for (key, msg) in placement_problems(&m) {
+                out.check(false, format!("fluid[{i}].{key}"), &msg);
+            }
+            continue;
+        }
+        for key in [
+            ("translate", f.translate.is_some()),
+            ("rotate", f.rotate.is_some()),
+            ("scale", f.scale.is_some()),
+        ]
+        .iter()
+        .filter(|k| k.1)
+        .map(|k| k.0)
+        {
+            out.check(
+                false,
+                format!("fluid[{i}].{key}"),
+                "only a mesh fluid block (with `mesh`) is placed; a box block has min and max",
+            );
+        }
+        let Some(b) = f.as_box() else {
+            out.check(
+                false,
+                format!("fluid[{i}]"),
+                "a fluid block needs min and max (a box) or mesh (the inside of a closed OBJ mesh)",
+            );
+            continue;
+        };
+        out.check(
+            box_ok(&b),
+            format!("fluid[{i}].max"),
+            "fluid min and max must be finite with min < max on every axis",
+        );
+        out.check(
+            in_container(&s.container, &b.min, &b.max),
+            format!("fluid[{i}].min"),
+            "the fluid block must lie inside the container",
+        );
+        if box_ok(&b) && pos(sim.particle_radius) {
+            out.check(
+                (0..3).all(|a| sampling::lattice_count(b.max[a] - b.min[a], d) >= 1),
+                format!("fluid[{i}].max"),
+                "the block is too thin to hold one particle: each side must be at least 1.5 particle diameters",
+            );
+        }
+    }
+    let boxes: Vec<(usize, BoxSpec)> = (s.fluid.iter().enumerate())
+        .filter_map(|(i, f)| Some((i, f.as_box()?)))
+        .collect();
+    for (n, (i, a)) in boxes.iter().enumerate() {
+        for (j, b) in boxes.iter().skip(n + 1) {
+            let overlap = (0..3).all(|k| a.min[k] < b.max[k] && b.min[k] < a.max[k]);
+            out.check(
+                !overlap,
+                format!("fluid[{j}].min"),
+                &format!("fluid blocks {i} and {j} overlap; blocks must be disjoint"),
+            );
+        }
+    }
+}
+
+/// `[[boundaries]]`: each mesh's file and placement.
+fn boundaries(out: &mut Checks, boundaries: &[MeshBoundary]) {
+    for (i, m) in boundaries.iter().enumerate() {
+        for (key, msg) in placement_problems(m) {
+            out.check(false, format!("boundaries[{i}].{key}"), &msg);
+        }
+    }
+}
+
+/// `[[obstacle]]`: boxes inside the container.
+fn obstacles(out: &mut Checks, s: &Scene) {
+    for (i, o) in s.obstacle.iter().enumerate() {
+        out.check(
+            box_ok(o),
+            format!("obstacle[{i}].max"),
+            "obstacle min and max must be finite with min < max on every axis",
+        );
+        out.check(
+            in_container(&s.container, &o.min, &o.max),
+            format!("obstacle[{i}].min"),
+            "the obstacle must lie inside the container",
+        );
+    }
+}
+
+/// `[[rigid_bodies]]`: one shape, its placement, initial motion, and a density or mass (dynamic) or a script (kinematic).
+fn rigid_bodies(out: &mut Checks, s: &Scene) {
+    let sim = &s.simulation;
+    for (i, b) in s.rigid_bodies.iter().enumerate() {
+        let key = |k: &str| format!("rigid_bodies[{i}].{k}");
+        out.check(
+            b.cuboid.is_some() != b.mesh.is_some(),
+            key("box"),
+            "a body needs exactly one of box = { min, max } or mesh = \"file.obj\"",
+        );
+        if b.cuboid.is_some() {
+            out.check(
+                b.translate == [0.0; 3] && b.scale == Scale::Uniform(1.0),
+                key("translate"),
+                "translate and scale are for mesh bodies; a box body is placed by its box",
+            );
+        }
+        out.check(
+            finite(&b.translate) && b.scale.axes().iter().all(|s| s.is_finite() && *s > 0.0),
+            key("scale"),
+            "translate must be three finite numbers (m), scale one or three positive numbers",
+        );
+        if let Some(c) = &b.cuboid {
+            out.check(
+                box_ok(c),
+                key("box"),
+                "box min and max must be finite with min < max on every axis",
+            );
+            if box_ok(c) && pos(sim.particle_radius) {
+                out.check(
+                    (0..3).all(|a| c.max[a] - c.min[a] >= 4.0 * sim.particle_radius),
+                    key("box"),
+                    "the body must be at least two particle diameters (4 r) along every axis",
+                );
+                out.check(
+                    in_container(&s.container, &c.min, &c.max),
+                    key("box"),
+                    "the body's box must lie inside the container",
+                );
+            }
+        }
+        out.check(
+            finite(&b.rotate),
+            key("rotate"),
+            "must be three finite angles (degrees)",
+        );
+        out.check(
+            finite(&b.velocity),
+            key("velocity"),
+            "must be three finite numbers (m/s)",
+        );
+        out.check(
+            finite(&b.angular_velocity),
+            key("angular_velocity"),
+            "must be three finite numbers (rad/s)",
+        );
+        out.check(
+            b.friction.is_finite() && b.friction >= 0.0,
+            key("friction"),
+            "must be a number ≥ 0",
+        );
+        out.check(
+            b.centre_of_mass.is_none_or(|c| finite(&c)),
+            key("centre_of_mass"),
+            "must be three finite numbers (m, body frame)",
+        );
+        if b.kinematic {
+            out.check(
+                b.density.is_none() && b.mass.is_none() && b.centre_of_mass.is_none(),
+                key("density"),
+                "a kinematic body takes no density, mass or centre of mass (it is moved by its script)",
+            );
+            out.check(
+                b.start.is_finite() && b.end.is_finite() && b.start < b.end,
+                key("end"),
+                "start and end must be finite times with start < end (s)",
+            );
+        } else {
+            out.check(
+                b.density.is_some() != b.mass.is_some(),
+                key("density"),
+                "a dynamic body needs exactly one of density (kg/m³) or mass (kg)",
+            );
+            out.check(
+                b.density.or(b.mass).is_none_or(pos),
+                key(if b.density.is_some() {
+                    "density"
+                } else {
+                    "mass"
+                }),
+                "must be a positive number",
+            );
+        }
+        if let Some(n) = &b.name {
+            out.check(
+                !n.is_empty()
+                    && n.chars()
+                        .all(|c| c.is_ascii_alphanumeric() || "-_".contains(c)),
+                key("name"),
+                "must be a non-empty name of letters, digits, '-' and '_'",
+            );
+        }
+    }
+}
+
+/// `[[hemisphere]]`: domes inside the container.
+fn hemispheres(out: &mut Checks, s: &Scene) {
+    for (i, h) in s.hemisphere.iter().enumerate() {
+        out.check(
+            pos(h.radius),
+            format!("hemisphere[{i}].radius"),
+            "must be a finite number > 0 (metres)",
+        );
+        out.check(
+            finite(&h.center)
+                && h.radius.is_finite()
+                && in_container(&s.container,
+                    &[h.center[0] - h.radius, h.center[1], h.center[2] - h.radius],
+                    &[h.center[0] + h.radius, h.center[1] + h.radius, h.center[2] + h.radius],
+                ),
+            format!("hemisphere[{i}].center"),
+            "the hemisphere (base centre, dome up to center + radius) must lie inside the container",
+        );
+    }
+}
+
+/// The neighbour grid the radius and container make must stay below 2·10⁸ cells.
+fn grid(out: &mut Checks, s: &Scene) {
+    let (sim, c) = (&s.simulation, &s.container);
+    if pos(sim.particle_radius) && box_ok(c) {
+        let cells: f64 = (0..3)
+            .map(|a| {
+                (c.max[a] - c.min[a]) / (sim.particle_radius * sim.support_factor.max(2.0)) + 3.0
+            })
+            .product();
+        out.check(
+            cells < 2e8,
+            "simulation.particle_radius".into(),
+            "too small for this container: the neighbour grid would exceed 2·10⁸ cells",
+        );
+    }
+}
+
+/// What is wrong with a mesh's file name and placement: (key, what is allowed).
+fn placement_problems(m: &MeshBoundary) -> Vec<(&'static str, String)> {
+    let mut out = Vec::new();
+    if m.mesh.trim().is_empty() {
+        out.push((
+            "mesh",
+            "must name an OBJ file (relative to the scene file's folder)".into(),
+        ));
+    }
+    if !m.translate.iter().all(|x| x.is_finite()) {
+        out.push(("translate", "must be three finite numbers (m)".into()));
+    }
+    if !m.rotate.iter().all(|x| x.is_finite()) {
+        out.push((
+            "rotate",
+            "must be three finite numbers (degrees about x, then y, then z)".into(),
+        ));
+    }
+    if !m.scale.axes().iter().all(|x| x.is_finite() && *x > 0.0) {
+        out.push((
+            "scale",
+            "must be a number > 0 or three numbers > 0 (mirroring is not allowed)".into(),
+        ));
+    }
+    out
+}
+
+impl LoadedScene {
+    /// Settings that are valid but known to misbehave, each as one sentence naming the key, for
+    /// `hysph check`, `simulate` and `run` to print before they start.
+    pub fn warnings(&self) -> Vec<String> {
+        use crate::sph::forces::{micropolar::Form, TurbulenceKind};
+        let s = &self.scene.simulation;
+        let mut w = Vec::new();
+        if s.turbulence == TurbulenceKind::Micropolar
+            && s.micropolar_form == Form::Paper
+            && s.transfer_coefficient + s.viscosity > 0.0
+        {
+            w.push(format!(
+                "{}: simulation.turbulence = \"micropolar\" with micropolar_form = \"paper\" and \
+                 transfer_coefficient = {} adds energy: the paper's Eqs. 27-28 are not dissipative (in our \
+                 baffle and hemisphere dam breaks the total energy rose to 1.8 and 2.5 times its start \
+                 within 0.6 s and 1 s; docs/turbulence.md, \"Energy\"); \
+                 micropolar_form = \"conservative\" keeps energy and angular momentum but acts as a \
+                 viscosity of ν + ν_t",
+                self.file.display(),
+                s.transfer_coefficient
+            ));
+        }
+        w
+    }
+}
