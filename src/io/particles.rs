@@ -109,3 +109,29 @@ pub fn read(dir: &Path) -> io::Result<Particles> {
         boundary_volume: b.chunks_exact(4).map(|c| c[3]).collect(),
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn round_trip() {
+        let tmp = tempfile::tempdir().unwrap();
+        let p = Particles {
+            fluid_x: vec![Vec3A::new(1.0, 2.0, 3.0)],
+            fluid_v: vec![Vec3A::new(-1.0, 0.5, 0.0)],
+            boundary_x: vec![Vec3A::ZERO, Vec3A::X],
+            boundary_volume: vec![1e-6, 2e-6],
+        };
+        let view = View {
+            fluid_x: &p.fluid_x,
+            fluid_v: &p.fluid_v,
+            boundary_x: &p.boundary_x,
+            boundary_volume: &p.boundary_volume,
+        };
+        write(tmp.path(), view).unwrap();
+        assert_eq!(read(tmp.path()).unwrap(), p);
+        std::fs::write(tmp.path().join("fluid.bin"), b"HYSPHFL1").unwrap();
+        assert!(read(tmp.path()).is_err());
+    }
+}

@@ -24,7 +24,7 @@ impl<E, F: Fn(&str, String) -> E> Single<F> {
             false => Err((self.err)(
                 key,
                 format!(
-                    "{v} is too large for the solver's single precision (f32, at most 3.4·10³⁸)"
+                    "{v:e} is too large for the solver's single precision (f32, at most 3.4·10³⁸)"
                 ),
             )),
         }
@@ -37,7 +37,7 @@ impl<E, F: Fn(&str, String) -> E> Single<F> {
             true => Ok(x),
             false => Err((self.err)(
                 key,
-                format!("{v} rounds to 0 in the solver's single precision (f32)"),
+                format!("{v:e} rounds to 0 in the solver's single precision (f32)"),
             )),
         }
     }
@@ -125,5 +125,37 @@ impl LoadedScene {
     /// Solver settings in the solver's units ([`SimConfig::try_from`]).
     pub fn sim_config(&self) -> Result<SimConfig, SceneError> {
         SimConfig::try_from(self)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::Path;
+
+    const SCENE: &str = "[simulation]\nrest_density = 1e300\n[container]\nmin = [0.0, 0.0, 0.0]\n\
+                         max = [1.0, 1.0, 1.0]\n[[fluid]]\nmin = [0.0, 0.0, 0.0]\nmax = [0.5, 0.5, 0.5]\n";
+
+    /// A value f32 cannot hold is an error at its key's line (or of its `--set`), not an infinite density.
+    #[test]
+    fn a_value_beyond_f32_names_its_key() {
+        let e = crate::scene::parse(SCENE, "t.toml", Path::new("t.toml"), &[])
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("t.toml:2:1: simulation.rest_density: 1e300 is too large"),
+            "{e}"
+        );
+        let fine = SCENE.replace("1e300", "1000.0");
+        let set = ["simulation.rest_density=1e300".to_string()];
+        let e = crate::scene::parse(&fine, "t.toml", Path::new("t.toml"), &set)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("--set simulation.rest_density=1e300: simulation.rest_density: 1e300"),
+            "{e}"
+        );
+        let ls = crate::scene::parse(&fine, "t.toml", Path::new("t.toml"), &[]).unwrap();
+        assert_eq!(SimConfig::try_from(&ls).unwrap().rest_density, 1000.0);
     }
 }

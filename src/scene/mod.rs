@@ -1,11 +1,12 @@
 //! Scene files: load TOML with `--set` overrides, validate with errors that name the file, line and key,
 //! and turn the scene into particles and a [`SimConfig`](crate::sph::SimConfig).
 //!
-//! The files depend one way only, from the bottom up: [`schema`] (the format), [`error`], [`keys`] (key
+//! The files depend one way only, from the bottom up: [`schema`] (the format), [`error`], `keys` (key
 //! paths and their lines), [`loaded`] ([`LoadedScene`]), [`prepared`], [`config`] (the solver's
-//! `SimConfig`); then the builders [`geometry`] (meshes) → [`sampling`] (particles) → [`bodies`],
-//! [`colliders`]; then [`build`] (the scene at t = 0) on top of them, and [`validate`] and [`overrides`],
-//! which this file's [`load`] uses. No file uses this one; it declares and re-exports them.
+//! `SimConfig`, by `TryFrom`); then the builders [`geometry`] (meshes) → [`sampling`] (particles) →
+//! [`bodies`], [`colliders`], each taking what it needs as arguments; then [`build`] (the scene at t = 0)
+//! on top of them; and `validate` (each section checks itself) and `overrides` (`--set`), which this
+//! file's [`load`] uses. No file uses this one: it declares the files and re-exports their types.
 
 pub mod bodies;
 pub mod build;
