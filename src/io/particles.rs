@@ -76,11 +76,13 @@ fn read_file(path: &Path, magic: &[u8; 8], per: usize) -> io::Result<Vec<f32>> {
         return Err(bad("not a hysph particle file".into()));
     }
     let n = u64::from_le_bytes(bytes[8..16].try_into().unwrap()) as usize;
-    if bytes.len() != 16 + 4 * per * n {
+    // A damaged count must not wrap around into a length that matches.
+    let expected = (4 * per).checked_mul(n).and_then(|b| b.checked_add(16));
+    if expected != Some(bytes.len()) {
         return Err(bad(format!(
             "{} bytes, expected {} for {n} particles (truncated?)",
             bytes.len(),
-            16 + 4 * per * n
+            expected.map_or_else(|| "more than can be addressed".into(), |e| e.to_string())
         )));
     }
     Ok(bytes[16..]

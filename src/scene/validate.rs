@@ -229,7 +229,8 @@ fn container(out: &mut Checks, c: &BoxSpec) {
     );
 }
 
-/// `[[fluid]]`: at least one block; each a box inside the container thick enough for a particle, or a placed mesh; boxes disjoint.
+/// `[[fluid]]`: at least one block; each a box inside the container thick enough for a particle, or a
+/// placed mesh; the boxes disjoint.
 fn fluid(out: &mut Checks, s: &Scene) {
     let sim = &s.simulation;
     out.check(
@@ -336,7 +337,8 @@ fn obstacles(out: &mut Checks, s: &Scene) {
     }
 }
 
-/// `[[rigid_bodies]]`: one shape, its placement, initial motion, and a density or mass (dynamic) or a script (kinematic).
+/// `[[rigid_bodies]]`: one shape, its placement, initial motion, and a density or mass (dynamic) or a
+/// script (kinematic).
 fn rigid_bodies(out: &mut Checks, s: &Scene) {
     let sim = &s.simulation;
     for (i, b) in s.rigid_bodies.iter().enumerate() {
