@@ -91,7 +91,7 @@ fn read_file(path: &Path, magic: &[u8; 8], per: usize) -> io::Result<Vec<f32>> {
         .collect())
 }
 
-/// Reads what [`write`] wrote.
+/// Reads what [`write()`] wrote.
 pub fn read(dir: &Path) -> io::Result<Particles> {
     let f = read_file(&dir.join("fluid.bin"), FLUID, 6)?;
     let b = read_file(&dir.join("boundary.bin"), BOUNDARY, 4)?;

@@ -27,7 +27,7 @@ pub fn write(path: &Path, key: &str, x: &[Vec3A], volume: &[f32]) -> io::Result<
     })
 }
 
-/// Reads what [`write`] wrote, if it was written under `key` and is intact.
+/// Reads what [`write()`] wrote, if it was written under `key` and is intact.
 pub fn read(path: &Path, key: &str) -> io::Result<(Vec<Vec3A>, Vec<f32>)> {
     let bytes = std::fs::read(path)?;
     let bad = |what: &str| {
