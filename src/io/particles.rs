@@ -2,11 +2,29 @@
 //! and volumes V_b), little-endian float32 behind a magic and a count.
 
 use super::atomic;
-use crate::scene::Prepared;
-use crate::sph::particles::Boundary;
 use glam::Vec3A;
 use std::io::{self, Write};
 use std::path::Path;
+
+/// The particles of the two files, as read.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Particles {
+    pub fluid_x: Vec<Vec3A>,
+    pub fluid_v: Vec<Vec3A>,
+    pub boundary_x: Vec<Vec3A>,
+    /// The boundary particles' volumes V_b (m³).
+    pub boundary_volume: Vec<f32>,
+}
+
+/// The particles to write, borrowed.
+#[derive(Clone, Copy, Debug)]
+pub struct View<'a> {
+    pub fluid_x: &'a [Vec3A],
+    pub fluid_v: &'a [Vec3A],
+    pub boundary_x: &'a [Vec3A],
+    /// The boundary particles' volumes V_b (m³).
+    pub boundary_volume: &'a [f32],
+}
 
 const FLUID: &[u8; 8] = b"HYSPHFL1";
 const BOUNDARY: &[u8; 8] = b"HYSPHBD2";
@@ -28,19 +46,22 @@ fn write_file(
 }
 
 /// Writes `fluid.bin` and `boundary.bin` into `dir`.
-pub fn write(dir: &Path, p: &Prepared) -> io::Result<()> {
+pub fn write(dir: &Path, p: View<'_>) -> io::Result<()> {
     let fluid = p
         .fluid_x
         .iter()
-        .zip(&p.fluid_v)
+        .zip(p.fluid_v)
         .flat_map(|(x, v)| [x.x, x.y, x.z, v.x, v.y, v.z]);
     write_file(&dir.join("fluid.bin"), FLUID, p.fluid_x.len(), fluid)?;
-    let b = &p.boundary;
-    let boundary =
-        b.x.iter()
-            .zip(&b.volume)
-            .flat_map(|(x, v)| [x.x, x.y, x.z, *v]);
-    write_file(&dir.join("boundary.bin"), BOUNDARY, b.x.len(), boundary)
+    let boundary = (p.boundary_x.iter())
+        .zip(p.boundary_volume)
+        .flat_map(|(x, v)| [x.x, x.y, x.z, *v]);
+    write_file(
+        &dir.join("boundary.bin"),
+        BOUNDARY,
+        p.boundary_x.len(),
+        boundary,
+    )
 }
 
 fn read_file(path: &Path, magic: &[u8; 8], per: usize) -> io::Result<Vec<f32>> {
@@ -55,11 +76,13 @@ fn read_file(path: &Path, magic: &[u8; 8], per: usize) -> io::Result<Vec<f32>> {
         return Err(bad("not a hysph particle file".into()));
     }
     let n = u64::from_le_bytes(bytes[8..16].try_into().unwrap()) as usize;
-    if bytes.len() != 16 + 4 * per * n {
+    // A damaged count must not wrap around into a length that matches.
+    let expected = (4 * per).checked_mul(n).and_then(|b| b.checked_add(16));
+    if expected != Some(bytes.len()) {
         return Err(bad(format!(
             "{} bytes, expected {} for {n} particles (truncated?)",
             bytes.len(),
-            16 + 4 * per * n
+            expected.map_or_else(|| "more than can be addressed".into(), |e| e.to_string())
         )));
     }
     Ok(bytes[16..]
@@ -68,11 +91,11 @@ fn read_file(path: &Path, magic: &[u8; 8], per: usize) -> io::Result<Vec<f32>> {
         .collect())
 }
 
-/// Reads what [`write`] wrote.
-pub fn read(dir: &Path) -> io::Result<Prepared> {
+/// Reads what [`write()`] wrote.
+pub fn read(dir: &Path) -> io::Result<Particles> {
     let f = read_file(&dir.join("fluid.bin"), FLUID, 6)?;
     let b = read_file(&dir.join("boundary.bin"), BOUNDARY, 4)?;
-    Ok(Prepared {
+    Ok(Particles {
         fluid_x: f
             .chunks_exact(6)
             .map(|c| Vec3A::new(c[0], c[1], c[2]))
@@ -81,12 +104,36 @@ pub fn read(dir: &Path) -> io::Result<Prepared> {
             .chunks_exact(6)
             .map(|c| Vec3A::new(c[3], c[4], c[5]))
             .collect(),
-        boundary: Boundary {
-            x: b.chunks_exact(4)
-                .map(|c| Vec3A::new(c[0], c[1], c[2]))
-                .collect(),
-            volume: b.chunks_exact(4).map(|c| c[3]).collect(),
-            velocity: Vec::new(),
-        },
+        boundary_x: b
+            .chunks_exact(4)
+            .map(|c| Vec3A::new(c[0], c[1], c[2]))
+            .collect(),
+        boundary_volume: b.chunks_exact(4).map(|c| c[3]).collect(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn round_trip() {
+        let tmp = tempfile::tempdir().unwrap();
+        let p = Particles {
+            fluid_x: vec![Vec3A::new(1.0, 2.0, 3.0)],
+            fluid_v: vec![Vec3A::new(-1.0, 0.5, 0.0)],
+            boundary_x: vec![Vec3A::ZERO, Vec3A::X],
+            boundary_volume: vec![1e-6, 2e-6],
+        };
+        let view = View {
+            fluid_x: &p.fluid_x,
+            fluid_v: &p.fluid_v,
+            boundary_x: &p.boundary_x,
+            boundary_volume: &p.boundary_volume,
+        };
+        write(tmp.path(), view).unwrap();
+        assert_eq!(read(tmp.path()).unwrap(), p);
+        std::fs::write(tmp.path().join("fluid.bin"), b"HYSPHFL1").unwrap();
+        assert!(read(tmp.path()).is_err());
+    }
 }

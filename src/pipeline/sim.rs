@@ -167,7 +167,7 @@ pub fn run(
         .with_context(|| format!("cannot create the output folder {}", dir.display()))?;
     remove_temporaries(&dir)?;
     let resolved = root.join(layout::RESOLVED_SCENE);
-    atomic::write_bytes(&resolved, scene.resolved_toml().as_bytes())
+    atomic::write_bytes(&resolved, scene.resolved_toml()?.as_bytes())
         .with_context(|| format!("cannot write {}", resolved.display()))?;
 
     let start = Instant::now();
