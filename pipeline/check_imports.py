@@ -19,10 +19,21 @@ import re
 import sys
 from pathlib import Path
 
-COMMENT = re.compile(r"//[^\n]*|/\*.*?\*/", re.S)
-STRING = re.compile(r'"(?:\\.|[^"\\])*"')
+# Comments, strings (raw ones too) and char literals, in one pass so that neither hides in the other.
+LEXEME = re.compile(r"""//[^\n]*|/\*.*?\*/|r(#*)".*?"\1|b?"(?:\\.|[^"\\])*"|'(?:\\.|[^'\\])'""", re.S)
 USE = re.compile(r"\b(pub(?:\([^)]*\))?\s+)?use\s+([^;]+);")
 INLINE = re.compile(r"(?<![\w:])((?:crate|super|self|[a-z_][a-z0-9_]*)(?:::\w+)+)")
+
+
+def code_of(text: str) -> str:
+    """The text with comments blanked (their line breaks kept) and strings and chars emptied."""
+
+    def blank(m):
+        t = m.group(0)
+        # Same length, line breaks kept, so offsets and line numbers stay those of the file.
+        return re.sub(r"[^\n]", " ", t) if t.startswith("/") else '"' + " " * (len(t) - 2) + '"'
+
+    return LEXEME.sub(blank, text)
 
 
 def module_of(src: Path, file: Path) -> list:
@@ -137,7 +148,7 @@ def collect_reexports(src: Path):
     """Fills REEXPORTS: module -> {name: module it comes from} for every `pub use` of a crate path."""
     for file in sorted(src.rglob("*.rs")):
         here = module_of(src, file)
-        text = COMMENT.sub("", file.read_text())
+        text = code_of(file.read_text())
         for m in USE.finditer(text):
             if not m.group(1):
                 continue
@@ -156,8 +167,7 @@ def scan(src: Path):
             continue
         here = module_of(src, file)
         # A file's own module is `here` for super:: and self:: (a mod.rs's super is its parent folder).
-        text = COMMENT.sub(lambda m: "\n" * m.group(0).count("\n"), file.read_text())
-        text = STRING.sub('""', text)
+        text = code_of(file.read_text())
         reexports = set()
         spans = inline_spans(text)
 
@@ -175,7 +185,7 @@ def scan(src: Path):
                     reexports.add((tuple(to), line))
                     continue
                 edges.append((here, to, file, line))
-        for m in INLINE.finditer(USE.sub(lambda u: "\n" * u.group(0).count("\n"), text)):
+        for m in INLINE.finditer(USE.sub(lambda u: re.sub(r"[^\n]", " ", u.group(0)), text)):
             line = text.count("\n", 0, m.start()) + 1
             to = resolve(src, here, m.group(1), depth(m.start()))
             if to is not None:
@@ -223,7 +233,8 @@ def self_test() -> int:
         (src / "lib.rs").write_text("pub mod a;\npub mod b;\n")
         (src / "a" / "mod.rs").write_text("pub mod x;\npub use x::X;\npub struct Top;\n")
         (src / "a" / "x.rs").write_text("use crate::b::B;\npub struct X(B);\n")
-        (src / "b.rs").write_text("pub struct B;\nfn f() -> crate::a::X { todo!() }\n")
+        # The use of a after a string that looks like a comment opener must still count.
+        (src / "b.rs").write_text('pub struct B;\nconst G: &str = "src/*.rs";\nfn f() -> crate::a::X { todo!() }\n')
 
         def run():
             return subprocess.run([sys.executable, __file__, str(src)], capture_output=True, text=True)
