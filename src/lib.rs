@@ -1,20 +1,20 @@
 //! hysph: an offline SPH pipeline from scene files to render caches.
 //!
-//! - [`scene`]: TOML scenes, validation, particle sampling.
-//! - [`geometry`]: OBJ meshes, closure checks, Poisson-disk surface sampling, the generated assets.
 //! - [`sph`]: the SPH core — kernel, neighbour search, the HYSPH, DFSPH and WCSPH pressure solvers.
-//! - [`io`]: PLY frames, stats.csv, atomic writes.
-//! - [`pipeline`]: the stages (import, simulate, reconstruct), caches, batches and farm scripts.
+//! - [`rigid`]: rigid bodies (rapier) coupled two-way with the water.
+//! - [`geometry`]: OBJ meshes, closure checks, Poisson-disk surface sampling, the generated assets.
+//! - [`scene`]: TOML scenes, validation, particle sampling.
+//! - [`io`]: PLY frames, stats.csv, checkpoints, VDB volumes, atomic writes.
+//! - [`pipeline`]: the stages (import, sim, surface, vdb, preview), caches, batches and farm scripts.
 //! - [`surface`]: surface reconstruction by marching cubes.
 //! - [`preview`]: particle renders, contact sheets and plots to PNG.
-//! - [`bench`]: `hysph bench`.
-//! - [`peer`]: the same scene in a peer simulator (SPlisHSPlasH), for `hysph bench --peer`.
+//! - [`cli`]: the `hysph` subcommands' arguments and what each runs.
+//! - [`lab`]: measurements about the product — `hysph bench`, `hysph compare` and the peer simulator.
 
-pub mod bench;
-pub mod compare;
+pub mod cli;
 pub mod geometry;
 pub mod io;
-pub mod peer;
+pub mod lab;
 pub mod pipeline;
 pub mod preview;
 pub mod rigid;

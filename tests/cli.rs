@@ -32,10 +32,10 @@ fn frames(dir: &Path) -> Vec<(String, Vec<u8>)> {
     common::ply_files(dir)
 }
 
-fn simulate(scene: &Path, out: &Path, threads: &str, solver: &str) {
+fn sim(scene: &Path, out: &Path, threads: &str, solver: &str) {
     let o = run(hysph()
         .env("RAYON_NUM_THREADS", threads)
-        .args(["simulate"])
+        .args(["sim"])
         .arg(scene)
         .arg("--out")
         .arg(out)
@@ -53,9 +53,9 @@ fn frames_are_deterministic_on_any_thread_count_and_rerun() {
             tmp.path().join(format!("{solver}2")),
             tmp.path().join(format!("{solver}r")),
         );
-        simulate(&scene, &a, "1", solver);
-        simulate(&scene, &b, "2", solver);
-        simulate(&scene, &c, "2", solver);
+        sim(&scene, &a, "1", solver);
+        sim(&scene, &b, "2", solver);
+        sim(&scene, &c, "2", solver);
         let fa = frames(&a.join("small/sim"));
         assert_eq!(fa.len(), 7, "t = 0, 1/30, …, 0.2 s");
         assert_eq!(fa, frames(&b.join("small/sim")), "{solver}: 1 vs 2 threads");
@@ -70,7 +70,7 @@ fn frames_read_back_by_plyfile_and_land_on_frame_times() {
     let tmp = tempfile::tempdir().unwrap();
     let scene = write_scene(tmp.path(), SMALL);
     let out = tmp.path().join("out");
-    simulate(&scene, &out, "2", "hysph");
+    sim(&scene, &out, "2", "hysph");
     let sim = out.join("small/sim");
     let loaded = common::scene(SMALL, &[]);
     let initial = loaded.build();
@@ -122,7 +122,7 @@ fn frames_read_back_by_plyfile_and_land_on_frame_times() {
     assert!(resolved.contains("support_factor = 4.0") && resolved.contains("solver = \"hysph\""));
 }
 
-/// Runs `simulate` on `text` (plus `sets`) and expects a failure whose message contains every `needle`.
+/// Runs `sim` on `text` (plus `sets`) and expects a failure whose message contains every `needle`.
 fn rejects(text: Option<&str>, sets: &[&str], needles: &[&str]) {
     let tmp = tempfile::tempdir().unwrap();
     let scene = match text {
@@ -131,7 +131,7 @@ fn rejects(text: Option<&str>, sets: &[&str], needles: &[&str]) {
     };
     let out = tmp.path().join("out");
     let mut cmd = hysph();
-    cmd.arg("simulate").arg(&scene).arg("--out").arg(&out);
+    cmd.arg("sim").arg(&scene).arg("--out").arg(&out);
     for s in sets {
         cmd.args(["--set", s]);
     }
@@ -225,17 +225,12 @@ fn a_blow_up_stops_with_step_time_and_particle_and_keeps_earlier_frames() {
     );
     let scene = write_scene(tmp.path(), &fast);
     let out = tmp.path().join("out");
-    let o = run(hysph()
-        .arg("simulate")
-        .arg(&scene)
-        .arg("--out")
-        .arg(&out)
-        .args([
-            "--set",
-            "simulation.dt_min=0.001",
-            "--set",
-            "simulation.dt_max=0.001",
-        ]));
+    let o = run(hysph().arg("sim").arg(&scene).arg("--out").arg(&out).args([
+        "--set",
+        "simulation.dt_min=0.001",
+        "--set",
+        "simulation.dt_max=0.001",
+    ]));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success());
     assert!(
@@ -283,12 +278,121 @@ fn check_prints_the_resolved_scene_with_overrides() {
     );
     let help = run(hysph().arg("--help"));
     let help = String::from_utf8_lossy(&help.stdout);
-    for sub in ["run", "simulate", "check", "bench"] {
-        assert!(help.contains(sub), "--help lists {sub}");
+    let listed: Vec<&str> = help
+        .lines()
+        .filter_map(|l| l.strip_prefix("  ")?.split_whitespace().next())
+        .collect();
+    for sub in [
+        "run", "import", "sim", "surface", "vdb", "preview", "check", "bench",
+    ] {
+        assert!(listed.contains(&sub), "--help lists {sub}: {help}");
+    }
+    for old in ["simulate", "reconstruct", "export"] {
+        assert!(
+            !listed.contains(&old),
+            "--help lists the old name {old}: {help}"
+        );
     }
 }
 
-/// The paper's micropolar form is valid input but gains energy: check (and simulate, run) say so on
+/// The stage commands' earlier names still run their stage and say the new name, in one line on stderr;
+/// the new names say nothing of the kind.
+#[test]
+fn the_old_stage_command_names_still_work_and_name_the_new_ones() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = common::root().join("tests/golden/tiny.toml");
+    let stage = |name: &str, out: &str| {
+        let o = run(hysph()
+            .arg(name)
+            .arg(&scene)
+            .arg("--out")
+            .arg(tmp.path().join(out)));
+        let err = String::from_utf8_lossy(&o.stderr).into_owned();
+        assert!(o.status.success(), "{name}: {err}");
+        (String::from_utf8_lossy(&o.stdout).into_owned(), err)
+    };
+    for (old, new, folder) in [
+        ("simulate", "sim", "sim"),
+        ("reconstruct", "surface", "surface"),
+        ("export", "vdb", "vdb"),
+    ] {
+        let (said, err) = stage(old, "old");
+        let note = format!("note: `hysph {old}` is now `hysph {new}`");
+        let notes: Vec<&str> = err.lines().filter(|l| l.starts_with("note:")).collect();
+        assert_eq!(notes, [note.as_str()], "{old}: {err}");
+        assert!(
+            said.contains(&format!("tiny/{folder}")),
+            "{old} ran the {folder} stage: {said}"
+        );
+        let (said_new, err) = stage(new, "new");
+        assert!(!err.contains("note:"), "{new}: {err}");
+        assert!(said_new.contains(&format!("tiny/{folder}")), "{said_new}");
+    }
+    for (old, new) in [
+        ("simulate", "sim"),
+        ("reconstruct", "surface"),
+        ("export", "vdb"),
+    ] {
+        let o = run(hysph().args([old, "--help"]));
+        assert!(o.status.success());
+        assert!(
+            String::from_utf8_lossy(&o.stdout).contains(&format!("earlier name of `{new}`")),
+            "{old} --help"
+        );
+    }
+    // The same files under either name: each stage's manifest lists the same frame files and hashes.
+    let hashes = |run: &str, folder: &str| -> Vec<String> {
+        let path = tmp
+            .path()
+            .join(run)
+            .join("tiny")
+            .join(folder)
+            .join("manifest.json");
+        let m: serde_json::Value =
+            serde_json::from_str(&fs::read_to_string(path).unwrap()).unwrap();
+        let frames = m["frames"].as_array().unwrap();
+        frames
+            .iter()
+            .map(|f| format!("{} {}", f["file"], f["blake3"]))
+            .collect()
+    };
+    for folder in ["sim", "surface", "vdb"] {
+        let old = hashes("old", folder);
+        assert!(!old.is_empty(), "{folder}");
+        assert_eq!(old, hashes("new", folder), "{folder}");
+    }
+}
+
+#[test]
+fn clean_takes_the_stage_names() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out");
+    let o = run(hysph()
+        .arg("import")
+        .arg(common::root().join("tests/golden/tiny.toml"))
+        .arg("--out")
+        .arg(&out));
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for stage in ["import", "sim", "surface", "vdb", "preview"] {
+        let o = run(hysph().arg("clean").arg(&out).args(["--stage", stage]));
+        assert!(
+            o.status.success(),
+            "{stage}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    }
+    assert!(!out.join("tiny/import").exists());
+    let o = run(hysph().arg("clean").arg(&out).args(["--stage", "simulate"]));
+    assert!(!o.status.success());
+    assert!(
+        String::from_utf8_lossy(&o.stderr)
+            .contains("unknown stage `simulate`; stages: import, sim, surface, vdb, preview"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
+
+/// The paper's micropolar form is valid input but gains energy: check (and sim, run) say so on
 /// stderr, naming the file and keys, and still succeed; the conservative form gets no warning.
 #[test]
 fn the_energy_gaining_micropolar_form_is_warned_about() {

@@ -83,7 +83,7 @@ pub fn write_slurm(
         };
         let mut job = String::new();
         header(&mut job, "sim", &format!("sim_{name}_%j"), "")?;
-        writeln!(job, "exec {}", command("simulate"))?;
+        writeln!(job, "exec {}", command("sim"))?;
         let file = scripts.join(format!("sim_{name}.sbatch"));
         crate::io::atomic::write_bytes(&file, job.as_bytes())?;
         written.push(file);

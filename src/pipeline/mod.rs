@@ -13,4 +13,5 @@ pub mod manifest;
 pub mod preview;
 pub mod progress;
 pub mod reconstruct;
+pub mod run;
 pub mod simulate;

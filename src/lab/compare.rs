@@ -4,6 +4,7 @@
 //! picture of the same frame per variant (the preview renderer) and a table, written as a section of a
 //! Markdown report (docs/turbulence.md) with the pictures beside it.
 
+use super::report::Table;
 use crate::pipeline::simulate;
 use crate::preview::{self, plots, RenderSettings, Splats};
 use crate::scene::{self, LoadedScene};
@@ -172,18 +173,15 @@ pub fn run(
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
-    let body = section(
-        &base,
-        o,
-        &figs,
-        &lines,
-        &dir_name,
-        &plot_files,
-        &picture_files,
-        picture_frame,
-    );
+    let files = ReportFiles {
+        dir: &dir_name,
+        plots: &plot_files,
+        pictures: &picture_files,
+        frame: picture_frame,
+    };
+    let body = section(&base, o, &figs, &lines, &files);
     let old = std::fs::read_to_string(o.report).unwrap_or_else(|_| "# Turbulence\n".into());
-    let new = crate::bench::replace_section(&old, &format!("compare-{stem}"), &body);
+    let new = super::report::replace_section(&old, &format!("compare-{stem}"), &body);
     crate::io::atomic::write_bytes(o.report, new.as_bytes())
         .with_context(|| format!("cannot write {}", o.report.display()))?;
     Ok((figs, lines))
@@ -251,7 +249,10 @@ pub fn figure_lines(figs: &[Figures]) -> Vec<String> {
     figs.iter()
         .map(|f| {
             format!(
-                "{}: {} particles, {} steps, {:.1} ms/step; total energy {:.1} J → max {:.1} J → {:.1} J ({:+.1} %); kinetic {:.1} J, rotational {:.1} J at the end; enstrophy max {:.4e}, end {:.4e}; mean |ω| {:.3} 1/s; max speed {:.2} m/s",
+                "{}: {} particles, {} steps, {:.1} ms/step; \
+                 total energy {:.1} J → max {:.1} J → {:.1} J ({:+.1} %); \
+                 kinetic {:.1} J, rotational {:.1} J at the end; \
+                 enstrophy max {:.4e}, end {:.4e}; mean |ω| {:.3} 1/s; max speed {:.2} m/s",
                 f.title,
                 f.particles,
                 f.steps,
@@ -271,16 +272,22 @@ pub fn figure_lines(figs: &[Figures]) -> Vec<String> {
         .collect()
 }
 
-#[allow(clippy::too_many_arguments)]
+/// The pictures beside the report: their folder (relative to the report), the plot files, one picture per
+/// variant, and the frame pictured.
+struct ReportFiles<'a> {
+    dir: &'a str,
+    plots: &'a [String],
+    pictures: &'a [String],
+    frame: usize,
+}
+
+/// The report section of one scene's comparison: settings, the table, the plots and pictures, the lines.
 fn section(
     base: &LoadedScene,
     o: &Options,
     figs: &[Figures],
     lines: &[String],
-    dir: &str,
-    plots: &[String],
-    pictures: &[String],
-    frame: usize,
+    files: &ReportFiles,
 ) -> String {
     let s = &base.scene.simulation;
     let mut md = String::new();
@@ -297,37 +304,52 @@ fn section(
         s.solver.name(),
         format!("{:?}", s.micropolar_form).to_lowercase()
     );
-    md.push_str("| variant | steps | ms/step | total energy start J | max J | end J | change | kinetic end J | rotational end J | enstrophy max | enstrophy end | mean abs ω end 1/s | max speed end m/s |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    let mut table = Table::new(&[
+        "variant",
+        "steps",
+        "ms/step",
+        "total energy start J",
+        "max J",
+        "end J",
+        "change",
+        "kinetic end J",
+        "rotational end J",
+        "enstrophy max",
+        "enstrophy end",
+        "mean abs ω end 1/s",
+        "max speed end m/s",
+    ]);
     for f in figs {
-        let _ = writeln!(
-            md,
-            "| {} | {} | {:.1} | {:.1} | {:.1} | {:.1} | {:+.1} % | {:.1} | {:.1} | {:.3e} | {:.3e} | {:.3} | {:.2} |",
-            f.title,
-            f.steps,
-            f.ms_per_step,
-            f.total_start,
-            f.total_max,
-            f.total_end,
-            100.0 * (f.total_end / f.total_start - 1.0),
-            f.kinetic_end,
-            f.rotational_end,
-            f.enstrophy_max,
-            f.enstrophy_end,
-            f.mean_omega_end,
-            f.max_speed_end
-        );
+        table.row(&[
+            f.title.clone(),
+            f.steps.to_string(),
+            format!("{:.1}", f.ms_per_step),
+            format!("{:.1}", f.total_start),
+            format!("{:.1}", f.total_max),
+            format!("{:.1}", f.total_end),
+            format!("{:+.1} %", 100.0 * (f.total_end / f.total_start - 1.0)),
+            format!("{:.1}", f.kinetic_end),
+            format!("{:.1}", f.rotational_end),
+            format!("{:.3e}", f.enstrophy_max),
+            format!("{:.3e}", f.enstrophy_end),
+            format!("{:.3}", f.mean_omega_end),
+            format!("{:.2}", f.max_speed_end),
+        ]);
     }
+    md.push_str(&table.finish());
     md.push('\n');
-    for p in plots {
+    let dir = files.dir;
+    for p in files.plots {
         let _ = writeln!(md, "![{p}]({dir}/{p})\n");
     }
     let _ = writeln!(
         md,
-        "Frame {frame} (t = {:.2} s), coloured by speed (0 to {:.2} m/s), per variant:\n",
-        (frame - 1) as f64 / s.fps,
+        "Frame {} (t = {:.2} s), coloured by speed (0 to {:.2} m/s), per variant:\n",
+        files.frame,
+        (files.frame - 1) as f64 / s.fps,
         crate::pipeline::preview::speed_max(base)
     );
-    for (p, f) in pictures.iter().zip(figs) {
+    for (p, f) in files.pictures.iter().zip(figs) {
         let _ = writeln!(md, "{}:\n\n![{}]({dir}/{p})\n", f.title, f.title);
     }
     let _ = writeln!(md, "Figure lines:\n\n```\n{}\n```", lines.join("\n"));
@@ -370,5 +392,59 @@ mod tests {
             ]
         );
         assert!(parse_kinds(&["swirl".into()]).is_err());
+    }
+
+    /// docs/turbulence.md keeps its format: the section of fixed figures, as the comparison wrote it before
+    /// the lab had a table writer.
+    #[test]
+    fn the_report_section_keeps_its_format() {
+        let base = crate::scene::parse(
+            "name = \"small\"\n[simulation]\nparticle_radius = 0.02\nend_time = 0.2\nfps = 30.0\n\
+             [container]\nmin = [-0.5, 0.0, -0.25]\nmax = [0.5, 0.8, 0.25]\n\
+             [[fluid]]\nmin = [-0.5, 0.0, -0.2]\nmax = [-0.1, 0.4, 0.2]\n",
+            "t.toml",
+            Path::new("t.toml"),
+            &[],
+        )
+        .unwrap();
+        let f = |title: &str, k: f64| Figures {
+            title: title.into(),
+            particles: 729,
+            steps: 50,
+            ms_per_step: 1.234 * k,
+            total_start: 100.12,
+            total_max: 101.3 * k,
+            total_end: 99.87 * k,
+            kinetic_end: 20.3,
+            rotational_end: 0.12,
+            enstrophy_max: 1234.5 * k,
+            enstrophy_end: 0.00123,
+            mean_omega_end: 0.1234,
+            max_speed_end: 2.345,
+            series: Default::default(),
+        };
+        let figs = [f("none", 1.0), f("micropolar ν_t = 0.5", 1.1)];
+        let sets = ["simulation.end_time=0.1".to_string()];
+        let o = Options {
+            scene: Path::new("s.toml"),
+            sets: &sets,
+            variants: &[],
+            out: Path::new("out"),
+            report: Path::new("docs/t.md"),
+            picture_time: None,
+            picture_size: (1, 1),
+        };
+        let plots = ["a.png".to_string(), "b.png".into()];
+        let pictures = ["c.png".to_string(), "d.png".into()];
+        let files = ReportFiles {
+            dir: "t",
+            plots: &plots,
+            pictures: &pictures,
+            frame: 7,
+        };
+        assert_eq!(
+            section(&base, &o, &figs, &figure_lines(&figs), &files),
+            include_str!("testdata/compare_section.md")
+        );
     }
 }

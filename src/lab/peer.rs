@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 /// The driver script, written next to the run's files.
-const SCRIPT: &str = include_str!("../pipeline/peers/splishsplash.py");
+const SCRIPT: &str = include_str!("../../pipeline/peers/splishsplash.py");
 
 /// Where pipeline/peers/setup.sh puts the Python environment with pysplishsplash.
 const DEFAULT_VENV_PYTHON: &str = "target/peers-venv/bin/python";

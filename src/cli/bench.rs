@@ -1,0 +1,110 @@
+//! `hysph bench`: the benches of [`crate::lab`], each writing its section of docs/benchmarks.md.
+
+use crate::lab::{sampling, solvers, surface};
+use crate::pipeline::progress::LogFormat;
+use std::path::PathBuf;
+
+/// `hysph bench`'s arguments.
+#[derive(clap::Args)]
+pub struct BenchArgs {
+    /// What to benchmark.
+    #[arg(value_enum, default_value = "solvers")]
+    pub what: BenchKind,
+    /// Scene to run (solvers), or scenes whose frame at --end-time is reconstructed (surface; default the
+    /// 59K and 205K dam breaks).
+    #[arg(long)]
+    pub scene: Vec<PathBuf>,
+    /// Simulated seconds per solver (solvers), or the time of the reconstructed frame (surface).
+    #[arg(long, default_value_t = 0.5)]
+    pub end_time: f64,
+    /// Cache root for the simulated frames of `surface`.
+    #[arg(long, default_value = "out/bench")]
+    pub out: PathBuf,
+    /// Solvers to compare, in order; `SOLVER+MODEL` adds a turbulence model (e.g. hysph+micropolar).
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "dfsph,hysph,hysph+vorticity_confinement,hysph+micropolar"
+    )]
+    pub solvers: Vec<String>,
+    /// Markdown report to write ("-" for none).
+    #[arg(long, default_value = "docs/benchmarks.md")]
+    pub report: PathBuf,
+    /// More overrides for every run.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub sets: Vec<String>,
+    /// Run the (single) solver here and print its figures as JSON (what each child of the bench does).
+    #[arg(long, hide = true)]
+    pub child: bool,
+    /// solvers: also run the scene in this peer simulator, after our solvers, and compare (boxes and static
+    /// meshes only; install it with `bash pipeline/peers/setup.sh`). Its files go to OUT/peer.
+    #[arg(long, value_enum)]
+    pub peer: Option<Peer>,
+}
+
+/// The peer simulators of `--peer`.
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Peer {
+    /// SPlisHSPlasH's DFSPH with its volume-map boundaries (the PyPI package pysplishsplash).
+    Splishsplash,
+}
+
+/// The benches.
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum BenchKind {
+    /// A dam break with each solver, each in a child process (docs/benchmarks.md, `solvers`).
+    Solvers,
+    /// Our surface reconstruction against the splashsurf CLI on dam-break frames.
+    Surface,
+    /// The earlier name of `surface`.
+    #[value(hide = true)]
+    Reconstruct,
+    /// The Poisson-disk sampling of a scene's mesh boundaries.
+    Sampling,
+}
+
+/// The default scene of the solver bench (and the first of the surface bench).
+const DAM_BREAK: &str = "assets/scenes/dam_break_59k.toml";
+
+/// Runs the bench asked for, with its default scenes where none is given.
+pub fn run(a: &BenchArgs, log: LogFormat) -> anyhow::Result<()> {
+    let first = |default: &str| a.scene.first().cloned().unwrap_or_else(|| default.into());
+    match a.what {
+        BenchKind::Solvers => {
+            let scene = first(DAM_BREAK);
+            let bench = solvers::Bench {
+                scene: &scene,
+                end_time: a.end_time,
+                solvers: &a.solvers,
+                sets: &a.sets,
+            };
+            if a.child {
+                return bench.child();
+            }
+            let peer = a.peer.map(|Peer::Splishsplash| a.out.join("peer"));
+            bench.run(&a.report, peer.as_deref())
+        }
+        BenchKind::Sampling => sampling::bench(
+            &first("assets/scenes/dam_break_59k_lighthouses.toml"),
+            &a.report,
+            &a.sets,
+        ),
+        BenchKind::Surface | BenchKind::Reconstruct => {
+            if a.what == BenchKind::Reconstruct {
+                super::renamed("bench reconstruct", "bench surface");
+            }
+            let scenes = match a.scene.is_empty() {
+                true => vec![DAM_BREAK.into(), "assets/scenes/dam_break_205k.toml".into()],
+                false => a.scene.clone(),
+            };
+            surface::Bench {
+                scenes: &scenes,
+                time: a.end_time,
+                out: &a.out,
+                report: &a.report,
+                sets: &a.sets,
+            }
+            .run(log)
+        }
+    }
+}

@@ -1,0 +1,39 @@
+//! One stage alone: `hysph import`, `hysph sim`, and the per-frame stages `hysph surface|vdb|preview` (each
+//! after the simulation, which it runs or resumes first if needed).
+
+use super::{print_warnings, CacheArgs, FramesArgs};
+use crate::pipeline::frames::FrameStage;
+use crate::pipeline::import;
+use crate::pipeline::progress::LogFormat;
+use anyhow::Context;
+
+/// `hysph import`: the scene's particles at t = 0 (made, or taken from the cache), and the resolved scene
+/// beside them.
+pub fn import(a: &CacheArgs) -> anyhow::Result<()> {
+    let loaded = a.scene.load()?;
+    let i = import::ensure(&loaded, &a.out)?;
+    let resolved = a.out.join(&loaded.name).join("scene.resolved.toml");
+    crate::io::atomic::write_bytes(&resolved, loaded.resolved_toml().as_bytes())
+        .with_context(|| format!("cannot write {}", resolved.display()))?;
+    println!(
+        "import: {} fluid and {} boundary particles in {} ({})",
+        i.particles.fluid_x.len(),
+        i.particles.boundary.x.len(),
+        a.out.join(&loaded.name).join(import::STAGE).display(),
+        if i.cached { "from the cache" } else { "made" }
+    );
+    Ok(())
+}
+
+/// `hysph sim`: the simulation stage, made or resumed until complete.
+pub fn sim(a: &CacheArgs, log: LogFormat) -> anyhow::Result<()> {
+    let loaded = a.scene.load()?;
+    print_warnings(&loaded);
+    crate::pipeline::run::simulation(&loaded, &a.out, log)
+}
+
+/// `hysph surface|vdb|preview`: `stage` on the frames asked for, after the simulation.
+pub fn frames(stage: &dyn FrameStage, a: &FramesArgs, log: LogFormat) -> anyhow::Result<()> {
+    let loaded = a.cache.scene.load()?;
+    crate::pipeline::run::after_simulation(stage, &loaded, &a.cache.out, a.frames, log)
+}

@@ -1,0 +1,542 @@
+//! `hysph bench solvers`: a scene (the dam break) run with each solver, each in a child process of its own,
+//! optionally also in a peer simulator ([`super::peer`]); figures printed and written to docs/benchmarks.md.
+//! Speed is compared as ratios measured in one run (absolute times on shared 2-core machines are noisy).
+
+use super::peer::{self, PeerFigures};
+use super::report::{self, Table};
+use crate::scene::{self, LoadedScene};
+use crate::sph::{Simulation, StepStats};
+use anyhow::Context;
+use std::path::Path;
+use std::time::Instant;
+
+/// The figures of one solver's run.
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+pub struct SolverFigures {
+    pub solver: String,
+    pub particles: usize,
+    pub boundary_particles: usize,
+    /// Worker threads the run had.
+    pub threads: usize,
+    pub steps: usize,
+    pub simulated_seconds: f64,
+    pub wall_seconds: f64,
+    pub avg_dt_ms: f64,
+    pub avg_density_iterations: f64,
+    pub avg_divergence_iterations: f64,
+    /// Mean over steps of the solver's average density error after its solve, percent.
+    pub avg_density_error_pct: f64,
+    /// Mean over steps of the average density error measured at the start of each step, percent.
+    pub avg_start_density_error_pct: f64,
+    pub avg_divergence_error_pct: f64,
+    pub ms_per_step: f64,
+    pub s_per_simulated_second: f64,
+    pub peak_memory_mb: f64,
+    /// Mean ms per step of each phase: neighbours, density+α, divergence, forces, pressure.
+    pub phase_ms: [f64; 5],
+}
+
+/// Peak resident memory of this process (VmHWM), MB; None where /proc is not there.
+pub fn peak_memory_mb() -> Option<f64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb / 1024.0)
+}
+
+/// Resets the peak-memory mark (Linux: `5` into /proc/self/clear_refs). `hysph bench` runs each solver in
+/// a child process of its own, so memory the allocator kept from an earlier run does not count.
+fn reset_peak_memory() {
+    let _ = std::fs::write("/proc/self/clear_refs", "5");
+}
+
+/// Runs `scene` (no frame output) until its end time and gathers the figures.
+pub fn run_solver(
+    scene: &LoadedScene,
+    mut progress: impl FnMut(&StepStats),
+) -> anyhow::Result<SolverFigures> {
+    reset_peak_memory();
+    let start = Instant::now();
+    let mut sim: Simulation = scene.build();
+    let end = scene.scene.simulation.end_time;
+    let mut stats = Vec::new();
+    while end - sim.time > 1e-9 {
+        let st = sim.step(end - sim.time)?;
+        progress(&st);
+        stats.push(st);
+    }
+    let wall = start.elapsed().as_secs_f64();
+    let n = stats.len().max(1) as f64;
+    let mean = |f: &dyn Fn(&StepStats) -> f64| stats.iter().map(f).sum::<f64>() / n;
+    let step_wall: f64 = stats
+        .iter()
+        .map(|s| {
+            s.ms_neighbours + s.ms_density_alpha + s.ms_divergence + s.ms_forces + s.ms_pressure
+        })
+        .sum();
+    Ok(SolverFigures {
+        solver: sim.solver_name().to_string(),
+        particles: sim.fluid.len(),
+        boundary_particles: sim.space.boundary.x.len(),
+        threads: rayon::current_num_threads(),
+        steps: stats.len(),
+        simulated_seconds: sim.time,
+        wall_seconds: wall,
+        avg_dt_ms: 1e3 * sim.time / n,
+        avg_density_iterations: mean(&|s| s.pressure.iterations as f64),
+        avg_divergence_iterations: mean(&|s| s.divergence.iterations as f64),
+        avg_density_error_pct: mean(&|s| 100.0 * s.pressure.avg_density_error),
+        avg_start_density_error_pct: mean(&|s| 100.0 * s.start_density_error),
+        avg_divergence_error_pct: mean(&|s| 100.0 * s.divergence.avg_density_error),
+        ms_per_step: step_wall / n,
+        s_per_simulated_second: wall / sim.time.max(1e-12),
+        peak_memory_mb: peak_memory_mb().unwrap_or(f64::NAN),
+        phase_ms: [
+            mean(&|s| s.ms_neighbours),
+            mean(&|s| s.ms_density_alpha),
+            mean(&|s| s.ms_divergence),
+            mean(&|s| s.ms_forces),
+            mean(&|s| s.ms_pressure),
+        ],
+    })
+}
+
+/// The figure table in Markdown, one row per solver, then the mean time of each phase per step.
+pub fn table(figs: &[SolverFigures]) -> String {
+    let mut t = Table::new(&[
+        "solver",
+        "particles",
+        "steps",
+        "avg Δt ms",
+        "density iters",
+        "divergence iters",
+        "avg density error % (after solve)",
+        "avg density error % (step start)",
+        "ms/step",
+        "s per simulated s",
+        "peak MB",
+    ]);
+    for f in figs {
+        t.row(&[
+            f.solver.clone(),
+            f.particles.to_string(),
+            f.steps.to_string(),
+            format!("{:.3}", f.avg_dt_ms),
+            format!("{:.2}", f.avg_density_iterations),
+            format!("{:.2}", f.avg_divergence_iterations),
+            format!("{:.4}", f.avg_density_error_pct),
+            format!("{:.4}", f.avg_start_density_error_pct),
+            format!("{:.1}", f.ms_per_step),
+            format!("{:.1}", f.s_per_simulated_second),
+            format!("{:.0}", f.peak_memory_mb),
+        ]);
+    }
+    let mut phases = Table::new(&[
+        "solver",
+        "neighbours",
+        "density + α",
+        "divergence-free",
+        "forces + Δt",
+        "pressure",
+    ]);
+    for f in figs {
+        let mut row = vec![f.solver.clone()];
+        row.extend(f.phase_ms.iter().map(|ms| format!("{ms:.2}")));
+        phases.row(&row);
+    }
+    format!(
+        "{}\nMean ms per step by phase:\n\n{}",
+        t.finish(),
+        phases.finish()
+    )
+}
+
+/// The plain-text figure lines `hysph bench` prints (and that closing notes quote).
+pub fn figure_lines(figs: &[SolverFigures]) -> Vec<String> {
+    let mut lines: Vec<String> = figs
+        .iter()
+        .map(|f| {
+            format!(
+                "{}: {} particles, {} steps, avg dt {:.3} ms, \
+                 iterations {:.2} density + {:.2} divergence, \
+                 avg density error {:.4} % (step start {:.4} %), \
+                 {:.1} ms/step, {:.1} s per simulated s, peak {:.0} MB",
+                f.solver,
+                f.particles,
+                f.steps,
+                f.avg_dt_ms,
+                f.avg_density_iterations,
+                f.avg_divergence_iterations,
+                f.avg_density_error_pct,
+                f.avg_start_density_error_pct,
+                f.ms_per_step,
+                f.s_per_simulated_second,
+                f.peak_memory_mb
+            )
+        })
+        .collect();
+    if let (Some(d), Some(h)) = (
+        figs.iter().find(|f| f.solver == "dfsph"),
+        figs.iter().find(|f| f.solver == "hysph"),
+    ) {
+        lines.push(format!(
+            "ratio hysph/dfsph: {:.2} wall per simulated second, {:.2} per step",
+            h.s_per_simulated_second / d.s_per_simulated_second,
+            h.ms_per_step / d.ms_per_step
+        ));
+    }
+    // Turbulence rows `SOLVER+MODEL` against the same solver without a model.
+    for t in figs {
+        if let Some((base, model)) = t.solver.split_once('+') {
+            if let Some(b) = figs.iter().find(|f| f.solver == base) {
+                let extra = b.phase_ms[3];
+                lines.push(format!(
+                    "overhead of {model} on {base}: {:.2} per step ({:+.1} %), \
+                     forces phase {:.2} → {:.2} ms",
+                    t.ms_per_step / b.ms_per_step,
+                    100.0 * (t.ms_per_step / b.ms_per_step - 1.0),
+                    extra,
+                    t.phase_ms[3]
+                ));
+            }
+        }
+    }
+    lines
+}
+
+/// The peer's figure line and its ratios against our solvers of the same run (hysph first, then dfsph).
+pub fn peer_lines(figs: &[SolverFigures], p: &PeerFigures) -> Vec<String> {
+    let mut lines = vec![format!(
+        "{} dfsph: {} particles, {} steps, avg dt {:.3} ms, \
+         iterations {:.2} density + {:.2} divergence, {:.1} ms/step (neighbour search {:.1}), \
+         {:.1} s per simulated s, peak {:.0} MB (with its Python)",
+        p.peer,
+        p.particles,
+        p.steps,
+        p.avg_dt_ms,
+        p.avg_density_iterations,
+        p.avg_divergence_iterations,
+        p.ms_per_step,
+        p.neighbour_ms_per_step,
+        p.s_per_simulated_second,
+        p.peak_memory_mb
+    )];
+    for ours in ["hysph", "dfsph"] {
+        if let Some(f) = figs.iter().find(|f| f.solver == ours) {
+            lines.push(format!(
+                "ratio {ours}/SPlisHSPlasH: {:.2} wall per simulated second, {:.2} per step",
+                f.s_per_simulated_second / p.s_per_simulated_second,
+                f.ms_per_step / p.ms_per_step
+            ));
+        }
+    }
+    lines
+}
+
+/// The peer's row, under the solver table.
+pub fn peer_table(p: &PeerFigures) -> String {
+    let mut t = Table::new(&[
+        "peer",
+        "particles",
+        "steps",
+        "avg Δt ms",
+        "density iters",
+        "divergence iters",
+        "neighbour search ms/step",
+        "ms/step",
+        "s per simulated s",
+        "peak MB",
+    ]);
+    t.row(&[
+        format!("{} dfsph", p.peer),
+        p.particles.to_string(),
+        p.steps.to_string(),
+        format!("{:.3}", p.avg_dt_ms),
+        format!("{:.2}", p.avg_density_iterations),
+        format!("{:.2}", p.avg_divergence_iterations),
+        format!("{:.1}", p.neighbour_ms_per_step),
+        format!("{:.1}", p.ms_per_step),
+        format!("{:.1}", p.s_per_simulated_second),
+        format!("{:.0}", p.peak_memory_mb),
+    ]);
+    format!(
+        "\nThe same scene in a peer simulator, in the same bench run ({} worker threads; its own step timer, \
+         which leaves out building its volume maps; its density error is not reported):\n\n{}",
+        p.threads,
+        t.finish()
+    )
+}
+
+/// What `hysph bench solvers` runs: the scene, for how long, with which solvers and overrides.
+pub struct Bench<'a> {
+    pub scene: &'a Path,
+    /// Simulated seconds per solver.
+    pub end_time: f64,
+    /// Solvers in order; `SOLVER+MODEL` adds a turbulence model (e.g. `hysph+micropolar`).
+    pub solvers: &'a [String],
+    /// Overrides for every run.
+    pub sets: &'a [String],
+}
+
+impl Bench<'_> {
+    /// One solver's run in this process (what each child of the bench does); prints its figures as JSON
+    /// for the parent.
+    pub fn child(&self) -> anyhow::Result<()> {
+        anyhow::ensure!(self.solvers.len() == 1, "--child runs exactly one solver");
+        let solver = &self.solvers[0];
+        let end_time = self.end_time;
+        let mut all = self.sets.to_vec();
+        // `hysph+micropolar`: a solver with a turbulence model.
+        let (name, model) = match solver.split_once('+') {
+            Some((s, m)) => (s, Some(m)),
+            None => (solver.as_str(), None),
+        };
+        all.push(format!("simulation.solver={name}"));
+        if let Some(m) = model {
+            all.push(format!("simulation.turbulence={m}"));
+        }
+        all.push(format!("simulation.end_time={end_time}"));
+        let loaded = scene::load(self.scene, &all)?;
+        eprintln!("[bench] {} with {solver} for {end_time} s …", loaded.name);
+        let mut next = 0.1;
+        let f = run_solver(&loaded, |st| {
+            if st.time >= next {
+                eprintln!("[bench]   t = {:.2} s, {} steps", st.time, st.step);
+                next += 0.1;
+            }
+        })
+        .with_context(|| format!("bench run with {solver}"))?;
+        let f = SolverFigures {
+            solver: solver.clone(),
+            ..f
+        };
+        println!("{}", serde_json::to_string(&f)?);
+        Ok(())
+    }
+
+    /// Runs each solver in a child process of its own, one after the other (the same binary, scene and
+    /// machine, and a peak-memory figure that no earlier run inflates), then the peer if `peer_work` (its
+    /// files' folder) is given; prints the figure lines and writes the report section (unless `report` is
+    /// "-").
+    pub fn run(&self, report: &Path, peer_work: Option<&Path>) -> anyhow::Result<()> {
+        let (scene, end_time) = (self.scene, self.end_time);
+        // The bench's time step is the CFL step alone, SPlisHSPlasH's default (cflMethod 1), which the
+        // issue's figures use; `--set simulation.time_step=cfl_iterations` benches the scenes' default
+        // instead.
+        let sets = &[
+            vec!["simulation.time_step=cfl".to_string()],
+            self.sets.to_vec(),
+        ]
+        .concat();
+        // The peer's scene and installation are checked before any run, so a bench that cannot compare
+        // stops at once.
+        let peer = match peer_work {
+            Some(work) => {
+                let mut all = sets.to_vec();
+                all.push(format!("simulation.end_time={end_time}"));
+                let loaded = scene::load(scene, &all)?;
+                let spec = peer::PeerSpec::of(&loaded.scene, rayon::current_num_threads())
+                    .with_context(|| format!("--peer with {}", scene.display()))?;
+                let python = peer::python();
+                let script = peer::prepare(&python, work)?;
+                Some((spec, python, script, work))
+            }
+            None => None,
+        };
+        let exe = std::env::current_exe()?;
+        let mut figs = Vec::new();
+        for solver in self.solvers {
+            figs.push(self.child_run(&exe, solver, sets)?);
+        }
+        // A failed peer run still leaves our rows written (the bench then fails with its error).
+        let mut peer_error = None;
+        let peer_figs = match peer {
+            Some((spec, python, script, work)) => {
+                eprintln!(
+                    "[bench] {} in SPlisHSPlasH for {end_time} s …",
+                    scene.display()
+                );
+                match peer::run(&python, &script, &spec, work) {
+                    Ok(f) => Some(f),
+                    Err(e) => {
+                        peer_error = Some(e);
+                        None
+                    }
+                }
+            }
+            None => None,
+        };
+        let mut lines = figure_lines(&figs);
+        if let Some(p) = &peer_figs {
+            lines.extend(peer_lines(&figs, p));
+        }
+        for l in &lines {
+            println!("{l}");
+        }
+        if report::wanted(report) {
+            let md = self.section(&report::Machine::now(), &figs, peer_figs.as_ref(), &lines);
+            report::write_bench_section(report, &self.section_name(), &md)?;
+        }
+        match peer_error {
+            Some(e) => Err(e),
+            None => Ok(()),
+        }
+    }
+
+    /// One solver in a child process (`exe bench --child`) with the overrides `sets`, on this process's
+    /// worker count; its figures.
+    fn child_run(
+        &self,
+        exe: &Path,
+        solver: &str,
+        sets: &[String],
+    ) -> anyhow::Result<SolverFigures> {
+        let mut cmd = std::process::Command::new(exe);
+        // The child runs on this process's worker count (`--threads` or RAYON_NUM_THREADS), not its own
+        // default.
+        cmd.args(["bench", "--child", "--scene"])
+            .arg(self.scene)
+            .args([
+                "--end-time",
+                &self.end_time.to_string(),
+                "--solvers",
+                solver,
+                "--threads",
+                &rayon::current_num_threads().to_string(),
+            ]);
+        for s in sets {
+            cmd.args(["--set", s]);
+        }
+        let out = cmd.stderr(std::process::Stdio::inherit()).output()?;
+        anyhow::ensure!(out.status.success(), "bench run with {solver} failed");
+        let f: SolverFigures = serde_json::from_slice(&out.stdout).context("bench child output")?;
+        anyhow::ensure!(
+            f.threads == rayon::current_num_threads(),
+            "bench run with {solver} ran on {} worker threads, not {}",
+            f.threads,
+            rayon::current_num_threads()
+        );
+        Ok(f)
+    }
+
+    /// The report section: the settings, the solver table, the peer's row, the figure lines.
+    fn section(
+        &self,
+        machine: &report::Machine,
+        figs: &[SolverFigures],
+        peer: Option<&PeerFigures>,
+        lines: &[String],
+    ) -> String {
+        // Each child's own thread count was checked against this process's.
+        let mut md = format!(
+            "## Solvers: {} for {} simulated seconds\n\n\
+             Machine: {} cores, {} worker threads. \
+             Settings as SPlisHSPlasH's defaults: CFL Δt = 0.4 · 0.5 · 2r / v_max\n\
+             (`time_step = \"cfl\"`), at most 5 ms; η_ρ = 0.01 %, η_div = 0.1 %; 2 to 100 iterations. \
+             Each solver runs in a child process of its own, one\n\
+             after the other, so peak memory is its own.\n\n",
+            self.scene.display(),
+            self.end_time,
+            machine.cores,
+            machine.threads
+        );
+        if !self.sets.is_empty() {
+            let shown: Vec<String> = self.sets.iter().map(|s| format!("`--set {s}`")).collect();
+            md.push_str(&format!(
+                "Overrides for every run: {}.\n\n",
+                shown.join(" ")
+            ));
+        }
+        md.push_str(&table(figs));
+        if let Some(p) = peer {
+            md.push_str(&peer_table(p));
+        }
+        md.push_str(&report::figure_block(lines));
+        md
+    }
+
+    /// The report section's name: the default scene without overrides keeps the `solvers` section;
+    /// another scene, or the same with overrides, gets a section of its own.
+    fn section_name(&self) -> String {
+        let stem = self.scene.file_stem().unwrap_or_default().to_string_lossy();
+        let mut section = match stem.as_ref() {
+            "dam_break_59k" => "solvers".to_string(),
+            s => format!("solvers-{s}"),
+        };
+        for s in self.sets {
+            section.push('+');
+            section.push_str(s);
+        }
+        section
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn figs() -> Vec<SolverFigures> {
+        let f = |solver: &str, k: f64| SolverFigures {
+            solver: solver.into(),
+            particles: 12167,
+            boundary_particles: 5000,
+            threads: 2,
+            steps: 101,
+            simulated_seconds: 0.5,
+            wall_seconds: 12.345 * k,
+            avg_dt_ms: 0.7123 * k,
+            avg_density_iterations: 2.071 * k,
+            avg_divergence_iterations: 1.0345 * k,
+            avg_density_error_pct: 0.003312 * k,
+            avg_start_density_error_pct: 0.00413 * k,
+            avg_divergence_error_pct: 0.01,
+            ms_per_step: 34.56 * k,
+            s_per_simulated_second: 49.71 * k,
+            peak_memory_mb: 42.4 * k,
+            phase_ms: [8.581 * k, 5.76, 7.104, 0.2345, 12.79 * k],
+        };
+        vec![f("dfsph", 1.0), f("hysph", 1.1), f("hysph+micropolar", 1.3)]
+    }
+
+    /// docs/benchmarks.md keeps its format: the section of fixed figures, as the bench wrote it before the
+    /// lab had a table writer.
+    #[test]
+    fn the_report_section_keeps_its_format() {
+        let peer = PeerFigures {
+            peer: "SPlisHSPlasH 2.19.0 (pysplishsplash)".into(),
+            particles: 59319,
+            threads: 2,
+            steps: 631,
+            simulated_seconds: 0.5,
+            avg_dt_ms: 0.7861,
+            avg_density_iterations: 6.801,
+            avg_divergence_iterations: 1.0234,
+            ms_per_step: 109.12,
+            neighbour_ms_per_step: 52.03,
+            s_per_simulated_second: 138.8,
+            peak_memory_mb: 95.2,
+        };
+        let figs = figs();
+        let lines = figure_lines(&figs);
+        let sets = ["simulation.solver=x".to_string(), "a=b".into()];
+        let bench = Bench {
+            scene: Path::new("assets/scenes/dam_break_12k.toml"),
+            end_time: 0.05,
+            solvers: &[],
+            sets: &sets,
+        };
+        let machine = report::Machine {
+            cores: 2,
+            threads: 1,
+            load: "0.50".into(),
+        };
+        assert_eq!(
+            bench.section(&machine, &figs, Some(&peer), &lines),
+            include_str!("testdata/solvers_section.md")
+        );
+        assert_eq!(
+            bench.section_name(),
+            "solvers-dam_break_12k+simulation.solver=x+a=b"
+        );
+    }
+}

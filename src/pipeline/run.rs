@@ -1,0 +1,137 @@
+//! Stages run as the command line runs them: with progress on stderr (or JSON lines on stdout) and a summary
+//! line per stage. The simulation first, then each per-frame stage on a finished simulation; the whole
+//! pipeline ([`all`]) and a batch of scene variants ([`batch`]) are those in order.
+
+use super::batch::Batch;
+use super::frames::{self, FrameRange, FrameStage};
+use super::progress::{LogFormat, Reporter};
+use super::simulate;
+use crate::scene::LoadedScene;
+use std::io::Write;
+use std::path::Path;
+
+/// A stage's summary line on stdout: as it is, or as `{"stage", "done"}` JSON. A closed pipe (`| head`) is
+/// not an error of the run.
+pub fn print_done(stage: &str, line: String, log: LogFormat) {
+    let text = match log {
+        LogFormat::Text => line,
+        LogFormat::Json => serde_json::json!({ "stage": stage, "done": line }).to_string(),
+    };
+    let _ = writeln!(std::io::stdout(), "{text}");
+}
+
+/// The simulation stage (and its upstream, import), made or resumed until complete.
+pub fn simulation(loaded: &LoadedScene, out: &Path, log: LogFormat) -> anyhow::Result<()> {
+    let s = &loaded.scene.simulation;
+    if log == LogFormat::Text {
+        eprintln!(
+            "[simulate] {} with {}, {} s at {} fps",
+            loaded.name,
+            s.solver.name(),
+            s.end_time,
+            s.fps
+        );
+    }
+    let mut reporter = Reporter::new(simulate::STAGE, log);
+    let summary = simulate::run(loaded, out, |p| reporter.frame(p));
+    reporter.finish();
+    let summary = summary?;
+    let line = format!(
+        "{} fluid and {} boundary particles, {} steps, {} frames ({} from the cache) in {} ({:.1} s)",
+        summary.fluid_particles,
+        summary.boundary_particles,
+        summary.stats.len(),
+        summary.frames,
+        summary.cached_frames,
+        summary.dir.display(),
+        summary.wall_seconds
+    );
+    print_done(simulate::STAGE, line, log);
+    Ok(())
+}
+
+/// A per-frame stage on `frames` (default all) of a simulation already made.
+pub fn frame_stage(
+    stage: &dyn FrameStage,
+    loaded: &LoadedScene,
+    out: &Path,
+    frames: Option<FrameRange>,
+    log: LogFormat,
+) -> anyhow::Result<()> {
+    let sim_dir = out.join(&loaded.name).join(simulate::STAGE);
+    let mut reporter = Reporter::new(stage.name(), log);
+    let summary = frames::run(
+        stage,
+        loaded,
+        out,
+        &sim_dir,
+        &simulate::cache_key(loaded),
+        frames,
+        |p| reporter.stage_frame(p),
+    );
+    reporter.finish();
+    let s = summary?;
+    let line = format!(
+        "{}: frames {}-{} ({} made, {} from the cache) in {} ({:.1} s)",
+        stage.name(),
+        s.range.first,
+        s.range.last,
+        s.made,
+        s.cached,
+        s.dir.display(),
+        s.wall_seconds
+    );
+    print_done(stage.name(), line, log);
+    Ok(())
+}
+
+/// A per-frame stage on `frames` (default all), after making sure the simulation is complete and valid.
+pub fn after_simulation(
+    stage: &dyn FrameStage,
+    loaded: &LoadedScene,
+    out: &Path,
+    frames: Option<FrameRange>,
+    log: LogFormat,
+) -> anyhow::Result<()> {
+    simulation(loaded, out, log)?;
+    frame_stage(stage, loaded, out, frames, log)
+}
+
+/// Every stage in order, each reusing what the cache holds.
+pub fn all(loaded: &LoadedScene, out: &Path, log: LogFormat) -> anyhow::Result<()> {
+    simulation(loaded, out, log)?;
+    for stage in super::cache::frame_stages() {
+        frame_stage(stage, loaded, out, None, log)?;
+    }
+    Ok(())
+}
+
+/// Every variant of the batch through every stage, into the batch's cache root. A failed variant does not
+/// stop the others; the batch then fails naming each.
+pub fn batch(batch: &Batch, log: LogFormat) -> anyhow::Result<()> {
+    let n = batch.variants.len();
+    let mut failed = Vec::new();
+    for (k, v) in batch.variants.iter().enumerate() {
+        if log == LogFormat::Text {
+            eprintln!(
+                "[batch] {}/{n}: {} ({} {})",
+                k + 1,
+                v.scene.name,
+                v.file.display(),
+                v.sets.join(" ")
+            );
+        }
+        if let Err(e) = all(&v.scene, &batch.out, log) {
+            eprintln!("[batch] {} failed: {e:#}", v.scene.name);
+            failed.push(v.scene.name.clone());
+        }
+    }
+    anyhow::ensure!(
+        failed.is_empty(),
+        "{} of {n} variants failed: {}",
+        failed.len(),
+        failed.join(", ")
+    );
+    eprintln!("[batch] {n} variants done in {}", batch.out.display());
+    Ok(())
+}
