@@ -1,6 +1,6 @@
-//! `hysph bench solvers` as a user runs it: its children run on the thread count asked for, and the
+//! `hysph bench` as a user runs it: the solver bench's children run on the thread count asked for, the
 //! SPlisHSPlasH peer (pipeline/peers/setup.sh, which the test command's setup runs) runs the same dam break in
-//! the same bench and lands in the report next to ours.
+//! the same bench and lands in the report next to ours; the surface bench answers to its old name too.
 
 mod common;
 use common::{hysph, root, run};
@@ -108,4 +108,33 @@ fn the_peer_refuses_a_scene_beyond_boxes_before_running_anything() {
     );
     assert!(!err.contains("with hysph for"), "no solver ran: {err}");
     assert!(!report.exists());
+}
+
+/// `hysph bench surface` reconstructs the simulated frame; its earlier name `reconstruct` still runs it and
+/// says the new name on stderr.
+#[test]
+fn the_surface_bench_runs_under_its_name_and_its_earlier_one() {
+    let tmp = tempfile::tempdir().unwrap();
+    for (kind, note) in [
+        ("surface", None),
+        (
+            "reconstruct",
+            Some("note: `hysph bench reconstruct` is now `hysph bench surface`"),
+        ),
+    ] {
+        let o = run(hysph()
+            .current_dir(root())
+            .args(["bench", kind, "--scene", "tests/golden/tiny.toml"])
+            .args(["--end-time", "0.1", "--report", "-", "--out"])
+            .arg(tmp.path().join(kind)));
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(o.status.success(), "{kind}: {err}");
+        let notes: Vec<&str> = err.lines().filter(|l| l.starts_with("note:")).collect();
+        assert_eq!(notes, note.as_slice(), "{kind}: {err}");
+        let said = String::from_utf8_lossy(&o.stdout);
+        assert!(
+            said.contains("tiny/sim/frame_0002.ply: 210 particles: ours "),
+            "{kind}: {said}"
+        );
+    }
 }
