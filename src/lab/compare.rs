@@ -138,7 +138,7 @@ pub fn run(
         let loaded = scene::load(o.scene, &sets)?;
         let label = v.title();
         let summary = simulate::run(&loaded, o.out, |p| progress(&label, p))?;
-        let f = figures(&loaded, &summary.dir, &label)?;
+        let f = figures(&summary.dir, &label)?;
         let s = &loaded.scene.simulation;
         let frames = simulate::frame_count(s.end_time, s.fps);
         picture_frame = match o.picture_time {
@@ -188,7 +188,7 @@ pub fn run(
 }
 
 /// Reads a finished variant's `frames.csv` and `stats.csv`.
-fn figures(scene: &LoadedScene, dir: &Path, title: &str) -> anyhow::Result<Figures> {
+fn figures(dir: &Path, title: &str) -> anyhow::Result<Figures> {
     let frames = plots::Table::read(&dir.join("frames.csv"))?;
     let stats = plots::Table::read(&dir.join("stats.csv"))?;
     let series = SERIES
@@ -206,7 +206,6 @@ fn figures(scene: &LoadedScene, dir: &Path, title: &str) -> anyhow::Result<Figur
     let particles = crate::io::ply::read_particles(&dir.join(simulate::frame_name(1)))?
         .x
         .len();
-    let _ = scene;
     Ok(Figures {
         title: title.to_string(),
         particles,
