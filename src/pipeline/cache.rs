@@ -7,9 +7,6 @@ use super::stage::{self, Kind, Stage, STAGES};
 use crate::scene;
 use std::path::{Path, PathBuf};
 
-/// Kept for the CLI until it moves to `src/cli` (the table is [`super::stage`]).
-pub use super::stage::frame_stages;
-
 /// Scene folders under the root (those with a scene.resolved.toml), sorted by name.
 fn scene_dirs(root: &Path) -> anyhow::Result<Vec<PathBuf>> {
     let mut dirs: Vec<PathBuf> = std::fs::read_dir(root)

@@ -85,7 +85,7 @@ pub fn write_slurm(
         let mut job = String::new();
         let sim = stage::find(layout::SIM).expect("the table has the simulation");
         header(&mut job, sim.name, &format!("{}_{name}_%j", sim.name), "")?;
-        writeln!(job, "exec {}", command(sim.command))?;
+        writeln!(job, "exec {}", command(sim.name))?;
         let file = scripts.join(format!("{}_{name}.sbatch", sim.name));
         crate::io::atomic::write_bytes(&file, job.as_bytes())?;
         written.push(file);
@@ -111,7 +111,7 @@ pub fn write_slurm(
             )?;
             writeln!(job, "last=$(( SLURM_ARRAY_TASK_ID * {per_task} ))")?;
             writeln!(job, "if [ \"$last\" -gt {total} ]; then last={total}; fi")?;
-            writeln!(job, "exec {} --frames \"$first-$last\"", command(f.command))?;
+            writeln!(job, "exec {} --frames \"$first-$last\"", command(f.name))?;
             let file = scripts.join(format!("{stage}_{name}.sbatch"));
             crate::io::atomic::write_bytes(&file, job.as_bytes())?;
             written.push(file);

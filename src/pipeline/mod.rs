@@ -15,23 +15,8 @@ pub mod layout;
 pub mod manifest;
 pub mod preview;
 pub mod progress;
+pub mod run;
 pub mod sim;
 pub mod stage;
 pub mod surface;
 pub mod vdb;
-
-/// Kept for the CLI until it moves to `src/cli`: the `sim` stage under its old module name.
-pub mod simulate {
-    pub use super::layout::{frame_count, frame_name, SIM as STAGE};
-    pub use super::sim::*;
-}
-
-/// Kept for the CLI until it moves to `src/cli`: the `surface` stage under its old module name.
-pub mod reconstruct {
-    pub use super::surface::Surface;
-}
-
-/// Kept for the CLI until it moves to `src/cli`: the `vdb` stage under its old module name.
-pub mod export {
-    pub use super::vdb::Vdb as Export;
-}

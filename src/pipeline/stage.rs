@@ -18,7 +18,7 @@ pub enum Kind {
 
 /// One stage of the pipeline.
 pub struct Stage {
-    /// The stage's name: its module, its folder under `OUT/<scene>/`, its manifest's `stage`.
+    /// The stage's name: its module, its `hysph` command, its folder under `OUT/<scene>/`, its manifest's `stage`.
     pub name: &'static str,
     /// The stage whose output it reads (and whose key enters its own), if any.
     pub upstream: Option<&'static str>,
@@ -26,8 +26,6 @@ pub struct Stage {
     /// stage's key and are left out of the simulation's, so changing them never re-runs a bake.
     pub sections: &'static [&'static str],
     pub kind: Kind,
-    /// The `hysph` command that runs the stage (in farm scripts).
-    pub command: &'static str,
 }
 
 impl Stage {
@@ -47,35 +45,30 @@ pub static STAGES: [Stage; 5] = [
         upstream: None,
         sections: &[],
         kind: Kind::Import,
-        command: "import",
     },
     Stage {
         name: layout::SIM,
         upstream: Some(layout::IMPORT),
         sections: &[],
         kind: Kind::Sim,
-        command: "simulate",
     },
     Stage {
         name: layout::SURFACE,
         upstream: Some(layout::SIM),
         sections: &["surface"],
         kind: Kind::PerFrame(&super::surface::Surface),
-        command: "reconstruct",
     },
     Stage {
         name: layout::VDB,
         upstream: Some(layout::SIM),
         sections: &["export"],
         kind: Kind::PerFrame(&super::vdb::Vdb),
-        command: "export",
     },
     Stage {
         name: layout::PREVIEW,
         upstream: Some(layout::SIM),
         sections: &["preview", "camera"],
         kind: Kind::PerFrame(&super::preview::Preview),
-        command: "preview",
     },
 ];
 
