@@ -480,3 +480,30 @@ fn the_import_stage_runs_alone_and_comes_from_the_cache() {
         "{text}"
     );
 }
+
+/// A value f32 cannot hold is an error at its key's line (or of its `--set`), not an infinite density.
+#[test]
+fn a_value_beyond_f32_names_its_key() {
+    use hysph::scene::parse;
+    use hysph::sph::SimConfig;
+    const SCENE: &str = "[simulation]\nrest_density = 1e300\n[container]\nmin = [0.0, 0.0, 0.0]\n\
+                         max = [1.0, 1.0, 1.0]\n[[fluid]]\nmin = [0.0, 0.0, 0.0]\nmax = [0.5, 0.5, 0.5]\n";
+    let e = parse(SCENE, "t.toml", Path::new("t.toml"), &[])
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.starts_with("t.toml:2:1: simulation.rest_density: 1e300 is too large"),
+        "{e}"
+    );
+    let fine = SCENE.replace("1e300", "1000.0");
+    let set = ["simulation.rest_density=1e300".to_string()];
+    let e = parse(&fine, "t.toml", Path::new("t.toml"), &set)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.starts_with("--set simulation.rest_density=1e300: simulation.rest_density: 1e300"),
+        "{e}"
+    );
+    let ls = parse(&fine, "t.toml", Path::new("t.toml"), &[]).unwrap();
+    assert_eq!(SimConfig::try_from(&ls).unwrap().rest_density, 1000.0);
+}

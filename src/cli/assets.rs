@@ -13,10 +13,12 @@ pub struct AssetsArgs {
 
 /// Writes the lighthouse, hemisphere, Wigley hull and spar buoy into `out`, naming each file written.
 pub fn run(a: &AssetsArgs) -> anyhow::Result<()> {
-    for p in crate::geometry::assets::write_all(&a.out)
-        .with_context(|| format!("cannot write the meshes into {}", a.out.display()))?
-    {
-        println!("wrote {}", p.display());
+    let cannot = || format!("cannot write the meshes into {}", a.out.display());
+    std::fs::create_dir_all(&a.out).with_context(cannot)?;
+    for (name, mesh, comment) in crate::geometry::assets::files() {
+        let path = a.out.join(name);
+        crate::io::mesh::write_obj(&path, &mesh, &comment).with_context(cannot)?;
+        println!("wrote {}", path.display());
     }
     Ok(())
 }

@@ -1,5 +1,4 @@
-//! Triangle-mesh geometry, below the crate's other modules (only [`assets::write_all`] writes files, through
-//! `io::atomic`): the one triangle mesh type
+//! Triangle-mesh geometry, below the crate's other modules (it writes no files): the one triangle mesh type
 //! ([`mesh::Mesh`]: placement, area, volume, closure and orientation checks, the parry3d bridge, vertex
 //! normals and Taubin smoothing), OBJ reading ([`obj`]), Poisson-disk surface sampling ([`sampling`]) and the
 //! generated assets of `assets/meshes/` ([`assets`]). Used by the scene (boundaries, fluid meshes, rigid

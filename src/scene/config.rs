@@ -127,35 +127,3 @@ impl LoadedScene {
         SimConfig::try_from(self)
     }
 }
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use std::path::Path;
-
-    const SCENE: &str = "[simulation]\nrest_density = 1e300\n[container]\nmin = [0.0, 0.0, 0.0]\n\
-                         max = [1.0, 1.0, 1.0]\n[[fluid]]\nmin = [0.0, 0.0, 0.0]\nmax = [0.5, 0.5, 0.5]\n";
-
-    /// A value f32 cannot hold is an error at its key's line (or of its `--set`), not an infinite density.
-    #[test]
-    fn a_value_beyond_f32_names_its_key() {
-        let e = crate::scene::parse(SCENE, "t.toml", Path::new("t.toml"), &[])
-            .unwrap_err()
-            .to_string();
-        assert!(
-            e.starts_with("t.toml:2:1: simulation.rest_density: 1e300 is too large"),
-            "{e}"
-        );
-        let fine = SCENE.replace("1e300", "1000.0");
-        let set = ["simulation.rest_density=1e300".to_string()];
-        let e = crate::scene::parse(&fine, "t.toml", Path::new("t.toml"), &set)
-            .unwrap_err()
-            .to_string();
-        assert!(
-            e.starts_with("--set simulation.rest_density=1e300: simulation.rest_density: 1e300"),
-            "{e}"
-        );
-        let ls = crate::scene::parse(&fine, "t.toml", Path::new("t.toml"), &[]).unwrap();
-        assert_eq!(SimConfig::try_from(&ls).unwrap().rest_density, 1000.0);
-    }
-}
