@@ -1,4 +1,4 @@
-//! The export stage end to end: `hysph export` writes one VDB per frame that Debian's pyopenvdb (an outside
+//! The vdb stage end to end: `hysph vdb` writes one VDB per frame that Debian's pyopenvdb (an outside
 //! reader) opens with the four grids of DESIGN.md — names, classes, voxel size — and the values our sampler
 //! computed at known voxels; the files are byte-identical on 1 and 2 threads.
 
@@ -12,7 +12,7 @@ use std::process::Command;
 
 fn export(out: &Path, threads: &str) {
     let o = run(hysph()
-        .arg("export")
+        .arg("vdb")
         .arg(root().join("tests/golden/tiny.toml"))
         .arg("--out")
         .arg(out)

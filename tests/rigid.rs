@@ -222,7 +222,7 @@ fn a_moving_plate_pushes_a_drop_ahead_without_it_entering() {
 
 fn bake(scene: &Path, out: &Path, threads: &str, sets: &[&str]) {
     let mut cmd = hysph();
-    cmd.arg("simulate")
+    cmd.arg("sim")
         .arg(scene)
         .arg("--out")
         .arg(out)

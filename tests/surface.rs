@@ -72,8 +72,8 @@ fn run_makes_closed_meshes_that_plyfile_reads() {
 fn meshes_are_identical_on_one_and_two_threads() {
     let tmp = tempfile::tempdir().unwrap();
     let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
-    stage("reconstruct", &a, &["--threads", "1"]);
-    stage("reconstruct", &b, &["--threads", "2"]);
+    stage("surface", &a, &["--threads", "1"]);
+    stage("surface", &b, &["--threads", "2"]);
     let (ma, mb) = (
         meshes(&a.join("tiny/surface")),
         meshes(&b.join("tiny/surface")),
@@ -86,12 +86,12 @@ fn meshes_are_identical_on_one_and_two_threads() {
 fn concurrent_disjoint_ranges_fill_one_manifest() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("out");
-    stage("simulate", &out, &[]);
+    stage("sim", &out, &[]);
     let children: Vec<_> = ["1-2", "3-4", "5-7"]
         .iter()
         .map(|r| {
             hysph()
-                .arg("reconstruct")
+                .arg("surface")
                 .arg(tiny())
                 .arg("--out")
                 .arg(&out)
@@ -120,11 +120,11 @@ fn concurrent_disjoint_ranges_fill_one_manifest() {
     assert!(v.status.success(), "{}", String::from_utf8_lossy(&v.stdout));
     // The same meshes as one process making them all.
     let single = tmp.path().join("single");
-    stage("reconstruct", &single, &[]);
+    stage("surface", &single, &[]);
     assert!(meshes(&out.join("tiny/surface")) == meshes(&single.join("tiny/surface")));
     // A range past the end is refused.
     let o = run(hysph()
-        .arg("reconstruct")
+        .arg("surface")
         .arg(tiny())
         .arg("--out")
         .arg(&out)
@@ -178,7 +178,7 @@ fn a_surface_change_reruns_only_the_surface_and_bad_meshes_are_remade() {
     let v = run(hysph().arg("verify").arg(&out));
     assert!(!v.status.success());
     assert!(String::from_utf8_lossy(&v.stdout).contains("surface_0004.ply"));
-    let o = stage("reconstruct", &out, &[]);
+    let o = stage("surface", &out, &[]);
     assert!(
         String::from_utf8_lossy(&o.stdout).contains("(1 made, 6 from the cache)"),
         "{}",
@@ -203,7 +203,7 @@ fn obj_on_request_holds_the_same_mesh() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("out");
     stage(
-        "reconstruct",
+        "surface",
         &out,
         &["--set", "surface.obj=true", "--frames", "2"],
     );

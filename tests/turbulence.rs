@@ -234,7 +234,7 @@ fn micropolar_conserves_angular_momentum_of_an_isolated_block() {
 
 fn simulate(out: &std::path::Path, sets: &[&str]) {
     let mut cmd = common::hysph();
-    cmd.arg("simulate")
+    cmd.arg("sim")
         .arg(common::root().join("tests/golden/tiny.toml"))
         .arg("--out")
         .arg(out);
