@@ -8,7 +8,8 @@ immediate children: a child is a file (its mod.rs aside) or a sub-folder, and ch
 when a file under A names an item under B. A folder's mod.rs is a child of its own (`mod.rs`) too, so a
 submodule that uses what its parent defines, while the parent uses the submodule, is a cycle. Declaring
 `mod x;` or re-exporting with `pub use` is not a dependency of the parent on x (re-exports only rename).
-Every cycle found is printed with the file and line of one use per edge; the exit code is 1 if there are
+The crate's top-level modules also have an order, LAYERS (docs/architecture.md, "Layers"): a module may
+import only modules below it. Every cycle and every upward import found is printed with the file and line of one use per edge; the exit code is 1 if there are
 any, 2 if the script cannot read the tree.
 
 Usage: python3 pipeline/check_imports.py [SRC]     (SRC defaults to the src/ beside this script's folder)
@@ -142,6 +143,9 @@ def resolve(src: Path, here: list, path: str, inline: int = 0):
 
 
 REEXPORTS = {}
+
+# The crate's top-level modules, top first (docs/architecture.md, "Layers").
+LAYERS = ["cli", "lab", "pipeline", "scene", "preview", "io", "surface", "rigid", "sph", "geometry"]
 
 
 def collect_reexports(src: Path):
@@ -281,8 +285,23 @@ def main() -> int:
             for a, b in zip(cyc, cyc[1:]):
                 file, line = graph[a][b]
                 print(f"  {a} -> {b}: {file.relative_to(src.parent)}:{line}")
+    upward = {}
+    for here, to, file, line in edges:
+        a, b = child_of([], here, False), child_of([], to, False)
+        if a in LAYERS and b in LAYERS and LAYERS.index(a) > LAYERS.index(b):
+            upward.setdefault((a, b), (file, line))
+    for (a, b), (file, line) in sorted(upward.items()):
+        bad += 1
+        print(f"upward import: {a} uses {b}, which is above it: {file.relative_to(src.parent)}:{line}")
+    missing = sorted(p.stem if p.is_file() else p.name for p in src.iterdir()
+                     if p.name not in ("lib.rs", "main.rs") and (p.suffix == ".rs" or p.is_dir())
+                     and (p.stem if p.is_file() else p.name) not in LAYERS)
+    # (A tree with none of the crate's modules, as the self-test's, has no layers to keep.)
+    for m in missing if any((src / m).exists() or (src / f"{m}.rs").exists() for m in LAYERS) else []:
+        bad += 1
+        print(f"module {m} has no layer: add it to LAYERS here and to docs/architecture.md")
     if bad:
-        print(f"check_imports: {bad} import cycle(s); docs/architecture.md gives the layers", file=sys.stderr)
+        print(f"check_imports: {bad} import cycle(s), upward import(s) or unplaced module(s); docs/architecture.md gives the layers", file=sys.stderr)
         return 1
     print(f"check_imports: no import cycles among {len(folders)} folders of {src}")
     return 0
