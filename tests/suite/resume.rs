@@ -2,27 +2,19 @@
 //! ends with frames byte-identical to an uninterrupted run; a corrupted frame is named by `verify` and
 //! re-made by `run`; an unchanged scene is served from the cache; a changed one keeps the old bake aside.
 
-mod common;
+use crate::common;
 use common::{hysph, run};
 use rand::{Rng, SeedableRng};
 use std::fs;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-const SCENE: &str = r#"
-name = "small"
-[simulation]
-particle_radius = 0.02
-end_time = 3.0
-fps = 30.0
-checkpoint_every = 3
-[container]
-min = [-0.5, 0.0, -0.25]
-max = [0.5, 0.8, 0.25]
-[[fluid]]
-min = [-0.5, 0.0, -0.2]
-max = [-0.1, 0.4, 0.2]
-"#;
+/// The shared small dam break, run for 3 s with a checkpoint every third frame.
+fn scene_text() -> String {
+    common::SMALL_DAM_BREAK
+        .replace("end_time = 0.2\n", "end_time = 3.0\n")
+        .replace("fps = 30.0\n", "fps = 30.0\ncheckpoint_every = 3\n")
+}
 
 fn frames(dir: &Path) -> Vec<(String, Vec<u8>)> {
     common::ply_files(dir)
@@ -42,7 +34,7 @@ fn simulate(scene: &Path, out: &Path, sets: &[&str]) -> std::process::Output {
 fn setup() -> (tempfile::TempDir, PathBuf) {
     let tmp = tempfile::tempdir().unwrap();
     let scene = tmp.path().join("scene.toml");
-    fs::write(&scene, SCENE).unwrap();
+    fs::write(&scene, scene_text()).unwrap();
     (tmp, scene)
 }
 

@@ -2,7 +2,7 @@
 //! libopenvdb-tools) and `pyopenvdb` under /usr/bin/python3 (Debian python3-openvdb). Both are installed by
 //! `pipeline/setup.sh`; a missing reader fails the test with the package to install.
 
-mod common;
+use crate::common;
 
 use glam::Vec3A;
 use hysph::io::vdb::{Compression, VdbError, VdbFile};

@@ -2,10 +2,10 @@
 //! meshes, VDB volumes, preview pictures — as the stages' manifests record them, must equal
 //! tests/golden/tiny.hashes on 1 and 2 threads: the "checksum tests on cached frames" our users run. (The
 //! preview's plots are left out: their text is drawn with the machine's fonts.)
-//! When the physics changes on purpose, regenerate with `HYSPH_BLESS=1 cargo test --release --test golden`
+//! When the physics changes on purpose, regenerate with `HYSPH_BLESS=1 cargo test --release --test suite golden::`
 //! and commit the new file with the reason.
 
-mod common;
+use crate::common;
 use common::{hysph, run};
 use std::fs;
 

@@ -2,7 +2,7 @@
 //! paddle that makes a wave, and the simulation stage with bodies — byte-identical on 1 and 2 threads, and a
 //! resumed bake identical to an uninterrupted one.
 
-mod common;
+use crate::common;
 use common::{hysph, run};
 use hysph::sph::Simulation;
 use std::fs;

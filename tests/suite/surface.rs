@@ -2,7 +2,7 @@
 //! bytes on 1 and 2 threads, frame ranges from concurrent processes merged into one manifest, cache keys
 //! that re-run only what a change touches, and corrupted meshes named and re-made.
 
-mod common;
+use crate::common;
 use common::{hysph, root, run};
 use std::fs;
 use std::path::{Path, PathBuf};

@@ -2,12 +2,12 @@
 //! crate::sph::step_control): deep still water meets the density tolerance, which the CFL step alone
 //! misses there, and the bound is part of the checkpointed state, so a resumed run continues bit for bit.
 
-mod common;
+use crate::common;
 use hysph::sph::step_control::HIGH;
 use hysph::sph::StepStats;
 
 /// A 2 m deep column at rest, r = 0.025 m (9 × 39 × 9 = 3159 particles), with SPlisHSPlasH's
-/// DamBreakModel viscosity (as tests/hydrostatic.rs). At the CFL step alone (5 ms, the still water's
+/// DamBreakModel viscosity (as tests/suite/hydrostatic.rs). At the CFL step alone (5 ms, the still water's
 /// `dt_max`) HYSPH hits its 100-iteration limit every step and ends at 0.018 % mean density error, above
 /// η_ρ = 0.01 % (docs/validation.md).
 const DEEP: &str = r#"

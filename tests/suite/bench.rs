@@ -2,7 +2,7 @@
 //! SPlisHSPlasH peer (pipeline/peers/setup.sh, which the test command's setup runs) runs the same dam break in
 //! the same bench and lands in the report next to ours; the surface bench answers to its old name too.
 
-mod common;
+use crate::common;
 use common::{hysph, root, run};
 use std::fs;
 

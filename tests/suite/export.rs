@@ -2,7 +2,7 @@
 //! reader) opens with the four grids of DESIGN.md — names, classes, voxel size — and the values our sampler
 //! computed at known voxels; the files are byte-identical on 1 and 2 threads.
 
-mod common;
+use crate::common;
 use common::{hysph, root, run};
 use hysph::surface::volume::{self, VolumeSettings};
 use serde_json::{json, Value};

@@ -1,7 +1,7 @@
 //! `hysph batch`: a jobs file expands into every combination of its varied keys, each variant runs into its
 //! own cache folder, and a second run serves them all from the cache.
 
-mod common;
+use crate::common;
 use common::{hysph, run};
 use std::fs;
 

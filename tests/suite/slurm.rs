@@ -2,7 +2,7 @@
 //! that pipeline/slurm/local-cluster.sh starts on localhost (pipeline/test.sh and CI run it first), and the
 //! caches the jobs leave are complete and verify.
 
-mod common;
+use crate::common;
 use common::{hysph, run};
 use std::fs;
 use std::process::Command;

@@ -2,7 +2,7 @@
 //! inside the lighthouse or the hull in a dam break onto them, fluid fills a closed mesh, the sample cache
 //! is used, and bad geometry gives errors that name the scene file, the key and the mesh file's line.
 
-mod common;
+use crate::common;
 use glam::{DVec3, Vec3};
 use hysph::geometry::{obj, sampling::poisson_disk, Mesh};
 use hysph::scene::geometry::{sample_local, SAMPLE_DISTANCE};

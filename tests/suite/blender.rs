@@ -3,7 +3,7 @@
 //! 1 and 3) and the VDB sequence, and `render.py` renders PNGs in which the water changes the pixels where
 //! the particles project and little elsewhere. Needs Debian's `blender` (pipeline/setup.sh installs it).
 
-mod common;
+use crate::common;
 use common::{hysph, root, run};
 use glam::{Vec3, Vec3A};
 use hysph::io::ply::read_particles;

@@ -2,7 +2,7 @@
 //! in equal and opposite pairs, so total linear momentum stays what it was (the block is placed so that it
 //! does not reach the walls in the time simulated).
 
-mod common;
+use crate::common;
 use glam::Vec3A;
 use hysph::sph::Simulation;
 use rand::{Rng, SeedableRng};

@@ -2,25 +2,10 @@
 //! back by an independent PLY reader, frames landing on frame times, and every bad input rejected with a
 //! clear error, a non-zero exit and nothing written.
 
-mod common;
+use crate::common::{self, SMALL_DAM_BREAK as SMALL};
 use common::{hysph, run};
 use std::fs;
 use std::path::Path;
-
-/// A small, fast dam break: 9 × 9 × 9 = 729 particles.
-const SMALL: &str = r#"
-name = "small"
-[simulation]
-particle_radius = 0.02
-end_time = 0.2
-fps = 30.0
-[container]
-min = [-0.5, 0.0, -0.25]
-max = [0.5, 0.8, 0.25]
-[[fluid]]
-min = [-0.5, 0.0, -0.2]
-max = [-0.1, 0.4, 0.2]
-"#;
 
 fn write_scene(dir: &Path, text: &str) -> std::path::PathBuf {
     let p = dir.join("scene.toml");

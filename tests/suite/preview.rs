@@ -1,7 +1,7 @@
 //! The preview library end to end: renders and plots are written as PNG, read back by the `png` crate and
 //! by an independent standard-library Python reader, and checked for content, geometry and determinism.
 
-mod common;
+use crate::common;
 
 use glam::{Vec3, Vec3A};
 use hysph::io::stats;
@@ -374,7 +374,7 @@ fn contact_sheet_of_rendered_frames() {
 
 /// The timing quoted in docs/preview.md: 59 319 particles (the 59K dam break's 39³ block at t = 0, and the
 /// same particles spread into a wave along the tank) at 1280×720, median of 7 renders, plus PNG encoding.
-/// `cargo test --release --test preview -- --ignored --nocapture render_time_59k`
+/// `cargo test --release --test suite preview:: -- --ignored --nocapture render_time_59k`
 #[test]
 #[ignore]
 fn render_time_59k() {

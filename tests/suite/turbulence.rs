@@ -1,7 +1,7 @@
 //! The turbulence models (issue 4): the difference curl, the micropolar model's neutrality at ν_t = 0, and
 //! its energy, enstrophy and angular-momentum behaviour in a closed box without gravity.
 
-mod common;
+use crate::common;
 use glam::Vec3A;
 use hysph::sph::{diagnostics, Simulation};
 

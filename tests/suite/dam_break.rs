@@ -2,7 +2,7 @@
 //! through the closed container at any step: the boundary particles keep it in by themselves (the
 //! non-penetration step after each step, sph::collision, never has to move a particle).
 
-mod common;
+use crate::common;
 use std::path::Path;
 
 fn run(solver: &str) {

@@ -20,6 +20,22 @@ min = [-0.3, -0.3, -0.3]
 max = [0.3, 0.3, 0.3]
 "#;
 
+/// A small, fast dam break: a 0.4 m water cube (9 × 9 × 9 = 729 particles, r = 0.02 m) at the left end of a
+/// 1 × 0.8 × 0.5 m tank, 0.2 s at 30 fps (command-line, cache and resume tests).
+pub const SMALL_DAM_BREAK: &str = r#"
+name = "small"
+[simulation]
+particle_radius = 0.02
+end_time = 0.2
+fps = 30.0
+[container]
+min = [-0.5, 0.0, -0.25]
+max = [0.5, 0.8, 0.25]
+[[fluid]]
+min = [-0.5, 0.0, -0.2]
+max = [-0.1, 0.4, 0.2]
+"#;
+
 /// A scene from TOML text with overrides.
 pub fn scene(toml: &str, sets: &[&str]) -> LoadedScene {
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();

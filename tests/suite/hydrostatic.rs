@@ -4,7 +4,7 @@
 //! fails for them and is kept as an ignored test: the density growing with depth. It holds, at the slope
 //! of its equation of state, for wcsph, the compressible solver, in the same column.
 
-mod common;
+use crate::common;
 use glam::Vec3A;
 use hysph::sph::{SimConfig, Simulation};
 use std::sync::OnceLock;
@@ -13,7 +13,7 @@ use std::sync::OnceLock;
 /// viscosity is SPlisHSPlasH's DamBreakModel value: without any, the start from a lattice leaves ~0.2 m/s of
 /// noise that an inviscid fluid never damps (docs/validation.md), and the column never comes to rest.
 /// The column is tested at the CFL step alone, which in still water is `dt_max` = 5 ms: the default
-/// iteration bound (tests/time_step.rs) takes it to about 1.2 ms, where the lattice start's noise damps
+/// iteration bound (tests/suite/time_step.rs) takes it to about 1.2 ms, where the lattice start's noise damps
 /// more slowly (mean speed 1.4 cm/s at 2 s; a fixed 1 ms step: 1.7 cm/s, against 0.5 cm/s at 5 ms).
 const TANK: &str = r#"
 [simulation]

@@ -1,0 +1,25 @@
+//! The integration tests, one binary with a module per area (docs/architecture.md, "Tests"): they run the
+//! `hysph` binary as a user would, read its files with outside readers (tests/helpers/) and drive the
+//! library's solvers on small scenes. Shared helpers and scene fixtures are in [`common`].
+//! `cargo test --release --test suite golden::` runs one area.
+
+mod common;
+
+mod batch;
+mod bench;
+mod blender;
+mod cli;
+mod dam_break;
+mod export;
+mod golden;
+mod hydrostatic;
+mod meshes;
+mod momentum;
+mod preview;
+mod resume;
+mod rigid;
+mod slurm;
+mod surface;
+mod time_step;
+mod turbulence;
+mod vdb;
