@@ -1,5 +1,6 @@
-//! File I/O, no physics (DESIGN.md): atomic writes, PLY particle frames, the per-step stats table,
-//! checkpoints, the import stage's particle files and cached mesh samples, VDB volumes (through `openvdb-sys`).
+//! File I/O, no physics (docs/architecture.md, "Layers"): atomic writes, PLY particle frames, the per-step
+//! stats table, checkpoints, the import stage's particle files and cached mesh samples, VDB volumes (through
+//! `openvdb-sys`).
 
 pub mod atomic;
 pub mod checkpoint;

@@ -1,4 +1,5 @@
-//! Previews: particle renders, contact sheets and plots as PNG (DESIGN.md: `OUT/<scene>/preview/`).
+//! Previews: particle renders, contact sheets and plots as PNG (the `preview` stage's pictures,
+//! `OUT/<scene>/preview/`).
 //!
 //! - [`render`]: a software splat renderer — perspective camera, one shaded disc per particle, z-buffer,
 //!   a colour map over a per-particle scalar and a colour bar with tick labels.

@@ -1,5 +1,5 @@
 //! The vdb stage end to end: `hysph vdb` writes one VDB per frame that Debian's pyopenvdb (an outside
-//! reader) opens with the four grids of DESIGN.md — names, classes, voxel size — and the values our sampler
+//! reader) opens with the four grids of docs/vdb.md — names, classes, voxel size — and the values our sampler
 //! computed at known voxels; the files are byte-identical on 1 and 2 threads.
 
 use crate::common;
