@@ -57,7 +57,7 @@ fn micropolar_with_zero_transfer_is_bitwise_plain_sph() {
     assert_eq!(bits(&plain.fluid.x), bits(&zero.fluid.x));
     assert_eq!(bits(&plain.fluid.v), bits(&zero.fluid.v));
     assert_eq!(plain.time.to_bits(), zero.time.to_bits());
-    assert!(zero.fluid.omega.iter().all(|w| *w == Vec3A::ZERO));
+    assert!(zero.omega().unwrap().iter().all(|w| *w == Vec3A::ZERO));
     // With the default ν_t the same run differs: the model is switched on by the scene key.
     let on = steps(&scene, &["simulation.turbulence=micropolar"], 40);
     assert_ne!(bits(&plain.fluid.v), bits(&on.fluid.v));
@@ -185,12 +185,12 @@ fn angular_momentum_drift(sets: &[&str]) -> f64 {
         sim.particle_mass(),
         sim.config.turbulence.micropolar.microinertia,
     );
-    let l0 = diagnostics::angular_momentum(&sim.fluid, m, theta);
+    let l0 = diagnostics::angular_momentum(&sim.fluid, sim.omega(), m, theta);
     let norm = |l: [f64; 3]| l.iter().map(|c| c * c).sum::<f64>().sqrt();
     let mut worst = 0.0f64;
     while 0.05 - sim.time > 1e-9 {
         sim.step(0.05 - sim.time).unwrap();
-        let l = diagnostics::angular_momentum(&sim.fluid, m, theta);
+        let l = diagnostics::angular_momentum(&sim.fluid, sim.omega(), m, theta);
         let d = [l[0] - l0[0], l[1] - l0[1], l[2] - l0[2]];
         worst = worst.max(norm(d) / norm(l0));
     }

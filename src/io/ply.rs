@@ -1,5 +1,6 @@
-//! Particle frames as binary little-endian PLY (DESIGN.md): one `vertex` element with float32 properties
-//! x y z vx vy vz density (+ omega_x omega_y omega_z and vorticity where a turbulence model has them),
+//! Particle frames as binary little-endian PLY: one `vertex` element with float32 properties
+//! x y z vx vy vz density, then the extra properties a run's force units name (omega_x omega_y omega_z
+//! and vorticity with the micropolar model, vorticity with vorticity confinement; crate::sph::forces),
 //! written through ply-rs-bw.
 
 use super::atomic;
@@ -14,33 +15,36 @@ use std::path::Path;
 /// The frame properties, in file order.
 pub const PARTICLE_PROPERTIES: [&str; 7] = ["x", "y", "z", "vx", "vy", "vz", "density"];
 
-/// The optional properties, after [`PARTICLE_PROPERTIES`]: the micropolar ω_i, then |∇×v|.
-pub const TURBULENCE_PROPERTIES: [&str; 4] = ["omega_x", "omega_y", "omega_z", "vorticity"];
+/// Extra float properties of a frame after [`PARTICLE_PROPERTIES`], in file order: each name with its
+/// values (scene order, as long as the positions).
+pub type Extras<'a> = [(&'a str, &'a [f32])];
 
-/// Per-particle fields some runs add to a frame (scene order, same length as the positions).
-#[derive(Clone, Copy, Default)]
-pub struct FrameExtras<'a> {
-    /// ω_i (micropolar model).
-    pub omega: Option<&'a [Vec3A]>,
-    /// |∇×v|_i (turbulence models).
-    pub vorticity: Option<&'a [f32]>,
+/// One particle's record: the values of [`PARTICLE_PROPERTIES`], and its index into the extras.
+#[derive(Clone, Copy)]
+struct ParticleRecord<'a> {
+    base: [f32; 7],
+    index: usize,
+    extras: &'a Extras<'a>,
 }
 
-/// One particle's record: the values of [`PARTICLE_PROPERTIES`] then [`TURBULENCE_PROPERTIES`].
-#[derive(Clone, Copy, Default)]
-struct ParticleRecord([f32; 11]);
-
-impl PropertyAccess for ParticleRecord {
+impl PropertyAccess for ParticleRecord<'_> {
     fn new() -> Self {
-        Self::default()
+        Self {
+            base: [0.0; 7],
+            index: 0,
+            extras: &[],
+        }
     }
 
     fn get_float(&self, name: &str) -> Option<f32> {
-        PARTICLE_PROPERTIES
-            .iter()
-            .chain(&TURBULENCE_PROPERTIES)
-            .position(|p| *p == name)
-            .map(|i| self.0[i])
+        match PARTICLE_PROPERTIES.iter().position(|p| *p == name) {
+            Some(k) => Some(self.base[k]),
+            None => self
+                .extras
+                .iter()
+                .find(|(n, _)| *n == name)
+                .map(|(_, values)| values[self.index]),
+        }
     }
 }
 
@@ -50,20 +54,17 @@ pub fn write_particles(
     x: &[Vec3A],
     v: &[Vec3A],
     density: &[f32],
-    extras: FrameExtras,
+    extras: &Extras,
     comment: &str,
 ) -> io::Result<()> {
     let mut header = Header::new();
     header.encoding = Encoding::BinaryLittleEndian;
     header.comments.push(comment.to_string());
     let mut vertex = ElementDef::new("vertex".to_string());
-    let mut names: Vec<&str> = PARTICLE_PROPERTIES.to_vec();
-    if extras.omega.is_some() {
-        names.extend(&TURBULENCE_PROPERTIES[..3]);
-    }
-    if extras.vorticity.is_some() {
-        names.push(TURBULENCE_PROPERTIES[3]);
-    }
+    let names = PARTICLE_PROPERTIES
+        .iter()
+        .copied()
+        .chain(extras.iter().map(|(n, _)| *n));
     for p in names {
         vertex.properties.add(PropertyDef::new(
             p.to_string(),
@@ -73,12 +74,10 @@ pub fn write_particles(
     vertex.count = x.len();
     header.elements.add(vertex.clone());
     let records: Vec<ParticleRecord> = (0..x.len())
-        .map(|i| {
-            let w = extras.omega.map_or(Vec3A::ZERO, |w| w[i]);
-            let c = extras.vorticity.map_or(0.0, |c| c[i]);
-            ParticleRecord([
-                x[i].x, x[i].y, x[i].z, v[i].x, v[i].y, v[i].z, density[i], w.x, w.y, w.z, c,
-            ])
+        .map(|i| ParticleRecord {
+            base: [x[i].x, x[i].y, x[i].z, v[i].x, v[i].y, v[i].z, density[i]],
+            index: i,
+            extras,
         })
         .collect();
     let writer = Writer::<ParticleRecord>::new();

@@ -364,8 +364,9 @@ fn stopped(e: SimError, stats_path: &Path, csv: &str, last_frame: usize) -> anyh
     )
 }
 
-/// Writes frame `frame` and returns its figures for `frames.csv`. The frame carries ω (micropolar) and
-/// |∇×v| (either turbulence model); without a model it is the plain frame.
+/// Writes frame `frame` and returns its figures for `frames.csv`. The frame carries the properties the
+/// run's force units name (ω with the micropolar model, |∇×v| with either turbulence model); without a
+/// model it is the plain frame.
 fn write_frame(
     sim: &mut Simulation,
     path: &Path,
@@ -381,13 +382,9 @@ fn write_frame(
         mean_vorticity: diagnostics::mean_vorticity(&curl),
     };
     let kind = sim.config.turbulence.kind;
+    let properties = sim.frame_properties(&curl);
+    let extras: Vec<(&str, &[f32])> = properties.iter().map(|p| (p.name, &p.values[..])).collect();
     let f = &sim.fluid;
-    let omega = f.in_scene_order(&f.omega);
-    let vorticity: Vec<f32> = f.in_scene_order(&curl).iter().map(|c| c.length()).collect();
-    let extras = ply::FrameExtras {
-        omega: (kind == TurbulenceKind::Micropolar).then_some(&omega[..]),
-        vorticity: (kind != TurbulenceKind::None).then_some(&vorticity[..]),
-    };
     let comment = format!(
         "hysph {} frame {frame} t={:.9} solver={}",
         env!("CARGO_PKG_VERSION"),
@@ -403,7 +400,7 @@ fn write_frame(
         &f.in_scene_order(&f.x),
         &f.in_scene_order(&f.v),
         &f.in_scene_order(&density),
-        extras,
+        &extras,
         &comment,
     )
     .with_context(|| format!("cannot write {}", path.display()))?;

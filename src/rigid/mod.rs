@@ -1,5 +1,5 @@
 //! Rigid bodies in the water: a rapier3d world of dynamic and kinematic bodies, each carrying its boundary
-//! particles (DESIGN.md), coupled two-way with the fluid as Akinci et al. 2012 do.
+//! particles, coupled two-way with the fluid as Akinci et al. 2012 do.
 //!
 //! Each time step the fluid sees every body at its pose and velocity at the step's start (the body's
 //! particles are placed with [`RigidBodies::place`]); the pressure and divergence-free solves record the
@@ -8,10 +8,10 @@
 //! torque for the step, and rapier advances the bodies by the fluid's Δt under gravity, resolving contacts
 //! between bodies, the container and the obstacles. Kinematic bodies follow their scripted velocity and take
 //! no reaction. Body states are checkpointed in full (rapier's serde state), so a resumed run continues bit
-//! for bit.
+//! for bit. The fluid solver sees the bodies only through [`MovingSolids`], which [`RigidBodies`]
+//! implements.
 
-use crate::sph::collision::{Contact, Frame};
-use crate::sph::fields::Wrench;
+pub use crate::sph::coupling::{BodyPose, Contact, Frame, MovingSolids, Samples, Wrench};
 use glam::{Quat, Vec3, Vec3A};
 use rapier3d::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -67,20 +67,6 @@ pub struct StaticShape {
     pub shape: Shape,
     pub translation: Vec3,
     pub rotation: Quat,
-}
-
-/// A body's state in a frame (`sim/bodies_NNNN.json`).
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
-pub struct BodyPose {
-    pub name: String,
-    /// Position of the body frame's origin, m.
-    pub translation: [f32; 3],
-    /// Rotation of the body frame, quaternion x, y, z, w.
-    pub rotation: [f32; 4],
-    pub velocity: [f32; 3],
-    pub angular_velocity: [f32; 3],
-    /// Centre of mass, world frame, m.
-    pub centre_of_mass: [f32; 3],
 }
 
 /// rapier's whole state, serialised into checkpoints.
@@ -186,70 +172,9 @@ impl RigidBodies {
         me
     }
 
-    pub fn len(&self) -> usize {
-        self.bodies.len()
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.bodies.is_empty()
-    }
-
     /// The boundary particles of all bodies, body after body: body-frame positions and cell volumes.
     pub fn particles(&self) -> impl Iterator<Item = (usize, &BodySpec)> {
         self.bodies.iter().map(|b| &b.spec).enumerate()
-    }
-
-    /// Writes the world positions and velocities of every body's boundary particles, body after body.
-    pub fn place(&self, x: &mut [Vec3A], v: &mut [Vec3A]) {
-        let mut k = 0;
-        for b in &self.bodies {
-            let rb = &self.world.bodies[b.handle];
-            let pose = rb.position();
-            let (com, lin, ang) = (rb.center_of_mass(), rb.linvel(), rb.angvel());
-            for p in &b.spec.particles {
-                let w = pose.transform_point(Vec3::from(*p));
-                x[k] = Vec3A::from(w);
-                v[k] = Vec3A::from(lin + ang.cross(w - com));
-                k += 1;
-            }
-        }
-    }
-
-    /// Each body's centre of mass, world frame.
-    pub fn centres(&self) -> Vec<Vec3A> {
-        self.bodies
-            .iter()
-            .map(|b| Vec3A::from(self.world.bodies[b.handle].center_of_mass()))
-            .collect()
-    }
-
-    /// Each body's frame and velocities now, for the fluid's contacts with it.
-    pub fn frames(&self) -> Vec<Frame> {
-        self.bodies
-            .iter()
-            .map(|b| {
-                let rb = &self.world.bodies[b.handle];
-                let p = rb.position();
-                Frame {
-                    rotation: p.rotation,
-                    translation: Vec3A::from(p.translation),
-                    centre_of_mass: Vec3A::from(rb.center_of_mass()),
-                    velocity: Vec3A::from(rb.linvel()),
-                    angular_velocity: Vec3A::from(rb.angvel()),
-                }
-            })
-            .collect()
-    }
-
-    /// Gives each dynamic body the reaction of the fluid particles (of `mass`) pushed out of it, in order.
-    pub fn take_contacts(&mut self, contacts: &[Contact], mass: f32) {
-        for c in contacts {
-            let b = &self.bodies[c.body];
-            if let Motion::Dynamic { .. } = b.spec.motion {
-                let rb = &mut self.world.bodies[b.handle];
-                rb.apply_impulse_at_point(Vec3::from(-mass * c.dv), Vec3::from(c.point), true);
-            }
-        }
     }
 
     /// Sets the kinematic bodies' velocities for the step starting at `time`.
@@ -269,10 +194,77 @@ impl RigidBodies {
             }
         }
     }
+}
+
+impl MovingSolids for RigidBodies {
+    fn len(&self) -> usize {
+        self.bodies.len()
+    }
+
+    fn samples(&self, k: usize) -> Samples<'_> {
+        let spec = &self.bodies[k].spec;
+        Samples {
+            x: &spec.particles,
+            volume: &spec.volume,
+        }
+    }
+
+    /// Writes the world positions and velocities of every body's boundary particles, body after body.
+    fn place(&self, x: &mut [Vec3A], v: &mut [Vec3A]) {
+        let mut k = 0;
+        for b in &self.bodies {
+            let rb = &self.world.bodies[b.handle];
+            let pose = rb.position();
+            let (com, lin, ang) = (rb.center_of_mass(), rb.linvel(), rb.angvel());
+            for p in &b.spec.particles {
+                let w = pose.transform_point(Vec3::from(*p));
+                x[k] = Vec3A::from(w);
+                v[k] = Vec3A::from(lin + ang.cross(w - com));
+                k += 1;
+            }
+        }
+    }
+
+    /// Each body's centre of mass, world frame.
+    fn centres(&self) -> Vec<Vec3A> {
+        self.bodies
+            .iter()
+            .map(|b| Vec3A::from(self.world.bodies[b.handle].center_of_mass()))
+            .collect()
+    }
+
+    /// Each body's frame and velocities now, for the fluid's contacts with it.
+    fn frames(&self) -> Vec<Frame> {
+        self.bodies
+            .iter()
+            .map(|b| {
+                let rb = &self.world.bodies[b.handle];
+                let p = rb.position();
+                Frame {
+                    rotation: p.rotation,
+                    translation: Vec3A::from(p.translation),
+                    centre_of_mass: Vec3A::from(rb.center_of_mass()),
+                    velocity: Vec3A::from(rb.linvel()),
+                    angular_velocity: Vec3A::from(rb.angvel()),
+                }
+            })
+            .collect()
+    }
+
+    /// Gives each dynamic body the reaction of the fluid particles (of `mass`) pushed out of it, in order.
+    fn take_contacts(&mut self, contacts: &[Contact], mass: f32) {
+        for c in contacts {
+            let b = &self.bodies[c.body];
+            if let Motion::Dynamic { .. } = b.spec.motion {
+                let rb = &mut self.world.bodies[b.handle];
+                rb.apply_impulse_at_point(Vec3::from(-mass * c.dv), Vec3::from(c.point), true);
+            }
+        }
+    }
 
     /// Advances the bodies by `dt` with the fluid's `wrenches` of the step (impulses over `dt`), then
     /// scripts the kinematic ones for the step starting at `time` + `dt`.
-    pub fn step(&mut self, wrenches: &[Wrench], dt: f32, time: f64) {
+    fn step(&mut self, wrenches: &[Wrench], dt: f32, time: f64) {
         for (b, w) in self.bodies.iter().zip(wrenches) {
             let rb = &mut self.world.bodies[b.handle];
             rb.reset_forces(false);
@@ -301,7 +293,7 @@ impl RigidBodies {
     }
 
     /// Every body's pose and velocities now.
-    pub fn poses(&self) -> Vec<BodyPose> {
+    fn poses(&self) -> Vec<BodyPose> {
         self.bodies
             .iter()
             .map(|b| {
@@ -320,13 +312,13 @@ impl RigidBodies {
     }
 
     /// rapier's state, for a checkpoint.
-    pub fn save(&self) -> Vec<u8> {
+    fn save(&self) -> Vec<u8> {
         serde_json::to_vec(&self.world).expect("rapier's state serialises")
     }
 
     /// Continues from a [`Self::save`] of a run of the same scene.
-    pub fn restore(&mut self, bytes: &[u8]) -> Result<(), serde_json::Error> {
-        self.world = serde_json::from_slice(bytes)?;
+    fn restore(&mut self, bytes: &[u8]) -> Result<(), String> {
+        self.world = serde_json::from_slice(bytes).map_err(|e| e.to_string())?;
         Ok(())
     }
 }

@@ -1,19 +1,22 @@
 //! Non-penetration of solids. Akinci boundary particles push fluid away only through pressure, and the
 //! pressure solvers correct compression only (C_i > 0). A particle with few fluid neighbours (a splash,
 //! the thin crest of water pushed up a moving paddle) can stay below ρ_0 while it overlaps a wall's
-//! particles, so nothing stops it sinking into the wall. After every step, a fluid particle whose centre
-//! came within half a spacing (r) of a solid's sampled surface is therefore moved back onto that offset
-//! surface, and the part of its velocity into the solid, relative to the solid's surface velocity, is
-//! removed (an inelastic, frictionless contact, as position-based fluids handle collisions; Macklin &
-//! Müller 2013). Fluid at rest keeps one spacing (2r) from the boundary particles, so only real
-//! penetrations are touched: what the SPH boundary already keeps out is left bit for bit as it was.
+//! particles, so nothing stops it sinking into the wall. After every step, [`Colliders::resolve`]
+//! therefore moves every fluid particle whose centre lies inside a solid to the nearest point of that
+//! solid's surface, [`SKIN`] · r outside it, and removes the part of its velocity into the solid relative
+//! to the solid's surface velocity (an inelastic, frictionless contact, as position-based fluids handle
+//! collisions; Macklin & Müller 2013). A particle outside every solid is left bit for bit as it was.
 //!
-//! Each solid's exclusion region is its sampled surface grown by r: the container shrunk by r, box
-//! obstacles and hemispheres grown by r (their particles lie on their faces), a box body's box itself (its
-//! particles lie r inside it, scene::bodies), a closed mesh and every point within r of it (its samples
-//! lie on the surface). Open meshes bound no volume and are left to their particles.
+//! The solids are the shapes the scene declares, not their sampled surfaces grown by a margin: box
+//! obstacles, hemispheres (a dome above its base plane), closed meshes ([`MeshRegion`] keeps a margin,
+//! which the scene sets to 0), and each rigid body's box or closed mesh in the body's frame; a box
+//! pushes through its nearest face whose target stays in the container. The container is a clamp: a
+//! centre outside [min, max] is put back on its faces and its outward velocity removed. Open meshes bound
+//! no volume and are left to their particles. A particle pushed out of a body is a [`Contact`], whose
+//! reaction the body takes.
 
-use glam::{Quat, Vec3, Vec3A};
+pub use super::coupling::{Contact, Frame};
+use glam::{Vec3, Vec3A};
 use parry3d::query::PointQuery;
 use parry3d::shape::TriMesh;
 use rayon::prelude::*;
@@ -24,9 +27,9 @@ const SKIN: f32 = 1e-3;
 
 /// The part of space a solid keeps fluid centres out of, in the solid's own frame.
 pub enum Region {
-    /// The box [min, max] (obstacles and box bodies, already grown by the margin).
+    /// The box [min, max] (obstacles and box bodies).
     Box { min: Vec3A, max: Vec3A },
-    /// The dome of this radius (grown by the margin) above the plane through its base centre.
+    /// The dome of this radius above the plane through its base centre.
     Dome { centre: Vec3A, radius: f32 },
     /// A closed mesh and everything within `margin` of its surface.
     Mesh(Box<MeshRegion>),
@@ -119,16 +122,6 @@ impl Region {
     }
 }
 
-/// Where a rigid body is now: its frame and the velocity of its material points.
-#[derive(Clone, Copy, Debug)]
-pub struct Frame {
-    pub rotation: Quat,
-    pub translation: Vec3A,
-    pub centre_of_mass: Vec3A,
-    pub velocity: Vec3A,
-    pub angular_velocity: Vec3A,
-}
-
 impl Frame {
     fn to_local(self, p: Vec3A) -> Vec3A {
         self.rotation.inverse() * (p - self.translation)
@@ -158,16 +151,6 @@ impl Frame {
     }
 }
 
-/// One particle pushed out of a rigid body: the body takes the opposite of its momentum change.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Contact {
-    pub body: usize,
-    /// The particle's velocity change (multiply by its mass for the impulse it took).
-    pub dv: Vec3A,
-    /// Where it touched, world frame.
-    pub point: Vec3A,
-}
-
 /// The velocity change that removes the part of `v` moving into a solid (outward normal `n`) relative
 /// to its surface velocity `surface`; zero where the particle moves away from it.
 fn stop_into(v: Vec3A, n: Vec3A, surface: Vec3A) -> Vec3A {
@@ -186,7 +169,7 @@ pub struct Resolved {
 /// Every solid of a scene, for [`Colliders::resolve`].
 #[derive(Default)]
 pub struct Colliders {
-    /// Fluid centres stay in [min, max] (the container shrunk by r); `None` for no container check.
+    /// Fluid centres stay in [min, max] (the container's box); `None` for no container check.
     pub container: Option<(Vec3A, Vec3A)>,
     /// Static solids, world frame.
     pub statics: Vec<Region>,
@@ -286,6 +269,7 @@ impl Colliders {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use glam::Quat;
 
     fn none(_: Vec3A) -> bool {
         true

@@ -1,5 +1,5 @@
 //! The cubic spline kernel (Monaghan 1992) in the normalisation SPlisHSPlasH uses, with support radius `h`
-//! (DESIGN.md: h = 4r). `W` is Eq. 5/6's smoothing kernel, `grad_w` its gradient ∇_i W_ij.
+//! (h = 4r). `W` is Eq. 5/6's smoothing kernel, `grad_w` its gradient ∇_i W_ij.
 
 use glam::Vec3A;
 use std::f32::consts::PI;

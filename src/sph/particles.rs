@@ -1,4 +1,4 @@
-//! Particle state as structure of arrays (DESIGN.md): fluid particles that move, and static boundary
+//! Particle state as structure of arrays: fluid particles that move, and static boundary
 //! particles with their Akinci et al. 2012 volumes ψ_b / ρ_0.
 
 use glam::Vec3A;
@@ -19,8 +19,6 @@ pub struct Fluid {
     /// Warm start of the divergence-free solve: last step's summed κ_i^v.
     pub kappa_v: Vec<f32>,
     pub id: Vec<u32>,
-    /// ω_i, the micro-rotation of the micropolar model (Section 3.1), 1/s; zero without it.
-    pub omega: Vec<Vec3A>,
 }
 
 impl Fluid {
@@ -36,7 +34,6 @@ impl Fluid {
             kappa: vec![0.0; n],
             kappa_v: vec![0.0; n],
             id: (0..n as u32).collect(),
-            omega: vec![Vec3A::ZERO; n],
         }
     }
 
@@ -50,17 +47,13 @@ impl Fluid {
 
     /// Reorders every array by `perm` (`perm[new] = old`).
     pub fn permute(&mut self, perm: &[u32]) {
-        fn apply<T: Copy>(v: &mut Vec<T>, perm: &[u32]) {
-            *v = perm.iter().map(|&o| v[o as usize]).collect();
-        }
-        apply(&mut self.x, perm);
-        apply(&mut self.v, perm);
-        apply(&mut self.density, perm);
-        apply(&mut self.alpha, perm);
-        apply(&mut self.kappa, perm);
-        apply(&mut self.kappa_v, perm);
-        apply(&mut self.id, perm);
-        apply(&mut self.omega, perm);
+        permute(&mut self.x, perm);
+        permute(&mut self.v, perm);
+        permute(&mut self.density, perm);
+        permute(&mut self.alpha, perm);
+        permute(&mut self.kappa, perm);
+        permute(&mut self.kappa_v, perm);
+        permute(&mut self.id, perm);
     }
 
     /// `values` (in slot order) rearranged into scene order, via `id`.
@@ -73,8 +66,14 @@ impl Fluid {
     }
 }
 
+/// Reorders one per-particle array by `perm` (`perm[new] = old`), as [`Fluid::permute`] does every array
+/// (and force units their own state, crate::sph::forces::Force::permute).
+pub fn permute<T: Copy>(values: &mut Vec<T>, perm: &[u32]) {
+    *values = perm.iter().map(|&o| values[o as usize]).collect();
+}
+
 /// Boundary particles: positions and volumes V_b = ψ_b / ρ_0 (Akinci et al. 2012's ψ; see `boundary` for how
-/// walls and meshes get theirs). Static walls come first; the particles of rigid bodies (crate::rigid) follow
+/// walls and meshes get theirs). Static walls come first; the particles of moving solids (crate::sph::coupling) follow
 /// and move with their body.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Boundary {

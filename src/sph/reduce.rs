@@ -1,5 +1,5 @@
 //! Deterministic global reductions: fixed-size chunks summed in parallel, the chunk sums added in chunk
-//! order, so the result does not depend on the thread count or scheduling (DESIGN.md, Determinism).
+//! order, so the result does not depend on the thread count or scheduling.
 
 use rayon::prelude::*;
 

@@ -5,8 +5,9 @@
 
 use super::boundary;
 use super::collision::Colliders;
+use super::coupling::{BodyPose, MovingSolids};
 use super::fields::{At, BodyCoupling, GradientCache, Pairs};
-use super::forces::{self, TurbulenceKind};
+use super::forces::{self, Flow, FrameFields, FrameProperty, Unit};
 use super::kernel::{CubicSpline, KernelTable};
 use super::neighbours::{z_order, Csr, UniformGrid};
 use super::particles::{Boundary, Fluid};
@@ -17,7 +18,6 @@ use super::pressure::{
 use super::reduce;
 use super::step_control::{IterationBound, TimeStepControl};
 use super::{diagnostics, forces::Turbulence};
-use crate::rigid::{BodyPose, RigidBodies};
 use glam::Vec3A;
 use rayon::prelude::*;
 use std::time::Instant;
@@ -27,7 +27,7 @@ use std::time::Instant;
 pub struct SimConfig {
     pub solver: SolverKind,
     pub particle_radius: f32,
-    /// Kernel support h (DESIGN.md: 4 r).
+    /// Kernel support h (4 r).
     pub support: f32,
     pub rest_density: f32,
     pub gravity: Vec3A,
@@ -148,10 +148,29 @@ pub struct SimState {
     pub kappa: Vec<f32>,
     pub kappa_v: Vec<f32>,
     pub id: Vec<u32>,
-    /// The rigid bodies' world (crate::rigid's serialised rapier state), empty without bodies.
-    pub bodies: Vec<u8>,
-    /// ω_i of the micropolar model (zero without it).
-    pub omega: Vec<Vec3A>,
+    /// The state of the moving solids ([`BODIES_SECTION`]) and of the force units with state (named
+    /// after their registry line, crate::sph::forces::REGISTRY), in that order.
+    pub sections: Vec<Section>,
+}
+
+/// A named part of a [`SimState`] that one component saves and loads on its own.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Section {
+    pub name: String,
+    pub bytes: Vec<u8>,
+}
+
+/// The section of the moving solids' state (crate::sph::coupling::MovingSolids::save).
+pub const BODIES_SECTION: &str = "rigid_bodies";
+
+impl SimState {
+    /// The bytes of section `name`, if the state has it.
+    pub fn section(&self, name: &str) -> Option<&[u8]> {
+        self.sections
+            .iter()
+            .find(|s| s.name == name)
+            .map(|s| &s.bytes[..])
+    }
 }
 
 pub struct Simulation {
@@ -170,14 +189,11 @@ pub struct Simulation {
     /// g_i of the divergence-free solve's warm-start κ^v, from the density pass.
     warm_g: Vec<Vec3A>,
     acc: Vec<Vec3A>,
-    scratch: Vec<Vec3A>,
-    rigid: Option<RigidBodies>,
+    /// The non-pressure force units of the run, in registry order (crate::sph::forces).
+    forces: Vec<Unit>,
+    rigid: Option<Box<dyn MovingSolids>>,
     /// Index of the first body particle in `space.boundary` (the static walls come before).
     first_body_particle: usize,
-    /// Dω_i/Dt of the micropolar model.
-    angular: Vec<Vec3A>,
-    micropolar: forces::micropolar::Scratch,
-    confinement: forces::vorticity_confinement::Scratch,
     /// The solids fluid centres are kept out of after every step.
     colliders: Colliders,
 }
@@ -231,36 +247,35 @@ impl Simulation {
             rate: Vec::new(),
             warm_g: Vec::new(),
             acc: vec![Vec3A::ZERO; n],
-            scratch: Vec::new(),
+            forces: forces::units(&config, n),
             rigid: None,
             first_body_particle: 0,
-            angular: Vec::new(),
-            micropolar: Default::default(),
-            confinement: Default::default(),
             colliders: Colliders::default(),
             config,
         }
     }
 
-    /// Adds rigid bodies: their boundary particles join the static ones (after them) and move with them.
-    pub fn add_bodies(&mut self, rigid: RigidBodies) {
+    /// Adds moving solids (rigid bodies): their boundary particles join the static ones (after them) and
+    /// move with them.
+    pub fn add_bodies(&mut self, rigid: impl MovingSolids + 'static) {
         if rigid.is_empty() {
             return;
         }
         let b = &mut self.space.boundary;
         self.first_body_particle = b.x.len();
         let mut body_of = vec![BodyCoupling::STATIC; b.x.len()];
-        for (k, spec) in rigid.particles() {
-            b.x.extend_from_slice(&spec.particles);
-            b.volume.extend_from_slice(&spec.volume);
-            body_of.extend(std::iter::repeat_n(k as u32, spec.particles.len()));
+        for k in 0..rigid.len() {
+            let samples = rigid.samples(k);
+            b.x.extend_from_slice(samples.x);
+            b.volume.extend_from_slice(samples.volume);
+            body_of.extend(std::iter::repeat_n(k as u32, samples.x.len()));
         }
         b.velocity = vec![Vec3A::ZERO; b.x.len()];
         self.space.bodies = Some(BodyCoupling {
             body_of,
             ..Default::default()
         });
-        self.rigid = Some(rigid);
+        self.rigid = Some(Box::new(rigid));
         self.place_bodies();
     }
 
@@ -314,18 +329,45 @@ impl Simulation {
             kappa: f.kappa.clone(),
             kappa_v: f.kappa_v.clone(),
             id: f.id.clone(),
-            bodies: self.rigid.as_ref().map(|r| r.save()).unwrap_or_default(),
-            omega: f.omega.clone(),
+            sections: self.sections(),
         }
     }
 
-    /// Continues from `state` (taken from a simulation of the same scene). Panics if the particle count
-    /// differs or the bodies' state does not read: the caller checks that a checkpoint belongs to the scene.
+    /// The bodies' section, then each force unit's with state.
+    fn sections(&self) -> Vec<Section> {
+        let bodies = self.rigid.as_ref().map(|r| Section {
+            name: BODIES_SECTION.into(),
+            bytes: r.save(),
+        });
+        let units = self.forces.iter().filter_map(|u| {
+            u.force.save().map(|bytes| Section {
+                name: u.name.into(),
+                bytes,
+            })
+        });
+        bodies.into_iter().chain(units).collect()
+    }
+
+    /// Continues from `state` (taken from a simulation of the same scene). Each force unit loads its
+    /// section (a unit without one keeps its fresh state; a section no unit of this run has is left
+    /// unread). Panics if the particle count differs or the bodies' or a unit's section does not read:
+    /// the caller checks that a checkpoint belongs to the scene.
     pub fn restore(&mut self, state: SimState) {
         if let Some(rigid) = &mut self.rigid {
-            rigid
-                .restore(&state.bodies)
-                .expect("checkpoint of another scene: the rigid bodies' state does not read");
+            let bytes = state.section(BODIES_SECTION).unwrap_or_default();
+            if let Err(e) = rigid.restore(bytes) {
+                panic!("checkpoint of another scene: the rigid bodies' state does not read ({e})");
+            }
+        }
+        for u in &mut self.forces {
+            if let Some(bytes) = state.section(u.name) {
+                if let Err(e) = u.force.load(bytes) {
+                    panic!(
+                        "checkpoint of another scene: section {} does not read ({e})",
+                        u.name
+                    );
+                }
+            }
         }
         self.place_bodies();
         assert_eq!(
@@ -345,7 +387,6 @@ impl Simulation {
         f.kappa = state.kappa;
         f.kappa_v = state.kappa_v;
         f.id = state.id;
-        f.omega = state.omega;
     }
 
     /// Mass of one fluid particle, kg.
@@ -365,6 +406,9 @@ impl Simulation {
             self.space.grid.build(&self.fluid.x);
             let perm = z_order(&self.space.grid, &self.fluid.x);
             self.fluid.permute(&perm);
+            for u in &mut self.forces {
+                u.force.permute(&perm);
+            }
         }
         self.space.search(&self.fluid.x);
     }
@@ -395,10 +439,37 @@ impl Simulation {
         (density, curl)
     }
 
+    /// The micro-rotation ω_i of the run's force units (slot order), if one carries it (micropolar).
+    pub fn omega(&self) -> Option<&[Vec3A]> {
+        self.forces.iter().find_map(|u| u.force.angular_velocity())
+    }
+
+    /// The extra frame properties of the run's force units, with values in scene order, in registry
+    /// order; a name an earlier unit gave is not repeated. `curl` is ∇×v at the frame's positions (slot
+    /// order, [`Self::current_density_and_vorticity`]).
+    pub fn frame_properties(&self, curl: &[Vec3A]) -> Vec<FrameProperty> {
+        let frame = FrameFields { curl };
+        let mut out: Vec<FrameProperty> = Vec::new();
+        let mut unit = Vec::new();
+        for u in &self.forces {
+            u.force.frame_properties(&frame, &mut unit);
+            for p in unit.drain(..) {
+                if out.iter().all(|q| q.name != p.name) {
+                    out.push(FrameProperty {
+                        name: p.name,
+                        values: self.fluid.in_scene_order(&p.values),
+                    });
+                }
+            }
+        }
+        out
+    }
+
     /// Linear, rotational and potential energy and mean |ω| now.
     pub fn energies(&self) -> diagnostics::Energies {
         diagnostics::Energies::of(
             &self.fluid,
+            self.omega(),
             self.particle_mass(),
             self.config.turbulence.micropolar.microinertia,
             self.config.gravity,
@@ -480,60 +551,37 @@ impl Simulation {
         }
         let t3 = Instant::now();
 
-        let at = At::Cached(&fluid.x);
-        forces::xsph::apply(
-            &pairs,
-            at,
-            &mut fluid.v,
-            self.config.xsph,
-            &mut self.scratch,
-        );
+        let flow = Flow {
+            pairs,
+            at: At::Cached(&fluid.x),
+            x: &fluid.x,
+            density: &fluid.density,
+            curl_scale: self.space.curl_scale,
+            time: self.time,
+        };
+        for u in &mut self.forces {
+            u.force.filter_velocity(&flow, &mut fluid.v);
+        }
         forces::gravity(self.config.gravity, &mut self.acc);
-        forces::viscosity::add(
-            &pairs,
-            at,
-            &fluid.v,
-            self.config.viscosity,
-            &mut self.scratch,
-            &mut self.acc,
-        );
+        for u in &mut self.forces {
+            u.force.accelerate(&flow, &fluid.v, &mut self.acc);
+        }
         let body_speed = reduce::max(self.space.boundary.velocity.len(), |b| {
             self.space.boundary.velocity[b].length() as f64
         }) as f32;
-        let turbulence = self.config.turbulence;
-        match turbulence.kind {
-            TurbulenceKind::None => {}
-            TurbulenceKind::VorticityConfinement => forces::vorticity_confinement::add(
-                &pairs,
-                at,
-                self.space.curl_scale,
-                &fluid.density,
-                &fluid.v,
-                turbulence.confinement,
-                &mut self.confinement,
-                &mut self.acc,
-            ),
-            TurbulenceKind::Micropolar => forces::micropolar::add(
-                &pairs,
-                at,
-                self.space.curl_scale,
-                &fluid.density,
-                &fluid.v,
-                &fluid.omega,
-                self.config.viscosity,
-                &turbulence.micropolar,
-                &mut self.micropolar,
-                &mut self.acc,
-                &mut self.angular,
-            ),
-        }
-        // The solver's own bound (WCSPH's acoustic one) and the pressure-iteration bound, which
-        // never goes below dt_min.
+        // The solver's own bound (WCSPH's acoustic one), the pressure-iteration bound, which never goes
+        // below dt_min, and the force units' bounds.
         let limit = self
-            .solver
-            .max_time_step()
-            .unwrap_or(f32::INFINITY)
-            .min(self.iteration_bound.dt.max(self.config.dt_min));
+            .forces
+            .iter()
+            .filter_map(|u| u.force.max_time_step())
+            .fold(
+                self.solver
+                    .max_time_step()
+                    .unwrap_or(f32::INFINITY)
+                    .min(self.iteration_bound.dt.max(self.config.dt_min)),
+                f32::min,
+            );
         let dt = time_step(
             &self.config,
             limit,
@@ -543,19 +591,15 @@ impl Simulation {
             self.dt_prev,
             max_dt,
         );
-        // The water's viscous friction on the bodies, for the Δt the acceleration now gets.
-        forces::viscosity::reaction(&pairs, at, &fluid.v, self.config.viscosity, dt);
+        // With the Δt the acceleration now gets: the water's viscous friction on the bodies, ω's update.
+        for u in &mut self.forces {
+            u.force.commit(&flow, &mut fluid.v, dt);
+        }
         fluid
             .v
             .par_iter_mut()
             .zip(&self.acc)
             .for_each(|(v, a)| *v += dt * *a);
-        if turbulence.kind == TurbulenceKind::Micropolar {
-            // Algorithm 2, last line: ω(t + Δt) = ω(t) + Δt τ / (m Θ).
-            for (w, dw) in fluid.omega.iter_mut().zip(&self.angular) {
-                *w += dt * *dw;
-            }
-        }
         let t4 = Instant::now();
 
         st.pressure = self.solver.solve(
@@ -638,9 +682,9 @@ pub fn fluid_volume(config: &SimConfig) -> f32 {
 }
 
 /// Δt = λ_cfl · 2r / v_max (v_max of v + Δt_prev a and of the moving boundary particles' speed
-/// `boundary_speed`), within [dt_min, dt_max], then within `limit` (the solver's bound and the
-/// pressure-iteration bound of crate::sph::step_control) and the conservative micropolar form's viscous
-/// bound. The distance to the next frame, `max_dt`, is then divided into n = ⌈max_dt/Δt⌉ equal
+/// `boundary_speed`), within [dt_min, dt_max], then within `limit` (the solver's bound, the
+/// pressure-iteration bound of crate::sph::step_control and the force units' bounds, such as the
+/// conservative micropolar form's viscous one). The distance to the next frame, `max_dt`, is then divided into n = ⌈max_dt/Δt⌉ equal
 /// steps, so frames land exactly and Δt changes smoothly (halving the last steps of every frame made the
 /// warm starts over-correct and kick the fluid), unless that would go below dt_min: then full steps and a
 /// shorter last one.
@@ -661,9 +705,6 @@ fn time_step(
         c.dt_max
     };
     dt = dt.clamp(c.dt_min, c.dt_max).min(limit);
-    if let Some(limit) = forces::micropolar::max_time_step(&c.turbulence, c.viscosity, c.support) {
-        dt = dt.min(limit);
-    }
     // A remainder within 1e-5 (relative) of n steps takes n, not n + 1: Δt in f32 is not exact.
     let steps = (max_dt / dt as f64 * (1.0 - 1e-5)).ceil().max(1.0);
     let even = max_dt / steps;

@@ -14,7 +14,13 @@
 //!   conserved exactly and the model can only remove energy; but its friction is a viscosity of ν + ν_t,
 //!   which at ν_t = 0.5 m²/s makes water flow like syrup and bounds Δt ([`max_time_step`]).
 
-use crate::sph::fields::{At, CurlPair, Pairs};
+use super::{
+    vectors_from_bytes, vectors_to_bytes, vorticity_property, Flow, Force, FrameFields,
+    FrameProperty,
+};
+use crate::sph::fields::CurlPair;
+use crate::sph::particles::permute;
+use crate::sph::SimConfig;
 use glam::Vec3A;
 
 /// Which discretisation of the transfer terms (module doc).
@@ -49,81 +55,136 @@ impl Default for Parameters {
     }
 }
 
-/// Work arrays kept between steps.
-#[derive(Default)]
-pub struct Scratch {
-    pub curls: Vec<CurlPair>,
-    pub laplacian: Vec<Vec3A>,
+/// The model: its parameters, ν of the run, ω_i (1/s, slot order), this step's Dω_i/Dt and work arrays.
+pub struct Micropolar {
+    p: Parameters,
+    nu: f32,
+    omega: Vec<Vec3A>,
+    angular: Vec<Vec3A>,
+    curls: Vec<CurlPair>,
+    laplacian: Vec<Vec3A>,
+    bound: Option<f32>,
 }
 
-/// Adds (ν + ν_t) ∇×ω to `acc` and writes Dω/Dt = (ζ Δω + (ν + ν_t)(∇×v − 2ω)) / Θ into `angular`, for
-/// kinematic viscosity `nu`. With ν + ν_t = 0 and ζ = 0 nothing is computed and `angular` is zero, so the
-/// step is bit for bit the one without the model.
-#[allow(clippy::too_many_arguments)]
-pub fn add(
-    pairs: &Pairs,
-    at: At,
-    curl_scale: f32,
-    density: &[f32],
-    v: &[Vec3A],
-    omega: &[Vec3A],
-    nu: f32,
-    p: &Parameters,
-    scratch: &mut Scratch,
-    acc: &mut [Vec3A],
-    angular: &mut Vec<Vec3A>,
-) {
-    let n = v.len();
-    angular.clear();
-    angular.resize(n, Vec3A::ZERO);
-    let transfer = nu + p.transfer;
-    let zeta = p.rotational_viscosity;
-    if transfer == 0.0 && zeta == 0.0 {
-        return;
-    }
-    let inv_theta = 1.0 / p.microinertia;
-    if transfer != 0.0 {
-        scratch.curls.resize(n, CurlPair::default());
-        match p.form {
-            Form::Paper => {
-                pairs.difference_curls(at, curl_scale, density, v, omega, &mut scratch.curls);
-                for ((a, w), (c, o)) in acc
-                    .iter_mut()
-                    .zip(angular.iter_mut())
-                    .zip(scratch.curls.iter().zip(omega))
-                {
-                    *a += transfer * c.1;
-                    *w = (transfer * inv_theta) * (c.0 - 2.0 * *o);
+/// The unit of a run with `simulation.turbulence = "micropolar"`: ω = 0 for each of `particles`.
+pub fn build(config: &SimConfig, particles: usize) -> Option<Box<dyn Force>> {
+    let p = config.turbulence.micropolar;
+    Some(Box::new(Micropolar {
+        p,
+        nu: config.viscosity,
+        omega: vec![Vec3A::ZERO; particles],
+        angular: Vec::new(),
+        curls: Vec::new(),
+        laplacian: Vec::new(),
+        bound: max_time_step(&p, config.viscosity, config.support),
+    }))
+}
+
+impl Force for Micropolar {
+    /// Adds (ν + ν_t) ∇×ω to `acc` and writes Dω/Dt = (ζ Δω + (ν + ν_t)(∇×v − 2ω)) / Θ for the commit.
+    /// With ν + ν_t = 0 and ζ = 0 nothing is computed and Dω/Dt is zero, so the step is bit for bit the
+    /// one without the model.
+    fn accelerate(&mut self, flow: &Flow, v: &[Vec3A], acc: &mut [Vec3A]) {
+        let (p, omega, angular) = (&self.p, &self.omega, &mut self.angular);
+        let n = v.len();
+        angular.clear();
+        angular.resize(n, Vec3A::ZERO);
+        let transfer = self.nu + p.transfer;
+        let zeta = p.rotational_viscosity;
+        if transfer == 0.0 && zeta == 0.0 {
+            return;
+        }
+        let inv_theta = 1.0 / p.microinertia;
+        let (pairs, at) = (&flow.pairs, flow.at);
+        if transfer != 0.0 {
+            self.curls.resize(n, CurlPair::default());
+            match p.form {
+                Form::Paper => {
+                    pairs.difference_curls(
+                        at,
+                        flow.curl_scale,
+                        flow.density,
+                        v,
+                        omega,
+                        &mut self.curls,
+                    );
+                    for ((a, w), (c, o)) in acc
+                        .iter_mut()
+                        .zip(angular.iter_mut())
+                        .zip(self.curls.iter().zip(omega))
+                    {
+                        *a += transfer * c.1;
+                        *w = (transfer * inv_theta) * (c.0 - 2.0 * *o);
+                    }
                 }
-            }
-            Form::Conservative => {
-                pairs.micropolar_pair_sums(at, curl_scale, v, omega, &mut scratch.curls);
-                for ((a, w), c) in acc
-                    .iter_mut()
-                    .zip(angular.iter_mut())
-                    .zip(scratch.curls.iter())
-                {
-                    *a += transfer * c.0;
-                    *w = (transfer * inv_theta) * c.1;
+                Form::Conservative => {
+                    pairs.micropolar_pair_sums(at, flow.curl_scale, v, omega, &mut self.curls);
+                    for ((a, w), c) in acc
+                        .iter_mut()
+                        .zip(angular.iter_mut())
+                        .zip(self.curls.iter())
+                    {
+                        *a += transfer * c.0;
+                        *w = (transfer * inv_theta) * c.1;
+                    }
                 }
             }
         }
-    }
-    if zeta != 0.0 {
-        scratch.laplacian.resize(n, Vec3A::ZERO);
-        pairs.velocity_laplacian_sum(at, omega, &mut scratch.laplacian);
-        for (w, l) in angular.iter_mut().zip(&scratch.laplacian) {
-            *w += (10.0 * zeta * inv_theta) * *l;
+        if zeta != 0.0 {
+            self.laplacian.resize(n, Vec3A::ZERO);
+            pairs.velocity_laplacian_sum(at, omega, &mut self.laplacian);
+            for (w, l) in angular.iter_mut().zip(&self.laplacian) {
+                *w += (10.0 * zeta * inv_theta) * *l;
+            }
         }
+    }
+
+    fn max_time_step(&self) -> Option<f32> {
+        self.bound
+    }
+
+    /// ω(t + Δt) = ω(t) + Δt Dω/Dt (Algorithm 2, last line: Δt τ / (m Θ)).
+    fn commit(&mut self, _flow: &Flow, _v: &mut [Vec3A], dt: f32) {
+        for (w, dw) in self.omega.iter_mut().zip(&self.angular) {
+            *w += dt * *dw;
+        }
+    }
+
+    fn permute(&mut self, perm: &[u32]) {
+        permute(&mut self.omega, perm);
+    }
+
+    fn angular_velocity(&self) -> Option<&[Vec3A]> {
+        Some(&self.omega)
+    }
+
+    /// `omega_x omega_y omega_z`, then `vorticity` (|∇×v|).
+    fn frame_properties(&self, frame: &FrameFields, out: &mut Vec<FrameProperty>) {
+        for (k, name) in ["omega_x", "omega_y", "omega_z"].into_iter().enumerate() {
+            out.push(FrameProperty {
+                name,
+                values: self.omega.iter().map(|w| w[k]).collect(),
+            });
+        }
+        out.push(vorticity_property(frame));
+    }
+
+    /// ω_i, three little-endian f32 a particle in slot order (the layout checkpoint versions 2 and 3
+    /// had after the ids).
+    fn save(&self) -> Option<Vec<u8>> {
+        Some(vectors_to_bytes(&self.omega))
+    }
+
+    fn load(&mut self, bytes: &[u8]) -> Result<(), String> {
+        self.omega = vectors_from_bytes(bytes, self.omega.len())?;
+        Ok(())
     }
 }
 
 /// The explicit-friction bound of the conservative form, Δt ≤ 0.1 h² / (ν + ν_t) (its tangential pair
-/// friction is a viscosity of ν + ν_t); `None` for the paper's form or without the model.
-pub fn max_time_step(t: &super::Turbulence, nu: f32, support: f32) -> Option<f32> {
-    let transfer = nu + t.micropolar.transfer;
-    (t.kind == super::TurbulenceKind::Micropolar
-        && t.micropolar.form == Form::Conservative
-        && transfer > 0.0)
-        .then(|| 0.1 * support * support / transfer)
+/// friction is a viscosity of ν + ν_t), for kinematic viscosity `nu` and support h; `None` for the
+/// paper's form.
+pub fn max_time_step(p: &Parameters, nu: f32, support: f32) -> Option<f32> {
+    let transfer = nu + p.transfer;
+    (p.form == Form::Conservative && transfer > 0.0).then(|| 0.1 * support * support / transfer)
 }

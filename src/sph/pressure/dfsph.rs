@@ -2,7 +2,7 @@
 //! predicted compression ρ*_i/ρ_0 − 1 = ρ_i/ρ_0 + Δt (Dρ_i/Dt)/ρ_0 − 1 (Eq. 11 with v*, clamped at 0, so only
 //! compression is corrected), then x_i += Δt v_i.
 
-use super::jacobi::{JacobiSolver, Residual};
+use super::jacobi::{JacobiSolver, Problem};
 use super::{PressureReport, PressureSolver, Tolerances};
 use crate::sph::fields::{GradientCache, Pairs};
 use crate::sph::particles::Fluid;
@@ -39,23 +39,13 @@ impl PressureSolver for Dfsph {
         dt: f32,
         _dt_prev: f32,
     ) -> PressureReport {
-        let t = self.tol;
         let pairs = Pairs {
             cache: Some(cache),
             ..*pairs
         };
-        let o = self.jacobi.solve(
-            &pairs,
-            fluid,
-            Residual::Density,
-            None,
-            false,
-            dt,
-            t.density,
-            t.min_iterations,
-            t.max_iterations,
-            &t,
-        );
+        let o = self
+            .jacobi
+            .solve(&pairs, fluid, &Problem::density(&self.tol, dt));
         fluid
             .x
             .par_iter_mut()

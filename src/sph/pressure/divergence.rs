@@ -2,7 +2,7 @@
 //! (Algorithm 1's second loop): the Jacobi iteration of [`super::jacobi`] on the residual Δt (Dρ_i/Dt)/ρ_0,
 //! making the velocity field divergence free at the current positions.
 
-use super::jacobi::{JacobiSolver, Residual};
+use super::jacobi::{JacobiSolver, Problem, Residual};
 use super::{PressureReport, Tolerances};
 use crate::sph::fields::Pairs;
 use crate::sph::particles::Fluid;
@@ -42,18 +42,9 @@ impl DivergenceSolver {
         dt: f32,
         tol: &Tolerances,
     ) -> PressureReport {
-        let o = self.jacobi.solve(
-            pairs,
-            fluid,
-            Residual::Divergence,
-            rate,
-            warmed,
-            dt,
-            tol.divergence,
-            tol.divergence_min_iterations,
-            tol.divergence_max_iterations,
-            tol,
-        );
+        let o = self
+            .jacobi
+            .solve(pairs, fluid, &Problem::divergence(tol, dt, rate, warmed));
         PressureReport {
             iterations: o.iterations,
             avg_density_error: o.avg,

@@ -40,6 +40,60 @@ pub struct Outcome {
     pub max: f64,
 }
 
+/// One solve: which residual to drive to zero, to which mean `eta` within `min_iterations..=
+/// max_iterations`, over the step `dt`, and how it starts (see [`JacobiSolver::solve`]).
+pub struct Problem<'r> {
+    pub residual: Residual,
+    pub eta: f32,
+    pub min_iterations: u32,
+    pub max_iterations: u32,
+    pub dt: f32,
+    /// Start from [`WARM_START`] of the stored stiffness.
+    pub warm_start: bool,
+    /// (Dρ_i/Dt)/ρ_0 at the current velocities, if the caller's density pass computed it.
+    pub initial_rate: Option<&'r [f32]>,
+    /// The caller applied the warm start already.
+    pub warmed: bool,
+}
+
+impl Problem<'_> {
+    /// DFSPH's constant-density solve over `dt` with the tolerances `tol`.
+    pub fn density(tol: &Tolerances, dt: f32) -> Self {
+        Problem {
+            residual: Residual::Density,
+            eta: tol.density,
+            min_iterations: tol.min_iterations,
+            max_iterations: tol.max_iterations,
+            dt,
+            warm_start: tol.warm_start,
+            initial_rate: None,
+            warmed: false,
+        }
+    }
+}
+
+impl<'r> Problem<'r> {
+    /// The divergence-free solve over `dt` with the tolerances `tol`, its first rate and warm start as
+    /// the density pass left them.
+    pub fn divergence(
+        tol: &Tolerances,
+        dt: f32,
+        initial_rate: Option<&'r [f32]>,
+        warmed: bool,
+    ) -> Self {
+        Problem {
+            residual: Residual::Divergence,
+            eta: tol.divergence,
+            min_iterations: tol.divergence_min_iterations,
+            max_iterations: tol.divergence_max_iterations,
+            dt,
+            warm_start: tol.warm_start,
+            initial_rate,
+            warmed,
+        }
+    }
+}
+
 /// Scratch buffers, reused between steps.
 #[derive(Default)]
 pub struct JacobiSolver {
@@ -52,27 +106,24 @@ pub struct JacobiSolver {
 
 impl JacobiSolver {
     /// Corrects `fluid.v` at the start-of-step positions until the mean residual is at most `eta`, within
-    /// `min`..=`max` iterations. `warm` is the stored stiffness of the kind solved (`Fluid::kappa` or
-    /// `kappa_v`), read for the warm start and overwritten with this step's sum. `initial_rate`, if given,
+    /// `min_iterations..=max_iterations`. The stored stiffness of the residual solved (`Fluid::kappa` or
+    /// `kappa_v`) is read for the warm start and overwritten with this step's sum. `initial_rate`, if given,
     /// is (Dρ_i/Dt)/ρ_0 at the current velocities, already computed (by the density pass), so without a
     /// warm start the first residual needs no pass of its own (with one, the warm start changes the
     /// velocities first, and the rate is computed after it).
     /// `warmed`: the caller already applied the warm start ([`Self::warm_stiffness`], then
     /// [`Self::apply_warm`] with g_i of it from its own pass).
-    #[allow(clippy::too_many_arguments)]
-    pub fn solve(
-        &mut self,
-        pairs: &Pairs,
-        fluid: &mut Fluid,
-        warm: Residual,
-        initial_rate: Option<&[f32]>,
-        warmed: bool,
-        dt: f32,
-        eta: f32,
-        min: u32,
-        max: u32,
-        tol: &Tolerances,
-    ) -> Outcome {
+    pub fn solve(&mut self, pairs: &Pairs, fluid: &mut Fluid, problem: &Problem) -> Outcome {
+        let &Problem {
+            residual: warm,
+            eta,
+            min_iterations: min,
+            max_iterations: max,
+            dt,
+            warm_start,
+            initial_rate,
+            warmed,
+        } = problem;
         let n = fluid.len();
         self.rate.resize(n, 0.0);
         self.residual.resize(n, 0.0);
@@ -82,7 +133,7 @@ impl JacobiSolver {
         if !warmed {
             self.total.clear();
             self.total.resize(n, 0.0);
-            if tol.warm_start {
+            if warm_start {
                 self.warm_stiffness(pairs, fluid, warm);
                 self.apply(pairs, fluid, dt);
             }
@@ -90,7 +141,7 @@ impl JacobiSolver {
         // The first residual, at the (warm-started) velocities: from the density pass's rate where
         // the velocities are still the ones it saw.
         match initial_rate {
-            Some(rate) if !tol.warm_start && !warmed => {
+            Some(rate) if !warm_start && !warmed => {
                 self.rate.copy_from_slice(rate);
                 self.residual_from_rate(pairs, fluid, warm, dt);
             }
