@@ -1,10 +1,12 @@
 //! Moving solids as the fluid solver sees them (docs/architecture.md): the interface a rigid-body engine
 //! implements (crate::rigid does, with rapier) and the plain data that crosses it. The solver places the
 //! solids' boundary particles, sums the fluid's reaction on them (Akinci et al. 2012's two-way coupling,
-//! [`crate::sph::fields::BodyCoupling`]), hands each body its wrench and contact impulses, and lets the
+//! [`BodyCoupling`], filled by crate::sph::fields::reaction), hands each body its wrench and contact impulses, and lets the
 //! engine advance them by the fluid's Δt. Nothing here knows how the bodies move.
 
+use super::neighbours::Csr;
 use glam::{DVec3, Quat, Vec3A};
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 /// The impulse and angular impulse (about the body's centre of mass) the fluid gave one rigid body.
@@ -12,6 +14,48 @@ use serde::{Deserialize, Serialize};
 pub struct Wrench {
     pub impulse: DVec3,
     pub angular: DVec3,
+}
+
+/// Rigid bodies in the neighbour sums: which boundary particles belong to which body, the fluid particles
+/// next to any of them, and the impulses the pressure solves gave each body this step (Akinci et al. 2012's
+/// two-way coupling: every boundary term a solver applies to a fluid particle acts back on the boundary
+/// particle, so momentum is exchanged exactly).
+#[derive(Debug, Default)]
+pub struct BodyCoupling {
+    /// Per boundary particle, its body, or [`BodyCoupling::STATIC`].
+    pub body_of: Vec<u32>,
+    /// Per body, its centre of mass at the start of the step.
+    pub centre: Vec<Vec3A>,
+    /// Fluid particles with at least one body particle in their boundary list, ascending.
+    pub near: Vec<u32>,
+    /// Per body, the wrench summed over this step's corrections.
+    pub wrench: std::sync::Mutex<Vec<Wrench>>,
+}
+
+impl BodyCoupling {
+    pub const STATIC: u32 = u32::MAX;
+
+    /// Clears the step's wrenches and finds the fluid particles next to a body in `lists`.
+    pub fn begin_step(&mut self, lists: &Csr) {
+        let body_of = &self.body_of;
+        self.near = (0..lists.len() as u32)
+            .into_par_iter()
+            .filter(|&i| {
+                lists
+                    .of(i as usize)
+                    .iter()
+                    .any(|&b| body_of[b as usize] != Self::STATIC)
+            })
+            .collect();
+        let mut w = self.wrench.lock().expect("wrench lock");
+        w.clear();
+        w.resize(self.centre.len(), Wrench::default());
+    }
+
+    /// The wrenches summed since [`Self::begin_step`].
+    pub fn wrenches(&self) -> Vec<Wrench> {
+        self.wrench.lock().expect("wrench lock").clone()
+    }
 }
 
 /// Where a rigid body is now: its frame and the velocity of its material points.

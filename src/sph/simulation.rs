@@ -5,8 +5,8 @@
 
 use super::boundary;
 use super::collision::Colliders;
-use super::coupling::{BodyPose, MovingSolids};
-use super::fields::{At, BodyCoupling, GradientCache, Pairs};
+use super::coupling::{BodyCoupling, BodyPose, MovingSolids};
+use super::fields::{At, GradientCache, Pairs};
 use super::forces::{self, Flow, FrameFields, FrameProperty, Unit};
 use super::kernel::{CubicSpline, KernelTable};
 use super::neighbours::{z_order, Csr, UniformGrid};
@@ -247,7 +247,13 @@ impl Simulation {
             rate: Vec::new(),
             warm_g: Vec::new(),
             acc: vec![Vec3A::ZERO; n],
-            forces: forces::units(&config, n),
+            forces: forces::units(&forces::ForceConfig {
+                viscosity: config.viscosity,
+                xsph: config.xsph,
+                turbulence: config.turbulence,
+                support: config.support,
+                particles: n,
+            }),
             rigid: None,
             first_body_particle: 0,
             colliders: Colliders::default(),

@@ -13,8 +13,8 @@ pub mod operators;
 pub mod reaction;
 
 pub use operators::CurlPair;
-pub use reaction::BodyCoupling;
 
+use super::coupling::BodyCoupling;
 use super::kernel::{CubicSpline, KernelTable};
 use super::neighbours::Csr;
 use super::particles::Boundary;

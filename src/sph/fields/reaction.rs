@@ -1,54 +1,11 @@
-//! The fluid's reaction on rigid bodies (Akinci et al. 2012's two-way coupling): which boundary particles
-//! belong to which body, and the wrench every boundary term a solver applies to a fluid particle gives
-//! back to the body particle it came from.
+//! The fluid's reaction on rigid bodies (Akinci et al. 2012's two-way coupling): the wrench every boundary
+//! term a solver applies to a fluid particle gives back to the body particle it came from, summed into
+//! the step's [`BodyCoupling`].
 
 use super::{At, Pairs};
-use crate::sph::coupling::Wrench;
-use crate::sph::neighbours::Csr;
+use crate::sph::coupling::{BodyCoupling, Wrench};
 use glam::Vec3A;
 use rayon::prelude::*;
-
-/// Rigid bodies in the neighbour sums: which boundary particles belong to which body, the fluid particles
-/// next to any of them, and the impulses the pressure solves gave each body this step (Akinci et al. 2012's
-/// two-way coupling: every boundary term a solver applies to a fluid particle acts back on the boundary
-/// particle, so momentum is exchanged exactly).
-#[derive(Debug, Default)]
-pub struct BodyCoupling {
-    /// Per boundary particle, its body, or [`BodyCoupling::STATIC`].
-    pub body_of: Vec<u32>,
-    /// Per body, its centre of mass at the start of the step.
-    pub centre: Vec<Vec3A>,
-    /// Fluid particles with at least one body particle in their boundary list, ascending.
-    pub near: Vec<u32>,
-    /// Per body, the wrench summed over this step's corrections.
-    pub wrench: std::sync::Mutex<Vec<Wrench>>,
-}
-
-impl BodyCoupling {
-    pub const STATIC: u32 = u32::MAX;
-
-    /// Clears the step's wrenches and finds the fluid particles next to a body in `lists`.
-    pub fn begin_step(&mut self, lists: &Csr) {
-        let body_of = &self.body_of;
-        self.near = (0..lists.len() as u32)
-            .into_par_iter()
-            .filter(|&i| {
-                lists
-                    .of(i as usize)
-                    .iter()
-                    .any(|&b| body_of[b as usize] != Self::STATIC)
-            })
-            .collect();
-        let mut w = self.wrench.lock().expect("wrench lock");
-        w.clear();
-        w.resize(self.centre.len(), Wrench::default());
-    }
-
-    /// The wrenches summed since [`Self::begin_step`].
-    pub fn wrenches(&self) -> Vec<Wrench> {
-        self.wrench.lock().expect("wrench lock").clone()
-    }
-}
 
 impl Pairs<'_> {
     /// The reaction of the boundary term of [`Self::symmetric_gradient`] on rigid bodies: a solver that

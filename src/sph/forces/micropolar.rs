@@ -13,14 +13,16 @@
 //!   that balances the ∇×v torque ([`Pairs::micropolar_pair_sums`]): linear and angular momentum are
 //!   conserved exactly and the model can only remove energy; but its friction is a viscosity of ν + ν_t,
 //!   which at ν_t = 0.5 m²/s makes water flow like syrup and bounds Δt ([`max_time_step`]).
+//!
+//! The unit owns ω_i (checkpointed in its section, written to frames as `omega_x omega_y omega_z`
+//! before `vorticity`) and the step's Dω_i/Dt, which its commit adds.
 
-use super::{
+use super::force::{
     vectors_from_bytes, vectors_to_bytes, vorticity_property, Flow, Force, FrameFields,
     FrameProperty,
 };
 use crate::sph::fields::CurlPair;
 use crate::sph::particles::permute;
-use crate::sph::SimConfig;
 use glam::Vec3A;
 
 /// Which discretisation of the transfer terms (module doc).
@@ -66,17 +68,17 @@ pub struct Micropolar {
     bound: Option<f32>,
 }
 
-/// The unit of a run with `simulation.turbulence = "micropolar"`: ω = 0 for each of `particles`.
-pub fn build(config: &SimConfig, particles: usize) -> Option<Box<dyn Force>> {
-    let p = config.turbulence.micropolar;
+/// The unit (`simulation.turbulence = "micropolar"`) with parameters `p` in a fluid of kinematic
+/// viscosity `nu` and kernel support `support`: ω = 0 for each of `particles`.
+pub fn build(p: &Parameters, nu: f32, support: f32, particles: usize) -> Option<Box<dyn Force>> {
     Some(Box::new(Micropolar {
-        p,
-        nu: config.viscosity,
+        p: *p,
+        nu,
         omega: vec![Vec3A::ZERO; particles],
         angular: Vec::new(),
         curls: Vec::new(),
         laplacian: Vec::new(),
-        bound: max_time_step(&p, config.viscosity, config.support),
+        bound: max_time_step(p, nu, support),
     }))
 }
 

@@ -3,8 +3,7 @@
 //! against the boundary with v_i − v_b (static walls: v_b = 0), whose reaction is the water's friction on
 //! a rigid body (the unit's commit). Off (ν = 0) by default: the paper treats sea water as inviscid.
 
-use super::{Flow, Force};
-use crate::sph::SimConfig;
+use super::force::{Flow, Force};
 use glam::Vec3A;
 
 /// The viscosity with kinematic viscosity ν (m²/s).
@@ -13,11 +12,11 @@ pub struct Viscosity {
     scratch: Vec<Vec3A>,
 }
 
-/// The unit of a run with `simulation.viscosity` ≠ 0.
-pub fn build(config: &SimConfig, _particles: usize) -> Option<Box<dyn Force>> {
-    (config.viscosity != 0.0).then(|| {
+/// The unit for kinematic viscosity `nu` (`simulation.viscosity`); none for ν = 0.
+pub fn build(nu: f32) -> Option<Box<dyn Force>> {
+    (nu != 0.0).then(|| {
         Box::new(Viscosity {
-            nu: config.viscosity,
+            nu,
             scratch: Vec::new(),
         }) as Box<dyn Force>
     })

@@ -3,9 +3,8 @@
 //! acceleration a_i = ε (N_i × w_i), N_i = η_i / |η_i|, pushes fluid around the vortex centres and so puts
 //! back rotation that numerical damping took out. It adds energy; ε (m/s) sets how much.
 
-use super::{vorticity_property, Flow, Force, FrameFields, FrameProperty};
+use super::force::{vorticity_property, Flow, Force, FrameFields, FrameProperty};
 use crate::sph::fields::CurlPair;
-use crate::sph::SimConfig;
 use glam::Vec3A;
 
 /// |η| below this (1/(m·s)) leaves N at zero: no direction to confine towards.
@@ -20,10 +19,10 @@ pub struct VorticityConfinement {
     eta: Vec<Vec3A>,
 }
 
-/// The unit of a run with `simulation.turbulence = "vorticity_confinement"`.
-pub fn build(config: &SimConfig, _particles: usize) -> Option<Box<dyn Force>> {
+/// The unit with strength `epsilon` (`simulation.turbulence = "vorticity_confinement"`).
+pub fn build(epsilon: f32) -> Option<Box<dyn Force>> {
     Some(Box::new(VorticityConfinement {
-        epsilon: config.turbulence.confinement,
+        epsilon,
         curls: Vec::new(),
         vorticity: Vec::new(),
         magnitude: Vec::new(),

@@ -3,8 +3,7 @@
 //! (c = 0) by default, as sea water in the paper. A velocity filter: applied to the velocity left by the
 //! divergence-free solve, before the accelerations.
 
-use super::{Flow, Force};
-use crate::sph::SimConfig;
+use super::force::{Flow, Force};
 use glam::Vec3A;
 
 /// The smoothing with coefficient c (dimensionless, typically 0.01–0.1).
@@ -13,11 +12,11 @@ pub struct Xsph {
     scratch: Vec<Vec3A>,
 }
 
-/// The unit of a run with `simulation.xsph` ≠ 0.
-pub fn build(config: &SimConfig, _particles: usize) -> Option<Box<dyn Force>> {
-    (config.xsph != 0.0).then(|| {
+/// The unit for coefficient `c` (`simulation.xsph`); none for c = 0.
+pub fn build(c: f32) -> Option<Box<dyn Force>> {
+    (c != 0.0).then(|| {
         Box::new(Xsph {
-            c: config.xsph,
+            c,
             scratch: Vec::new(),
         }) as Box<dyn Force>
     })
