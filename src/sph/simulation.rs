@@ -1,7 +1,8 @@
 //! The time step shared by every solver (Algorithm 1 / DFSPH's step):
-//! neighbour search → ρ_i, α_i → divergence-free solve (dfsph, hysph) → non-pressure forces → CFL Δt →
-//! v* = v + Δt a → pressure solver (updates x, v) → blow-up check → non-penetration of solids
-//! ([`super::collision`]).
+//! neighbour search → ρ_i, α_i → divergence-free solve (dfsph, hysph) → non-pressure forces
+//! ([`super::forces`]: velocity filters, a = g + the units' accelerations) → CFL Δt within the bounds →
+//! the units' commits → v* = v + Δt a → pressure solver (updates x, v) → moving solids' step
+//! ([`super::coupling`]) → blow-up check → non-penetration of solids ([`super::collision`]).
 
 use super::boundary;
 use super::collision::Colliders;
@@ -191,7 +192,7 @@ pub struct Simulation {
     acc: Vec<Vec3A>,
     /// The non-pressure force units of the run, in registry order (crate::sph::forces).
     forces: Vec<Unit>,
-    rigid: Option<Box<dyn MovingSolids>>,
+    solids: Option<Box<dyn MovingSolids>>,
     /// Index of the first body particle in `space.boundary` (the static walls come before).
     first_body_particle: usize,
     /// The solids fluid centres are kept out of after every step.
@@ -254,7 +255,7 @@ impl Simulation {
                 support: config.support,
                 particles: n,
             }),
-            rigid: None,
+            solids: None,
             first_body_particle: 0,
             colliders: Colliders::default(),
             config,
@@ -263,15 +264,15 @@ impl Simulation {
 
     /// Adds moving solids (rigid bodies): their boundary particles join the static ones (after them) and
     /// move with them.
-    pub fn add_bodies(&mut self, rigid: impl MovingSolids + 'static) {
-        if rigid.is_empty() {
+    pub fn add_bodies(&mut self, solids: impl MovingSolids + 'static) {
+        if solids.is_empty() {
             return;
         }
         let b = &mut self.space.boundary;
         self.first_body_particle = b.x.len();
         let mut body_of = vec![BodyCoupling::STATIC; b.x.len()];
-        for k in 0..rigid.len() {
-            let samples = rigid.samples(k);
+        for k in 0..solids.len() {
+            let samples = solids.samples(k);
             b.x.extend_from_slice(samples.x);
             b.volume.extend_from_slice(samples.volume);
             body_of.extend(std::iter::repeat_n(k as u32, samples.x.len()));
@@ -281,7 +282,7 @@ impl Simulation {
             body_of,
             ..Default::default()
         });
-        self.rigid = Some(Box::new(rigid));
+        self.solids = Some(Box::new(solids));
         self.place_bodies();
     }
 
@@ -293,33 +294,33 @@ impl Simulation {
     /// Moves the fluid out of every solid at the bodies' current poses; dynamic bodies take the reaction.
     /// Returns how many particles it moved.
     fn collide(&mut self) -> usize {
-        let frames = self.rigid.as_ref().map(|r| r.frames()).unwrap_or_default();
+        let frames = self.solids.as_ref().map(|r| r.frames()).unwrap_or_default();
         let done = self
             .colliders
             .resolve(&frames, &mut self.fluid.x, &mut self.fluid.v);
         let mass = self.particle_mass();
-        if let Some(rigid) = &mut self.rigid {
-            rigid.take_contacts(&done.contacts, mass);
+        if let Some(solids) = &mut self.solids {
+            solids.take_contacts(&done.contacts, mass);
         }
         done.moved
     }
 
     /// Moves the body particles to their bodies' current poses and re-bins the boundary.
     fn place_bodies(&mut self) {
-        let Some(rigid) = &self.rigid else { return };
+        let Some(solids) = &self.solids else { return };
         let b = &mut self.space.boundary;
         let k = self.first_body_particle;
-        rigid.place(&mut b.x[k..], &mut b.velocity[k..]);
+        solids.place(&mut b.x[k..], &mut b.velocity[k..]);
         self.space.boundary_grid.build(&b.x);
         self.space.boundary_grid.mark_reach();
         if let Some(c) = &mut self.space.bodies {
-            c.centre = rigid.centres();
+            c.centre = solids.centres();
         }
     }
 
     /// Every rigid body's pose and velocities now (empty without bodies).
     pub fn body_poses(&self) -> Vec<BodyPose> {
-        self.rigid.as_ref().map(|r| r.poses()).unwrap_or_default()
+        self.solids.as_ref().map(|r| r.poses()).unwrap_or_default()
     }
 
     /// The evolving state, for a checkpoint.
@@ -341,7 +342,7 @@ impl Simulation {
 
     /// The bodies' section, then each force unit's with state.
     fn sections(&self) -> Vec<Section> {
-        let bodies = self.rigid.as_ref().map(|r| Section {
+        let bodies = self.solids.as_ref().map(|r| Section {
             name: BODIES_SECTION.into(),
             bytes: r.save(),
         });
@@ -359,9 +360,9 @@ impl Simulation {
     /// unread). Panics if the particle count differs or the bodies' or a unit's section does not read:
     /// the caller checks that a checkpoint belongs to the scene.
     pub fn restore(&mut self, state: SimState) {
-        if let Some(rigid) = &mut self.rigid {
+        if let Some(solids) = &mut self.solids {
             let bytes = state.section(BODIES_SECTION).unwrap_or_default();
-            if let Err(e) = rigid.restore(bytes) {
+            if let Err(e) = solids.restore(bytes) {
                 panic!("checkpoint of another scene: the rigid bodies' state does not read ({e})");
             }
         }
@@ -615,8 +616,8 @@ impl Simulation {
             dt,
             self.dt_prev,
         );
-        if let (Some(rigid), Some(c)) = (&mut self.rigid, &self.space.bodies) {
-            rigid.step(&c.wrenches(), dt, self.time);
+        if let (Some(solids), Some(c)) = (&mut self.solids, &self.space.bodies) {
+            solids.step(&c.wrenches(), dt, self.time);
         }
         // A particle thrown out of the domain is a blow-up, not a contact: stop before moving it back.
         self.steps += 1;
