@@ -1,63 +1,30 @@
-//! Non-pressure accelerations (Algorithm 1's F^non-pre / m, Algorithm 2's F^trans / m): gravity, explicit
-//! viscosity, XSPH smoothing and the two turbulence models, one file each (DESIGN.md).
+//! Non-pressure forces (Algorithm 1's F^non-pre / m, Algorithm 2's F^trans / m) as units behind one
+//! interface, [`Force`], one file each: XSPH smoothing, explicit viscosity and the two turbulence
+//! models. Gravity starts every step's acceleration. The [`REGISTRY`] lists the units in the order the
+//! step applies them and builds a run's units from its config (docs/architecture.md).
+//!
+//! The step calls each phase on every unit, in registry order, before the pressure solve:
+//! 1. [`Force::filter_velocity`] on the velocity the divergence-free solve left (XSPH);
+//! 2. a = g, then [`Force::accelerate`] adds each unit's acceleration;
+//! 3. [`Force::max_time_step`] bounds Δt besides CFL;
+//! 4. [`Force::commit`] with the step's Δt, on the velocities before v += Δt a (the viscous reaction
+//!    on rigid bodies, ω += Δt Dω/Dt).
+//!
+//! A unit's per-particle state follows the z-order re-sort ([`Force::permute`]), goes into the unit's
+//! own checkpoint section ([`Force::save`], [`Force::load`], named after its registry line) and may add
+//! named properties to the frames ([`Force::frame_properties`]).
 
+pub mod force;
 pub mod micropolar;
+pub mod registry;
 pub mod viscosity;
 pub mod vorticity_confinement;
 pub mod xsph;
 
-use glam::Vec3A;
-
-/// a_i = g for every particle.
-pub fn gravity(g: Vec3A, acc: &mut [Vec3A]) {
-    acc.iter_mut().for_each(|a| *a = g);
-}
-
-/// The turbulence model a scene names (`simulation.turbulence`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum TurbulenceKind {
-    /// Plain SPH: no model.
-    #[default]
-    None,
-    /// Vorticity confinement (Macklin and Müller 2013), the paper's VCSPH.
-    VorticityConfinement,
-    /// The micropolar model (Section 3, Bender et al. 2017/2019), the paper's MPSPH.
-    Micropolar,
-}
-
-impl TurbulenceKind {
-    pub fn name(self) -> &'static str {
-        match self {
-            TurbulenceKind::None => "none",
-            TurbulenceKind::VorticityConfinement => "vorticity_confinement",
-            TurbulenceKind::Micropolar => "micropolar",
-        }
-    }
-
-    /// Parses a scene or command-line name.
-    pub fn parse(s: &str) -> Option<Self> {
-        [Self::None, Self::VorticityConfinement, Self::Micropolar]
-            .into_iter()
-            .find(|k| k.name() == s)
-    }
-}
-
-/// The turbulence settings of a run, in solver units.
-#[derive(Clone, Copy, Debug)]
-pub struct Turbulence {
-    pub kind: TurbulenceKind,
-    pub micropolar: micropolar::Parameters,
-    /// ε of vorticity confinement.
-    pub confinement: f32,
-}
-
-impl Default for Turbulence {
-    fn default() -> Self {
-        Self {
-            kind: TurbulenceKind::None,
-            micropolar: micropolar::Parameters::default(),
-            confinement: 0.5,
-        }
-    }
-}
+pub use force::{
+    gravity, vectors_from_bytes, vectors_to_bytes, vorticity_property, Flow, Force, FrameFields,
+    FrameProperty,
+};
+pub use registry::{
+    units, Build, ForceConfig, Registration, Turbulence, TurbulenceKind, Unit, REGISTRY,
+};
