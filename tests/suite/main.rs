@@ -8,6 +8,7 @@ mod common;
 mod batch;
 mod bench;
 mod blender;
+mod boundary;
 mod cli;
 mod dam_break;
 mod export;
