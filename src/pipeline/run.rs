@@ -25,7 +25,8 @@ pub fn simulation(loaded: &LoadedScene, out: &Path, log: LogFormat) -> anyhow::R
     let s = &loaded.scene.simulation;
     if log == LogFormat::Text {
         eprintln!(
-            "[simulate] {} with {}, {} s at {} fps",
+            "[{}] {} with {}, {} s at {} fps",
+            layout::SIM,
             loaded.name,
             s.solver.name(),
             s.end_time,

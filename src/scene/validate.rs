@@ -510,7 +510,7 @@ fn placement_problems(m: &MeshBoundary) -> Vec<(&'static str, String)> {
 
 impl LoadedScene {
     /// Settings that are valid but known to misbehave, each as one sentence naming the key, for
-    /// `hysph check`, `simulate` and `run` to print before they start.
+    /// `hysph check`, `sim` and `run` to print before they start.
     pub fn warnings(&self) -> Vec<String> {
         use crate::sph::forces::{micropolar::Form, TurbulenceKind};
         let s = &self.scene.simulation;
