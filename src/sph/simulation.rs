@@ -483,28 +483,81 @@ impl Simulation {
         )
     }
 
-    /// Advances by one time step of at most `max_dt` seconds (the caller's distance to the next frame).
+    /// Advances by one time step of at most `max_dt` seconds (the caller's distance to the next frame):
+    /// the phases below in order, each timed for stats.csv.
     pub fn step(&mut self, max_dt: f64) -> Result<StepStats, SimError> {
         let mut st = StepStats {
             step: self.steps + 1,
             ..Default::default()
         };
         let t0 = Instant::now();
+        st.neighbours = self.neighbour_phase();
+        let t1 = Instant::now();
+        let start = self.density_phase();
+        let rho0 = self.config.rest_density as f64;
+        let density = &self.fluid.density;
+        st.start_density_error =
+            reduce::mean(density.len(), |i| (density[i] as f64 / rho0 - 1.0).max(0.0));
+        let t2 = Instant::now();
+        if let Some(start) = start {
+            st.divergence = self.divergence_phase(start);
+        }
+        let t3 = Instant::now();
+        let dt = self.force_phase(max_dt);
+        let t4 = Instant::now();
+        st.pressure = self.pressure_phase(dt)?;
+        st.pushed_out = self.collide();
+        let t5 = Instant::now();
+
+        self.dt_prev = dt;
+        if self.config.time_step == TimeStepControl::CflIterations {
+            self.iteration_bound.update(
+                st.pressure.iterations,
+                self.config.tolerances.min_iterations,
+                dt,
+                self.config.dt_max,
+            );
+        }
+        st.time = self.time;
+        st.dt = dt as f64;
+        let v = &self.fluid.v;
+        st.max_speed = reduce::max(v.len(), |i| v[i].length() as f64);
+        let ms = |a: Instant, b: Instant| (b - a).as_secs_f64() * 1e3;
+        st.ms_neighbours = ms(t0, t1);
+        st.ms_density_alpha = ms(t1, t2);
+        st.ms_divergence = ms(t2, t3);
+        st.ms_forces = ms(t3, t4);
+        st.ms_pressure = ms(t4, t5);
+        st.energy = self.energies();
+        Ok(st)
+    }
+
+    /// Bodies to their poses, fluid–fluid and fluid–boundary lists (re-sorted when due); returns the pair
+    /// count.
+    fn neighbour_phase(&mut self) -> usize {
         self.place_bodies();
         self.search_neighbours();
         if let Some(c) = &mut self.space.bodies {
             c.begin_step(&self.space.boundary_lists);
         }
-        st.neighbours = self.space.fluid_lists.pairs() + self.space.boundary_lists.pairs();
-        let t1 = Instant::now();
+        self.space.fluid_lists.pairs() + self.space.boundary_lists.pairs()
+    }
 
+    /// ρ_i and α_i (Eq. 6, Eq. 12) and the gradient cache in one pass. The divergence-free solve's first
+    /// step comes with it: its warm start (g_i of the warm κ^v, applied right after) or, without one, its
+    /// first density rate. Returns how the divergence-free solve starts, if the solver uses one.
+    fn density_phase(&mut self) -> Option<DivergenceStart> {
         let fluid = &mut self.fluid;
-        let uses_divergence = self.solver.uses_divergence_solver();
-        // The divergence-free solve's first step comes with the density pass: its warm start (g_i of
-        // the warm κ^v, applied right after) or, without one, its first density rate.
-        let warmed = uses_divergence && self.config.tolerances.warm_start;
-        let initial_rate = uses_divergence && !warmed;
-        if warmed {
+        if !self.solver.uses_divergence_solver() {
+            self.space.pairs(None).density_and_alpha(
+                &fluid.x,
+                &mut fluid.density,
+                Some(&mut fluid.alpha),
+                &mut self.cache,
+            );
+            return None;
+        }
+        if self.config.tolerances.warm_start {
             self.warm_g.resize(fluid.len(), Vec3A::ZERO);
             let kappa = self
                 .divergence
@@ -517,7 +570,8 @@ impl Simulation {
                 &mut self.warm_g,
                 &mut self.cache,
             );
-        } else if initial_rate {
+            Some(DivergenceStart::Warm)
+        } else {
             self.rate.resize(fluid.len(), 0.0);
             self.space.pairs(None).density_alpha_and_rate(
                 &fluid.x,
@@ -527,39 +581,34 @@ impl Simulation {
                 &mut self.rate,
                 &mut self.cache,
             );
-        } else {
-            self.space.pairs(None).density_and_alpha(
-                &fluid.x,
-                &mut fluid.density,
-                Some(&mut fluid.alpha),
-                &mut self.cache,
-            );
+            Some(DivergenceStart::Rate)
         }
+    }
+
+    /// DFSPH's divergence-free solve (Bender & Koschier 2017) on the velocities, from `start`.
+    fn divergence_phase(&mut self, start: DivergenceStart) -> PressureReport {
         let pairs = self.space.pairs(Some(&self.cache));
-        let rho0 = self.config.rest_density as f64;
-        let density = &fluid.density;
-        st.start_density_error =
-            reduce::mean(density.len(), |i| (density[i] as f64 / rho0 - 1.0).max(0.0));
-        let t2 = Instant::now();
-
-        if uses_divergence {
-            if warmed {
-                self.divergence
-                    .apply_warm(&pairs, fluid, &self.warm_g, self.dt_prev);
-            }
-            st.divergence = self.divergence.solve(
-                &pairs,
-                fluid,
-                initial_rate.then_some(&self.rate[..]),
-                warmed,
-                self.dt_prev,
-                &self.config.tolerances,
-            );
+        let warmed = start == DivergenceStart::Warm;
+        if warmed {
+            self.divergence
+                .apply_warm(&pairs, &mut self.fluid, &self.warm_g, self.dt_prev);
         }
-        let t3 = Instant::now();
+        self.divergence.solve(
+            &pairs,
+            &mut self.fluid,
+            (!warmed).then_some(&self.rate[..]),
+            warmed,
+            self.dt_prev,
+            &self.config.tolerances,
+        )
+    }
 
+    /// The force units' phases (crate::sph::forces::Force) around a = g + Σ units, the time step Δt, and
+    /// v* = v + Δt a. Returns Δt.
+    fn force_phase(&mut self, max_dt: f64) -> f32 {
+        let fluid = &mut self.fluid;
         let flow = Flow {
-            pairs,
+            pairs: self.space.pairs(Some(&self.cache)),
             at: At::Cached(&fluid.x),
             x: &fluid.x,
             density: &fluid.density,
@@ -607,46 +656,27 @@ impl Simulation {
             .par_iter_mut()
             .zip(&self.acc)
             .for_each(|(v, a)| *v += dt * *a);
-        let t4 = Instant::now();
+        dt
+    }
 
-        st.pressure = self.solver.solve(
+    /// The pressure solve over `dt` (updates x and v), the moving solids' step under the fluid's wrenches,
+    /// the clock, and the blow-up check, which comes before non-penetration: a particle thrown out of the
+    /// domain is a blow-up, not a contact.
+    fn pressure_phase(&mut self, dt: f32) -> Result<PressureReport, SimError> {
+        let report = self.solver.solve(
             &self.space.pairs(None),
             &mut self.cache,
-            fluid,
+            &mut self.fluid,
             dt,
             self.dt_prev,
         );
         if let (Some(solids), Some(c)) = (&mut self.solids, &self.space.bodies) {
             solids.step(&c.wrenches(), dt, self.time);
         }
-        // A particle thrown out of the domain is a blow-up, not a contact: stop before moving it back.
         self.steps += 1;
         self.time += dt as f64;
         self.check()?;
-        st.pushed_out = self.collide();
-        let t5 = Instant::now();
-
-        self.dt_prev = dt;
-        if self.config.time_step == TimeStepControl::CflIterations {
-            self.iteration_bound.update(
-                st.pressure.iterations,
-                self.config.tolerances.min_iterations,
-                dt,
-                self.config.dt_max,
-            );
-        }
-        st.time = self.time;
-        st.dt = dt as f64;
-        let v = &self.fluid.v;
-        st.max_speed = reduce::max(v.len(), |i| v[i].length() as f64);
-        let ms = |a: Instant, b: Instant| (b - a).as_secs_f64() * 1e3;
-        st.ms_neighbours = ms(t0, t1);
-        st.ms_density_alpha = ms(t1, t2);
-        st.ms_divergence = ms(t2, t3);
-        st.ms_forces = ms(t3, t4);
-        st.ms_pressure = ms(t4, t5);
-        st.energy = self.energies();
-        Ok(st)
+        Ok(report)
     }
 
     /// Stops the run on a non-finite state or a particle more than one diameter outside the container.
@@ -678,6 +708,15 @@ impl Simulation {
             }
         }
     }
+}
+
+/// How the divergence-free solve starts, as the density pass prepared it.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum DivergenceStart {
+    /// From last step's κ^v, whose g_i the density pass summed.
+    Warm,
+    /// From the density rate the density pass summed.
+    Rate,
 }
 
 /// The fluid particle volume V = m/ρ_0 of a run: the one that puts the rest lattice at ρ_0.
