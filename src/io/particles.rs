@@ -1,5 +1,6 @@
-//! The import stage's particle files: `fluid.bin` (positions and velocities) and `boundary.bin` (positions
-//! and volumes V_b), little-endian float32 behind a magic and a count.
+//! The import stage's particle files (their names are `pipeline::layout`'s): the fluid's positions and
+//! velocities, and the boundary's positions and volumes V_b, little-endian float32 behind a magic and a
+//! count.
 
 use super::atomic;
 use glam::Vec3A;
@@ -45,23 +46,18 @@ fn write_file(
     })
 }
 
-/// Writes `fluid.bin` and `boundary.bin` into `dir`.
-pub fn write(dir: &Path, p: View<'_>) -> io::Result<()> {
+/// Writes the fluid file (positions and velocities) and the boundary file (positions and volumes).
+pub fn write(fluid_file: &Path, boundary_file: &Path, p: View<'_>) -> io::Result<()> {
     let fluid = p
         .fluid_x
         .iter()
         .zip(p.fluid_v)
         .flat_map(|(x, v)| [x.x, x.y, x.z, v.x, v.y, v.z]);
-    write_file(&dir.join("fluid.bin"), FLUID, p.fluid_x.len(), fluid)?;
+    write_file(fluid_file, FLUID, p.fluid_x.len(), fluid)?;
     let boundary = (p.boundary_x.iter())
         .zip(p.boundary_volume)
         .flat_map(|(x, v)| [x.x, x.y, x.z, *v]);
-    write_file(
-        &dir.join("boundary.bin"),
-        BOUNDARY,
-        p.boundary_x.len(),
-        boundary,
-    )
+    write_file(boundary_file, BOUNDARY, p.boundary_x.len(), boundary)
 }
 
 fn read_file(path: &Path, magic: &[u8; 8], per: usize) -> io::Result<Vec<f32>> {
@@ -92,9 +88,9 @@ fn read_file(path: &Path, magic: &[u8; 8], per: usize) -> io::Result<Vec<f32>> {
 }
 
 /// Reads what [`write()`] wrote.
-pub fn read(dir: &Path) -> io::Result<Particles> {
-    let f = read_file(&dir.join("fluid.bin"), FLUID, 6)?;
-    let b = read_file(&dir.join("boundary.bin"), BOUNDARY, 4)?;
+pub fn read(fluid_file: &Path, boundary_file: &Path) -> io::Result<Particles> {
+    let f = read_file(fluid_file, FLUID, 6)?;
+    let b = read_file(boundary_file, BOUNDARY, 4)?;
     Ok(Particles {
         fluid_x: f
             .chunks_exact(6)
@@ -131,9 +127,10 @@ mod tests {
             boundary_x: &p.boundary_x,
             boundary_volume: &p.boundary_volume,
         };
-        write(tmp.path(), view).unwrap();
-        assert_eq!(read(tmp.path()).unwrap(), p);
-        std::fs::write(tmp.path().join("fluid.bin"), b"HYSPHFL1").unwrap();
-        assert!(read(tmp.path()).is_err());
+        let (fluid, boundary) = (tmp.path().join("f.bin"), tmp.path().join("b.bin"));
+        write(&fluid, &boundary, view).unwrap();
+        assert_eq!(read(&fluid, &boundary).unwrap(), p);
+        std::fs::write(&fluid, b"HYSPHFL1").unwrap();
+        assert!(read(&fluid, &boundary).is_err());
     }
 }

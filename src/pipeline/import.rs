@@ -60,10 +60,12 @@ pub struct Imported {
 pub fn ensure(scene: &LoadedScene, out: &Path) -> anyhow::Result<Imported> {
     let root = layout::scene_dir(out, &scene.name);
     let dir = root.join(STAGE);
+    let fluid = dir.join(layout::FLUID_PARTICLES);
+    let boundary = dir.join(layout::BOUNDARY_PARTICLES);
     let key = cache_key(scene);
     if let Some(m) = Manifest::load(&dir) {
         if m.key == key && m.complete && m.verify(&dir).is_empty() {
-            if let Ok(particles) = particles::read(&dir).map(Prepared::from) {
+            if let Ok(particles) = particles::read(&fluid, &boundary).map(Prepared::from) {
                 return Ok(Imported {
                     key,
                     particles,
@@ -95,7 +97,7 @@ pub fn ensure(scene: &LoadedScene, out: &Path) -> anyhow::Result<Imported> {
             );
         }
     }
-    particles::write(&dir, prepared.files())
+    particles::write(&fluid, &boundary, prepared.files())
         .with_context(|| format!("cannot write the particles in {}", dir.display()))?;
     let files = FILES
         .iter()

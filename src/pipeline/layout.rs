@@ -21,8 +21,12 @@ pub const PREVIEW: &str = "preview";
 pub const RESOLVED_SCENE: &str = "scene.resolved.toml";
 /// The folder beside the stages' that keeps sampled mesh boundaries (it goes with the import stage).
 pub const MESHES: &str = "meshes";
-/// The import stage's files, in manifest order (written by [`crate::io::particles`]).
-pub const IMPORT_FILES: [&str; 2] = ["fluid.bin", "boundary.bin"];
+/// The import stage's fluid particles (positions and velocities, [`crate::io::particles`]).
+pub const FLUID_PARTICLES: &str = "fluid.bin";
+/// The import stage's boundary particles (positions and volumes, [`crate::io::particles`]).
+pub const BOUNDARY_PARTICLES: &str = "boundary.bin";
+/// The import stage's files, in manifest order.
+pub const IMPORT_FILES: [&str; 2] = [FLUID_PARTICLES, BOUNDARY_PARTICLES];
 /// The simulation's per-step figures.
 pub const STATS: &str = "stats.csv";
 /// The simulation's per-frame figures (energies, vorticity).
