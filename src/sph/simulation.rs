@@ -13,8 +13,8 @@ use super::kernel::{CubicSpline, KernelTable};
 use super::neighbours::{z_order, Csr, UniformGrid};
 use super::particles::{Boundary, Fluid};
 use super::pressure::{
-    dfsph::Dfsph, divergence::DivergenceSolver, hysph::Hysph, wcsph::Wcsph, PressureReport,
-    PressureSolver, SolverKind, Tolerances,
+    divergence::DivergenceSolver, PressureReport, PressureSolver, SolverConfig, SolverKind,
+    Tolerances,
 };
 use super::reduce;
 use super::step_control::{IterationBound, TimeStepControl};
@@ -211,16 +211,12 @@ impl Simulation {
         boundary_grid.build(&boundary.x);
         boundary_grid.mark_reach();
 
-        let tol = config.tolerances;
-        let solver: Box<dyn PressureSolver> = match config.solver {
-            SolverKind::Hysph => Box::new(Hysph::new(tol)),
-            SolverKind::Dfsph => Box::new(Dfsph::new(tol)),
-            SolverKind::Wcsph => Box::new(Wcsph::new(
-                config.wcsph_speed_of_sound,
-                config.wcsph_gamma,
-                config.support,
-            )),
-        };
+        let solver = config.solver.build(&SolverConfig {
+            tolerances: config.tolerances,
+            support: config.support,
+            wcsph_speed_of_sound: config.wcsph_speed_of_sound,
+            wcsph_gamma: config.wcsph_gamma,
+        });
         let n = x.len();
         Self {
             space: Space {

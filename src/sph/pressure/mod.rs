@@ -1,11 +1,15 @@
-//! Pressure solvers, one per file, behind one interface. All of them share the kernel, the neighbour sums of
-//! [`crate::sph::fields`] and (DFSPH, HYSPH) the divergence-free pass of [`divergence`].
+//! Pressure solvers, one per file, behind one interface ([`PressureSolver`]), picked by name through one
+//! [`registry`]. All of them share the kernel, the neighbour sums of [`crate::sph::fields`] and (DFSPH,
+//! HYSPH) the divergence-free pass of [`divergence`].
 
 pub mod dfsph;
 pub mod divergence;
 pub mod hysph;
 pub mod jacobi;
+pub mod registry;
 pub mod wcsph;
+
+pub use registry::{SolverConfig, SolverKind};
 
 use super::fields::{GradientCache, Pairs};
 use super::particles::Fluid;
@@ -88,23 +92,4 @@ pub fn compression_error(relative_density: &[f32]) -> (f64, f64) {
     let n = relative_density.len();
     let err = |i: usize| (relative_density[i] as f64 - 1.0).max(0.0);
     (reduce::mean(n, err), reduce::max(n, err))
-}
-
-/// The solver a scene names.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum SolverKind {
-    Hysph,
-    Dfsph,
-    Wcsph,
-}
-
-impl SolverKind {
-    pub fn name(self) -> &'static str {
-        match self {
-            SolverKind::Hysph => "hysph",
-            SolverKind::Dfsph => "dfsph",
-            SolverKind::Wcsph => "wcsph",
-        }
-    }
 }
