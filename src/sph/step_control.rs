@@ -1,4 +1,5 @@
-//! The pressure-iteration bound of the time step (`simulation.time_step = "cfl_iterations"`, the default).
+//! The time step: the CFL step ([`time_step`]) and its pressure-iteration bound ([`IterationBound`],
+//! `simulation.time_step = "cfl_iterations"`, the default).
 //!
 //! The CFL step is set by the fastest particle. In still or slow deep water it sits at `dt_max`, and there
 //! the density solve is what costs: each step its warm start keeps half of last step's pressure, and the
@@ -12,7 +13,54 @@
 //! deterministic; it is part of the checkpointed state. SPlisHSPlasH has an iteration-driven CFL mode too
 //! ("CFL - iterations"); this rule is ours.
 
+use super::reduce;
+use glam::Vec3A;
 use serde::{Deserialize, Serialize};
+
+/// What the CFL step reads of the run's settings (crate::sph::SimConfig's).
+#[derive(Clone, Copy, Debug)]
+pub struct CflSettings {
+    /// λ_cfl in Δt = λ_cfl · 2r / v_max.
+    pub cfl: f32,
+    pub particle_radius: f32,
+    pub dt_min: f32,
+    pub dt_max: f32,
+}
+
+/// Δt = λ_cfl · 2r / v_max (v_max of v + Δt_prev a and of the moving boundary particles' speed
+/// `boundary_speed`), within [dt_min, dt_max], then within `limit` (the solver's bound, the
+/// pressure-iteration bound, [`IterationBound`], and the force units' bounds, such as the conservative
+/// micropolar form's viscous one). The distance to the next frame, `max_dt`, is then divided into
+/// n = ⌈max_dt/Δt⌉ equal steps, so frames land exactly and Δt changes smoothly (halving the last steps of
+/// every frame made the warm starts over-correct and kick the fluid), unless that would go below dt_min:
+/// then full steps and a shorter last one.
+pub fn time_step(
+    c: &CflSettings,
+    limit: f32,
+    v: &[Vec3A],
+    acc: &[Vec3A],
+    boundary_speed: f32,
+    dt_prev: f32,
+    max_dt: f64,
+) -> f32 {
+    let vmax = reduce::max(v.len(), |i| (v[i] + dt_prev * acc[i]).length() as f64) as f32;
+    let vmax = vmax.max(boundary_speed);
+    let mut dt = if vmax > 0.0 {
+        c.cfl * 2.0 * c.particle_radius / vmax
+    } else {
+        c.dt_max
+    };
+    dt = dt.clamp(c.dt_min, c.dt_max).min(limit);
+    // A remainder within 1e-5 (relative) of n steps takes n, not n + 1: Δt in f32 is not exact.
+    let steps = (max_dt / dt as f64 * (1.0 - 1e-5)).ceil().max(1.0);
+    let even = max_dt / steps;
+    if even >= c.dt_min as f64 || steps == 1.0 {
+        even as f32
+    } else {
+        // A fixed step (dt_min near Δt) that does not divide the frame: full steps, then the remainder.
+        dt.min(max_dt as f32)
+    }
+}
 
 /// How the time step is chosen.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]

@@ -4,6 +4,10 @@
 //! the units' commits → v* = v + Δt a → pressure solver (updates x, v) → moving solids' step
 //! ([`super::coupling`]) → blow-up check → non-penetration of solids ([`super::collision`]).
 
+mod state;
+
+pub use state::{Section, SimState, BODIES_SECTION};
+
 use super::boundary;
 use super::collision::Colliders;
 use super::coupling::{BodyCoupling, BodyPose, MovingSolids};
@@ -17,7 +21,7 @@ use super::pressure::{
     Tolerances,
 };
 use super::reduce;
-use super::step_control::{IterationBound, TimeStepControl};
+use super::step_control::{time_step, CflSettings, IterationBound, TimeStepControl};
 use super::{diagnostics, forces::Turbulence};
 use glam::Vec3A;
 use rayon::prelude::*;
@@ -131,46 +135,6 @@ impl Space {
             .neighbours(x, support, true, &mut self.fluid_lists);
         self.boundary_grid
             .neighbours(x, support, false, &mut self.boundary_lists);
-    }
-}
-
-/// Everything that evolves from step to step: restoring it into a simulation of the same scene continues
-/// the run bit for bit (kernel, boundary and neighbour lists are rebuilt from the scene and positions).
-#[derive(Clone, Debug, PartialEq)]
-pub struct SimState {
-    pub steps: u64,
-    pub time: f64,
-    pub dt_prev: f32,
-    /// The iteration bound on Δt (crate::sph::step_control; +∞: none).
-    pub dt_iterations: f32,
-    /// Per fluid particle, in slot order.
-    pub x: Vec<Vec3A>,
-    pub v: Vec<Vec3A>,
-    pub kappa: Vec<f32>,
-    pub kappa_v: Vec<f32>,
-    pub id: Vec<u32>,
-    /// The state of the moving solids ([`BODIES_SECTION`]) and of the force units with state (named
-    /// after their registry line, crate::sph::forces::REGISTRY), in that order.
-    pub sections: Vec<Section>,
-}
-
-/// A named part of a [`SimState`] that one component saves and loads on its own.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Section {
-    pub name: String,
-    pub bytes: Vec<u8>,
-}
-
-/// The section of the moving solids' state (crate::sph::coupling::MovingSolids::save).
-pub const BODIES_SECTION: &str = "rigid_bodies";
-
-impl SimState {
-    /// The bytes of section `name`, if the state has it.
-    pub fn section(&self, name: &str) -> Option<&[u8]> {
-        self.sections
-            .iter()
-            .find(|s| s.name == name)
-            .map(|s| &s.bytes[..])
     }
 }
 
@@ -317,79 +281,6 @@ impl Simulation {
     /// Every rigid body's pose and velocities now (empty without bodies).
     pub fn body_poses(&self) -> Vec<BodyPose> {
         self.solids.as_ref().map(|r| r.poses()).unwrap_or_default()
-    }
-
-    /// The evolving state, for a checkpoint.
-    pub fn state(&self) -> SimState {
-        let f = &self.fluid;
-        SimState {
-            steps: self.steps,
-            time: self.time,
-            dt_prev: self.dt_prev,
-            dt_iterations: self.iteration_bound.dt,
-            x: f.x.clone(),
-            v: f.v.clone(),
-            kappa: f.kappa.clone(),
-            kappa_v: f.kappa_v.clone(),
-            id: f.id.clone(),
-            sections: self.sections(),
-        }
-    }
-
-    /// The bodies' section, then each force unit's with state.
-    fn sections(&self) -> Vec<Section> {
-        let bodies = self.solids.as_ref().map(|r| Section {
-            name: BODIES_SECTION.into(),
-            bytes: r.save(),
-        });
-        let units = self.forces.iter().filter_map(|u| {
-            u.force.save().map(|bytes| Section {
-                name: u.name.into(),
-                bytes,
-            })
-        });
-        bodies.into_iter().chain(units).collect()
-    }
-
-    /// Continues from `state` (taken from a simulation of the same scene). Each force unit loads its
-    /// section (a unit without one keeps its fresh state; a section no unit of this run has is left
-    /// unread). Panics if the particle count differs or the bodies' or a unit's section does not read:
-    /// the caller checks that a checkpoint belongs to the scene.
-    pub fn restore(&mut self, state: SimState) {
-        if let Some(solids) = &mut self.solids {
-            let bytes = state.section(BODIES_SECTION).unwrap_or_default();
-            if let Err(e) = solids.restore(bytes) {
-                panic!("checkpoint of another scene: the rigid bodies' state does not read ({e})");
-            }
-        }
-        for u in &mut self.forces {
-            if let Some(bytes) = state.section(u.name) {
-                if let Err(e) = u.force.load(bytes) {
-                    panic!(
-                        "checkpoint of another scene: section {} does not read ({e})",
-                        u.name
-                    );
-                }
-            }
-        }
-        self.place_bodies();
-        assert_eq!(
-            state.x.len(),
-            self.fluid.len(),
-            "checkpoint of another scene"
-        );
-        self.steps = state.steps;
-        self.time = state.time;
-        self.dt_prev = state.dt_prev;
-        self.iteration_bound = IterationBound {
-            dt: state.dt_iterations,
-        };
-        let f = &mut self.fluid;
-        f.x = state.x;
-        f.v = state.v;
-        f.kappa = state.kappa;
-        f.kappa_v = state.kappa_v;
-        f.id = state.id;
     }
 
     /// Mass of one fluid particle, kg.
@@ -634,8 +525,15 @@ impl Simulation {
                     .min(self.iteration_bound.dt.max(self.config.dt_min)),
                 f32::min,
             );
+        let c = &self.config;
+        let settings = CflSettings {
+            cfl: c.cfl,
+            particle_radius: c.particle_radius,
+            dt_min: c.dt_min,
+            dt_max: c.dt_max,
+        };
         let dt = time_step(
-            &self.config,
+            &settings,
             limit,
             &fluid.v,
             &self.acc,
@@ -721,39 +619,4 @@ pub fn fluid_volume(config: &SimConfig) -> f32 {
         &CubicSpline::new(config.support),
         2.0 * config.particle_radius,
     )
-}
-
-/// Δt = λ_cfl · 2r / v_max (v_max of v + Δt_prev a and of the moving boundary particles' speed
-/// `boundary_speed`), within [dt_min, dt_max], then within `limit` (the solver's bound, the
-/// pressure-iteration bound of crate::sph::step_control and the force units' bounds, such as the
-/// conservative micropolar form's viscous one). The distance to the next frame, `max_dt`, is then divided into n = ⌈max_dt/Δt⌉ equal
-/// steps, so frames land exactly and Δt changes smoothly (halving the last steps of every frame made the
-/// warm starts over-correct and kick the fluid), unless that would go below dt_min: then full steps and a
-/// shorter last one.
-fn time_step(
-    c: &SimConfig,
-    limit: f32,
-    v: &[Vec3A],
-    acc: &[Vec3A],
-    boundary_speed: f32,
-    dt_prev: f32,
-    max_dt: f64,
-) -> f32 {
-    let vmax = reduce::max(v.len(), |i| (v[i] + dt_prev * acc[i]).length() as f64) as f32;
-    let vmax = vmax.max(boundary_speed);
-    let mut dt = if vmax > 0.0 {
-        c.cfl * 2.0 * c.particle_radius / vmax
-    } else {
-        c.dt_max
-    };
-    dt = dt.clamp(c.dt_min, c.dt_max).min(limit);
-    // A remainder within 1e-5 (relative) of n steps takes n, not n + 1: Δt in f32 is not exact.
-    let steps = (max_dt / dt as f64 * (1.0 - 1e-5)).ceil().max(1.0);
-    let even = max_dt / steps;
-    if even >= c.dt_min as f64 || steps == 1.0 {
-        even as f32
-    } else {
-        // A fixed step (dt_min near Δt) that does not divide the frame: full steps, then the remainder.
-        dt.min(max_dt as f32)
-    }
 }
