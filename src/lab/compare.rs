@@ -11,7 +11,7 @@ use crate::scene::{self, LoadedScene};
 use crate::sph::forces::TurbulenceKind;
 use anyhow::Context;
 use std::fmt::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// One run of the comparison.
 #[derive(Clone, Debug, PartialEq)]
@@ -360,15 +360,15 @@ pub fn parse_kinds(list: &[String]) -> anyhow::Result<Vec<TurbulenceKind>> {
     list.iter()
         .map(|s| {
             TurbulenceKind::parse(s.trim()).with_context(|| {
-                format!("--turbulence {s}: expected none, vorticity_confinement or micropolar")
+                let names: Vec<_> = crate::sph::forces::REGISTRY
+                    .iter()
+                    .filter(|r| r.turbulence.is_some())
+                    .map(|r| r.name)
+                    .collect();
+                format!("--turbulence {s}: expected one of {}", names.join(", "))
             })
         })
         .collect()
-}
-
-/// Default report path.
-pub fn default_report() -> PathBuf {
-    PathBuf::from("docs/turbulence.md")
 }
 
 #[cfg(test)]
@@ -390,7 +390,10 @@ mod tests {
                 "simulation.transfer_coefficient=1"
             ]
         );
-        assert!(parse_kinds(&["swirl".into()]).is_err());
+        assert_eq!(
+            parse_kinds(&["swirl".into()]).unwrap_err().to_string(),
+            "--turbulence swirl: expected one of none, vorticity_confinement, micropolar"
+        );
     }
 
     /// docs/turbulence.md keeps its format: the section of fixed figures, as the comparison wrote it before
