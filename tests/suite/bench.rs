@@ -70,10 +70,12 @@ fn the_splishsplash_peer_runs_the_same_dam_break_in_the_same_bench() {
     assert_eq!(cells[2], "12167", "{row}");
     let steps: usize = cells[3].parse().unwrap();
     assert!(steps >= 10, "0.05 s at Δt ≤ 5 ms: {row}");
+    // It converges: a scene mapped wrongly into its terms (another particle volume, walls it does not
+    // see) leaves its density solve at the iteration limit we give it, 100.
     let iterations: f64 = cells[5].parse().unwrap();
     assert!(
-        iterations >= 2.0,
-        "at least its minimum of 2 density iterations: {row}"
+        iterations < 50.0,
+        "its density solve converges well below its limit of 100: {row}"
     );
     assert!(stdout.contains("ratio hysph/SPlisHSPlasH: "), "{stdout}");
 }

@@ -18,6 +18,11 @@ fn momentum(sim: &Simulation) -> [f64; 3] {
     p
 }
 
+/// Mean change of a particle's velocity over the run below which the pressure did no work, m/s: none
+/// would leave 0 (no gravity, no viscosity, no walls reached); measured 0.18 (hysph, dfsph) and 0.21
+/// (wcsph) out of a random start of about 0.26.
+const MIN_VELOCITY_CHANGE: f64 = 0.05;
+
 fn check(solver: &str) {
     let loaded = common::scene(
         common::FREE_BLOCK,
@@ -34,15 +39,12 @@ fn check(solver: &str) {
                 rng.gen_range(-0.3..0.3),
             );
     }
+    let v0 = sim.fluid.v.clone();
     let p0 = momentum(&sim);
     let norm0 = p0.iter().map(|c| c * c).sum::<f64>().sqrt();
     let mut steps = 0;
     while 0.05 - sim.time > 1e-9 {
-        let st = sim.step(0.05 - sim.time).unwrap();
-        assert!(
-            st.pressure.iterations > 0 || solver == "wcsph",
-            "{solver}: the pressure solver did work"
-        );
+        sim.step(0.05 - sim.time).unwrap();
         steps += 1;
         let p = momentum(&sim);
         let diff = (0..3).map(|a| (p[a] - p0[a]).powi(2)).sum::<f64>().sqrt();
@@ -53,6 +55,19 @@ fn check(solver: &str) {
         );
     }
     assert!(steps > 5);
+    // The pressure did work: random velocities compress and stretch the block, and the solvers turn
+    // them (a solver that did nothing would conserve momentum trivially). Mean |v_i − v_i(0)| by particle.
+    let v = sim.fluid.in_scene_order(&sim.fluid.v);
+    let changed = v
+        .iter()
+        .zip(&v0)
+        .map(|(a, b)| (*a - *b).length() as f64)
+        .sum::<f64>()
+        / v.len() as f64;
+    assert!(
+        changed > MIN_VELOCITY_CHANGE,
+        "{solver}: the pressure changed the velocities by {changed} m/s only"
+    );
     // The block stayed clear of the walls, so no boundary force acted.
     assert!(sim
         .fluid
