@@ -119,8 +119,8 @@ fn samples_cover_the_lighthouse() {
 }
 
 /// Water next to a sampled flat plate is near rest density: Akinci's volumes make up for the irregular
-/// sampling, within what one layer allows. Measured: the first fluid layer is 6 % over-dense on average
-/// (up to 9 % over single samples); docs/geometry.md. The bounds here catch a wrong volume, not that.
+/// sampling, within what one layer allows. Measured: the first fluid layer is 5.9 % over-dense on average
+/// (up to 8.6 % over single samples); docs/geometry.md.
 #[test]
 fn akinci_volumes_give_near_rest_density_at_a_sampled_wall() {
     let d = 0.025f32;
@@ -159,8 +159,10 @@ fn akinci_volumes_give_near_rest_density_at_a_sampled_wall() {
             mean += (f + b - 1.0) / 25.0;
         }
     }
+    // Measured mean 0.0592, worst 0.0862. The sampling is seeded, so these move only when the sampler or
+    // the volumes change; the bounds leave a tenth of each for such changes.
     assert!(
-        mean.abs() < 0.08 && worst < 0.12,
+        mean.abs() < 0.065 && worst < 0.095,
         "ρ/ρ0 − 1 next to the plate: mean {mean:.4}, worst {worst:.4}"
     );
 }
