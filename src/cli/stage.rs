@@ -5,21 +5,18 @@ use super::{print_warnings, CacheArgs, FramesArgs};
 use crate::pipeline::frames::FrameStage;
 use crate::pipeline::progress::LogFormat;
 use crate::pipeline::{import, layout};
-use anyhow::Context;
 
 /// `hysph import`: the scene's particles at t = 0 (made, or taken from the cache), and the resolved scene
 /// beside them.
 pub fn import(a: &CacheArgs) -> anyhow::Result<()> {
     let loaded = a.scene.load()?;
     let i = import::ensure(&loaded, &a.out)?;
-    let resolved = a.out.join(&loaded.name).join(layout::RESOLVED_SCENE);
-    crate::io::atomic::write_bytes(&resolved, loaded.resolved_toml()?.as_bytes())
-        .with_context(|| format!("cannot write {}", resolved.display()))?;
+    import::write_resolved_scene(&loaded, &a.out)?;
     println!(
         "import: {} fluid and {} boundary particles in {} ({})",
         i.particles.fluid_x.len(),
         i.particles.boundary.x.len(),
-        a.out.join(&loaded.name).join(layout::IMPORT).display(),
+        layout::stage_dir(&a.out, &loaded.name, layout::IMPORT).display(),
         if i.cached { "from the cache" } else { "made" }
     );
     Ok(())

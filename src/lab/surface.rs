@@ -167,13 +167,10 @@ impl Bench<'_> {
             all.insert(0, "surface.smoothing_iterations=0".into());
             let loaded = scene::load(path, &all)?;
             crate::pipeline::run::simulation(&loaded, self.out, log)?;
-            let frame = self
-                .out
-                .join(&loaded.name)
-                .join(layout::SIM)
-                .join(layout::frame_name(2));
+            let frame =
+                layout::stage_dir(self.out, &loaded.name, layout::SIM).join(layout::frame_name(2));
             let radius = loaded.scene.simulation.particle_radius as f32;
-            let work = self.out.join(&loaded.name).join("bench-surface");
+            let work = layout::scene_dir(self.out, &loaded.name).join("bench-surface");
             eprintln!("[bench] reconstructing {} …", frame.display());
             let p = loaded.scene.surface.clone();
             figs.push(reconstruct_frame(&frame, radius, &p, 3, &work)?);

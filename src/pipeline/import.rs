@@ -56,6 +56,13 @@ pub struct Imported {
     pub cached: bool,
 }
 
+/// Writes `OUT/<scene>/scene.resolved.toml`: the scene with every default filled in, beside the stages.
+pub fn write_resolved_scene(scene: &LoadedScene, out: &Path) -> anyhow::Result<()> {
+    let resolved = layout::scene_dir(out, &scene.name).join(layout::RESOLVED_SCENE);
+    crate::io::atomic::write_bytes(&resolved, scene.resolved_toml()?.as_bytes())
+        .with_context(|| format!("cannot write {}", resolved.display()))
+}
+
 /// The import stage's output for `scene` under `out`, made or taken from the cache (after verifying it).
 pub fn ensure(scene: &LoadedScene, out: &Path) -> anyhow::Result<Imported> {
     let root = layout::scene_dir(out, &scene.name);

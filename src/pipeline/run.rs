@@ -59,7 +59,7 @@ pub fn frame_stage(
     frames: Option<FrameRange>,
     log: LogFormat,
 ) -> anyhow::Result<()> {
-    let sim_dir = out.join(&loaded.name).join(layout::SIM);
+    let sim_dir = layout::stage_dir(out, &loaded.name, layout::SIM);
     let mut reporter = Reporter::new(stage.name(), log);
     let summary = frames::run(
         stage,

@@ -166,9 +166,7 @@ pub fn run(
     std::fs::create_dir_all(dir.join(layout::CHECKPOINTS))
         .with_context(|| format!("cannot create the output folder {}", dir.display()))?;
     remove_temporaries(&dir)?;
-    let resolved = root.join(layout::RESOLVED_SCENE);
-    atomic::write_bytes(&resolved, scene.resolved_toml()?.as_bytes())
-        .with_context(|| format!("cannot write {}", resolved.display()))?;
+    super::import::write_resolved_scene(scene, out)?;
 
     let start = Instant::now();
     let imported = super::import::ensure(scene, out)?;
