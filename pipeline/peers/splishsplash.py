@@ -10,7 +10,11 @@ bounds, tolerances and iteration bounds, viscosity, the container box, fluid box
 OBJ meshes with their placement. This
 script only maps it onto SPlisHSPlasH's scene format (DFSPH, its volume-map boundaries of Bender et al. 2019,
 the "Standard" viscosity), runs the simulator without its GUI and reads the figures SPlisHSPlasH prints at
-exit (its own step timer, step count, iterations). Needs the PyPI package pysplishsplash (pipeline/peers/setup.sh).
+exit (its own step timer, step count, iterations). After each step it also reads SPlisHSPlasH's density field
+(the densities at that step's start, where its volume maps count the boundaries) and, every NEIGHBOUR_EVERY
+steps, its fluid neighbour counts, for the same density-error measure as hysph's: the mean over fluid particles
+of max(rho/rho0 - 1, 0), averaged over steps 2..N (the results of its solves 1..N-1). Needs the PyPI package
+pysplishsplash (pipeline/peers/setup.sh).
 """
 
 import json
@@ -128,9 +132,55 @@ def unit_box_obj(work):
     return path
 
 
+# Neighbour counts are read every this many steps (a Python call per particle; outside its step timer).
+NEIGHBOUR_EVERY = 10
+
+
+class Measures:
+    """The actual density error and the fluid neighbour count, read after each step (outside SPlisHSPlasH's
+    step timer)."""
+
+    def __init__(self, sph):
+        self.sph = sph
+        self.steps = 0
+        self.error_sum = 0.0
+        self.error_steps = 0
+        self.neighbour_sum = 0.0
+        self.neighbour_samples = 0
+        self.volume = None
+
+    def after_step(self):
+        import numpy as np
+
+        sim = self.sph.Simulation.getCurrent()
+        fm = sim.getFluidModel(0)
+        n = fm.numActiveParticles()
+        self.volume = fm.getVolume(0)
+        self.steps += 1
+        # Its density field holds the densities of this step's start: from step 2 on, what the previous
+        # step's solve left.
+        if self.steps >= 2:
+            rho = np.asarray(fm.getFieldBuffer("density"))[:n].astype(np.float64)
+            self.error_sum += float(np.maximum(rho / fm.getDensity0() - 1.0, 0.0).mean())
+            self.error_steps += 1
+        if self.steps % NEIGHBOUR_EVERY == 1:
+            # Fluid neighbours of each fluid particle (point set 0; volume-map boundaries have no particles).
+            total = sum(sim.numberOfNeighbors(0, 0, i) for i in range(n))
+            self.neighbour_sum += total / max(n, 1)
+            self.neighbour_samples += 1
+
+    def report(self):
+        if self.error_steps:
+            print("HYSPH_PEER density_error_pct %.9f" % (100.0 * self.error_sum / self.error_steps), flush=True)
+        if self.neighbour_samples:
+            print("HYSPH_PEER fluid_neighbours %.6f" % (self.neighbour_sum / self.neighbour_samples), flush=True)
+        if self.volume is not None:
+            print("HYSPH_PEER particle_volume %.9e" % self.volume, flush=True)
+
+
 def run_child(scene_path, work):
-    """In this process: run the scene, then print the peak memory (SPlisHSPlasH prints its particle count and
-    timers itself)."""
+    """In this process: run the scene, then print the measures and the peak memory (SPlisHSPlasH prints its
+    particle count and timers itself)."""
     import pysplishsplash as sph
 
     base = sph.Exec.SimulatorBase()
@@ -139,7 +189,10 @@ def run_child(scene_path, work):
     # once and the run crashes). With --no-gui it opens no window.
     gui = sph.GUI.Simulator_GUI_imgui(base)
     base.setGui(gui)
+    measures = Measures(sph)
+    base.setTimeStepCB(measures.after_step)
     base.run()
+    measures.report()
     peak_kb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     print("HYSPH_PEER peak_kb %d" % peak_kb, flush=True)
 
@@ -200,6 +253,9 @@ def main():
     particles = re.search(r"Number of fluid particles: (\d+)", text)
     if not peak or not particles:
         raise SystemExit("SPlisHSPlasH printed no particle count or the run did not finish")
+    measured = dict(re.findall(r"HYSPH_PEER (density_error_pct|fluid_neighbours|particle_volume) (\S+)", text))
+    if "density_error_pct" not in measured:
+        raise SystemExit("the run took fewer than 2 steps: no density error to measure")
     step_ms_total = figure(text, "Time sum: SimStep")
     simulated = figure(text, "Total number: Time step size")
     avg_dt = figure(text, "Average number: Time step size")
@@ -221,6 +277,10 @@ def main():
                 "neighbour_ms_per_step": figure(text, "Average time: neighborhood_search"),
                 "s_per_simulated_second": step_ms_total / 1e3 / simulated,
                 "peak_memory_mb": int(peak.group(1)) / 1024.0,
+                "avg_density_error_pct": float(measured["density_error_pct"]),
+                "avg_fluid_neighbours": float(measured["fluid_neighbours"]),
+                "particle_volume": float(measured["particle_volume"]),
+                "particle_radius": spec["particle_radius"],
             }
         )
     )

@@ -1,7 +1,12 @@
-//! `stats.csv`: one row per time step (issue: t, Δt, density and divergence errors, iterations, max speed,
-//! wall time of each phase). Errors are percentages; the average density error is the mean over fluid
-//! particles of max(ρ_i/ρ_0 − 1, 0) after the pressure solve, as SPlisHSPlasH reports it. Energies (J) at
-//! the end of each step close the row (src/sph/diagnostics.rs); the preview plots every `*energy*` column.
+//! `stats.csv`: one row per time step (t, Δt, density and divergence errors, iterations, max speed, wall
+//! time of each phase). Errors are percentages of max(ρ_i/ρ_0 − 1, 0) over the fluid particles (compression
+//! only, as SPlisHSPlasH counts it). `avg_density_error_pct` and `max_density_error_pct` are measured on
+//! the actual densities at the start of the step, i.e. what the previous step's solve left (the first row:
+//! the initial state), the same quantity for every solver. `solver_avg_density_error_pct` and
+//! `solver_max_density_error_pct` are the solver's own estimate its stop rule tests
+//! ([`crate::sph::pressure::PressureReport::estimate`]); `divergence_error_pct` is the divergence-free
+//! solve's. Energies (J) at the end of each step close the row (src/sph/diagnostics.rs); the preview plots
+//! every `*energy*` column.
 //!
 //! `frames.csv`: one row per frame with the energies, enstrophy Σ m|∇×v|² and mean |∇×v| and |ω|.
 
@@ -9,8 +14,8 @@ use crate::sph::StepStats;
 use std::fmt::Write;
 
 pub const HEADER: &str =
-    "step,time,dt,avg_density_error_pct,max_density_error_pct,start_density_error_pct,\
-density_iterations,divergence_iterations,divergence_error_pct,max_speed,neighbour_pairs,\
+    "step,time,dt,avg_density_error_pct,max_density_error_pct,solver_avg_density_error_pct,\
+solver_max_density_error_pct,density_iterations,divergence_iterations,divergence_error_pct,max_speed,neighbour_pairs,\
 pushed_out,ms_neighbours,ms_density_alpha,ms_divergence,ms_forces,ms_pressure,ms_step,\
 kinetic_energy,rotational_energy,potential_energy,total_energy,mean_omega";
 
@@ -54,16 +59,17 @@ pub fn write_row(out: &mut String, s: &StepStats) {
         s.ms_neighbours + s.ms_density_alpha + s.ms_divergence + s.ms_forces + s.ms_pressure;
     writeln!(
         out,
-        "{},{:.9},{:.9},{:.6},{:.6},{:.6},{},{},{:.6},{:.6},{},{},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e}",
+        "{},{:.9},{:.9},{:.6},{:.6},{:.6},{:.6},{},{},{:.6},{:.6},{},{},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e}",
         s.step,
         s.time,
         s.dt,
-        100.0 * s.pressure.avg_density_error,
-        100.0 * s.pressure.max_density_error,
-        100.0 * s.start_density_error,
+        100.0 * s.density_error.avg,
+        100.0 * s.density_error.max,
+        100.0 * s.pressure.estimate.avg,
+        100.0 * s.pressure.estimate.max,
         s.pressure.iterations,
         s.divergence.iterations,
-        100.0 * s.divergence.avg_density_error,
+        100.0 * s.divergence.estimate.avg,
         s.max_speed,
         s.neighbours,
         s.pushed_out,

@@ -163,6 +163,16 @@ pub struct PeerFigures {
     pub s_per_simulated_second: f64,
     /// Peak resident memory of the process that ran it (with the Python interpreter), MB.
     pub peak_memory_mb: f64,
+    /// Its actual average density error on our measure: the mean over steps 2..N of the mean over its
+    /// fluid particles of max(ρ_i/ρ_0 − 1, 0), from its density field after each step (the densities of
+    /// that step's start, its volume maps counting the boundaries), percent.
+    pub avg_density_error_pct: f64,
+    /// Mean fluid neighbours of a fluid particle (itself not counted), sampled every 10th step; its
+    /// volume-map boundaries have no particles.
+    pub avg_fluid_neighbours: f64,
+    /// Its fluid particle volume V = m/ρ_0, m³, and the particle radius r it ran with.
+    pub particle_volume: f64,
+    pub particle_radius: f64,
 }
 
 /// The Python with pysplishsplash: $HYSPH_PEER_PYTHON, else the environment of pipeline/peers/setup.sh if

@@ -24,11 +24,16 @@ pub struct SolverFigures {
     pub avg_dt_ms: f64,
     pub avg_density_iterations: f64,
     pub avg_divergence_iterations: f64,
-    /// Mean over steps of the solver's average density error after its solve, percent.
+    /// The actual average density error, the mean over steps 2..N of the error of the densities at the
+    /// step's start (what solves 1..N−1 left), percent; SPlisHSPlasH's row is measured the same way.
     pub avg_density_error_pct: f64,
-    /// Mean over steps of the average density error measured at the start of each step, percent.
-    pub avg_start_density_error_pct: f64,
+    /// Mean over steps of the solver's own estimate when it stopped (`PressureReport::estimate`), percent.
+    pub solver_density_error_pct: f64,
     pub avg_divergence_error_pct: f64,
+    /// Mean over steps of the fluid and boundary neighbours of a fluid particle (itself not counted).
+    pub avg_neighbours: f64,
+    /// The same, fluid neighbours alone.
+    pub avg_fluid_neighbours: f64,
     pub ms_per_step: f64,
     pub s_per_simulated_second: f64,
     pub peak_memory_mb: f64,
@@ -66,7 +71,11 @@ pub fn run_solver(
         stats.push(st);
     }
     let wall = start.elapsed().as_secs_f64();
+    let solved = &stats[1.min(stats.len())..];
+    let actual =
+        solved.iter().map(|s| s.density_error.avg).sum::<f64>() / solved.len().max(1) as f64;
     let n = stats.len().max(1) as f64;
+    let fluid = sim.fluid.len().max(1) as f64;
     let mean = |f: &dyn Fn(&StepStats) -> f64| stats.iter().map(f).sum::<f64>() / n;
     let step_wall: f64 = stats
         .iter()
@@ -85,9 +94,11 @@ pub fn run_solver(
         avg_dt_ms: 1e3 * sim.time / n,
         avg_density_iterations: mean(&|s| s.pressure.iterations as f64),
         avg_divergence_iterations: mean(&|s| s.divergence.iterations as f64),
-        avg_density_error_pct: mean(&|s| 100.0 * s.pressure.avg_density_error),
-        avg_start_density_error_pct: mean(&|s| 100.0 * s.start_density_error),
-        avg_divergence_error_pct: mean(&|s| 100.0 * s.divergence.avg_density_error),
+        avg_density_error_pct: 100.0 * actual,
+        solver_density_error_pct: mean(&|s| 100.0 * s.pressure.estimate.avg),
+        avg_divergence_error_pct: mean(&|s| 100.0 * s.divergence.estimate.avg),
+        avg_neighbours: mean(&|s| s.neighbours as f64) / fluid,
+        avg_fluid_neighbours: mean(&|s| s.fluid_neighbours as f64) / fluid,
         ms_per_step: step_wall / n,
         s_per_simulated_second: wall / sim.time.max(1e-12),
         peak_memory_mb: peak_memory_mb().unwrap_or(f64::NAN),
@@ -110,8 +121,9 @@ pub fn table(figs: &[SolverFigures]) -> String {
         "avg Δt ms",
         "density iters",
         "divergence iters",
-        "avg density error % (after solve)",
-        "avg density error % (step start)",
+        "neighbours (fluid)",
+        "avg density error % (actual)",
+        "solver's own estimate %",
         "ms/step",
         "s per simulated s",
         "peak MB",
@@ -124,8 +136,9 @@ pub fn table(figs: &[SolverFigures]) -> String {
             format!("{:.3}", f.avg_dt_ms),
             format!("{:.2}", f.avg_density_iterations),
             format!("{:.2}", f.avg_divergence_iterations),
+            format!("{:.1} ({:.1})", f.avg_neighbours, f.avg_fluid_neighbours),
             format!("{:.4}", f.avg_density_error_pct),
-            format!("{:.4}", f.avg_start_density_error_pct),
+            format!("{:.4}", f.solver_density_error_pct),
             format!("{:.1}", f.ms_per_step),
             format!("{:.1}", f.s_per_simulated_second),
             format!("{:.0}", f.peak_memory_mb),
@@ -159,7 +172,7 @@ pub fn figure_lines(figs: &[SolverFigures]) -> Vec<String> {
             format!(
                 "{}: {} particles, {} steps, avg dt {:.3} ms, \
                  iterations {:.2} density + {:.2} divergence, \
-                 avg density error {:.4} % (step start {:.4} %), \
+                 {:.1} neighbours ({:.1} fluid), avg density error {:.4} % (solver's estimate {:.4} %), \
                  {:.1} ms/step, {:.1} s per simulated s, peak {:.0} MB",
                 f.solver,
                 f.particles,
@@ -167,8 +180,10 @@ pub fn figure_lines(figs: &[SolverFigures]) -> Vec<String> {
                 f.avg_dt_ms,
                 f.avg_density_iterations,
                 f.avg_divergence_iterations,
+                f.avg_neighbours,
+                f.avg_fluid_neighbours,
                 f.avg_density_error_pct,
-                f.avg_start_density_error_pct,
+                f.solver_density_error_pct,
                 f.ms_per_step,
                 f.s_per_simulated_second,
                 f.peak_memory_mb
@@ -208,7 +223,8 @@ pub fn figure_lines(figs: &[SolverFigures]) -> Vec<String> {
 pub fn peer_lines(figs: &[SolverFigures], p: &PeerFigures) -> Vec<String> {
     let mut lines = vec![format!(
         "{} dfsph: {} particles, {} steps, avg dt {:.3} ms, \
-         iterations {:.2} density + {:.2} divergence, {:.1} ms/step (neighbour search {:.1}), \
+         iterations {:.2} density + {:.2} divergence, {:.1} fluid neighbours, \
+         avg density error {:.4} % (actual), {:.1} ms/step (neighbour search {:.1}), \
          {:.1} s per simulated s, peak {:.0} MB (with its Python)",
         p.peer,
         p.particles,
@@ -216,6 +232,8 @@ pub fn peer_lines(figs: &[SolverFigures], p: &PeerFigures) -> Vec<String> {
         p.avg_dt_ms,
         p.avg_density_iterations,
         p.avg_divergence_iterations,
+        p.avg_fluid_neighbours,
+        p.avg_density_error_pct,
         p.ms_per_step,
         p.neighbour_ms_per_step,
         p.s_per_simulated_second,
@@ -224,9 +242,12 @@ pub fn peer_lines(figs: &[SolverFigures], p: &PeerFigures) -> Vec<String> {
     for ours in ["hysph", "dfsph"] {
         if let Some(f) = figs.iter().find(|f| f.solver == ours) {
             lines.push(format!(
-                "ratio {ours}/SPlisHSPlasH: {:.2} wall per simulated second, {:.2} per step",
+                "ratio {ours}/SPlisHSPlasH: {:.2} wall per simulated second, {:.2} per step, \
+                 {:.2} actual density error, {:.2} fluid neighbours",
                 f.s_per_simulated_second / p.s_per_simulated_second,
-                f.ms_per_step / p.ms_per_step
+                f.ms_per_step / p.ms_per_step,
+                f.avg_density_error_pct / p.avg_density_error_pct,
+                f.avg_fluid_neighbours / p.avg_fluid_neighbours
             ));
         }
     }
@@ -242,6 +263,8 @@ pub fn peer_table(p: &PeerFigures) -> String {
         "avg Δt ms",
         "density iters",
         "divergence iters",
+        "fluid neighbours",
+        "avg density error % (actual)",
         "neighbour search ms/step",
         "ms/step",
         "s per simulated s",
@@ -254,6 +277,8 @@ pub fn peer_table(p: &PeerFigures) -> String {
         format!("{:.3}", p.avg_dt_ms),
         format!("{:.2}", p.avg_density_iterations),
         format!("{:.2}", p.avg_divergence_iterations),
+        format!("{:.1}", p.avg_fluid_neighbours),
+        format!("{:.4}", p.avg_density_error_pct),
         format!("{:.1}", p.neighbour_ms_per_step),
         format!("{:.1}", p.ms_per_step),
         format!("{:.1}", p.s_per_simulated_second),
@@ -261,8 +286,11 @@ pub fn peer_table(p: &PeerFigures) -> String {
     ]);
     format!(
         "\nThe same scene in a peer simulator, in the same bench run ({} worker threads; its own step timer, \
-         which leaves out building its volume maps; its density error is not reported):\n\n{}",
+         which leaves out building its volume maps; its density error on our measure, from its density field \
+         after each step; its fluid particle volume {:.4} (2r)³, with volume-map boundaries, so its \
+         neighbours are fluid ones):\n\n{}",
         p.threads,
+        p.particle_volume / (8.0 * p.particle_radius.powi(3)),
         t.finish()
     )
 }
@@ -487,9 +515,11 @@ mod tests {
             avg_dt_ms: 0.7123 * k,
             avg_density_iterations: 2.071 * k,
             avg_divergence_iterations: 1.0345 * k,
-            avg_density_error_pct: 0.003312 * k,
-            avg_start_density_error_pct: 0.00413 * k,
+            avg_density_error_pct: 0.00413 * k,
+            solver_density_error_pct: 0.003312 * k,
             avg_divergence_error_pct: 0.01,
+            avg_neighbours: 38.61 * k,
+            avg_fluid_neighbours: 30.12 * k,
             ms_per_step: 34.56 * k,
             s_per_simulated_second: 49.71 * k,
             peak_memory_mb: 42.4 * k,
@@ -515,6 +545,10 @@ mod tests {
             neighbour_ms_per_step: 52.03,
             s_per_simulated_second: 138.8,
             peak_memory_mb: 95.2,
+            avg_density_error_pct: 0.00612,
+            avg_fluid_neighbours: 31.04,
+            particle_volume: 1.5625e-5,
+            particle_radius: 0.0125,
         };
         let figs = figs();
         let lines = figure_lines(&figs);

@@ -24,6 +24,8 @@ pub struct FrameFigures {
     pub dt_ms: f64,
     pub density_iterations: f64,
     pub divergence_iterations: f64,
+    /// Mean over the frame's steps of the actual density error at each step's start
+    /// ([`crate::sph::StepStats::density_error`]), percent.
     pub avg_density_error_pct: f64,
     pub max_speed: f64,
     pub wall_seconds: f64,
@@ -44,7 +46,7 @@ impl FrameFigures {
             dt_ms: 1e3 * mean(&|s| s.dt),
             density_iterations: mean(&|s| s.pressure.iterations as f64),
             divergence_iterations: mean(&|s| s.divergence.iterations as f64),
-            avg_density_error_pct: 100.0 * mean(&|s| s.pressure.avg_density_error),
+            avg_density_error_pct: 100.0 * mean(&|s| s.density_error.avg),
             max_speed: p.steps.iter().map(|s| s.max_speed).fold(0.0, f64::max),
             wall_seconds: p.wall_seconds,
         }

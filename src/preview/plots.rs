@@ -210,19 +210,30 @@ pub fn energy_columns(table: &Table) -> Vec<&str> {
 }
 
 /// Reads `stats.csv` (columns of [`crate::io::stats::HEADER`]) and writes into `out_dir`
-/// `density_error.png` (average and maximum density error after the pressure solve, %),
+/// `density_error.png` (average and maximum density error of the actual densities, %, at the time of the
+/// positions measured: each row's step start),
 /// `iterations.png` (density and divergence solver iterations per step) and, only when the table has
 /// energy columns, `energy.png`, all over simulated time. Returns the paths written.
 pub fn plot_stats(stats_csv: &Path, out_dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
     let table = Table::read(stats_csv)?;
     let mut written = Vec::new();
 
-    let avg = table.points("time", "avg_density_error_pct")?;
-    let max = table.points("time", "max_density_error_pct")?;
+    // The actual error of a row is that of the positions its step starts from, at time − Δt.
+    let at_start = |column: &str| -> anyhow::Result<Vec<(f64, f64)>> {
+        let values = table.points("time", column)?;
+        let dt = table.points("time", "dt")?;
+        Ok(values
+            .iter()
+            .zip(&dt)
+            .map(|(&(t, e), &(_, dt))| (t - dt, e))
+            .collect())
+    };
+    let avg = at_start("avg_density_error_pct")?;
+    let max = at_start("max_density_error_pct")?;
     let path = out_dir.join("density_error.png");
     plot_series(
         &path,
-        "Density error after the pressure solve",
+        "Density error (actual densities)",
         "time (s)",
         "density error (%)",
         &[("average", &avg), ("maximum", &max)],

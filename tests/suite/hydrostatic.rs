@@ -136,10 +136,10 @@ fn check(solver: &str) {
     );
     let last = stats.last().unwrap();
     eprintln!(
-        "{solver}: {} steps, last avg error {:.5} %, start-of-step error {:.5} %, {} iterations, max speed {:.4} m/s, rise {:.4} m",
+        "{solver}: {} steps, last step's actual density error {:.5} % at its start (solver's estimate {:.5} %), {} iterations, max speed {:.4} m/s, rise {:.4} m",
         stats.len(),
-        100.0 * last.pressure.avg_density_error,
-        100.0 * last.start_density_error,
+        100.0 * last.density_error.avg,
+        100.0 * last.pressure.estimate.avg,
         last.pressure.iterations,
         last.max_speed,
         rise

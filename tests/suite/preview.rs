@@ -254,16 +254,19 @@ fn stats_plots_decode_and_show_their_series() {
         .collect();
     let mut text = format!("{}\n", header.join(","));
     let cols = header.len();
+    let col = |name: &str| header.iter().position(|c| *c == name).unwrap();
+    let (avg, max) = (col("avg_density_error_pct"), col("max_density_error_pct"));
+    let (density_its, divergence_its) = (col("density_iterations"), col("divergence_iterations"));
     for step in 0..200 {
         let t = step as f64 * 0.002;
         let mut row = vec![0.0; cols];
         row[0] = step as f64;
         row[1] = t;
         row[2] = 0.002;
-        row[3] = 0.05 + 0.02 * (t * 30.0).sin(); // avg density error
-        row[4] = 0.8 + 0.3 * (t * 10.0).cos(); // max
-        row[6] = (3 + step % 5) as f64; // density iterations
-        row[7] = (1 + step % 3) as f64; // divergence iterations
+        row[avg] = 0.05 + 0.02 * (t * 30.0).sin();
+        row[max] = 0.8 + 0.3 * (t * 10.0).cos();
+        row[density_its] = (3 + step % 5) as f64;
+        row[divergence_its] = (1 + step % 3) as f64;
         let line: Vec<String> = row.iter().map(|v| v.to_string()).collect();
         text.push_str(&line.join(","));
         text.push('\n');

@@ -43,10 +43,10 @@ fn deep_still_water_meets_the_density_tolerance() {
         let mean = |f: &dyn Fn(&StepStats) -> f64| last.iter().map(f).sum::<f64>() / 20.0;
         let (its, dt) = (mean(&|s| s.pressure.iterations as f64), mean(&|s| s.dt));
         eprintln!(
-            "{solver}: {} steps, last 20: {its:.2} iterations, Δt {:.3} ms, worst avg density error {:.5} %",
+            "{solver}: {} steps, last 20: {its:.2} iterations, Δt {:.3} ms, worst actual avg density error {:.5} %",
             stats.len(),
             dt * 1e3,
-            100.0 * last.iter().map(|s| s.pressure.avg_density_error).fold(0.0, f64::max)
+            100.0 * last.iter().map(|s| s.density_error.avg).fold(0.0, f64::max)
         );
         common::assert_converged(solver, last, tol, sim.config.tolerances.max_iterations);
         // The bound holds the iterations near its band, at a step well below dt_max.

@@ -53,8 +53,7 @@ impl PressureSolver for Dfsph {
             .for_each(|(x, v)| *x += dt * *v);
         PressureReport {
             iterations: o.iterations,
-            avg_density_error: o.avg,
-            max_density_error: o.max,
+            estimate: o.error,
         }
     }
 }

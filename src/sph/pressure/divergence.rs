@@ -47,8 +47,7 @@ impl DivergenceSolver {
             .solve(pairs, fluid, &Problem::divergence(tol, dt, rate, warmed));
         PressureReport {
             iterations: o.iterations,
-            avg_density_error: o.avg,
-            max_density_error: o.max,
+            estimate: o.error,
         }
     }
 }

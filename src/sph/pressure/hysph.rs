@@ -7,7 +7,7 @@
 //! the divergence-free solve of the next step's start is Algorithm 1's second loop. See docs/solvers.md.
 
 use super::{
-    compression_error, projected_increment, PressureReport, PressureSolver, Tolerances, WARM_START,
+    projected_increment, DensityError, PressureReport, PressureSolver, Tolerances, WARM_START,
 };
 use crate::sph::fields::{At, GradientCache, Pairs};
 use crate::sph::particles::Fluid;
@@ -81,14 +81,17 @@ impl PressureSolver for Hysph {
         // densities at x*, corrects x* by them and takes their error as ρ_error. The error that ends the
         // loop is thus the one before the last correction (one density pass per iteration, none after
         // the last): what the solve leaves is lower still, and the next step's start measures it exactly.
-        let (mut avg, mut max) = (f64::INFINITY, f64::INFINITY);
-        while (iterations < tol.min_iterations || avg > tol.density as f64)
+        let mut estimate = DensityError {
+            avg: f64::INFINITY,
+            max: f64::INFINITY,
+        };
+        while (iterations < tol.min_iterations || estimate.avg > tol.density as f64)
             && iterations < tol.max_iterations
         {
             // The start-of-step gradients are not needed any more: the cache now holds those at x*.
             pairs.density_and_alpha(&self.predicted_x, &mut self.density, None, cache);
             self.density.par_iter_mut().for_each(|d| *d *= inv_rho0);
-            (avg, max) = compression_error(&self.density);
+            estimate = DensityError::of_relative(&self.density);
             // −λ_i = α_i C_i (Eq. 19), as a projected update of the accumulated Σ−λ_i ≥ 0, so only
             // compression is corrected and an over-correction can be taken back (the paper's "if C_i > 0"
             // on the accumulated value; docs/solvers.md); Δx_i = −g_i(−λ) (Eq. 20). With warm start the
@@ -141,7 +144,7 @@ impl PressureSolver for Hysph {
             }
         } else {
             // Only with max_iterations = 0 (scenes require ≥ 1): nothing was evaluated.
-            (avg, max) = (0.0, 0.0);
+            estimate = DensityError::default();
         }
         let inv_dt = 1.0 / dt;
         (&mut fluid.v, &self.correction)
@@ -150,8 +153,7 @@ impl PressureSolver for Hysph {
         fluid.x.copy_from_slice(&self.predicted_x);
         PressureReport {
             iterations,
-            avg_density_error: avg,
-            max_density_error: max,
+            estimate,
         }
     }
 }

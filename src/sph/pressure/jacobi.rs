@@ -14,10 +14,9 @@
 //! pressure acceleration times Δt), so it carries over unchanged when Δt changes; SPlisHSPlasH keeps
 //! κ_i Δt² instead, which over-corrects by (Δt_old/Δt_new)² when Δt falls (docs/solvers.md).
 
-use super::{projected_increment, Tolerances, WARM_START};
+use super::{projected_increment, DensityError, Tolerances, WARM_START};
 use crate::sph::fields::{At, Pairs};
 use crate::sph::particles::Fluid;
-use crate::sph::reduce;
 use glam::Vec3A;
 use rayon::prelude::*;
 
@@ -35,9 +34,8 @@ pub enum Residual {
 /// What a solve reached.
 pub struct Outcome {
     pub iterations: u32,
-    /// Mean and maximum residual after the last iteration.
-    pub avg: f64,
-    pub max: f64,
+    /// Mean and maximum compression max(b_i, 0) of the residual after the last iteration.
+    pub error: DensityError,
 }
 
 /// One solve: which residual to drive to zero, to which mean `eta` within `min_iterations..=
@@ -148,10 +146,10 @@ impl JacobiSolver {
             _ => self.compute_residual(pairs, fluid, warm, dt),
         }
         let mut iterations = 0;
-        let (mut avg, mut worst);
+        let mut error;
         loop {
-            (avg, worst) = mean_and_max(&self.residual);
-            if (iterations >= min && avg <= eta as f64) || iterations >= max {
+            error = DensityError::of_residuals(&self.residual);
+            if (iterations >= min && error.avg <= eta as f64) || iterations >= max {
                 break;
             }
             (
@@ -174,11 +172,7 @@ impl JacobiSolver {
             Residual::Divergence => &mut fluid.kappa_v,
         };
         stored.copy_from_slice(&self.total);
-        Outcome {
-            iterations,
-            avg,
-            max: worst,
-        }
+        Outcome { iterations, error }
     }
 
     /// b_i from the density rate at the current velocities.
@@ -253,11 +247,4 @@ fn kick(pairs: &Pairs, fluid: &mut Fluid, kappa: &[f32], g: &[Vec3A], dt: f32) {
 /// neighbours, whose density rate is unreliable. It keeps no stiffness.
 fn excluded(pairs: &Pairs, kind: Residual, i: usize) -> bool {
     kind == Residual::Divergence && pairs.neighbour_count(i) < MIN_NEIGHBOURS
-}
-
-/// Mean and maximum of the compression max(b_i, 0).
-fn mean_and_max(residual: &[f32]) -> (f64, f64) {
-    let n = residual.len();
-    let r = |i: usize| (residual[i] as f64).max(0.0);
-    (reduce::mean(n, r), reduce::max(n, r))
 }

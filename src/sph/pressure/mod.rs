@@ -54,14 +54,57 @@ pub fn projected_increment(residual: f32, alpha: f32, accumulated: f32) -> f32 {
     (b * alpha).max(-accumulated)
 }
 
+/// A density error over the fluid particles: the mean and the largest of max(ρ_i/ρ_0 − 1, 0), as
+/// fractions (compression only, as SPlisHSPlasH counts it).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct DensityError {
+    pub avg: f64,
+    pub max: f64,
+}
+
+impl DensityError {
+    /// The error of relative densities ρ_i/ρ_0.
+    pub fn of_relative(relative_density: &[f32]) -> Self {
+        let n = relative_density.len();
+        let err = |i: usize| (relative_density[i] as f64 - 1.0).max(0.0);
+        Self {
+            avg: reduce::mean(n, err),
+            max: reduce::max(n, err),
+        }
+    }
+
+    /// The error of densities ρ_i against the rest density ρ_0.
+    pub fn of_densities(density: &[f32], rest_density: f32) -> Self {
+        let n = density.len();
+        let rho0 = rest_density as f64;
+        let err = |i: usize| (density[i] as f64 / rho0 - 1.0).max(0.0);
+        Self {
+            avg: reduce::mean(n, err),
+            max: reduce::max(n, err),
+        }
+    }
+
+    /// The compression max(b_i, 0) of residuals b_i that are already relative errors.
+    pub fn of_residuals(residual: &[f32]) -> Self {
+        let n = residual.len();
+        let err = |i: usize| (residual[i] as f64).max(0.0);
+        Self {
+            avg: reduce::mean(n, err),
+            max: reduce::max(n, err),
+        }
+    }
+}
+
 /// What a pressure solve reports for stats.csv.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct PressureReport {
     pub iterations: u32,
-    /// Mean over fluid particles of max(ρ_i/ρ_0 − 1, 0) after the solve, as a fraction.
-    pub avg_density_error: f64,
-    /// Largest ρ_i/ρ_0 − 1 after the solve (0 if none is compressed), as a fraction.
-    pub max_density_error: f64,
+    /// The solver's own estimate of the error it stopped at, the quantity its stop rule tests: HYSPH's
+    /// actual densities at x* before its last correction; DFSPH's linear prediction ρ*_i/ρ_0 − 1 after
+    /// its last correction; for the divergence-free solve, the predicted density change max(Dρ_i/Dt, 0)
+    /// Δt/ρ_0. The actual error of the result is measured on the next step's densities
+    /// ([`crate::sph::StepStats::density_error`]).
+    pub estimate: DensityError,
 }
 
 /// One pressure solver. On entry `fluid.v` holds v* = v + Δt a_non-pressure and `fluid.x`, `density`,
@@ -85,11 +128,4 @@ pub trait PressureSolver: Send {
         dt: f32,
         dt_prev: f32,
     ) -> PressureReport;
-}
-
-/// Average and maximum of max(ρ_i/ρ_0 − 1, 0) over the given relative densities ρ_i/ρ_0.
-pub fn compression_error(relative_density: &[f32]) -> (f64, f64) {
-    let n = relative_density.len();
-    let err = |i: usize| (relative_density[i] as f64 - 1.0).max(0.0);
-    (reduce::mean(n, err), reduce::max(n, err))
 }

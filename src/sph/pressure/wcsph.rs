@@ -2,7 +2,7 @@
 //! (Eq. 7, clamped at 0), B = ρ_0 c²/γ, and the symmetric pressure force a_i = −ρ_0 g_i(p/ρ²) with Akinci
 //! boundary terms, integrated by symplectic Euler. Its time step is bounded by the acoustic CFL 0.4 h / c.
 
-use super::{compression_error, PressureReport, PressureSolver};
+use super::{DensityError, PressureReport, PressureSolver};
 use crate::sph::fields::{At, GradientCache, Pairs};
 use crate::sph::particles::Fluid;
 use glam::Vec3A;
@@ -71,11 +71,9 @@ impl PressureSolver for Wcsph {
             fluid.v[i] -= dt * rho0 * self.acc[i];
             fluid.x[i] += dt * fluid.v[i];
         }
-        let (avg, max) = compression_error(&relative);
         PressureReport {
             iterations: 0,
-            avg_density_error: avg,
-            max_density_error: max,
+            estimate: DensityError::of_relative(&relative),
         }
     }
 }

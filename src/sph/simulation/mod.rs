@@ -17,8 +17,8 @@ use super::kernel::{CubicSpline, KernelTable};
 use super::neighbours::{z_order, Csr, UniformGrid};
 use super::particles::{Boundary, Fluid};
 use super::pressure::{
-    divergence::DivergenceSolver, PressureReport, PressureSolver, SolverConfig, SolverKind,
-    Tolerances,
+    divergence::DivergenceSolver, DensityError, PressureReport, PressureSolver, SolverConfig,
+    SolverKind, Tolerances,
 };
 use super::reduce;
 use super::step_control::{time_step, CflSettings, IterationBound, TimeStepControl};
@@ -65,12 +65,17 @@ pub struct StepStats {
     /// Time at the end of the step, s.
     pub time: f64,
     pub dt: f64,
-    /// Mean of max(ρ_i/ρ_0 − 1, 0) of the actual densities at the start of the step (fraction).
-    pub start_density_error: f64,
+    /// The density error (mean and largest max(ρ_i/ρ_0 − 1, 0)) of the actual densities at the start of
+    /// the step: what the previous step's solve left (for step 1, the initial state). The one measure of
+    /// density error every figure uses; `pressure.estimate` is the solver's own.
+    pub density_error: DensityError,
     pub pressure: PressureReport,
     pub divergence: PressureReport,
     pub max_speed: f64,
+    /// Neighbour pairs (fluid–fluid and fluid–boundary, each particle's list counted).
     pub neighbours: usize,
+    /// Fluid–fluid neighbour pairs alone.
+    pub fluid_neighbours: usize,
     /// Fluid particles whose centres had entered a solid, moved back out after the step.
     pub pushed_out: usize,
     pub ms_neighbours: f64,
@@ -378,13 +383,11 @@ impl Simulation {
             ..Default::default()
         };
         let t0 = Instant::now();
-        st.neighbours = self.neighbour_phase();
+        (st.neighbours, st.fluid_neighbours) = self.neighbour_phase();
         let t1 = Instant::now();
         let start = self.density_phase();
-        let rho0 = self.config.rest_density as f64;
-        let density = &self.fluid.density;
-        st.start_density_error =
-            reduce::mean(density.len(), |i| (density[i] as f64 / rho0 - 1.0).max(0.0));
+        st.density_error =
+            DensityError::of_densities(&self.fluid.density, self.config.rest_density);
         let t2 = Instant::now();
         if let Some(start) = start {
             st.divergence = self.divergence_phase(start);
@@ -420,14 +423,15 @@ impl Simulation {
     }
 
     /// Bodies to their poses, fluid–fluid and fluid–boundary lists (re-sorted when due); returns the pair
-    /// count.
-    fn neighbour_phase(&mut self) -> usize {
+    /// counts, all and fluid–fluid.
+    fn neighbour_phase(&mut self) -> (usize, usize) {
         self.place_bodies();
         self.search_neighbours();
         if let Some(c) = &mut self.space.bodies {
             c.begin_step(&self.space.boundary_lists);
         }
-        self.space.fluid_lists.pairs() + self.space.boundary_lists.pairs()
+        let fluid = self.space.fluid_lists.pairs();
+        (fluid + self.space.boundary_lists.pairs(), fluid)
     }
 
     /// ρ_i and α_i (Eq. 6, Eq. 12) and the gradient cache in one pass. The divergence-free solve's first

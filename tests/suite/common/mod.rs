@@ -42,7 +42,9 @@ pub fn scene(toml: &str, sets: &[&str]) -> LoadedScene {
     scene::parse(toml, "test.toml", Path::new("test.toml"), &sets).expect("test scene is valid")
 }
 
-/// Each of `steps` (a settled state) converged below the density tolerance `tol` without hitting the
+/// The solves of `steps` (consecutive steps of a settled state) left an actual average density error
+/// within the density tolerance `tol`, measured on the densities each following step starts from
+/// ([`hysph::sph::StepStats::density_error`], not the solver's own estimate), without hitting the
 /// iteration limit `max_iterations`.
 pub fn assert_converged(
     label: &str,
@@ -50,17 +52,22 @@ pub fn assert_converged(
     tol: f64,
     max_iterations: u32,
 ) {
-    for s in steps {
+    assert!(steps.len() >= 2, "{label}: no step follows a solve");
+    for pair in steps.windows(2) {
+        let (solved, next) = (&pair[0], &pair[1]);
         assert!(
-            s.pressure.avg_density_error <= tol,
-            "{label}: avg density error {} > {tol} at t = {}",
-            s.pressure.avg_density_error,
-            s.time
+            next.density_error.avg <= tol,
+            "{label}: the solve of step {} left an actual average density error {} > {tol} (its own \
+             estimate {}) at t = {}",
+            solved.step,
+            next.density_error.avg,
+            solved.pressure.estimate.avg,
+            solved.time
         );
         assert!(
-            s.pressure.iterations < max_iterations,
+            solved.pressure.iterations < max_iterations,
             "{label}: hit the iteration limit at t = {}",
-            s.time
+            solved.time
         );
     }
 }
