@@ -16,7 +16,7 @@ use std::fmt::Write;
 pub const HEADER: &str =
     "step,time,dt,avg_density_error_pct,max_density_error_pct,solver_avg_density_error_pct,\
 solver_max_density_error_pct,density_iterations,divergence_iterations,divergence_error_pct,max_speed,neighbour_pairs,\
-pushed_out,ms_neighbours,ms_density_alpha,ms_divergence,ms_forces,ms_pressure,ms_step,\
+pushed_out,pushed_out_depth,ms_neighbours,ms_density_alpha,ms_divergence,ms_forces,ms_pressure,ms_step,\
 kinetic_energy,rotational_energy,potential_energy,total_energy,mean_omega";
 
 pub const FRAMES_HEADER: &str = "frame,time,kinetic_energy,rotational_energy,potential_energy,\
@@ -59,7 +59,7 @@ pub fn write_row(out: &mut String, s: &StepStats) {
         s.ms_neighbours + s.ms_density_alpha + s.ms_divergence + s.ms_forces + s.ms_pressure;
     writeln!(
         out,
-        "{},{:.9},{:.9},{:.6},{:.6},{:.6},{:.6},{},{},{:.6},{:.6},{},{},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e}",
+        "{},{:.9},{:.9},{:.6},{:.6},{:.6},{:.6},{},{},{:.6},{:.6},{},{},{:.3e},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e}",
         s.step,
         s.time,
         s.dt,
@@ -73,6 +73,7 @@ pub fn write_row(out: &mut String, s: &StepStats) {
         s.max_speed,
         s.neighbours,
         s.pushed_out,
+        s.pushed_out_depth,
         s.ms_neighbours,
         s.ms_density_alpha,
         s.ms_divergence,

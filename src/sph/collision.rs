@@ -162,6 +162,8 @@ fn stop_into(v: Vec3A, n: Vec3A, surface: Vec3A) -> Vec3A {
 pub struct Resolved {
     /// Fluid particles moved out of a solid.
     pub moved: usize,
+    /// The largest distance a particle was moved, m: how deep the deepest one had entered (plus the skin).
+    pub deepest: f32,
     /// The contacts with rigid bodies, in particle order, for their reactions.
     pub contacts: Vec<Contact>,
 }
@@ -217,6 +219,7 @@ impl Colliders {
             .map(|(i, _)| i)
             .collect();
         let mut hits = Vec::new();
+        let mut deepest = 0.0f32;
         for i in candidates {
             let (x, v) = (&mut x[i], &mut v[i]);
             let before = *x;
@@ -256,11 +259,13 @@ impl Colliders {
                 }
             }
             if *x != before {
+                deepest = deepest.max((*x - before).length());
                 hits.push(contact);
             }
         }
         Resolved {
             moved: hits.len(),
+            deepest,
             contacts: hits.into_iter().flatten().collect(),
         }
     }

@@ -40,7 +40,7 @@ fn the_splishsplash_peer_runs_the_same_dam_break_in_the_same_bench() {
             "--scene",
             "assets/scenes/dam_break_12k.toml",
             "--end-time",
-            "0.05",
+            "0.1",
         ])
         .args(["--solvers", "hysph", "--peer", "splishsplash", "--out"])
         .arg(tmp.path().join("out"))
@@ -69,13 +69,42 @@ fn the_splishsplash_peer_runs_the_same_dam_break_in_the_same_bench() {
     // The same fluid block: 23³ particles on its lattice as on ours.
     assert_eq!(cells[2], "12167", "{row}");
     let steps: usize = cells[3].parse().unwrap();
-    assert!(steps >= 10, "0.05 s at Δt ≤ 5 ms: {row}");
+    assert!(steps >= 20, "0.1 s at Δt ≤ 5 ms: {row}");
     // It converges: a scene mapped wrongly into its terms (another particle volume, walls it does not
     // see) leaves its density solve at the iteration limit we give it, 100.
     let iterations: f64 = cells[5].parse().unwrap();
     assert!(
         iterations < 50.0,
         "its density solve converges well below its limit of 100: {row}"
+    );
+    // Its actual density error, on our measure from its density field: converged water, compressed a
+    // little (a dam break's first 0.1 s: 0.0055 % measured); a field read wrongly (its reserved capacity, another
+    // element type, another ρ_0) gives 0 or a large error.
+    let error: f64 = cells[8].parse().unwrap();
+    assert!(
+        error > 0.0 && error < 0.1,
+        "its actual average density error {error} % is not that of converged water: {row}"
+    );
+    // Its fluid neighbours: 23³ particles on a 2r lattice with h = 4r have about 25 (32 inside, fewer at
+    // the faces); our own row of the same run is within 20 % of it.
+    let neighbours: f64 = cells[7].parse().unwrap();
+    let ours_row = md
+        .lines()
+        .find(|l| l.starts_with("| hysph"))
+        .unwrap_or_else(|| panic!("no hysph row in\n{md}"));
+    let ours: f64 = ours_row
+        .split('|')
+        .map(str::trim)
+        .nth(7)
+        .unwrap()
+        .split(['(', ')'])
+        .nth(1)
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(
+        (15.0..35.0).contains(&neighbours) && (neighbours / ours - 1.0).abs() < 0.2,
+        "its {neighbours} fluid neighbours against our {ours}: {row}\n{ours_row}"
     );
     assert!(stdout.contains("ratio hysph/SPlisHSPlasH: "), "{stdout}");
 }

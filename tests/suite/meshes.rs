@@ -187,8 +187,10 @@ max = [-0.32, 0.72, 0.4]
     )
 }
 
-/// Runs a small dam break onto the scene's first mesh boundary and checks after every step that no fluid
-/// particle is inside the mesh; returns how many particles came within 2 spacings of it.
+/// Runs a small dam break onto the scene's first mesh boundary and checks after every step that the
+/// boundary particles alone kept the water out (the non-penetration step, sph::collision, moved no
+/// particle) and that no fluid particle is inside the mesh; returns how many particles came within 2
+/// spacings of it.
 fn no_fluid_inside(body: &str, what: &str, solver: &str) -> usize {
     let end = 1.0;
     let loaded = common::scene(
@@ -201,8 +203,17 @@ fn no_fluid_inside(body: &str, what: &str, solver: &str) -> usize {
     let mut sim = loaded.build().unwrap();
     let mut near = std::collections::BTreeSet::new();
     while end - sim.time > 1e-9 {
-        sim.step(end - sim.time)
+        let st = sim
+            .step(end - sim.time)
             .unwrap_or_else(|e| panic!("{what}: {e}"));
+        assert_eq!(
+            st.pushed_out,
+            0,
+            "{what}: the non-penetration step moved {} particles (up to {:.3} r) at t = {:.3} s",
+            st.pushed_out,
+            st.pushed_out_depth / 0.02,
+            sim.time
+        );
         for (i, x) in sim.fluid.x.iter().enumerate() {
             let p = Vec3::from(*x);
             assert!(

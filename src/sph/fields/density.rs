@@ -22,7 +22,7 @@ impl Pairs<'_> {
             let mut sb = 0.0;
             for &b in self.boundary_lists.of(i) {
                 let b = b as usize;
-                sb += self.boundary.volume[b] * self.kernel.w((xi - self.boundary.x[b]).length());
+                sb += self.boundary.volume[b] * self.kernel.w((xi - self.boundary_x[b]).length());
             }
             *rho = self.rest_density * (self.volume * (self.kernel.w_zero() + s) + sb);
         });
@@ -164,7 +164,7 @@ impl Pairs<'_> {
                     let fbi = &mut fb[ob as usize..ob as usize + self.boundary_lists.of(i).len()];
                     for (&b, f) in self.boundary_lists.of(i).iter().zip(fbi) {
                         let b = b as usize;
-                        let xib = xi - self.boundary.x[b];
+                        let xib = xi - self.boundary_x[b];
                         let vb = self.boundary.volume[b];
                         let (w, fac) = self.table.w_and_factor(xib.length_squared());
                         sb += vb * w;
@@ -458,6 +458,7 @@ mod tests {
             fluid: &fluid,
             boundary_lists: &boundary_lists,
             boundary: &boundary,
+            boundary_x: &boundary.x,
             cache: None,
             bodies: None,
         };

@@ -51,6 +51,9 @@ pub struct Pairs<'a> {
     pub fluid: &'a Csr,
     pub boundary_lists: &'a Csr,
     pub boundary: &'a Boundary,
+    /// The boundary particles' positions the sums use: `boundary.x`, or (HYSPH's constraint at the end of
+    /// the step) those of the moving ones predicted to the end of the step.
+    pub boundary_x: &'a [Vec3A],
     /// Gradient factors at the positions of [`At::Cached`], once computed.
     pub cache: Option<&'a GradientCache>,
     /// Rigid bodies whose boundary particles take the fluid's reaction, if any.
@@ -100,7 +103,7 @@ impl<'a> Pairs<'a> {
             let mut accb = T::default();
             for (k, &b) in self.boundary_lists.of(i).iter().enumerate() {
                 let b = b as usize;
-                let xib = xi - self.boundary.x[b];
+                let xib = xi - self.boundary_x[b];
                 accb =
                     accb + boundary(i, b, xib, self.grad(cache.map(|c| c.boundary[ob + k]), xib));
             }

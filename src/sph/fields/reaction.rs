@@ -54,10 +54,10 @@ impl Pairs<'_> {
                         if body == BodyCoupling::STATIC {
                             continue;
                         }
-                        let xib = x[i] - self.boundary.x[b];
+                        let xib = x[i] - self.boundary_x[b];
                         let g = self.grad(cache.map(|c| c.boundary[ob + k]), xib);
                         let f = term(i, b, xib, g).as_dvec3() * c;
-                        let arm = (self.boundary.x[b] - bodies.centre[body as usize]).as_dvec3();
+                        let arm = (self.boundary_x[b] - bodies.centre[body as usize]).as_dvec3();
                         let wb = &mut w[body as usize];
                         wb.impulse += f;
                         wb.angular += arm.cross(f);

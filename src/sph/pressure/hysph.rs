@@ -4,7 +4,10 @@
 //! C_i > 0 (Eq. 19, in volume form: the paper's ρ_0² α_i with its negative α_i), Δx_i = g_i(λ) (Eq. 20).
 //! The velocity then follows the corrected positions, v_i = (x*_i − x_i)/Δt = v*_i + ΣΔx_i/Δt, as in
 //! position-based fluids;
-//! the divergence-free solve of the next step's start is Algorithm 1's second loop. See docs/solvers.md.
+//! the divergence-free solve of the next step's start is Algorithm 1's second loop. The constraint is
+//! evaluated at the end of the step for the boundary too: the particles of moving bodies are taken at
+//! x*_b = x_b + Δt v_b, where the bodies will be when the fluid reaches x* (bodies move after the solve).
+//! See docs/solvers.md.
 
 use super::{
     projected_increment, DensityError, PressureReport, PressureSolver, Tolerances, WARM_START,
@@ -17,6 +20,8 @@ use rayon::prelude::*;
 pub struct Hysph {
     tol: Tolerances,
     predicted_x: Vec<Vec3A>,
+    /// x*_b of the boundary particles, when some move (bodies); empty otherwise.
+    predicted_boundary_x: Vec<Vec3A>,
     density: Vec<f32>,
     lambda: Vec<f32>,
     /// Σ −λ_i over this step's iterations: the next step's warm start (kept in `Fluid::kappa`).
@@ -32,6 +37,7 @@ impl Hysph {
         Self {
             tol,
             predicted_x: Vec::new(),
+            predicted_boundary_x: Vec::new(),
             density: Vec::new(),
             lambda: Vec::new(),
             total: Vec::new(),
@@ -69,6 +75,23 @@ impl PressureSolver for Hysph {
         self.predicted_x.clear();
         self.predicted_x
             .par_extend(fluid.x.par_iter().zip(&fluid.v).map(|(x, v)| *x + dt * *v));
+        let boundary = pairs.boundary;
+        self.predicted_boundary_x.clear();
+        self.predicted_boundary_x.par_extend(
+            boundary
+                .x
+                .par_iter()
+                .zip(&boundary.velocity)
+                .map(|(x, v)| *x + dt * *v),
+        );
+        let pairs = &Pairs {
+            boundary_x: if boundary.velocity.is_empty() {
+                &boundary.x
+            } else {
+                &self.predicted_boundary_x
+            },
+            ..*pairs
+        };
         let inv_rho0 = 1.0 / pairs.rest_density;
         // The warm start's push is ½ Σ−λ/Δt_prev² (last step's pressure) times Δt²: it assumes that
         // pressure lasts the whole new step. When Δt grows, that extrapolates a transient (an impact)

@@ -78,6 +78,8 @@ pub struct StepStats {
     pub fluid_neighbours: usize,
     /// Fluid particles whose centres had entered a solid, moved back out after the step.
     pub pushed_out: usize,
+    /// The largest distance one of them was moved, m (0 if none).
+    pub pushed_out_depth: f64,
     pub ms_neighbours: f64,
     pub ms_density_alpha: f64,
     pub ms_divergence: f64,
@@ -127,6 +129,7 @@ impl Space {
             fluid: &self.fluid_lists,
             boundary_lists: &self.boundary_lists,
             boundary: &self.boundary,
+            boundary_x: &self.boundary.x,
             cache,
             bodies: self.bodies.as_ref(),
         }
@@ -257,8 +260,8 @@ impl Simulation {
     }
 
     /// Moves the fluid out of every solid at the bodies' current poses; dynamic bodies take the reaction.
-    /// Returns how many particles it moved.
-    fn collide(&mut self) -> usize {
+    /// Returns how many particles it moved and the largest distance it moved one, m.
+    fn collide(&mut self) -> (usize, f64) {
         let frames = self.solids.as_ref().map(|r| r.frames()).unwrap_or_default();
         let done = self
             .colliders
@@ -267,7 +270,7 @@ impl Simulation {
         if let Some(solids) = &mut self.solids {
             solids.take_contacts(&done.contacts, mass);
         }
-        done.moved
+        (done.moved, done.deepest as f64)
     }
 
     /// Moves the body particles to their bodies' current poses and re-bins the boundary.
@@ -396,7 +399,7 @@ impl Simulation {
         let dt = self.force_phase(max_dt);
         let t4 = Instant::now();
         st.pressure = self.pressure_phase(dt)?;
-        st.pushed_out = self.collide();
+        (st.pushed_out, st.pushed_out_depth) = self.collide();
         let t5 = Instant::now();
 
         self.dt_prev = dt;
