@@ -20,6 +20,7 @@ mod preview;
 mod resume;
 mod rigid;
 mod slurm;
+mod still_water;
 mod surface;
 mod time_step;
 mod turbulence;
