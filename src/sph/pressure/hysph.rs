@@ -180,3 +180,91 @@ impl PressureSolver for Hysph {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sph::kernel::{CubicSpline, KernelTable};
+    use crate::sph::neighbours::{Csr, UniformGrid};
+    use crate::sph::particles::Boundary;
+
+    /// A lone fluid particle 2.5r above a plate of boundary particles (each of volume 2 (2r)³, as a single
+    /// layer standing for a wall has) that moves up at `speed`: where the step ends (Δt = 5 ms, 2r closer
+    /// at 4 m/s) the plate compresses it, where the step starts it does not. Returns the particle's height
+    /// after the solve.
+    fn lifted_by_a_rising_plate(speed: f32) -> f32 {
+        let r = 0.01f32;
+        let kernel = CubicSpline::new(4.0 * r);
+        let table = KernelTable::new(&kernel);
+        let volume = (2.0 * r).powi(3);
+        let mut plate = Vec::new();
+        for i in -4..=4 {
+            for k in -4..=4 {
+                plate.push(Vec3A::new(2.0 * r * i as f32, -2.5 * r, 2.0 * r * k as f32));
+            }
+        }
+        let boundary = Boundary {
+            volume: vec![2.0 * volume; plate.len()],
+            velocity: vec![Vec3A::new(0.0, speed, 0.0); plate.len()],
+            x: plate,
+        };
+        let mut fluid = Fluid::new(vec![Vec3A::ZERO], vec![Vec3A::ZERO]);
+        let support = kernel.support();
+        let (mut fluid_grid, mut boundary_grid) =
+            (UniformGrid::new(support), UniformGrid::new(support));
+        let (mut fluid_lists, mut boundary_lists) = (Csr::default(), Csr::default());
+        fluid_grid.build(&fluid.x);
+        fluid_grid.neighbours(&fluid.x, support, true, &mut fluid_lists);
+        boundary_grid.build(&boundary.x);
+        boundary_grid.neighbours(&fluid.x, support, false, &mut boundary_lists);
+        let pairs = Pairs {
+            kernel: &kernel,
+            table: &table,
+            volume,
+            rest_density: 1000.0,
+            fluid: &fluid_lists,
+            boundary_lists: &boundary_lists,
+            boundary: &boundary,
+            boundary_x: &boundary.x,
+            cache: None,
+            bodies: None,
+        };
+        let mut cache = GradientCache::default();
+        pairs.density_and_alpha(
+            &fluid.x,
+            &mut fluid.density,
+            Some(&mut fluid.alpha),
+            &mut cache,
+        );
+        assert!(
+            fluid.density[0] < 1000.0,
+            "at the start of the step the plate does not compress the particle: ρ = {}",
+            fluid.density[0]
+        );
+        let tol = Tolerances {
+            density: 1e-4,
+            divergence: 1e-3,
+            min_iterations: 2,
+            max_iterations: 100,
+            divergence_min_iterations: 1,
+            divergence_max_iterations: 100,
+            warm_start: false,
+        };
+        Hysph::new(tol).solve(&pairs, &mut cache, &mut fluid, 0.005, 0.005);
+        fluid.x[0].y
+    }
+
+    #[test]
+    fn the_constraint_sees_a_moving_plate_where_it_will_be() {
+        let lifted = lifted_by_a_rising_plate(4.0);
+        assert!(
+            lifted > 0.001,
+            "the rising plate lifted the particle by only {lifted} m"
+        );
+        assert_eq!(
+            lifted_by_a_rising_plate(0.0),
+            0.0,
+            "a plate at rest moves nothing"
+        );
+    }
+}
