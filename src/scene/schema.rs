@@ -63,8 +63,8 @@ pub struct SimulationSettings {
     pub xsph: f64,
     /// Turbulence model: "none", "vorticity_confinement" or "micropolar".
     pub turbulence: crate::sph::forces::TurbulenceKind,
-    /// Micropolar discretisation: "paper" (Eq. 29 for both curls, as written) or "conservative"
-    /// (momentum-conserving pair form).
+    /// Micropolar discretisation: "adjoint" (default; energy-neutral exchange), "paper" (Eq. 29 for both
+    /// curls, as written; gains energy) or "conservative" (momentum-conserving pair form, a viscosity).
     pub micropolar_form: crate::sph::forces::micropolar::Form,
     /// Micropolar ν_t, kinematic transfer coefficient (Eqs. 25–28).
     pub transfer_coefficient: f64,
@@ -117,7 +117,7 @@ impl Default for SimulationSettings {
             viscosity: 0.0,
             xsph: 0.0,
             turbulence: crate::sph::forces::TurbulenceKind::None,
-            micropolar_form: crate::sph::forces::micropolar::Form::Paper,
+            micropolar_form: crate::sph::forces::micropolar::Form::Adjoint,
             transfer_coefficient: 0.5,
             microinertia: 2.0,
             rotational_viscosity: 0.0,

@@ -522,10 +522,9 @@ impl LoadedScene {
             w.push(format!(
                 "{}: simulation.turbulence = \"micropolar\" with micropolar_form = \"paper\" and \
                  transfer_coefficient = {} adds energy: the paper's Eqs. 27-28 are not dissipative (in our \
-                 baffle and hemisphere dam breaks the total energy rose to 1.8 and 2.5 times its start \
-                 within 0.6 s and 1 s; docs/turbulence.md, \"Energy\"); \
-                 micropolar_form = \"conservative\" keeps energy and angular momentum but acts as a \
-                 viscosity of ν + ν_t",
+                 12K, baffle and hemisphere dam breaks the total energy rose 60 %, 84 % and 146 % above \
+                 its start; docs/turbulence.md, \"Energy\"); the default micropolar_form = \"adjoint\" \
+                 never adds energy",
                 self.file.display(),
                 s.transfer_coefficient
             ));

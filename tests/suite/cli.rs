@@ -378,15 +378,18 @@ fn clean_takes_the_stage_names() {
 }
 
 /// The paper's micropolar form is valid input but gains energy: check (and sim, run) say so on
-/// stderr, naming the file and keys, and still succeed; the conservative form gets no warning.
+/// stderr, naming the file and keys, and still succeed; the default (adjoint) and conservative forms get
+/// no warning.
 #[test]
 fn the_energy_gaining_micropolar_form_is_warned_about() {
     let tmp = tempfile::tempdir().unwrap();
     let scene = write_scene(tmp.path(), SMALL);
-    let o = run(hysph()
-        .arg("check")
-        .arg(&scene)
-        .args(["--set", "simulation.turbulence=micropolar"]));
+    let o = run(hysph().arg("check").arg(&scene).args([
+        "--set",
+        "simulation.turbulence=micropolar",
+        "--set",
+        "simulation.micropolar_form=paper",
+    ]));
     assert!(o.status.success());
     let err = String::from_utf8_lossy(&o.stderr);
     for needle in [
@@ -398,13 +401,17 @@ fn the_energy_gaining_micropolar_form_is_warned_about() {
     ] {
         assert!(err.contains(needle), "{needle:?} in {err}");
     }
-    let o = run(hysph().arg("check").arg(&scene).args([
-        "--set",
-        "simulation.turbulence=micropolar",
-        "--set",
-        "simulation.micropolar_form=conservative",
-    ]));
-    assert!(o.status.success() && o.stderr.is_empty());
+    for form in [None, Some("simulation.micropolar_form=conservative")] {
+        let mut cmd = hysph();
+        cmd.arg("check")
+            .arg(&scene)
+            .args(["--set", "simulation.turbulence=micropolar"]);
+        if let Some(f) = form {
+            cmd.args(["--set", f]);
+        }
+        let o = run(&mut cmd);
+        assert!(o.status.success() && o.stderr.is_empty(), "{form:?}");
+    }
 }
 
 #[test]

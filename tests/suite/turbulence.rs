@@ -1,5 +1,6 @@
 //! The turbulence models (issue 4): the difference curl, the micropolar model's neutrality at ν_t = 0, and
-//! its energy, enstrophy and angular-momentum behaviour in a closed box without gravity.
+//! its energy, enstrophy and angular-momentum behaviour in a closed box without gravity and in the 12K dam
+//! break (issue 19).
 
 use crate::common;
 use glam::Vec3A;
@@ -130,11 +131,9 @@ fn taylor_green(sets: &[&str]) -> VortexRun {
     run
 }
 
-/// The paper's form (the default) gains energy from the transfer terms: Eqs. 27–28 without a ν_t Δv term
-/// are not dissipative (d/dt ½∫(|v|² + Θ|ω|²) = 2ν_t ∫ ω·(∇×v − ω) + surface terms, positive once ω
-/// approaches ½∇×v), and in this box the energy grew to about 230 times its start in 2 s.
+/// The default (adjoint) form: its exchange pair is energy-neutral (the force is −ν_t Gᵀω for the torque
+/// ν_t G v) and its −2ν_t ω relaxation is an exact exponential decay, so the energy of the box can only fall.
 #[test]
-#[ignore = "physics disagrees: with the paper's Eqs. 27-28 at nu_t = 0.5 the total energy grows (x210 in 2 s here); see docs/turbulence.md"]
 fn micropolar_vortex_box_energy_never_rises() {
     let micropolar = taylor_green(&["simulation.turbulence=micropolar"]);
     assert!(
@@ -158,19 +157,91 @@ fn conservative_micropolar_vortex_box_energy_never_rises() {
     );
 }
 
-/// The paper's claim that the model restores vortex energy lost to numerical damping: true of the paper's
-/// form (which also gains energy overall, above), not of the conservative one (which damps, as a viscosity
-/// of ν_t must; measured in docs/turbulence.md).
+/// The paper's form keeps more of the vortex than plain SPH only by feeding energy in: Eqs. 27–28 without
+/// a ν_t Δv term are not dissipative (d/dt ½∫(|v|² + Θ|ω|²) = 2ν_t ∫ ω·(∇×v − ω) + surface terms, positive
+/// once ω approaches ½∇×v). Measured: E(2 s) = 211 E(0), enstrophy 34 300 against 340 (docs/turbulence.md).
 #[test]
-fn micropolar_enstrophy_after_2_s_beats_plain_sph() {
+fn paper_micropolar_vortex_box_enstrophy_comes_with_energy_gain() {
     let plain = taylor_green(&[]);
     assert!(plain.final_energy < 1.0);
-    let micropolar = taylor_green(&["simulation.turbulence=micropolar"]);
+    let paper = taylor_green(&[
+        "simulation.turbulence=micropolar",
+        "simulation.micropolar_form=paper",
+    ]);
     assert!(
-        micropolar.enstrophy.1 > plain.enstrophy.1,
-        "enstrophy after 2 s: micropolar {:.4e}, plain {:.4e}",
-        micropolar.enstrophy.1,
-        plain.enstrophy.1
+        paper.enstrophy.1 > plain.enstrophy.1 && paper.final_energy > 2.0,
+        "paper form: enstrophy after 2 s {:.4e} (plain {:.4e}), E(2 s)/E(0) = {:.3}",
+        paper.enstrophy.1,
+        plain.enstrophy.1,
+        paper.final_energy
+    );
+}
+
+/// The 12K dam break (assets/scenes/dam_break_12k.toml) over 1.5 s: the largest rise of the total energy
+/// (kinetic + rotational + potential, after every step) over its start, and the enstrophy Σ m|∇×v|² at 1.5 s.
+struct DamBreak {
+    max_rise: f64,
+    enstrophy: f64,
+}
+
+fn dam_break_12k(sets: &[&str]) -> DamBreak {
+    let text =
+        std::fs::read_to_string(common::root().join("assets/scenes/dam_break_12k.toml")).unwrap();
+    let mut sim = common::scene(&text, sets).build().unwrap();
+    let total = |s: &Simulation| s.energies().total();
+    let e0 = total(&sim);
+    let mut max_rise = f64::NEG_INFINITY;
+    while 1.5 - sim.time > 1e-9 {
+        sim.step(1.5 - sim.time).unwrap();
+        max_rise = max_rise.max((total(&sim) - e0) / e0);
+    }
+    let mass = sim.particle_mass();
+    let enstrophy = diagnostics::enstrophy(&sim.current_density_and_vorticity().1, mass);
+    eprintln!(
+        "dam break 12K {sets:?}: E0 {e0:.1} J, max rise {:.3} %, E(1.5 s) {:.1} J, enstrophy {enstrophy:.4e}",
+        100.0 * max_rise,
+        total(&sim)
+    );
+    DamBreak {
+        max_rise,
+        enstrophy,
+    }
+}
+
+/// Issue 19's energy criterion on the default form: the total energy never rises more than 0.5 % above
+/// its start (measured: it never rises above it). The paper's form, for contrast, rises 60 %.
+#[test]
+fn micropolar_dam_break_energy_never_rises() {
+    let default = dam_break_12k(&["simulation.turbulence=micropolar"]);
+    assert!(
+        default.max_rise <= 0.005,
+        "default micropolar form: total energy rose {:.3} % above its start",
+        100.0 * default.max_rise
+    );
+    let paper = dam_break_12k(&[
+        "simulation.turbulence=micropolar",
+        "simulation.micropolar_form=paper",
+    ]);
+    assert!(
+        paper.max_rise > 0.1,
+        "the paper's form no longer gains energy ({:.3} %): revisit docs/turbulence.md",
+        100.0 * paper.max_rise
+    );
+}
+
+/// The paper's claim (more enstrophy than plain SPH) on the default form. It does not hold: the adjoint
+/// exchange moves vortical energy into ω (rotational energy 790 J at 1.5 s) instead of adding energy,
+/// and ends with 0.48 times plain SPH's enstrophy (docs/turbulence.md, "Energy and enstrophy").
+#[test]
+#[ignore = "physics disagrees: an energy-neutral exchange stores vortical energy in omega; enstrophy at 1.5 s is 0.48 x plain SPH's (docs/turbulence.md)"]
+fn micropolar_dam_break_enstrophy_beats_plain_sph() {
+    let plain = dam_break_12k(&[]);
+    let default = dam_break_12k(&["simulation.turbulence=micropolar"]);
+    assert!(
+        default.enstrophy > plain.enstrophy,
+        "enstrophy at 1.5 s: micropolar {:.4e}, plain {:.4e}",
+        default.enstrophy,
+        plain.enstrophy
     );
 }
 
@@ -219,10 +290,16 @@ fn micropolar_conserves_angular_momentum_of_an_isolated_block() {
     let paper = angular_momentum_drift(&[
         "simulation.solver=dfsph",
         "simulation.turbulence=micropolar",
+        "simulation.micropolar_form=paper",
+    ]);
+    // The default (adjoint) form, measured for docs/turbulence.md: its torque has no balancing moment either.
+    let adjoint = angular_momentum_drift(&[
+        "simulation.solver=dfsph",
+        "simulation.turbulence=micropolar",
     ]);
     eprintln!(
         "dfsph plain {plain:.3e}, dfsph micropolar {micropolar:.3e}, hysph micropolar {with_hysph:.3e}, \
-         dfsph paper form {paper:.3e}"
+         dfsph paper form {paper:.3e}, dfsph adjoint form {adjoint:.3e}"
     );
     assert!(micropolar <= 1e-4, "|ΔL| / |L0| = {micropolar:.3e}");
     // The paper's form has no counterpart to the ν_t ∇×v torque: L drifts by ~1 over 0.05 s here.

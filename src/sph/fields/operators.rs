@@ -1,6 +1,7 @@
 //! The vector-calculus sums over the neighbour lists: the density rate (Eq. 11), the symmetric pressure
-//! gradient (Eqs. 13, 20), the explicit viscosity Laplacian, the difference curls of Eq. 29, the pair sums
-//! of the conservative micropolar form, the difference gradient and the XSPH sum.
+//! gradient (Eqs. 13, 20), the explicit viscosity Laplacian, the difference curls of Eq. 29, the pair
+//! curl and its transpose of the adjoint micropolar form, the pair sums of the conservative micropolar
+//! form, the difference gradient and the XSPH sum.
 
 use super::{At, Pairs};
 use glam::Vec3A;
@@ -95,6 +96,37 @@ impl Pairs<'_> {
         for (o, c) in out.iter_mut().zip(scratch.iter()) {
             *o = c.0;
         }
+    }
+
+    /// The pair difference curl G of the adjoint micropolar form (docs/turbulence.md):
+    /// (G v)_i = s [V Σ_j (v_i − v_j) × ∇W_ij + Σ_b V_b (v_i − v_b) × ∇W_ib] with s = `scale`, Eq. 29's
+    /// curl without its ρ_0/ρ_i factor, so that [`Self::transposed_difference_curl`] is exactly its
+    /// transpose. A boundary particle's v_b is its body's velocity (zero for static walls).
+    pub fn pair_difference_curl(&self, at: At, scale: f32, v: &[Vec3A], out: &mut [Vec3A]) {
+        let vb = &self.boundary.volume;
+        self.gradient_sum(
+            at,
+            out,
+            |i, j, _, g| (v[i] - v[j]).cross(g),
+            |i, b, _, g| vb[b] * self.boundary.relative(v[i], b).cross(g),
+            |_, s, sb| scale * (self.volume * s + sb),
+        );
+    }
+
+    /// Gᵀ of [`Self::pair_difference_curl`]: (Gᵀ ω)_i = s [V Σ_j ∇W_ij × (ω_i + ω_j) + Σ_b V_b ∇W_ib × ω_i]
+    /// (boundary particles carry ω_b = 0), the symmetric curl of ω. For any v and ω,
+    /// Σ_i ω_i · (G v)_i = Σ_i v_i · (Gᵀ ω)_i over the fluid when the walls are at rest: pairing each sum
+    /// over i and j, both equal ½ Σ_ij V² (ω_i + ω_j) · ((v_i − v_j) × ∇W_ij), and for a boundary
+    /// neighbour ω_i · (v_i × g) = v_i · (g × ω_i).
+    pub fn transposed_difference_curl(&self, at: At, scale: f32, w: &[Vec3A], out: &mut [Vec3A]) {
+        let vb = &self.boundary.volume;
+        self.gradient_sum(
+            at,
+            out,
+            |i, j, _, g| g.cross(w[i] + w[j]),
+            |i, b, _, g| vb[b] * g.cross(w[i]),
+            |_, s, sb| scale * (self.volume * s + sb),
+        );
     }
 
     /// The pair sums of the conservative micropolar form (docs/turbulence.md), for velocities `v` and

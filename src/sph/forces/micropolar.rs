@@ -1,14 +1,24 @@
 //! The micropolar turbulence model (paper Section 3; Bender et al. 2017/2019): every fluid particle carries an
 //! angular velocity ω_i. The linear acceleration gains the transfer term (ν + ν_t) ∇×ω (Eq. 25, Eq. 27 for
-//! ν = 0) and ω evolves by Θ Dω/Dt = ζ Δω + (ν + ν_t)(∇×v − 2ω) (Eq. 26, Eq. 28). Static boundary
-//! particles are neighbours of zero v and ω in every sum, as Bender et al. 2019 treat Akinci boundaries.
-//! Δω is the explicit Laplacian of [`super::viscosity`] applied to ω. Algorithm 2: these transfer terms are
-//! computed with the other non-pressure forces, before the pressure solve; ω is advanced with the step's Δt.
+//! ν = 0; the default form's has the opposite sign, below) and ω evolves by
+//! Θ Dω/Dt = ζ Δω + (ν + ν_t)(∇×v − 2ω) (Eq. 26, Eq. 28). Boundary particles are neighbours of zero ω in
+//! every sum (and of zero v in the paper's and the conservative form; of their body's v in the adjoint
+//! one), as Bender et al. 2019 treat Akinci boundaries. Δω is the explicit Laplacian of
+//! [`super::viscosity`] applied to ω. Algorithm 2: these transfer terms are computed with the other
+//! non-pressure forces, before the pressure solve; ω is advanced with the step's Δt.
 //!
-//! Two discretisations ([`Form`]):
-//! - `Paper` (default): both curls by the difference formula of Eq. 29 ([`Pairs::difference_curls`]),
-//!   exactly as the paper writes it. It conserves neither linear nor angular momentum and, in
-//!   our vortex-box test, its energy grows without bound at ν_t = 0.5 (docs/turbulence.md).
+//! Three discretisations ([`Form`]):
+//! - `Adjoint` (default): the exchange pair is energy-neutral. The torque on ω is ν_t G v with G the pair
+//!   difference curl ([`Pairs::pair_difference_curl`], Eq. 29 without its ρ_0/ρ_i factor) and the force
+//!   on v is −ν_t Gᵀ ω with Gᵀ its exact transpose ([`Pairs::transposed_difference_curl`]), so that
+//!   Σ m v·Δv + Σ m Θ ω·Δω from the exchange is zero to first order in Δt; the −2ν_t ω relaxation is
+//!   applied as the exact exponential e^(−2 ν_t Δt/Θ) and only removes energy. The force has the
+//!   opposite sign of Eq. 27's +ν_t ∇×ω: no sign choice with +ν_t ∇×v on ω makes the pair neutral,
+//!   because the curl is symmetric (docs/turbulence.md, "Energy"). Time integration is symplectic
+//!   Euler, in [`Force::commit`]: ω is advanced with v(t), then v with the new ω.
+//! - `Paper`: both curls by the difference formula of Eq. 29 ([`Pairs::difference_curls`]), exactly as
+//!   the paper writes it and as SPlisHSPlasH's MicropolarModel_Bender2017 does. It conserves neither
+//!   linear nor angular momentum and its energy grows (docs/turbulence.md).
 //! - `Conservative`: ∇×v by Eq. 29, −2ω and ∇×ω in pair form plus the tangential pair friction
 //!   that balances the ∇×v torque ([`Pairs::micropolar_pair_sums`]): linear and angular momentum are
 //!   conserved exactly and the model can only remove energy; but its friction is a viscosity of ν + ν_t,
@@ -29,8 +39,9 @@ use glam::Vec3A;
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Form {
-    Conservative,
     #[default]
+    Adjoint,
+    Conservative,
     Paper,
 }
 
@@ -49,7 +60,7 @@ pub struct Parameters {
 impl Default for Parameters {
     fn default() -> Self {
         Self {
-            form: Form::Paper,
+            form: Form::Adjoint,
             transfer: 0.5,
             microinertia: 2.0,
             rotational_viscosity: 0.0,
@@ -83,9 +94,10 @@ pub fn build(p: &Parameters, nu: f32, support: f32, particles: usize) -> Option<
 }
 
 impl Force for Micropolar {
-    /// Adds (ν + ν_t) ∇×ω to `acc` and writes Dω/Dt = (ζ Δω + (ν + ν_t)(∇×v − 2ω)) / Θ for the commit.
-    /// With ν + ν_t = 0 and ζ = 0 nothing is computed and Dω/Dt is zero, so the step is bit for bit the
-    /// one without the model.
+    /// Adds (ν + ν_t) ∇×ω to `acc` and writes Dω/Dt = (ζ Δω + (ν + ν_t)(∇×v − 2ω)) / Θ for the commit
+    /// (paper and conservative forms; the adjoint form's transfer terms are all in the commit, here only
+    /// its ζ Δω / Θ). With ν + ν_t = 0 and ζ = 0 nothing is computed and Dω/Dt is zero, so the step is
+    /// bit for bit the one without the model.
     fn accelerate(&mut self, flow: &Flow, v: &[Vec3A], acc: &mut [Vec3A]) {
         let (p, omega, angular) = (&self.p, &self.omega, &mut self.angular);
         let n = v.len();
@@ -101,6 +113,7 @@ impl Force for Micropolar {
         if transfer != 0.0 {
             self.curls.resize(n, CurlPair::default());
             match p.form {
+                Form::Adjoint => {}
                 Form::Paper => {
                     pairs.difference_curls(
                         at,
@@ -145,10 +158,28 @@ impl Force for Micropolar {
         self.bound
     }
 
-    /// ω(t + Δt) = ω(t) + Δt Dω/Dt (Algorithm 2, last line: Δt τ / (m Θ)).
-    fn commit(&mut self, _flow: &Flow, _v: &mut [Vec3A], dt: f32) {
-        for (w, dw) in self.omega.iter_mut().zip(&self.angular) {
-            *w += dt * *dw;
+    /// ω(t + Δt) = ω(t) + Δt Dω/Dt (Algorithm 2, last line: Δt τ / (m Θ)). The adjoint form, with
+    /// c = ν + ν_t: ω(t + Δt) = e^(−2cΔt/Θ) (ω + Δt (Dω/Dt + (c/Θ) G v)), then v −= Δt c Gᵀ ω(t + Δt).
+    fn commit(&mut self, flow: &Flow, v: &mut [Vec3A], dt: f32) {
+        let transfer = self.nu + self.p.transfer;
+        if self.p.form != Form::Adjoint || transfer == 0.0 {
+            for (w, dw) in self.omega.iter_mut().zip(&self.angular) {
+                *w += dt * *dw;
+            }
+            return;
+        }
+        let (pairs, at, scale) = (&flow.pairs, flow.at, flow.curl_scale);
+        let rate = transfer / self.p.microinertia;
+        let decay = (-2.0 * rate * dt).exp();
+        let curl = &mut self.laplacian;
+        curl.resize(v.len(), Vec3A::ZERO);
+        pairs.pair_difference_curl(at, scale, v, curl);
+        for ((w, dw), c) in self.omega.iter_mut().zip(&self.angular).zip(curl.iter()) {
+            *w = decay * (*w + dt * (*dw + rate * *c));
+        }
+        pairs.transposed_difference_curl(at, scale, &self.omega, curl);
+        for (u, c) in v.iter_mut().zip(curl.iter()) {
+            *u -= (dt * transfer) * *c;
         }
     }
 
