@@ -225,3 +225,74 @@ impl std::ops::Add for CurlPair {
         CurlPair(self.0 + o.0, self.1 + o.1)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sph::kernel::{CubicSpline, KernelTable};
+    use crate::sph::neighbours::{Csr, UniformGrid};
+    use crate::sph::particles::Boundary;
+    use rand::{Rng, SeedableRng};
+
+    /// Σ_i ω_i · (G v)_i = Σ_i v_i · (Gᵀ ω)_i for random v and ω on a jittered block: the adjoint
+    /// micropolar form's exchange does no net work (docs/turbulence.md).
+    #[test]
+    fn transposed_difference_curl_is_the_transpose_of_the_pair_curl() {
+        let (r, h) = (0.025f32, 0.1f32);
+        let kernel = CubicSpline::new(h);
+        let table = KernelTable::new(&kernel);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(19);
+        let mut x = Vec::new();
+        for k in 0..6 * 6 * 6 {
+            let c = Vec3A::new((k % 6) as f32, ((k / 6) % 6) as f32, (k / 36) as f32);
+            let jitter = Vec3A::new(
+                rng.gen_range(-0.2..0.2),
+                rng.gen_range(-0.2..0.2),
+                rng.gen_range(-0.2..0.2),
+            );
+            x.push(2.0 * r * (c + jitter));
+        }
+        let mut v3 = || {
+            Vec3A::new(
+                rng.gen_range(-1.0..1.0),
+                rng.gen_range(-1.0..1.0),
+                rng.gen_range(-1.0..1.0),
+            )
+        };
+        let v: Vec<Vec3A> = (0..x.len()).map(|_| v3()).collect();
+        let w: Vec<Vec3A> = (0..x.len()).map(|_| v3()).collect();
+        let (mut fluid, mut boundary_lists) = (Csr::default(), Csr::default());
+        let mut grid = UniformGrid::new(h);
+        grid.build(&x);
+        grid.neighbours(&x, h, true, &mut fluid);
+        let mut empty = UniformGrid::new(h);
+        empty.build(&[]);
+        empty.neighbours(&x, h, false, &mut boundary_lists);
+        let boundary = Boundary::default();
+        let pairs = Pairs {
+            kernel: &kernel,
+            table: &table,
+            volume: (2.0 * r).powi(3),
+            rest_density: 1000.0,
+            fluid: &fluid,
+            boundary_lists: &boundary_lists,
+            boundary: &boundary,
+            cache: None,
+            bodies: None,
+        };
+        assert!(fluid.pairs() > 10 * x.len());
+        let (mut gv, mut gtw) = (vec![Vec3A::ZERO; x.len()], vec![Vec3A::ZERO; x.len()]);
+        pairs.pair_difference_curl(At::Fresh(&x), 1.0, &v, &mut gv);
+        pairs.transposed_difference_curl(At::Fresh(&x), 1.0, &w, &mut gtw);
+        let dot = |a: &[Vec3A], b: &[Vec3A]| -> (f64, f64) {
+            a.iter().zip(b).fold((0.0, 0.0), |(s, m), (p, q)| {
+                (s + p.dot(*q) as f64, m + (p.length() * q.length()) as f64)
+            })
+        };
+        let ((torque_power, scale_a), (force_power, scale_b)) = (dot(&w, &gv), dot(&v, &gtw));
+        let err = (torque_power - force_power).abs() / scale_a.max(scale_b);
+        eprintln!("Σ ω·Gv = {torque_power:.6e}, Σ v·Gᵀω = {force_power:.6e}, relative difference {err:.2e}");
+        assert!(torque_power.abs() > 1e-3 * scale_a);
+        assert!(err < 1e-5, "relative difference {err:.2e}");
+    }
+}
