@@ -1,6 +1,7 @@
 //! The vector-calculus sums over the neighbour lists: the density rate (Eq. 11), the symmetric pressure
-//! gradient (Eqs. 13, 20), the explicit viscosity Laplacian, the difference curls of Eq. 29, the pair sums
-//! of the conservative micropolar form, the difference gradient and the XSPH sum.
+//! gradient (Eqs. 13, 20), the explicit viscosity Laplacian, the difference curls of Eq. 29, the pair
+//! curl and its transpose of the adjoint micropolar form, the pair sums of the conservative micropolar
+//! form, the difference gradient and the XSPH sum.
 
 use super::{At, Pairs};
 use glam::Vec3A;
@@ -97,6 +98,37 @@ impl Pairs<'_> {
         }
     }
 
+    /// The pair difference curl G of the adjoint micropolar form (docs/turbulence.md):
+    /// (G v)_i = s [V Σ_j (v_i − v_j) × ∇W_ij + Σ_b V_b (v_i − v_b) × ∇W_ib] with s = `scale`, Eq. 29's
+    /// curl without its ρ_0/ρ_i factor, so that [`Self::transposed_difference_curl`] is exactly its
+    /// transpose. A boundary particle's v_b is its body's velocity (zero for static walls).
+    pub fn pair_difference_curl(&self, at: At, scale: f32, v: &[Vec3A], out: &mut [Vec3A]) {
+        let vb = &self.boundary.volume;
+        self.gradient_sum(
+            at,
+            out,
+            |i, j, _, g| (v[i] - v[j]).cross(g),
+            |i, b, _, g| vb[b] * self.boundary.relative(v[i], b).cross(g),
+            |_, s, sb| scale * (self.volume * s + sb),
+        );
+    }
+
+    /// Gᵀ of [`Self::pair_difference_curl`]: (Gᵀ ω)_i = s [V Σ_j ∇W_ij × (ω_i + ω_j) + Σ_b V_b ∇W_ib × ω_i]
+    /// (boundary particles carry ω_b = 0), the symmetric curl of ω. For any v and ω,
+    /// Σ_i ω_i · (G v)_i = Σ_i v_i · (Gᵀ ω)_i over the fluid when the walls are at rest: pairing each sum
+    /// over i and j, both equal ½ Σ_ij V² (ω_i + ω_j) · ((v_i − v_j) × ∇W_ij), and for a boundary
+    /// neighbour ω_i · (v_i × g) = v_i · (g × ω_i).
+    pub fn transposed_difference_curl(&self, at: At, scale: f32, w: &[Vec3A], out: &mut [Vec3A]) {
+        let vb = &self.boundary.volume;
+        self.gradient_sum(
+            at,
+            out,
+            |i, j, _, g| g.cross(w[i] + w[j]),
+            |i, b, _, g| vb[b] * g.cross(w[i]),
+            |_, s, sb| scale * (self.volume * s + sb),
+        );
+    }
+
     /// The pair sums of the conservative micropolar form (docs/turbulence.md), for velocities `v` and
     /// angular velocities `w`, with g = ∇W_ij = F x_ij, P⊥ = I − x̂x̂ᵀ and boundary particles as neighbours
     /// of zero v and ω:
@@ -191,5 +223,76 @@ impl std::ops::Add for CurlPair {
     #[inline(always)]
     fn add(self, o: CurlPair) -> CurlPair {
         CurlPair(self.0 + o.0, self.1 + o.1)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sph::kernel::{CubicSpline, KernelTable};
+    use crate::sph::neighbours::{Csr, UniformGrid};
+    use crate::sph::particles::Boundary;
+    use rand::{Rng, SeedableRng};
+
+    /// Σ_i ω_i · (G v)_i = Σ_i v_i · (Gᵀ ω)_i for random v and ω on a jittered block: the adjoint
+    /// micropolar form's exchange does no net work (docs/turbulence.md).
+    #[test]
+    fn transposed_difference_curl_is_the_transpose_of_the_pair_curl() {
+        let (r, h) = (0.025f32, 0.1f32);
+        let kernel = CubicSpline::new(h);
+        let table = KernelTable::new(&kernel);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(19);
+        let mut x = Vec::new();
+        for k in 0..6 * 6 * 6 {
+            let c = Vec3A::new((k % 6) as f32, ((k / 6) % 6) as f32, (k / 36) as f32);
+            let jitter = Vec3A::new(
+                rng.gen_range(-0.2..0.2),
+                rng.gen_range(-0.2..0.2),
+                rng.gen_range(-0.2..0.2),
+            );
+            x.push(2.0 * r * (c + jitter));
+        }
+        let mut v3 = || {
+            Vec3A::new(
+                rng.gen_range(-1.0..1.0),
+                rng.gen_range(-1.0..1.0),
+                rng.gen_range(-1.0..1.0),
+            )
+        };
+        let v: Vec<Vec3A> = (0..x.len()).map(|_| v3()).collect();
+        let w: Vec<Vec3A> = (0..x.len()).map(|_| v3()).collect();
+        let (mut fluid, mut boundary_lists) = (Csr::default(), Csr::default());
+        let mut grid = UniformGrid::new(h);
+        grid.build(&x);
+        grid.neighbours(&x, h, true, &mut fluid);
+        let mut empty = UniformGrid::new(h);
+        empty.build(&[]);
+        empty.neighbours(&x, h, false, &mut boundary_lists);
+        let boundary = Boundary::default();
+        let pairs = Pairs {
+            kernel: &kernel,
+            table: &table,
+            volume: (2.0 * r).powi(3),
+            rest_density: 1000.0,
+            fluid: &fluid,
+            boundary_lists: &boundary_lists,
+            boundary: &boundary,
+            cache: None,
+            bodies: None,
+        };
+        assert!(fluid.pairs() > 10 * x.len());
+        let (mut gv, mut gtw) = (vec![Vec3A::ZERO; x.len()], vec![Vec3A::ZERO; x.len()]);
+        pairs.pair_difference_curl(At::Fresh(&x), 1.0, &v, &mut gv);
+        pairs.transposed_difference_curl(At::Fresh(&x), 1.0, &w, &mut gtw);
+        let dot = |a: &[Vec3A], b: &[Vec3A]| -> (f64, f64) {
+            a.iter().zip(b).fold((0.0, 0.0), |(s, m), (p, q)| {
+                (s + p.dot(*q) as f64, m + (p.length() * q.length()) as f64)
+            })
+        };
+        let ((torque_power, scale_a), (force_power, scale_b)) = (dot(&w, &gv), dot(&v, &gtw));
+        let err = (torque_power - force_power).abs() / scale_a.max(scale_b);
+        eprintln!("Σ ω·Gv = {torque_power:.6e}, Σ v·Gᵀω = {force_power:.6e}, relative difference {err:.2e}");
+        assert!(torque_power.abs() > 1e-3 * scale_a);
+        assert!(err < 1e-5, "relative difference {err:.2e}");
     }
 }
