@@ -277,6 +277,7 @@ mod tests {
             fluid: &fluid,
             boundary_lists: &boundary_lists,
             boundary: &boundary,
+            boundary_x: &boundary.x,
             cache: None,
             bodies: None,
         };
