@@ -450,18 +450,7 @@ mod tests {
         let table = KernelTable::new(&kernel);
         let (fluid, boundary_lists, boundary) =
             (Csr::default(), Csr::default(), Boundary::default());
-        let pairs = Pairs {
-            kernel: &kernel,
-            table: &table,
-            volume: 1.3e-4,
-            rest_density: 1000.0,
-            fluid: &fluid,
-            boundary_lists: &boundary_lists,
-            boundary: &boundary,
-            boundary_x: &boundary.x,
-            cache: None,
-            bodies: None,
-        };
+        let pairs = Pairs::of_lists(&kernel, &table, 1.3e-4, &fluid, &boundary_lists, &boundary);
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
         let mut v3 = |s: f32| {
             Vec3A::new(

@@ -61,6 +61,31 @@ pub struct Pairs<'a> {
 }
 
 impl<'a> Pairs<'a> {
+    /// Sums over the given lists, for unit tests: water (ρ_0 = 1000), the boundary at its own positions,
+    /// no gradient cache, no bodies.
+    #[cfg(test)]
+    pub fn of_lists(
+        kernel: &'a CubicSpline,
+        table: &'a KernelTable,
+        volume: f32,
+        fluid: &'a Csr,
+        boundary_lists: &'a Csr,
+        boundary: &'a Boundary,
+    ) -> Self {
+        Self {
+            kernel,
+            table,
+            volume,
+            rest_density: 1000.0,
+            fluid,
+            boundary_lists,
+            boundary,
+            boundary_x: &boundary.x,
+            cache: None,
+            bodies: None,
+        }
+    }
+
     /// Number of fluid plus boundary neighbours of i.
     pub fn neighbour_count(&self, i: usize) -> usize {
         self.fluid.of(i).len() + self.boundary_lists.of(i).len()

@@ -269,18 +269,14 @@ mod tests {
         empty.build(&[]);
         empty.neighbours(&x, h, false, &mut boundary_lists);
         let boundary = Boundary::default();
-        let pairs = Pairs {
-            kernel: &kernel,
-            table: &table,
-            volume: (2.0 * r).powi(3),
-            rest_density: 1000.0,
-            fluid: &fluid,
-            boundary_lists: &boundary_lists,
-            boundary: &boundary,
-            boundary_x: &boundary.x,
-            cache: None,
-            bodies: None,
-        };
+        let pairs = Pairs::of_lists(
+            &kernel,
+            &table,
+            (2.0 * r).powi(3),
+            &fluid,
+            &boundary_lists,
+            &boundary,
+        );
         assert!(fluid.pairs() > 10 * x.len());
         let (mut gv, mut gtw) = (vec![Vec3A::ZERO; x.len()], vec![Vec3A::ZERO; x.len()]);
         pairs.pair_difference_curl(At::Fresh(&x), 1.0, &v, &mut gv);

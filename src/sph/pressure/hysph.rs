@@ -217,18 +217,14 @@ mod tests {
         fluid_grid.neighbours(&fluid.x, support, true, &mut fluid_lists);
         boundary_grid.build(&boundary.x);
         boundary_grid.neighbours(&fluid.x, support, false, &mut boundary_lists);
-        let pairs = Pairs {
-            kernel: &kernel,
-            table: &table,
+        let pairs = Pairs::of_lists(
+            &kernel,
+            &table,
             volume,
-            rest_density: 1000.0,
-            fluid: &fluid_lists,
-            boundary_lists: &boundary_lists,
-            boundary: &boundary,
-            boundary_x: &boundary.x,
-            cache: None,
-            bodies: None,
-        };
+            &fluid_lists,
+            &boundary_lists,
+            &boundary,
+        );
         let mut cache = GradientCache::default();
         pairs.density_and_alpha(
             &fluid.x,
@@ -241,16 +237,7 @@ mod tests {
             "at the start of the step the plate does not compress the particle: ρ = {}",
             fluid.density[0]
         );
-        let tol = Tolerances {
-            density: 1e-4,
-            divergence: 1e-3,
-            min_iterations: 2,
-            max_iterations: 100,
-            divergence_min_iterations: 1,
-            divergence_max_iterations: 100,
-            warm_start: false,
-        };
-        Hysph::new(tol).solve(&pairs, &mut cache, &mut fluid, 0.005, 0.005);
+        Hysph::new(Tolerances::defaults(false)).solve(&pairs, &mut cache, &mut fluid, 0.005, 0.005);
         fluid.x[0].y
     }
 

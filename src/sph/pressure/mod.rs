@@ -31,6 +31,23 @@ pub struct Tolerances {
     pub warm_start: bool,
 }
 
+#[cfg(test)]
+impl Tolerances {
+    /// The scenes' defaults (SPlisHSPlasH's): η_ρ = 0.01 %, η_div = 0.1 %, 2–100 density iterations and
+    /// 1–100 divergence-free ones, with the given warm start.
+    pub fn defaults(warm_start: bool) -> Self {
+        Self {
+            density: 1e-4,
+            divergence: 1e-3,
+            min_iterations: 2,
+            max_iterations: 100,
+            divergence_min_iterations: 1,
+            divergence_max_iterations: 100,
+            warm_start,
+        }
+    }
+}
+
 /// Fraction of last step's summed stiffness a warm start applies (SPlisHSPlasH's ½; a full warm start
 /// over-corrects and blows the dam break up).
 pub const WARM_START: f32 = 0.5;

@@ -73,15 +73,7 @@ mod tests {
     #[test]
     fn every_line_builds_the_solver_it_names() {
         let config = SolverConfig {
-            tolerances: Tolerances {
-                density: 1e-4,
-                divergence: 1e-3,
-                min_iterations: 2,
-                max_iterations: 100,
-                divergence_min_iterations: 1,
-                divergence_max_iterations: 100,
-                warm_start: true,
-            },
+            tolerances: Tolerances::defaults(true),
             support: 0.1,
             wcsph_speed_of_sound: 40.0,
             wcsph_gamma: 7.0,
