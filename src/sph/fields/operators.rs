@@ -35,10 +35,11 @@ impl Pairs<'_> {
             |_, acc, accb| self.volume * acc + accb,
         );
     }
-    /// The difference curls (Eq. 29) of two vector fields `a` and `b` in one pass:
-    /// (∇×A)_i = (ρ_0/ρ_i) [Σ_j V_j (A_i − A_j) × ∇W_ij + Σ_b V_b A_i × ∇W_ib], i.e. Eq. 29's
-    /// (1/ρ_i) Σ_j m_j (A_i − A_j) × ∇W_ij with boundary particles as neighbours whose A is zero (static
-    /// walls: v_b = 0 and ω_b = 0, as Bender et al. 2019 treat Akinci boundaries). `density` is ρ_i;
+    /// The difference curls (Eq. 29) of the velocity `a` and a vector field `b` in one pass:
+    /// (∇×A)_i = (ρ_0/ρ_i) [Σ_j V_j (A_i − A_j) × ∇W_ij + Σ_b V_b (A_i − A_b) × ∇W_ib], i.e. Eq. 29's
+    /// (1/ρ_i) Σ_j m_j (A_i − A_j) × ∇W_ij with boundary particles as neighbours (as Bender et al. 2019
+    /// treat Akinci boundaries): for the velocity A_b = v_b, the body's velocity there (zero for static
+    /// walls), for `b` (ω) A_b = 0. `density` is ρ_i;
     /// `scale` multiplies the result (1/m_0 of [`crate::sph::boundary::lattice_first_moment`]).
     pub fn difference_curls(
         &self,
@@ -57,7 +58,7 @@ impl Pairs<'_> {
             |i, j, _, g| CurlPair((a[i] - a[j]).cross(g), (b[i] - b[j]).cross(g)),
             |i, bd, _, g| {
                 let g = vb[bd] * g;
-                CurlPair(a[i].cross(g), b[i].cross(g))
+                CurlPair(self.boundary.relative(a[i], bd).cross(g), b[i].cross(g))
             },
             |i, s, sb| {
                 let f = scale * rho0 / density[i];
@@ -87,7 +88,12 @@ impl Pairs<'_> {
             at,
             scratch,
             |i, j, _, g| CurlPair((a[i] - a[j]).cross(g), Vec3A::ZERO),
-            |i, bd, _, g| CurlPair(a[i].cross(vb[bd] * g), Vec3A::ZERO),
+            |i, bd, _, g| {
+                CurlPair(
+                    self.boundary.relative(a[i], bd).cross(vb[bd] * g),
+                    Vec3A::ZERO,
+                )
+            },
             |i, s, sb| {
                 let f = scale * rho0 / density[i];
                 CurlPair(f * (self.volume * s.0 + sb.0), Vec3A::ZERO)
