@@ -82,29 +82,23 @@ pub struct DensityError {
 impl DensityError {
     /// The error of relative densities ρ_i/ρ_0.
     pub fn of_relative(relative_density: &[f32]) -> Self {
-        let n = relative_density.len();
-        let err = |i: usize| (relative_density[i] as f64 - 1.0).max(0.0);
-        Self {
-            avg: reduce::mean(n, err),
-            max: reduce::max(n, err),
-        }
+        Self::of_compression(relative_density.len(), |i| relative_density[i] as f64 - 1.0)
     }
 
     /// The error of densities ρ_i against the rest density ρ_0.
     pub fn of_densities(density: &[f32], rest_density: f32) -> Self {
-        let n = density.len();
         let rho0 = rest_density as f64;
-        let err = |i: usize| (density[i] as f64 / rho0 - 1.0).max(0.0);
-        Self {
-            avg: reduce::mean(n, err),
-            max: reduce::max(n, err),
-        }
+        Self::of_compression(density.len(), |i| density[i] as f64 / rho0 - 1.0)
     }
 
     /// The compression max(b_i, 0) of residuals b_i that are already relative errors.
     pub fn of_residuals(residual: &[f32]) -> Self {
-        let n = residual.len();
-        let err = |i: usize| (residual[i] as f64).max(0.0);
+        Self::of_compression(residual.len(), |i| residual[i] as f64)
+    }
+
+    /// Mean and largest of max(c_i, 0) over the n particles' relative compressions c_i.
+    fn of_compression(n: usize, compression: impl Fn(usize) -> f64 + Sync) -> Self {
+        let err = |i: usize| compression(i).max(0.0);
         Self {
             avg: reduce::mean(n, err),
             max: reduce::max(n, err),
