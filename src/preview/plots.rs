@@ -219,17 +219,14 @@ pub fn plot_stats(stats_csv: &Path, out_dir: &Path) -> anyhow::Result<Vec<PathBu
     let mut written = Vec::new();
 
     // The actual error of a row is that of the positions its step starts from, at time − Δt.
-    let at_start = |column: &str| -> anyhow::Result<Vec<(f64, f64)>> {
-        let values = table.points("time", column)?;
-        let dt = table.points("time", "dt")?;
-        Ok(values
-            .iter()
-            .zip(&dt)
-            .map(|(&(t, e), &(_, dt))| (t - dt, e))
-            .collect())
-    };
-    let avg = at_start("avg_density_error_pct")?;
-    let max = at_start("max_density_error_pct")?;
+    let mut avg = table.points("time", "avg_density_error_pct")?;
+    let mut max = table.points("time", "max_density_error_pct")?;
+    let dt = table.points("time", "dt")?;
+    for series in [&mut avg, &mut max] {
+        for (p, &(_, dt)) in series.iter_mut().zip(&dt) {
+            p.0 -= dt;
+        }
+    }
     let path = out_dir.join("density_error.png");
     plot_series(
         &path,
