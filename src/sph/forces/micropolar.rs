@@ -1,9 +1,9 @@
 //! The micropolar turbulence model (paper Section 3; Bender et al. 2017/2019): every fluid particle carries an
 //! angular velocity ω_i. The linear acceleration gains the transfer term (ν + ν_t) ∇×ω (Eq. 25, Eq. 27 for
 //! ν = 0; the default form's has the opposite sign, below) and ω evolves by
-//! Θ Dω/Dt = ζ Δω + (ν + ν_t)(∇×v − 2ω) (Eq. 26, Eq. 28). Boundary particles are neighbours of zero ω in
-//! every sum (and of zero v in the paper's and the conservative form; of their body's v in the adjoint
-//! one), as Bender et al. 2019 treat Akinci boundaries. Δω is the explicit Laplacian of
+//! Θ Dω/Dt = ζ Δω + (ν + ν_t)(∇×v − 2ω) (Eq. 26, Eq. 28). Boundary particles are neighbours, as
+//! Bender et al. 2019 treat Akinci boundaries, of zero ω in every sum and of their body's v (zero for
+//! static walls) in ∇×v; the conservative form's pair sums take v_b = 0. Δω is the explicit Laplacian of
 //! [`super::viscosity`] applied to ω. Algorithm 2: these transfer terms are computed with the other
 //! non-pressure forces, before the pressure solve; ω is advanced with the step's Δt.
 //!
