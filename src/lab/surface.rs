@@ -257,6 +257,7 @@ mod tests {
             ours_triangles: 678272,
             ours_deterministic: true,
             ours_timings: crate::surface::Timings {
+                kernels: 0.0,
                 density_map: 300.2,
                 marching_cubes: 200.7,
                 merge: 50.1,

@@ -52,8 +52,6 @@ impl Vdb {
         let (s, e) = (&scene.scene.surface, &scene.scene.export);
         VolumeSettings {
             voxel_size: e.voxel_size as f32 * r,
-            support: 2.0 * s.smoothing_length * r,
-            volume: (2.0 * r).powi(3),
             iso: s.iso,
             half_width: e.half_width as f32,
             min_density: e.min_density as f32,
@@ -67,12 +65,10 @@ impl FrameStage for Vdb {
     }
 
     fn parameters(&self, scene: &LoadedScene) -> String {
-        let s = &scene.scene.surface;
         format!(
-            "particle_radius = {}\nsmoothing_length = {}\niso = {}\n{}",
+            "particle_radius = {}\n{}{}",
             scene.scene.simulation.particle_radius,
-            s.smoothing_length,
-            s.iso,
+            scene.scene.surface.kernel_text(),
             toml::to_string(&scene.scene.export).expect("parameters serialise")
         )
     }
@@ -95,7 +91,9 @@ impl FrameStage for Vdb {
     ) -> anyhow::Result<()> {
         let particles = ply::read_particles(input)?;
         let s = Self::settings(scene);
-        let f = volume::sample(&particles.x, &particles.v, &s);
+        let radius = scene.scene.simulation.particle_radius as f32;
+        let kernels = crate::surface::kernels(&particles.x, radius, &scene.scene.surface);
+        let f = volume::sample(&kernels, &particles.v, &s);
         let mut file = vdb::VdbFile::new(s.voxel_size as f64);
         file.level_set("surface", s.half_width, &f.surface)?
             .fog("density", &f.density)?

@@ -12,6 +12,7 @@
 //! block border gets the same terms in the same order from both blocks, hence the same bits, so blocks are
 //! independent (parallel) and still seamless.
 
+use super::kernels::{spline, Kernels};
 use glam::Vec3A;
 use rayon::prelude::*;
 
@@ -46,79 +47,43 @@ pub struct DensityMap {
     pub blocks: Vec<Block>,
 }
 
-/// Samples φ for `positions` with kernel support `h`, particle volume `volume` and grid spacing
-/// `cube_size`.
-pub fn sample(positions: &[Vec3A], h: f32, volume: f32, cube_size: f32) -> DensityMap {
-    let kernel = Kernel::new(h, volume);
-    let blocks = sample_blocks(positions, h, cube_size, |coord, members| {
+/// Samples φ = Σ_j V_j W_j of `kernels` on the grid of spacing `cube_size`.
+pub fn sample(kernels: &Kernels, cube_size: f32) -> DensityMap {
+    let blocks = sample_blocks(kernels, cube_size, |coord, members| {
         let mut values = vec![0.0f32; POINTS * POINTS * POINTS];
-        let row =
-            |row: &mut [f32], x0: usize, x1: usize, base: i32, dy: f32, dz: f32, p: Vec3A, _| {
-                let dyz = dy * dy + dz * dz;
-                // Branch-free: points outside the support add +0.0, which changes no bits.
-                for (n, value) in row[x0..x1].iter_mut().enumerate() {
-                    let dx = (base + n as i32) as f32 * cube_size - p.x;
-                    *value += kernel.w((dx * dx + dyz).sqrt());
-                }
-            };
-        splat(coord, members, h, cube_size, row, &mut values);
+        let row = |row: &mut [f32], s: &Span| {
+            let scale = kernels.scales[s.particle as usize];
+            // Branch-free: points outside the support add +0.0, which changes no bits.
+            for (n, value) in row[s.x0..s.x1].iter_mut().enumerate() {
+                let dx = (s.base + n as i32) as f32 * cube_size - s.centre.x;
+                let q2 = (s.a_xx * dx + 2.0 * s.b) * dx + s.c;
+                *value += scale * spline(positive(q2).sqrt());
+            }
+        };
+        splat(coord, members, kernels, cube_size, row, &mut values);
         Block { coord, values }
     });
     DensityMap { cube_size, blocks }
 }
 
-/// V·W and V·W'(r) of the cubic spline, branch-free: W = k (2(1 − q)₊³ − 8(½ − q)₊³), q = r/h.
-#[derive(Clone, Copy)]
-pub struct Kernel {
-    k: f32,
-    inv_h: f32,
-}
-
-impl Kernel {
-    /// Support `h`; values scaled by the particle volume `volume`.
-    pub fn new(h: f32, volume: f32) -> Self {
-        Self {
-            k: volume * 8.0 / (std::f32::consts::PI * h * h * h),
-            inv_h: 1.0 / h,
-        }
-    }
-
-    /// V·W(r).
-    #[inline(always)]
-    pub fn w(&self, r: f32) -> f32 {
-        let q = r * self.inv_h;
-        let (a, b) = (positive(1.0 - q), positive(0.5 - q));
-        self.k * (2.0 * a * a * a - 8.0 * b * b * b)
-    }
-
-    /// V·W(r) and V·W'(r)/r (so ∇W(x) = that · x), zero at r = 0 and beyond the support.
-    #[inline(always)]
-    pub fn w_and_grad_factor(&self, r: f32) -> (f32, f32) {
-        let q = r * self.inv_h;
-        let (a, b) = (positive(1.0 - q), positive(0.5 - q));
-        let w = self.k * (2.0 * a * a * a - 8.0 * b * b * b);
-        let dw = self.k * self.inv_h * (24.0 * b * b - 6.0 * a * a);
-        (w, if r > 0.0 { dw / r } else { 0.0 })
-    }
-}
-
-/// The blocks that particles reach, each made by `make(coord, its particles in index order)`, in block
+/// The blocks that the kernels reach, each made by `make(coord, its particles in index order)`, in block
 /// order.
 pub fn sample_blocks<B: Send>(
-    positions: &[Vec3A],
-    h: f32,
+    kernels: &Kernels,
     cube_size: f32,
-    make: impl Fn([i32; 3], &mut dyn Iterator<Item = (u32, Vec3A)>) -> B + Sync,
+    make: impl Fn([i32; 3], &mut dyn Iterator<Item = u32>) -> B + Sync,
 ) -> Vec<B> {
     let inv_c = 1.0 / cube_size;
-    // Points a particle reaches: ceil((x − h)/c) ..= floor((x + h)/c) per axis, widened by one against
-    // rounding (the distance test decides); a block needs points bB ..= (b + 1)B, so the particle belongs
-    // to blocks floor((lo − 1)/B) ..= floor(hi/B).
-    let ranges: Vec<([i32; 3], [i32; 3])> = positions
+    // Points a kernel reaches: ceil((c − e)/c) ..= floor((c + e)/c) per axis (e its box half-width), widened
+    // by one against rounding (the distance test decides); a block needs points bB ..= (b + 1)B, so the
+    // particle belongs to blocks floor((lo − 1)/B) ..= floor(hi/B).
+    let ranges: Vec<([i32; 3], [i32; 3])> = kernels
+        .centres
         .par_iter()
-        .map(|p| {
-            let lo = (*p - h) * inv_c;
-            let hi = (*p + h) * inv_c;
+        .zip(&kernels.extents)
+        .map(|(p, e)| {
+            let lo = (*p - *e) * inv_c;
+            let hi = (*p + *e) * inv_c;
             let lo = [lo.x, lo.y, lo.z].map(|v| (v.ceil() as i32 - 2).div_euclid(BLOCK));
             let hi = [hi.x, hi.y, hi.z].map(|v| (v.floor() as i32 + 1).div_euclid(BLOCK));
             (lo, hi)
@@ -148,49 +113,80 @@ pub fn sample_blocks<B: Send>(
         .par_iter()
         .map(|&(a, b)| {
             let [bz, by, bx] = pairs[a].0;
-            let mut members = pairs[a..b].iter().map(|&(_, i)| (i, positions[i as usize]));
+            let mut members = pairs[a..b].iter().map(|&(_, i)| i);
             make([bx, by, bz], &mut members)
         })
         .collect()
 }
 
+/// One row of a block's points that a kernel may reach: points `x0..x1` of the row (x fastest, global x
+/// index `base + n` for the n-th), the row's offset (dy, dz) from the kernel's centre, and the kernel's
+/// q² = a_xx dx² + 2 b dx + c along the row (dx the point's x offset from the centre).
+pub struct Span {
+    pub x0: usize,
+    pub x1: usize,
+    pub base: i32,
+    pub dy: f32,
+    pub dz: f32,
+    pub centre: Vec3A,
+    pub a_xx: f32,
+    pub b: f32,
+    pub c: f32,
+    pub particle: u32,
+}
+
 /// The loop shared by every field sampled on a block: for each particle (in order) and each row of the
-/// block's points within its support, calls `row(values, x0, x1, base, dy, dz, p, particle)` where points
-/// `x0..x1` of the row (x fastest, global x index `base + n` for the n-th) may lie within reach, (dy, dz) is
-/// the row's offset from the particle, `values` is the row's slice of `out` (`POINTS` entries per row times
-/// `per_point` values). The spans are computed from global coordinates and only then clipped to the block,
-/// so both blocks of a border point take the same particles for it, and the sums agree bit for bit.
+/// block's points within its kernel's support, calls `row(values, span)` with `values` the row's slice of
+/// `out` (`POINTS` entries per row times `per_point` values). The spans are computed from global
+/// coordinates and only then clipped to the block, so both blocks of a border point take the same particles
+/// for it, and the sums agree bit for bit.
 pub fn splat<T>(
     coord: [i32; 3],
-    particles: &mut dyn Iterator<Item = (u32, Vec3A)>,
-    h: f32,
+    particles: &mut dyn Iterator<Item = u32>,
+    kernels: &Kernels,
     cube_size: f32,
-    mut row: impl FnMut(&mut [T], usize, usize, i32, f32, f32, Vec3A, u32),
+    mut row: impl FnMut(&mut [T], &Span),
     out: &mut [T],
 ) {
     let per_point = out.len() / (POINTS * POINTS * POINTS);
-    let h2 = h * h;
     let origin = coord.map(|c| c * BLOCK);
     let inv_c = 1.0 / cube_size;
-    for (index, p) in particles {
-        let reach = h * inv_c;
-        let (y0, y1) = span_within(p.y * inv_c, reach, origin[1]);
-        let (z0, z1) = span_within(p.z * inv_c, reach, origin[2]);
+    for particle in particles {
+        let j = particle as usize;
+        let (p, e, a) = (kernels.centres[j], kernels.extents[j], kernels.forms[j]);
+        let (y0, y1) = span_within(p.y * inv_c, e.y * inv_c, origin[1]);
+        let (z0, z1) = span_within(p.z * inv_c, e.z * inv_c, origin[2]);
         for z in z0..z1 {
             let dz = (origin[2] + z as i32) as f32 * cube_size - p.z;
-            for j in y0..y1 {
-                let dy = (origin[1] + j as i32) as f32 * cube_size - p.y;
-                let dyz = dy * dy + dz * dz;
-                if dyz >= h2 {
+            for k in y0..y1 {
+                let dy = (origin[1] + k as i32) as f32 * cube_size - p.y;
+                // q² < 1 along the row: a_xx dx² + 2 b dx + c < 1.
+                let b = a[3] * dy + a[4] * dz;
+                let c = a[1] * dy * dy + a[2] * dz * dz + 2.0 * a[5] * dy * dz;
+                let disc = b * b - a[0] * (c - 1.0);
+                if disc <= 0.0 {
                     continue;
                 }
-                let (x0, x1) = span_within(p.x * inv_c, (h2 - dyz).sqrt() * inv_c, origin[0]);
+                let mid = p.x - b / a[0];
+                let (x0, x1) = span_within(mid * inv_c, disc.sqrt() / a[0] * inv_c, origin[0]);
                 if x1 <= x0 {
                     continue;
                 }
-                let start = (z * POINTS + j) * POINTS * per_point;
+                let start = (z * POINTS + k) * POINTS * per_point;
                 let values = &mut out[start..start + POINTS * per_point];
-                row(values, x0, x1, origin[0] + x0 as i32, dy, dz, p, index);
+                let span = Span {
+                    x0,
+                    x1,
+                    base: origin[0] + x0 as i32,
+                    dy,
+                    dz,
+                    centre: p,
+                    a_xx: a[0],
+                    b,
+                    c,
+                    particle,
+                };
+                row(values, &span);
             }
         }
     }
@@ -233,7 +229,7 @@ mod tests {
             }
         }
         let c = 0.5 * r;
-        let map = sample(&x, 4.0 * r, d * d * d, c);
+        let map = sample(&Kernels::isotropic(&x, 4.0 * r, d * d * d), c);
         let at = |p: Vec3A| -> f32 {
             let g = (p / c).round();
             let (gi, gj, gk) = (g.x as i32, g.y as i32, g.z as i32);

@@ -6,7 +6,10 @@
 //! mesh bytes on any thread count. The grid is aligned to world multiples of the cube size, so frames of a
 //! sequence share one lattice.
 
+pub mod anisotropy;
 pub mod density_map;
+pub mod grid;
+pub mod kernels;
 pub mod marching_cubes;
 pub mod volume;
 
@@ -14,20 +17,45 @@ use crate::geometry::Mesh;
 
 use density_map::{Block, BLOCK, POINTS};
 use glam::Vec3A;
+use kernels::Kernels;
 use marching_cubes::{corner_offset, triangle_table, EDGE_CORNERS};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
+
+/// The particles' kernels of the colour field.
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum Method {
+    /// Each particle's kernel stretched along its neighbourhood's principal axes (Yu & Turk 2013).
+    Anisotropic,
+    /// The same round kernel for every particle.
+    #[default]
+    Isotropic,
+}
 
 /// Reconstruction parameters (scene section `[surface]`); lengths are multiples of the particle radius.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct Parameters {
+    /// The kernels: anisotropic (Yu & Turk 2013) or isotropic.
+    pub method: Method,
     /// Marching-cubes cell edge, × particle radius.
     pub cube_size: f32,
     /// Iso value of the colour field φ = Σ V_j W; 0.5 puts a flat surface where the particles' volume ends.
     pub iso: f32,
     /// Smoothing length l, × particle radius: the field's kernel has compact support 2l (as splashsurf's -l).
     pub smoothing_length: f32,
+    /// Anisotropic kernels: R, the neighbourhood whose covariance shapes a kernel, × particle radius.
+    pub anisotropy_radius: f32,
+    /// Anisotropic kernels: k_r, the largest ratio of a kernel's longest to its shortest axis.
+    pub max_anisotropy: f32,
+    /// Anisotropic kernels: N_ε, the fewest neighbours within R for a stretched kernel; sparser particles
+    /// get a round kernel of `sparse_scale` × the support.
+    pub min_neighbours: u32,
+    /// Anisotropic kernels: k_n, the support of a sparse particle's round kernel, × the support 2l.
+    pub sparse_scale: f32,
+    /// Anisotropic kernels: λ, how far each kernel's centre moves to its neighbourhood's weighted mean.
+    pub centre_smoothing: f32,
     /// Taubin smoothing iterations on the mesh (0 = none).
     pub smoothing_iterations: usize,
     /// Write vertex normals.
@@ -39,6 +67,12 @@ pub struct Parameters {
 impl Default for Parameters {
     fn default() -> Self {
         Self {
+            method: Method::Isotropic,
+            anisotropy_radius: 8.0,
+            max_anisotropy: 4.0,
+            min_neighbours: 25,
+            sparse_scale: 0.5,
+            centre_smoothing: 0.0,
             cube_size: 0.5,
             iso: 0.5,
             smoothing_length: 2.0,
@@ -62,7 +96,66 @@ impl Parameters {
         if !positive(self.smoothing_length) {
             return Some(("smoothing_length", "must be a positive number".into()));
         }
+        if !positive(self.anisotropy_radius) {
+            return Some(("anisotropy_radius", "must be a positive number".into()));
+        }
+        if !(self.max_anisotropy.is_finite() && self.max_anisotropy >= 1.0) {
+            return Some(("max_anisotropy", "must be a number of at least 1".into()));
+        }
+        if !(positive(self.sparse_scale) && self.sparse_scale <= 1.0) {
+            return Some(("sparse_scale", "must lie in (0, 1]".into()));
+        }
+        if !(self.centre_smoothing.is_finite() && (0.0..=1.0).contains(&self.centre_smoothing)) {
+            return Some(("centre_smoothing", "must lie in [0, 1]".into()));
+        }
         None
+    }
+
+    /// The keys that shape the kernels (and so the VDB grids as well as the mesh), as TOML.
+    pub fn kernel_text(&self) -> String {
+        let mut t = format!(
+            "method = \"{}\"\nsmoothing_length = {}\niso = {}\n",
+            match self.method {
+                Method::Anisotropic => "anisotropic",
+                Method::Isotropic => "isotropic",
+            },
+            self.smoothing_length,
+            self.iso
+        );
+        if self.method == Method::Anisotropic {
+            t += &format!(
+                "anisotropy_radius = {}\nmax_anisotropy = {}\nmin_neighbours = {}\nsparse_scale = {}\n\
+                 centre_smoothing = {}\n",
+                self.anisotropy_radius,
+                self.max_anisotropy,
+                self.min_neighbours,
+                self.sparse_scale,
+                self.centre_smoothing
+            );
+        }
+        t
+    }
+}
+
+/// The kernels of particles of radius `radius` at `positions` for the method of `p`: support 2l, volume
+/// (2r)³ each.
+pub fn kernels(positions: &[Vec3A], radius: f32, p: &Parameters) -> Kernels {
+    let h = 2.0 * p.smoothing_length * radius;
+    let volume = (2.0 * radius).powi(3);
+    match p.method {
+        Method::Isotropic => Kernels::isotropic(positions, h, volume),
+        Method::Anisotropic => anisotropy::kernels(
+            positions,
+            h,
+            volume,
+            &anisotropy::Anisotropy {
+                radius: p.anisotropy_radius * radius,
+                max_ratio: p.max_anisotropy,
+                min_neighbours: p.min_neighbours,
+                sparse_scale: p.sparse_scale,
+                centre_smoothing: p.centre_smoothing,
+            },
+        ),
     }
 }
 
@@ -76,6 +169,7 @@ type BlockSurface = (Vec<[u32; 3]>, Vec<(EdgeKey, Vec3A)>);
 /// Wall time of each step of [`reconstruct_timed`], ms.
 #[derive(Clone, Copy, Debug, Default, Serialize)]
 pub struct Timings {
+    pub kernels: f64,
     pub density_map: f64,
     pub marching_cubes: f64,
     pub merge: f64,
@@ -94,13 +188,10 @@ pub fn reconstruct_timed(positions: &[Vec3A], radius: f32, p: &Parameters) -> (M
     let ms = |t: std::time::Instant| t.elapsed().as_secs_f64() * 1e3;
     let mut timings = Timings::default();
     let t = std::time::Instant::now();
-    let spacing = 2.0 * radius;
-    let map = density_map::sample(
-        positions,
-        2.0 * p.smoothing_length * radius,
-        spacing * spacing * spacing,
-        p.cube_size * radius,
-    );
+    let kernels = kernels(positions, radius, p);
+    timings.kernels = ms(t);
+    let t = std::time::Instant::now();
+    let map = density_map::sample(&kernels, p.cube_size * radius);
     timings.density_map = ms(t);
     timings.blocks = map.blocks.len();
     let t = std::time::Instant::now();
@@ -246,14 +337,24 @@ mod tests {
         let r = 0.01;
         let x = ball(Vec3A::new(0.13, -0.2, 0.05), 0.2, r);
         let volume = x.len() as f64 * (2.0 * r as f64).powi(3);
-        for iterations in [0, 5] {
+        for (method, iterations) in [
+            (Method::Isotropic, 0),
+            (Method::Isotropic, 5),
+            (Method::Anisotropic, 0),
+            (Method::Anisotropic, 5),
+        ] {
             let p = Parameters {
+                method,
                 smoothing_iterations: iterations,
                 ..Default::default()
             };
             let mesh = reconstruct(&x, r, &p);
             assert_eq!(crate::geometry::check_closed(&mesh), Ok(()));
             let v = mesh.signed_volume();
+            eprintln!(
+                "{method:?}, {iterations} iterations: volume / particles' {}",
+                v / volume
+            );
             assert!(
                 (v / volume - 1.0).abs() < 0.03,
                 "{iterations} smoothing iterations: mesh volume {v}, particles' {volume}"

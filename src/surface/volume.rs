@@ -15,7 +15,8 @@
 //! Each block owns its points with local indices 0..16 (the 17th layer belongs to the next block), so every
 //! voxel is written once; voxels are listed in block order, then z, y, x — deterministic.
 
-use super::density_map::{sample_blocks, splat, Kernel, BLOCK, POINTS};
+use super::density_map::{sample_blocks, splat, Span, BLOCK, POINTS};
+use super::kernels::{spline_and_derivative, Kernels};
 use glam::Vec3A;
 
 /// Voxels of the four grids, as (ijk, value).
@@ -31,10 +32,6 @@ pub struct VolumeFields {
 pub struct VolumeSettings {
     /// Voxel edge, m.
     pub voxel_size: f32,
-    /// Kernel support, m.
-    pub support: f32,
-    /// Particle volume (2r)³, m³.
-    pub volume: f32,
     /// φ of the surface.
     pub iso: f32,
     /// Narrow band of the level set, in voxels on each side.
@@ -46,30 +43,31 @@ pub struct VolumeSettings {
 /// Per point: φ, ∇φ, Σ V W v, C, and m = −⅓ Σ V W'(r) r.
 const PER_POINT: usize = 11;
 
-/// Samples the fields of particles at `x` with velocities `v`.
-pub fn sample(x: &[Vec3A], v: &[Vec3A], s: &VolumeSettings) -> VolumeFields {
-    let kernel = Kernel::new(s.support, s.volume);
+/// Samples the fields of particles with kernels `kernels` and velocities `v`.
+pub fn sample(kernels: &Kernels, v: &[Vec3A], s: &VolumeSettings) -> VolumeFields {
     let c = s.voxel_size;
-    let blocks = sample_blocks(x, s.support, c, |coord, members| {
+    let blocks = sample_blocks(kernels, c, |coord, members| {
         let mut acc = vec![0.0f32; POINTS * POINTS * POINTS * PER_POINT];
-        let row = |row: &mut [f32],
-                   x0: usize,
-                   x1: usize,
-                   base: i32,
-                   dy: f32,
-                   dz: f32,
-                   p: Vec3A,
-                   particle: u32| {
-            let vj = v[particle as usize];
-            let dyz = dy * dy + dz * dz;
-            for n in 0..x1 - x0 {
-                let dx = (base + n as i32) as f32 * c - p.x;
-                let (w, g) = kernel.w_and_grad_factor((dx * dx + dyz).sqrt());
-                let d = Vec3A::new(dx, dy, dz);
-                let grad = g * d;
+        let row = |row: &mut [f32], span: &Span| {
+            let j = span.particle as usize;
+            let (vj, scale) = (v[j], kernels.scales[j]);
+            for n in 0..span.x1 - span.x0 {
+                let dx = (span.base + n as i32) as f32 * c - span.centre.x;
+                let q = ((span.a_xx * dx + 2.0 * span.b) * dx + span.c)
+                    .max(0.0)
+                    .sqrt();
+                let (p, dp) = spline_and_derivative(q);
+                let w = scale * p;
+                // ∇(V W) = k P'(q) ∇q with ∇q = A d / q; the moment −⅓ ∇(V W)·d = −⅓ k P'(q) q.
+                let d = Vec3A::new(dx, span.dy, span.dz);
+                let grad = if q > 0.0 {
+                    (scale * dp / q) * kernels.form_times(j, d)
+                } else {
+                    Vec3A::ZERO
+                };
                 let curl = grad.cross(vj);
-                let a = &mut row[(x0 + n) * PER_POINT..][..PER_POINT];
-                let moment = -g * (dx * dx + dyz) / 3.0;
+                let a = &mut row[(span.x0 + n) * PER_POINT..][..PER_POINT];
+                let moment = -scale * dp * q / 3.0;
                 let add = [
                     w,
                     grad.x,
@@ -88,7 +86,7 @@ pub fn sample(x: &[Vec3A], v: &[Vec3A], s: &VolumeSettings) -> VolumeFields {
                 }
             }
         };
-        splat(coord, members, s.support, c, row, &mut acc);
+        splat(coord, members, kernels, c, row, &mut acc);
         fields_of_block(coord, &acc, s)
     });
     let mut out = VolumeFields::default();
@@ -165,13 +163,11 @@ mod tests {
         let v: Vec<Vec3A> = x.iter().map(|p| omega.cross(*p)).collect();
         let s = VolumeSettings {
             voxel_size: r,
-            support: 4.0 * r,
-            volume: d * d * d,
             iso: 0.5,
             half_width: 3.0,
             min_density: 0.01,
         };
-        let f = sample(&x, &v, &s);
+        let f = sample(&Kernels::isotropic(&x, 4.0 * r, d * d * d), &v, &s);
         let at =
             |list: &[([i32; 3], f32)], ijk: [i32; 3]| list.iter().find(|e| e.0 == ijk).map(|e| e.1);
         // Interior voxels (the kernel's support inside the ball): 2|Ω| within 2 %.

@@ -47,13 +47,13 @@ fn volumes_have_the_four_grids_and_our_values() {
     let r = 0.025f32;
     let s = VolumeSettings {
         voxel_size: r,
-        support: 4.0 * r,
-        volume: (2.0 * r).powi(3),
         iso: 0.5,
         half_width: 3.0,
         min_density: 0.01,
     };
-    let f = volume::sample(&frame.x, &frame.v, &s);
+    // The scene's kernels: tiny.toml keeps the default [surface].
+    let kernels = hysph::surface::kernels(&frame.x, r, &Default::default());
+    let f = volume::sample(&kernels, &frame.v, &s);
     let pick = |n: usize, len: usize| [0, len / 3, len / 2, len - 1].map(|k| k.min(len - 1))[n];
     let density: Vec<_> = (0..4)
         .map(|n| f.density[pick(n, f.density.len())])
