@@ -52,8 +52,21 @@ impl Grid {
         radius: f32,
         mut f: impl FnMut(u32, Vec3A, f32),
     ) {
-        let c = cell_of(p, self.inv_cell);
         let r2 = radius * radius;
+        self.for_each_near(p, |j| {
+            let d = x[j as usize] - p;
+            let d2 = d.length_squared();
+            if d2 < r2 {
+                f(j, d, d2);
+            }
+        });
+    }
+
+    /// Calls `f(j)` for every particle j in the 27 cells around `p` (so every particle within one cell edge of
+    /// `p` along each axis), cells in (z, y, x) order, each cell's particles ascending.
+    #[inline]
+    pub fn for_each_near(&self, p: Vec3A, mut f: impl FnMut(u32)) {
+        let c = cell_of(p, self.inv_cell);
         for dz in -1..=1 {
             for dy in -1..=1 {
                 for dx in -1..=1 {
@@ -62,11 +75,7 @@ impl Grid {
                         continue;
                     };
                     for &j in &self.order[self.starts[k] as usize..self.starts[k + 1] as usize] {
-                        let d = x[j as usize] - p;
-                        let d2 = d.length_squared();
-                        if d2 < r2 {
-                            f(j, d, d2);
-                        }
+                        f(j);
                     }
                 }
             }

@@ -7,6 +7,7 @@
 //! sequence share one lattice.
 
 pub mod anisotropy;
+pub mod attributes;
 pub mod density_map;
 pub mod grid;
 pub mod kernels;
