@@ -1,8 +1,10 @@
-//! Meshes as binary little-endian PLY (ply-rs-bw; `vertex` x y z [nx ny nz] float32, `face`
-//! vertex_indices as a uchar-counted uint list) and as Wavefront OBJ ([`crate::geometry::obj::write`]).
-//! Both written atomically.
+//! Meshes as binary little-endian PLY (ply-rs-bw; `vertex` x y z [nx ny nz] float32, then any extra named
+//! float32 columns such as the surface's vx vy vz speed; `face` vertex_indices as a uchar-counted uint list)
+//! and as Wavefront OBJ ([`crate::geometry::obj::write`], positions and normals only). Both written
+//! atomically.
 
 use super::atomic;
+use super::ply::{extra, Extras};
 use crate::geometry::{obj, Mesh};
 use ply_rs_bw::ply::{
     Addable, ElementDef, Encoding, Header, PropertyAccess, PropertyDef, PropertyType, ScalarType,
@@ -11,19 +13,31 @@ use ply_rs_bw::writer::Writer;
 use std::io;
 use std::path::Path;
 
-#[derive(Clone, Copy, Default)]
-struct VertexRecord([f32; 6]);
+/// The position and normal properties, in file order.
+const VERTEX_PROPERTIES: [&str; 6] = ["x", "y", "z", "nx", "ny", "nz"];
 
-impl PropertyAccess for VertexRecord {
+/// One vertex's record: position and normal, and its index into the extra columns.
+#[derive(Clone, Copy)]
+struct VertexRecord<'a> {
+    base: [f32; 6],
+    index: usize,
+    extras: &'a Extras<'a>,
+}
+
+impl PropertyAccess for VertexRecord<'_> {
     fn new() -> Self {
-        Self::default()
+        Self {
+            base: [0.0; 6],
+            index: 0,
+            extras: &[],
+        }
     }
 
     fn get_float(&self, name: &str) -> Option<f32> {
-        ["x", "y", "z", "nx", "ny", "nz"]
-            .iter()
-            .position(|p| *p == name)
-            .map(|i| self.0[i])
+        match VERTEX_PROPERTIES.iter().position(|p| *p == name) {
+            Some(i) => Some(self.base[i]),
+            None => extra(self.extras, name, self.index),
+        }
     }
 }
 
@@ -42,16 +56,27 @@ impl PropertyAccess for FaceRecord {
 
 /// Writes `mesh` as binary PLY; normals are included when the mesh has them.
 pub fn write_ply(path: &Path, mesh: &Mesh, comment: &str) -> io::Result<()> {
+    write_ply_with(path, mesh, &[], comment)
+}
+
+/// Writes `mesh` as binary PLY with the float columns `extras` (each name with one value per vertex) after
+/// the positions and normals.
+pub fn write_ply_with(path: &Path, mesh: &Mesh, extras: &Extras, comment: &str) -> io::Result<()> {
+    let n = mesh.vertices.len();
+    if let Some((name, _)) = extras.iter().find(|(_, values)| values.len() != n) {
+        return Err(io::Error::new(
+            io::ErrorKind::InvalidInput,
+            format!("vertex property {name}: not one value per vertex ({n})"),
+        ));
+    }
     let with_normals = mesh.has_normals();
     let mut header = Header::new();
     header.encoding = Encoding::BinaryLittleEndian;
     header.comments.push(comment.to_string());
     let mut vertex = ElementDef::new("vertex".to_string());
-    let names: &[&str] = if with_normals {
-        &["x", "y", "z", "nx", "ny", "nz"]
-    } else {
-        &["x", "y", "z"]
-    };
+    let names = VERTEX_PROPERTIES[..if with_normals { 6 } else { 3 }]
+        .iter()
+        .chain(extras.iter().map(|(name, _)| name));
     for p in names {
         vertex.properties.add(PropertyDef::new(
             p.to_string(),
@@ -73,7 +98,11 @@ pub fn write_ply(path: &Path, mesh: &Mesh, comment: &str) -> io::Result<()> {
                 mesh.vertices[i],
                 mesh.normals.get(i).copied().unwrap_or_default(),
             );
-            VertexRecord([x.x, x.y, x.z, n.x, n.y, n.z])
+            VertexRecord {
+                base: [x.x, x.y, x.z, n.x, n.y, n.z],
+                index: i,
+                extras,
+            }
         })
         .collect();
     let faces: Vec<FaceRecord> = mesh.triangles.iter().map(|t| FaceRecord(*t)).collect();

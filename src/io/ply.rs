@@ -39,13 +39,17 @@ impl PropertyAccess for ParticleRecord<'_> {
     fn get_float(&self, name: &str) -> Option<f32> {
         match PARTICLE_PROPERTIES.iter().position(|p| *p == name) {
             Some(k) => Some(self.base[k]),
-            None => self
-                .extras
-                .iter()
-                .find(|(n, _)| *n == name)
-                .map(|(_, values)| values[self.index]),
+            None => extra(self.extras, name, self.index),
         }
     }
+}
+
+/// The value of the extra property `name` for record `index`, if `extras` has it.
+pub(super) fn extra(extras: &Extras, name: &str, index: usize) -> Option<f32> {
+    extras
+        .iter()
+        .find(|(n, _)| *n == name)
+        .map(|(_, values)| values[index])
 }
 
 /// Writes a particle frame to `path` (atomically). Slices are in scene order and of equal length.

@@ -1,13 +1,37 @@
-//! The `surface` stage: `OUT/<scene>/surface/surface_0001.ply …` (binary PLY with normals; `.obj` beside it
-//! when `surface.obj` is set), one mesh per simulation frame by [`crate::surface::reconstruct`], with the
-//! parameters of the scene's `[surface]` section. A per-frame stage ([`super::frames`]).
+//! The `surface` stage: `OUT/<scene>/surface/surface_0001.ply …` (binary PLY with normals and, when
+//! `surface.velocity` is set, per-vertex `vx vy vz speed` from [`crate::surface::attributes`]; `.obj`
+//! beside it, positions and normals only, when `surface.obj` is set), one mesh per simulation frame by
+//! [`crate::surface::reconstruct`], with the parameters of the scene's `[surface]` section. A per-frame
+//! stage ([`super::frames`]).
 
 use super::frames::FrameStage;
 use super::layout::{self, surface_name};
 use crate::io::{mesh, ply};
 use crate::scene::LoadedScene;
 use anyhow::Context;
+use glam::Vec3A;
 use std::path::Path;
+
+/// The per-vertex velocity properties of a surface PLY, in file order (m/s).
+pub const VELOCITY_PROPERTIES: [&str; 4] = ["vx", "vy", "vz", "speed"];
+
+/// The columns of [`VELOCITY_PROPERTIES`] at `vertices`: the particles' velocities interpolated with the
+/// colour field's kernels, and their length.
+fn velocity_columns(
+    particles: &ply::ParticleFrame,
+    vertices: &[Vec3A],
+    radius: f32,
+    p: &crate::surface::Parameters,
+) -> Vec<Vec<f32>> {
+    let kernels = crate::surface::kernels(&particles.x, radius, p);
+    let u = crate::surface::attributes::velocities(&kernels, &particles.v, vertices);
+    vec![
+        u.iter().map(|u| u.x).collect(),
+        u.iter().map(|u| u.y).collect(),
+        u.iter().map(|u| u.z).collect(),
+        u.iter().map(|u| u.length()).collect(),
+    ]
+}
 
 /// The `surface` stage.
 pub struct Surface;
@@ -51,8 +75,18 @@ impl FrameStage for Surface {
             p.cube_size,
             p.iso
         );
+        let columns = if p.velocity {
+            velocity_columns(&particles, &surface.vertices, radius, p)
+        } else {
+            Vec::new()
+        };
+        let extras: Vec<(&str, &[f32])> = VELOCITY_PROPERTIES
+            .iter()
+            .zip(&columns)
+            .map(|(name, values)| (*name, &values[..]))
+            .collect();
         let path = dir.join(surface_name(frame, "ply"));
-        mesh::write_ply(&path, &surface, &comment)
+        mesh::write_ply_with(&path, &surface, &extras, &comment)
             .with_context(|| format!("cannot write {}", path.display()))?;
         if p.obj {
             let path = dir.join(surface_name(frame, "obj"));

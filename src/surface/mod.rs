@@ -61,6 +61,8 @@ pub struct Parameters {
     pub smoothing_iterations: usize,
     /// Write vertex normals.
     pub normals: bool,
+    /// Write per-vertex velocity `vx vy vz` and `speed` to the PLY ([`attributes`]).
+    pub velocity: bool,
     /// Also write `surface_NNNN.obj` beside the PLY.
     pub obj: bool,
 }
@@ -79,6 +81,7 @@ impl Default for Parameters {
             smoothing_length: 2.0,
             smoothing_iterations: 5,
             normals: true,
+            velocity: true,
             obj: false,
         }
     }

@@ -2,7 +2,9 @@
 """An outside client for hysph's surface meshes: reads a PLY with the plyfile package (not our code) and prints
 as JSON the format, vertex and face counts, vertex property names, whether every face is a triangle, how
 many undirected edges are not shared by exactly two faces, the enclosed volume (divergence theorem), the
-first vertex and the vertices' centroid."""
+first vertex and the vertices' centroid; with the velocity properties vx vy vz speed also the largest
+speed, the largest |speed − |(vx, vy, vz)||, the mean velocity and whether every value is finite."""
+import math
 import json
 import sys
 from collections import Counter
@@ -24,7 +26,19 @@ def main(path):
         if len(f) == 3:
             (ax, ay, az), (bx, by, bz), (cx, cy, cz) = (xyz[i] for i in f)
             volume += (ax * (by * cz - bz * cy) - ay * (bx * cz - bz * cx) + az * (bx * cy - by * cx)) / 6.0
+    names = [p.name for p in vertex.properties]
+    velocity = {}
+    if all(c in names for c in ("vx", "vy", "vz", "speed")):
+        v = [tuple(float(c) for c in p) for p in zip(vertex["vx"], vertex["vy"], vertex["vz"])]
+        speed = [float(s) for s in vertex["speed"]]
+        velocity = {
+            "max_speed": max(speed, default=0.0),
+            "speed_mismatch": max((abs(s - math.sqrt(sum(c * c for c in u))) for s, u in zip(speed, v)), default=0.0),
+            "mean_velocity": [sum(u[a] for u in v) / len(v) for a in range(3)] if v else None,
+            "velocity_finite": all(math.isfinite(c) for u in v for c in u) and all(map(math.isfinite, speed)),
+        }
     print(json.dumps({
+        **velocity,
         "format": ply.header.split("\n")[1].strip(),
         "vertices": vertex.count,
         "faces": len(faces),

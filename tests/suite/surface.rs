@@ -44,8 +44,39 @@ fn run_makes_closed_meshes_that_plyfile_reads() {
         assert_eq!(m["format"], "format binary_little_endian 1.0");
         assert_eq!(
             m["properties"],
-            serde_json::json!(["x", "y", "z", "nx", "ny", "nz"])
+            serde_json::json!(["x", "y", "z", "nx", "ny", "nz", "vx", "vy", "vz", "speed"])
         );
+        // Velocities: finite, speed = |v|, and a Shepard average of the particles' velocities, so never
+        // faster than the fastest particle; the water moves by frame 7 (t = 0.3 s of a dam break).
+        let particles =
+            common::read_ply_outside(&out.join(format!("tiny/sim/frame_{frame:04}.ply")));
+        let fastest = particles["rows"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|row| {
+                let c = |k: usize| row[3 + k].as_f64().unwrap();
+                (c(0) * c(0) + c(1) * c(1) + c(2) * c(2)).sqrt()
+            })
+            .fold(0.0, f64::max);
+        let max_speed = m["max_speed"].as_f64().unwrap();
+        eprintln!(
+            "frame {frame}: vertex speed up to {max_speed:.4} m/s, particles' {fastest:.4} m/s"
+        );
+        assert_eq!(m["velocity_finite"], true, "{m}");
+        assert!(m["speed_mismatch"].as_f64().unwrap() < 1e-5, "{m}");
+        assert!(
+            max_speed <= fastest * (1.0 + 1e-5) + 1e-6,
+            "{max_speed} > {fastest}"
+        );
+        if frame == 7 {
+            assert!(
+                max_speed > 0.5,
+                "frame 7: vertex speed at most {max_speed} m/s"
+            );
+            // The dam breaks towards +x: the surface moves that way on average.
+            assert!(m["mean_velocity"][0].as_f64().unwrap() > 0.05, "{m}");
+        }
         assert_eq!(m["triangles_only"], true);
         assert!(m["faces"].as_u64().unwrap() > 1000, "{m}");
         // Closed: every edge shared by exactly two triangles.
@@ -217,4 +248,18 @@ fn obj_on_request_holds_the_same_mesh() {
     // Both files are in the manifest.
     let m = fs::read_to_string(dir.join("manifest.json")).unwrap();
     assert!(m.contains("surface_0002.obj") && m.contains("surface_0002.ply"));
+    // OBJ holds positions and normals only; `surface.velocity = false` leaves the velocity out of the PLY.
+    let data = obj.lines().filter(|l| !l.starts_with('#')).count();
+    assert_eq!(count("v ") + count("vn ") + count("f "), data);
+    stage(
+        "surface",
+        &out,
+        &["--set", "surface.velocity=false", "--frames", "2"],
+    );
+    let plain = common::read_mesh_outside(&dir.join("surface_0002.ply"));
+    assert_eq!(
+        plain["properties"],
+        serde_json::json!(["x", "y", "z", "nx", "ny", "nz"])
+    );
+    assert_eq!(plain["vertices"], ply["vertices"]);
 }
