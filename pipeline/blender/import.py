@@ -26,6 +26,10 @@ import numpy as np
 from mathutils import Matrix, Quaternion, Vector
 
 WATER_COLOUR = (0.8, 0.92, 1.0, 1.0)
+FOAM_COLOUR = (0.95, 0.97, 1.0, 1.0)  # aerated water: nearly white
+FOAM_SPEED = (1.5, 4.0)  # m/s: clear below, fully foamy above (the water material's `speed` ramp)
+FOAM_MIX = 0.35  # how much of the transmission foam takes away at most
+FOAM_ROUGHNESS = 0.35
 WORLD_COLOUR = (0.55, 0.62, 0.7)
 DEFAULT_FOV = 40.0  # degrees, as hysph::preview::camera::DEFAULT_FOV
 
@@ -104,8 +108,10 @@ PLY_TYPES = {
 
 
 def read_ply(path):
-    """A binary little-endian PLY mesh: (vertices (N, 3), normals (N, 3) or None, triangles (M, 3)).
-    Our own reader rather than Blender's importer, whose operator and options differ between versions."""
+    """A binary little-endian PLY mesh: (vertices (N, 3), normals (N, 3) or None, triangles (M, 3), point
+    attributes {name: (N, 3) or (N,)}: `velocity` from vx vy vz and `speed` when the file has them). Our own
+    reader rather than Blender's importer, whose operator and options differ between versions and which
+    (3.4) drops properties it does not know."""
     with open(path, "rb") as f:
         data = f.read()
     end = data.find(b"end_header\n")
@@ -147,7 +153,12 @@ def read_ply(path):
     pos = np.stack([verts[c] for c in "xyz"], axis=1).astype(np.float32)
     has_normals = all(c in verts.dtype.names for c in ("nx", "ny", "nz"))
     nrm = np.stack([verts[c] for c in ("nx", "ny", "nz")], axis=1).astype(np.float32) if has_normals else None
-    return pos, nrm, faces
+    attrs = {}
+    if all(c in verts.dtype.names for c in ("vx", "vy", "vz")):
+        attrs["velocity"] = np.stack([verts[c] for c in ("vx", "vy", "vz")], axis=1).astype(np.float32)
+    if "speed" in verts.dtype.names:
+        attrs["speed"] = np.ascontiguousarray(verts["speed"], np.float32)
+    return pos, nrm, faces, attrs
 
 
 def numbered_files(folder, prefix, ext):
@@ -207,13 +218,39 @@ def set_input(node, names, value):
 
 
 def water_material():
+    """Clear water (Principled BSDF: transmission 1, IOR 1.33, roughness 0.02, slightly blue) that turns
+    whiter and rougher where the surface moves fast: the mesh's `speed` attribute, mapped from
+    FOAM_SPEED[0]..[1] m/s to 0..1 (clamped), mixes in FOAM_COLOUR, lowers the transmission by up to
+    FOAM_MIX and raises the roughness to FOAM_ROUGHNESS, as aerated water in splashes and jets is. A mesh
+    without `speed` reads 0 there and stays clear."""
     mat = bpy.data.materials.new("water")
     mat.use_nodes = True
-    bsdf = next(n for n in mat.node_tree.nodes if n.type == "BSDF_PRINCIPLED")
+    nodes, links = mat.node_tree.nodes, mat.node_tree.links
+    bsdf = next(n for n in nodes if n.type == "BSDF_PRINCIPLED")
     set_input(bsdf, ["Base Color"], WATER_COLOUR)
     set_input(bsdf, ["Transmission Weight", "Transmission"], 1.0)  # 4.x, 3.x
     set_input(bsdf, ["IOR"], 1.33)
     set_input(bsdf, ["Roughness"], 0.02)
+    speed = nodes.new("ShaderNodeAttribute")
+    speed.name = speed.attribute_name = "speed"
+    ramp = nodes.new("ShaderNodeMapRange")  # clamps by default
+    ramp.name = "foam"
+    ramp.inputs["From Min"].default_value, ramp.inputs["From Max"].default_value = FOAM_SPEED
+    links.new(speed.outputs["Fac"], ramp.inputs["Value"])
+    foam = ramp.outputs["Result"]
+    colour = nodes.new("ShaderNodeMixRGB")
+    colour.inputs["Color1"].default_value = WATER_COLOUR
+    colour.inputs["Color2"].default_value = FOAM_COLOUR
+    links.new(foam, colour.inputs["Fac"])
+    links.new(colour.outputs["Color"], bsdf.inputs["Base Color"])
+    for socket, clear, foamy in (
+        (next(n for n in ("Transmission Weight", "Transmission") if n in bsdf.inputs), 1.0, 1.0 - FOAM_MIX),
+        ("Roughness", 0.02, FOAM_ROUGHNESS),
+    ):
+        blend = nodes.new("ShaderNodeMapRange")
+        blend.inputs["To Min"].default_value, blend.inputs["To Max"].default_value = clear, foamy
+        links.new(foam, blend.inputs["Value"])
+        links.new(blend.outputs["Result"], bsdf.inputs[socket])
     return mat
 
 
@@ -234,7 +271,10 @@ def diffuse_material(name, colour, checker=None):
 
 
 def mesh_from_ply(name, path, material):
-    pos, nrm, tris = read_ply(path)
+    """A mesh from a PLY file, with its normals as custom normals and its velocity (FLOAT_VECTOR, m/s in the
+    file's coordinates: Cycles' motion blur reads a point attribute named `velocity`) and speed (FLOAT) as
+    point attributes."""
+    pos, nrm, tris, attrs = read_ply(path)
     mesh = bpy.data.meshes.new(name)
     mesh.vertices.add(len(pos))
     mesh.vertices.foreach_set("co", pos.ravel())
@@ -250,6 +290,10 @@ def mesh_from_ply(name, path, material):
         if hasattr(mesh, "use_auto_smooth"):  # before 4.1, custom normals need auto smooth
             mesh.use_auto_smooth = True
         mesh.normals_split_custom_set_from_vertices(nrm)
+    for attr, values in attrs.items():
+        vector = values.ndim == 2
+        a = mesh.attributes.new(attr, "FLOAT_VECTOR" if vector else "FLOAT", "POINT")
+        a.data.foreach_set("vector" if vector else "value", values.ravel())
     if material is not None:
         mesh.materials.append(material)
     return mesh
@@ -258,6 +302,7 @@ def mesh_from_ply(name, path, material):
 WATER_HANDLER = '''# Written by hysph's pipeline/blender/import.py: loads the water surface of the current frame from the
 # cache (object "water", custom properties hysph_surfaces, hysph_first, hysph_last). Registered when the
 # .blend is opened with trusted scripts, or when pipeline/blender/render.py runs it.
+import math
 import os
 
 import bpy
@@ -275,7 +320,8 @@ def hysph_water(scene, *_):
     obj = bpy.data.objects.get("water")
     if obj is None or "hysph_surfaces" not in obj:
         return
-    frame = min(max(scene.frame_current, obj["hysph_first"]), obj["hysph_last"])
+    # The nearest frame: motion blur evaluates subframes around F (F − 1 + 0.75 …), which keep F's mesh.
+    frame = min(max(int(math.floor(scene.frame_current_final + 0.5)), obj["hysph_first"]), obj["hysph_last"])
     name = f"surface_{frame:04d}"
     if obj.data.name == name:
         return
@@ -464,6 +510,9 @@ def setup_render(scene, resolved, first, last, args):
     scene.cycles.device = "CPU"
     scene.cycles.samples = args.samples
     scene.cycles.preview_samples = min(args.samples, 16)
+    # Motion blur (shutter ½ frame): the water from its meshes' `velocity` attribute, the volume from its
+    # velocity grid, the bodies from their keyframes.
+    scene.render.use_motion_blur = True
     disable_denoising_without_oidn(scene)
 
 

@@ -1,7 +1,7 @@
 """Renders a scene made by import.py to PNG frames with Cycles on the CPU (docs/blender.md).
 
     blender -b OUT/<scene>/blend/scene.blend --python pipeline/blender/render.py -- --out DIR \
-        [--frames A-B] [--samples N] [--resolution W H] [--threads N] [--hide COLLECTION ...]
+        [--frames A-B] [--samples N] [--resolution W H] [--threads N] [--hide COLLECTION ...] [--no-motion-blur]
 
 Writes DIR/render_0001.png … (frame numbers as in the cache), each to a temporary name renamed into place.
 """
@@ -21,6 +21,10 @@ def parse_args(argv):
     p.add_argument("--samples", type=int, help="Cycles samples (default: as saved by import.py)")
     p.add_argument("--resolution", type=int, nargs=2, metavar=("W", "H"))
     p.add_argument("--threads", type=int, help="render threads (default: all cores)")
+    p.add_argument(
+        "--no-motion-blur", action="store_true",
+        help="render without motion blur (import.py turns it on; the water blurs along its `velocity`)",
+    )
     p.add_argument(
         "--hide", action="append", default=[], metavar="COLLECTION",
         help="leave a collection out of the render: water, volume or set (repeatable)",
@@ -57,6 +61,7 @@ def main(argv):
         if name not in bpy.data.collections:
             raise ValueError(f"--hide {name}: no such collection (have {list(bpy.data.collections.keys())})")
         bpy.data.collections[name].hide_render = True
+    scene.render.use_motion_blur = not args.no_motion_blur
     scene.render.engine = "CYCLES"
     scene.cycles.device = "CPU"
     import _cycles
@@ -79,7 +84,8 @@ def main(argv):
         if not os.path.isfile(tmp):
             raise RuntimeError(f"frame {frame}: Blender wrote no image")
         os.replace(tmp, final)
-        print(f"render.py: frame {frame} → {final} ({time.time() - start:.1f} s)")
+        blur = "on" if scene.render.use_motion_blur else "off"
+        print(f"render.py: frame {frame} → {final} ({time.time() - start:.1f} s, motion blur {blur})")
 
 
 if __name__ == "__main__":

@@ -3,7 +3,8 @@
     blender -b scene.blend --python tests/helpers/blend_info.py -- FRAME ...
 
 Per frame: the water objects Cycles would render (name, vertex and face counts, a hash of the vertex
-positions), the rigid bodies (world position, first vertex in world coordinates) and the volume file the
+positions, the point attributes `velocity` and `speed` summarised: type, mean velocity, largest speed and
+the first vertex's values), the rigid bodies (world position, first vertex in world coordinates) and the volume file the
 sequence points at; plus the scene settings and the camera.
 """
 
@@ -28,6 +29,8 @@ info = {
     "engine": scene.render.engine,
     "device": scene.cycles.device,
     "use_denoising": scene.cycles.use_denoising,
+    "use_motion_blur": scene.render.use_motion_blur,
+    "motion_blur_shutter": scene.render.motion_blur_shutter,
     "text_blocks": len(bpy.data.texts),
     "frames": {},
 }
@@ -37,6 +40,28 @@ info["camera"] = {
     "angle_y_deg": cam.data.angle_y * 180 / 3.141592653589793,
     "world_position": list(cam.matrix_world.translation),
 }
+
+
+def attributes(mesh):
+    """The mesh's `velocity` and `speed` point attributes, summarised."""
+    out = {}
+    for name, field, width in (("velocity", "vector", 3), ("speed", "value", 1)):
+        a = mesh.attributes.get(name)
+        if a is None:
+            continue
+        values = np.empty(width * len(a.data), np.float32)
+        a.data.foreach_get(field, values)
+        values = values.reshape(-1, width).astype(np.float64)
+        out[name] = {
+            "type": a.data_type,
+            "domain": a.domain,
+            "mean": values.mean(axis=0).tolist() if len(values) else None,
+            "max": float(np.abs(values).max()) if len(values) else 0.0,
+            "first": values[0].tolist() if len(values) else None,
+        }
+    return out
+
+
 water = bpy.data.collections.get("water")
 vol = bpy.data.objects.get("fluid_volume")
 for f in frames:
@@ -55,6 +80,7 @@ for f in frames:
             "smooth": all(p.use_smooth for p in obj.data.polygons),
             "material": obj.data.materials[0].name if obj.data.materials else None,
             "hash": hashlib.blake2b(co.tobytes(), digest_size=8).hexdigest(),
+            "attributes": attributes(obj.data),
         })
     entry = {"water": shown}
     bodies = bpy.data.collections.get("bodies")

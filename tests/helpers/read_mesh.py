@@ -3,7 +3,8 @@
 as JSON the format, vertex and face counts, vertex property names, whether every face is a triangle, how
 many undirected edges are not shared by exactly two faces, the enclosed volume (divergence theorem), the
 first vertex and the vertices' centroid; with the velocity properties vx vy vz speed also the largest
-speed, the largest |speed − |(vx, vy, vz)||, the mean velocity and whether every value is finite."""
+speed, the largest |speed − |(vx, vy, vz)||, the mean velocity, the first vertex's vx vy vz speed and whether
+every value is finite."""
 import math
 import json
 import sys
@@ -35,6 +36,7 @@ def main(path):
             "max_speed": max(speed, default=0.0),
             "speed_mismatch": max((abs(s - math.sqrt(sum(c * c for c in u))) for s, u in zip(speed, v)), default=0.0),
             "mean_velocity": [sum(u[a] for u in v) / len(v) for a in range(3)] if v else None,
+            "velocity0": list(v[0]) + [speed[0]] if v else None,
             "velocity_finite": all(math.isfinite(c) for u in v for c in u) and all(map(math.isfinite, speed)),
         }
     print(json.dumps({

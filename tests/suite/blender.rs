@@ -170,7 +170,8 @@ fn render(blend: &Path, out: &Path, hide: &[&str]) -> RgbImage {
     for h in hide {
         args.extend(["--hide", h]);
     }
-    blender(&args);
+    let log = blender(&args);
+    assert!(log.contains("motion blur on"), "{log}");
     let png = PathBuf::from(out.as_ref()).join("render_0001.png");
     let img = RgbImage::read_png(&png).unwrap_or_else(|e| panic!("{}: {e}", png.display()));
     assert_eq!((img.width, img.height), (W, H));
@@ -220,6 +221,7 @@ fn import_and_render_the_tiny_scene() {
         "one text block: the water loader hysph_water.py"
     );
     assert_eq!(info["camera"]["sensor_fit"], "VERTICAL");
+    assert_eq!(info["use_motion_blur"], true, "motion blur on in the .blend");
     // hysph's y up becomes Blender's z up: (x, y, z) ↦ (x, −z, y).
     let c = scene_camera(&resolved);
     let want = [c.position.x, -c.position.z, c.position.y];
@@ -264,6 +266,31 @@ fn import_and_render_the_tiny_scene() {
         shown("3")["hash"],
         "frames 1 and 3 show the same mesh"
     );
+    // The meshes carry the PLY's velocity and speed as point attributes, value for value (the first
+    // vertex's, the mean velocity and the largest speed against plyfile's reading of the file).
+    for f in [1, 3, 7] {
+        let ply = common::read_mesh_outside(&cache.join(format!("surface/surface_{f:04}.ply")));
+        let a = &shown(&f.to_string())["attributes"];
+        assert_eq!(a["velocity"]["type"], "FLOAT_VECTOR", "frame {f}: {a}");
+        assert_eq!(a["velocity"]["domain"], "POINT", "frame {f}: {a}");
+        assert_eq!(a["speed"]["type"], "FLOAT", "frame {f}: {a}");
+        let close = |x: &Value, y: &Value, what: &str| {
+            let (x, y) = (x.as_f64().unwrap(), y.as_f64().unwrap());
+            assert!(
+                (x - y).abs() <= 1e-6 * (1.0 + y.abs()),
+                "frame {f}: {what}: Blender {x}, PLY {y}"
+            );
+        };
+        for k in 0..3 {
+            close(&a["velocity"]["first"][k], &ply["velocity0"][k], "vertex 0 velocity");
+            close(&a["velocity"]["mean"][k], &ply["mean_velocity"][k], "mean velocity");
+        }
+        close(&a["speed"]["first"][0], &ply["velocity0"][3], "vertex 0 speed");
+        close(&a["speed"]["max"], &ply["max_speed"], "largest speed");
+        if f == 7 {
+            assert!(ply["max_speed"].as_f64().unwrap() > 0.5, "{ply}");
+        }
+    }
     for f in [1, 3] {
         let header = fs::read(cache.join(format!("surface/surface_{f:04}.ply"))).unwrap();
         let header = String::from_utf8_lossy(&header[..400]);
@@ -291,7 +318,8 @@ fn import_and_render_the_tiny_scene() {
         "{vol}"
     );
 
-    // render.py: with everything, without the water, without water and volume.
+    // render.py (motion blur on, as the .blend has it): with everything, without the water, without water
+    // and volume.
     let full = render(&blend, &tmp.path().join("full"), &[]);
     let no_water = render(&blend, &tmp.path().join("no_water"), &["water"]);
     let bare = render(&blend, &tmp.path().join("bare"), &["water", "volume"]);
