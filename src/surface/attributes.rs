@@ -134,6 +134,91 @@ mod tests {
         }
     }
 
+    /// The VDB's `velocity` grid (sampled by [`crate::surface::volume`] at voxel centres from the same
+    /// kernels, as the `vdb` stage does) agrees with the vertex velocities, on a ball whose particles turn
+    /// and shear (v = Ω × (x − c) + (0, 0, s sin(k x))): interpolated trilinearly to a vertex from the eight
+    /// voxels around it, it differs from the vertex's velocity only by the interpolation's error, which
+    /// shrinks with the voxel. In units of the largest speed (measured, median / worst): voxel r (the
+    /// export's default) 0.3 % / 1.4 % isotropic, 0.9 % / 9.8 % anisotropic (the flattened kernels vary
+    /// faster across the surface than a voxel of r resolves); voxel r/4 0.02 % / 0.1 % and 0.06 % / 1.1 %.
+    #[test]
+    fn the_vdb_velocity_grid_agrees_at_the_vertices() {
+        use crate::surface::volume::{sample, VolumeSettings};
+        use std::collections::HashMap;
+        let r = 0.01;
+        let (c, radius) = (Vec3A::new(0.013, 0.2, -0.04), 0.15);
+        let x: Vec<Vec3A> = block(Vec3A::splat(-radius), Vec3A::splat(radius), r)
+            .into_iter()
+            .filter(|p| p.length() < radius)
+            .map(|p| p + c)
+            .collect();
+        let omega = Vec3A::new(0.0, 1.5, 0.7);
+        let field =
+            |p: Vec3A| omega.cross(p - c) + Vec3A::new(0.0, 0.0, 0.3 * (20.0 * (p.x - c.x)).sin());
+        let v: Vec<Vec3A> = x.iter().map(|p| field(*p)).collect();
+        let top = v.iter().map(|v| v.length()).fold(0.0, f32::max);
+        for method in METHODS {
+            let p = Parameters {
+                method,
+                ..Default::default()
+            };
+            let k = kernels(&x, r, &p);
+            let mesh = reconstruct(&x, r, &p);
+            let at_vertices = velocities(&k, &v, &mesh.vertices);
+            // (voxel, bound on the median, bound on the worst), errors / the largest speed.
+            for (voxel, median_bound, worst_bound) in [(r, 0.015, 0.15), (0.25 * r, 0.002, 0.02)] {
+                let s = VolumeSettings {
+                    voxel_size: voxel,
+                    iso: 0.5,
+                    half_width: 3.0,
+                    min_density: 0.01,
+                };
+                let grid: HashMap<[i32; 3], Vec3A> = sample(&k, &v, &s)
+                    .velocity
+                    .into_iter()
+                    .map(|(ijk, u)| (ijk, Vec3A::from(u)))
+                    .collect();
+                // Every 37th vertex whose eight voxels the grid holds (φ ≥ min_density at all of them).
+                let mut errors: Vec<f32> = mesh
+                    .vertices
+                    .iter()
+                    .zip(&at_vertices)
+                    .step_by(37)
+                    .filter_map(|(y, u)| {
+                        let g = *y / voxel;
+                        let (base, t) = (g.floor(), g - g.floor());
+                        let mut sum = Vec3A::ZERO;
+                        for corner in 0..8 {
+                            let o = [corner & 1, (corner >> 1) & 1, (corner >> 2) & 1];
+                            let ijk = std::array::from_fn(|a| base[a] as i32 + o[a]);
+                            let w: f32 = (0..3)
+                                .map(|a| if o[a] == 1 { t[a] } else { 1.0 - t[a] })
+                                .product();
+                            sum += w * *grid.get(&ijk)?;
+                        }
+                        Some((sum - *u).length() / top)
+                    })
+                    .collect();
+                errors.sort_by(f32::total_cmp);
+                assert!(
+                    errors.len() > 100,
+                    "{method:?}: {} vertices compared",
+                    errors.len()
+                );
+                let (median, worst) = (errors[errors.len() / 2], errors[errors.len() - 1]);
+                eprintln!(
+                    "{method:?}, voxel {voxel}: VDB against vertex velocity at {} vertices: median {median}, \
+                     worst {worst} of the largest speed",
+                    errors.len()
+                );
+                assert!(
+                    median < median_bound && worst < worst_bound,
+                    "{method:?}, voxel {voxel}: median {median}, worst {worst}"
+                );
+            }
+        }
+    }
+
     /// No kernel reaches a point far away: velocity zero, and no kernels at all gives zeros.
     #[test]
     fn unreached_points_get_zero() {

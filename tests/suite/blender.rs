@@ -221,7 +221,10 @@ fn import_and_render_the_tiny_scene() {
         "one text block: the water loader hysph_water.py"
     );
     assert_eq!(info["camera"]["sensor_fit"], "VERTICAL");
-    assert_eq!(info["use_motion_blur"], true, "motion blur on in the .blend");
+    assert_eq!(
+        info["use_motion_blur"], true,
+        "motion blur on in the .blend"
+    );
     // hysph's y up becomes Blender's z up: (x, y, z) ↦ (x, −z, y).
     let c = scene_camera(&resolved);
     let want = [c.position.x, -c.position.z, c.position.y];
@@ -282,10 +285,22 @@ fn import_and_render_the_tiny_scene() {
             );
         };
         for k in 0..3 {
-            close(&a["velocity"]["first"][k], &ply["velocity0"][k], "vertex 0 velocity");
-            close(&a["velocity"]["mean"][k], &ply["mean_velocity"][k], "mean velocity");
+            close(
+                &a["velocity"]["first"][k],
+                &ply["velocity0"][k],
+                "vertex 0 velocity",
+            );
+            close(
+                &a["velocity"]["mean"][k],
+                &ply["mean_velocity"][k],
+                "mean velocity",
+            );
         }
-        close(&a["speed"]["first"][0], &ply["velocity0"][3], "vertex 0 speed");
+        close(
+            &a["speed"]["first"][0],
+            &ply["velocity0"][3],
+            "vertex 0 speed",
+        );
         close(&a["speed"]["max"], &ply["max_speed"], "largest speed");
         if f == 7 {
             assert!(ply["max_speed"].as_f64().unwrap() > 0.5, "{ply}");
