@@ -231,6 +231,13 @@ impl Mesh {
     /// marching-cubes staircase without shrinking the volume the way plain Laplacian smoothing does. Each
     /// step reads the previous positions only, so it is deterministic.
     pub fn smooth(&mut self, iterations: usize) {
+        let ones = vec![1.0; self.vertices.len()];
+        self.smooth_weighted(iterations, &ones, &[0.5, -0.53]);
+    }
+
+    /// `iterations` rounds of Laplacian steps x_i ← x_i + w_i f (x̄_i − x_i), one step per factor f of
+    /// `factors` in each round, with per-vertex weights w_i in [0, 1] (0 leaves a vertex where it is).
+    pub fn smooth_weighted(&mut self, iterations: usize, weights: &[f32], factors: &[f32]) {
         if iterations == 0 {
             return;
         }
@@ -240,17 +247,18 @@ impl Mesh {
                 .into_par_iter()
                 .map(|i| {
                     let ns = &neighbours[offsets[i] as usize..offsets[i + 1] as usize];
-                    if ns.is_empty() {
+                    if ns.is_empty() || weights[i] == 0.0 {
                         return x[i];
                     }
                     let mean = ns.iter().map(|&j| x[j as usize]).sum::<Vec3A>() / ns.len() as f32;
-                    x[i] + factor * (mean - x[i])
+                    x[i] + (weights[i] * factor) * (mean - x[i])
                 })
                 .collect()
         };
         for _ in 0..iterations {
-            self.vertices = step(&self.vertices, 0.5);
-            self.vertices = step(&self.vertices, -0.53);
+            for &f in factors {
+                self.vertices = step(&self.vertices, f);
+            }
         }
     }
 }

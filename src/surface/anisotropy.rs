@@ -9,8 +9,12 @@
 //! - with at least N_ε neighbours, Σ̃ = k_s diag(σ₁, max(σ₂, σ₁/k_r), max(σ₃, σ₁/k_r)), else Σ̃ = k_n I
 //!   (Eq. 15), and the kernel's support is the ellipsoid of semi-axes h Σ̃_kk along the eigenvectors
 //!   (G = h⁻¹ R Σ̃⁻¹ Rᵀ, Eq. 16);
-//! - k_s = 1/(0.15 R²): the per-axis weighted variance of a filled ball of radius R under these weights is
-//!   0.15 R², so a particle deep in the water keeps the isotropic kernel of support h;
+//! - k_s: where the paper fixes it so that ‖k_s C‖ ≈ 1, we take the k_s that keeps det Σ̃ = 1, so every
+//!   stretched kernel has the isotropic kernel's volume and peak. With the paper's scaling (k_s = 1/(0.15 R²),
+//!   the per-axis weighted variance of a filled ball), the top layer of a still pool becomes discs
+//!   0.31 h thick, at our support h = 4r thinner than the layer spacing 2r: the field dips below the iso
+//!   value between the top layer and the next, and the mesh splits (100 components and a height spread of
+//!   0.46 r on the still pool, against 1 and 0.07 r volume-preserving);
 //! - the kernel is centred at the Laplacian-smoothed x̄_i = (1 − λ) x_i + λ x_i^w (Eq. 6).
 //!
 //! Sums run over neighbours in [`Grid`] order, and the eigen-decomposition (nalgebra's symmetric QR) is a
@@ -40,7 +44,6 @@ pub struct Anisotropy {
 pub fn kernels(x: &[Vec3A], h: f32, volume: f32, a: &Anisotropy) -> Kernels {
     let grid = Grid::new(x, a.radius);
     let inv_r = 1.0 / a.radius;
-    let k_s = 1.0 / (0.15 * (a.radius as f64).powi(2));
     let each: Vec<(Vec3A, Mat3A, Vec3A)> = x
         .par_iter()
         .map(|&p| {
@@ -66,7 +69,11 @@ pub fn kernels(x: &[Vec3A], h: f32, volume: f32, a: &Anisotropy) -> Kernels {
             let eig = nalgebra::SymmetricEigen::new(covariance);
             let mut order = [0usize, 1, 2];
             order.sort_by(|&i, &j| eig.eigenvalues[j].total_cmp(&eig.eigenvalues[i]));
-            let s1 = eig.eigenvalues[order[0]].max(0.0);
+            let s1 = eig.eigenvalues[order[0]];
+            if !(s1 > 0.0) {
+                // All neighbours in one point: nothing to orient by.
+                return (centre, Mat3A::IDENTITY, Vec3A::splat(a.sparse_scale * h));
+            }
             let axis = |k: usize| {
                 let v = eig.eigenvectors.column(order[k]);
                 Vec3A::new(v.x as f32, v.y as f32, v.z as f32).normalize()
@@ -75,11 +82,11 @@ pub fn kernels(x: &[Vec3A], h: f32, volume: f32, a: &Anisotropy) -> Kernels {
             let (e1, e2) = (axis(0), axis(1));
             let e2 = (e2 - e1 * e1.dot(e2)).normalize();
             let axes = Mat3A::from_cols(e1, e2, e1.cross(e2));
-            let stretch = |k: usize| {
-                let s = eig.eigenvalues[order[k]].max(s1 / a.max_ratio as f64);
-                (k_s * s) as f32 * h
-            };
-            (centre, axes, Vec3A::new(stretch(0), stretch(1), stretch(2)))
+            let stretch = |k: usize| eig.eigenvalues[order[k]].max(s1 / a.max_ratio as f64) as f32;
+            let sigma = Vec3A::new(stretch(0), stretch(1), stretch(2));
+            // Volume-preserving: the semi-axes h σ_k / (σ₁σ₂σ₃)^⅓, so det G is the isotropic kernel's.
+            let radii = sigma / (sigma.x * sigma.y * sigma.z).cbrt();
+            (centre, axes, radii * h)
         })
         .collect();
     let mut k = Kernels::default();

@@ -11,6 +11,7 @@ pub mod density_map;
 pub mod grid;
 pub mod kernels;
 pub mod marching_cubes;
+pub mod smoothing;
 pub mod volume;
 
 use crate::geometry::Mesh;
@@ -27,9 +28,9 @@ use serde::{Deserialize, Serialize};
 #[serde(rename_all = "lowercase")]
 pub enum Method {
     /// Each particle's kernel stretched along its neighbourhood's principal axes (Yu & Turk 2013).
+    #[default]
     Anisotropic,
     /// The same round kernel for every particle.
-    #[default]
     Isotropic,
 }
 
@@ -56,8 +57,16 @@ pub struct Parameters {
     pub sparse_scale: f32,
     /// Anisotropic kernels: λ, how far each kernel's centre moves to its neighbourhood's weighted mean.
     pub centre_smoothing: f32,
-    /// Taubin smoothing iterations on the mesh (0 = none).
+    /// Smoothing iterations on the mesh (0 = none).
     pub smoothing_iterations: usize,
+    /// Feature-aware smoothing ([`smoothing`]): Laplacian steps weighted by the particles' neighbour
+    /// counts, volume kept. Off: Taubin's λ|μ pairs everywhere alike.
+    pub smoothing_weights: bool,
+    /// Feature-aware smoothing: the neighbour count (within the support) below which a vertex is not
+    /// moved (splashes, sheets, crests).
+    pub splash_neighbours: f32,
+    /// Feature-aware smoothing: the neighbour count above which a vertex is smoothed fully (calm water).
+    pub calm_neighbours: f32,
     /// Write vertex normals.
     pub normals: bool,
     /// Also write `surface_NNNN.obj` beside the PLY.
@@ -67,16 +76,19 @@ pub struct Parameters {
 impl Default for Parameters {
     fn default() -> Self {
         Self {
-            method: Method::Isotropic,
+            method: Method::Anisotropic,
             anisotropy_radius: 8.0,
             max_anisotropy: 4.0,
-            min_neighbours: 25,
-            sparse_scale: 0.5,
+            min_neighbours: 15,
+            sparse_scale: 1.0,
             centre_smoothing: 0.0,
             cube_size: 0.5,
             iso: 0.5,
             smoothing_length: 2.0,
-            smoothing_iterations: 5,
+            smoothing_iterations: 50,
+            smoothing_weights: true,
+            splash_neighbours: 10.0,
+            calm_neighbours: 18.0,
             normals: true,
             obj: false,
         }
@@ -95,6 +107,15 @@ impl Parameters {
         }
         if !positive(self.smoothing_length) {
             return Some(("smoothing_length", "must be a positive number".into()));
+        }
+        if !(self.splash_neighbours.is_finite() && self.splash_neighbours >= 0.0) {
+            return Some(("splash_neighbours", "must be a number of at least 0".into()));
+        }
+        if !(self.calm_neighbours.is_finite() && self.calm_neighbours > self.splash_neighbours) {
+            return Some((
+                "calm_neighbours",
+                "must be a number greater than splash_neighbours".into(),
+            ));
         }
         if !positive(self.anisotropy_radius) {
             return Some(("anisotropy_radius", "must be a positive number".into()));
@@ -243,7 +264,18 @@ pub fn reconstruct_timed(positions: &[Vec3A], radius: f32, p: &Parameters) -> (M
     drop(per_block);
     timings.merge = ms(t);
     let t = std::time::Instant::now();
-    mesh.smooth(p.smoothing_iterations);
+    if p.smoothing_weights {
+        let s = smoothing::Weights {
+            support: 2.0 * p.smoothing_length * radius,
+            splash: p.splash_neighbours,
+            calm: p.calm_neighbours,
+        };
+        let w = smoothing::weights(&mesh, positions, &s);
+        smoothing::smooth(&mut mesh, &w, p.smoothing_iterations, 0.5);
+    } else {
+        mesh.smooth(p.smoothing_iterations);
+    }
+    mesh.normals.clear();
     if p.normals {
         mesh.compute_normals();
     }
@@ -337,28 +369,54 @@ mod tests {
         let r = 0.01;
         let x = ball(Vec3A::new(0.13, -0.2, 0.05), 0.2, r);
         let volume = x.len() as f64 * (2.0 * r as f64).powi(3);
-        for (method, iterations) in [
-            (Method::Isotropic, 0),
-            (Method::Isotropic, 5),
-            (Method::Anisotropic, 0),
-            (Method::Anisotropic, 5),
-        ] {
+        // Both kernels, each with the feature-aware smoothing (the default), Taubin's, and none.
+        for method in [Method::Isotropic, Method::Anisotropic] {
+            for (weights, iterations) in [(true, 50), (false, 5), (false, 0)] {
+                let p = Parameters {
+                    method,
+                    smoothing_weights: weights,
+                    smoothing_iterations: iterations,
+                    ..Default::default()
+                };
+                let mesh = reconstruct(&x, r, &p);
+                assert_eq!(crate::geometry::check_closed(&mesh), Ok(()));
+                let ratio = mesh.signed_volume() / volume;
+                eprintln!("{method:?}, weights {weights}, {iterations} iterations: volume / particles' {ratio}");
+                assert!(
+                    (ratio - 1.0).abs() < 0.02,
+                    "{method:?}, weights {weights}, {iterations} iterations: volume / particles' {ratio}"
+                );
+            }
+        }
+    }
+
+    /// A sheet one particle thick, its particles 1.5 spacings (3r) apart and jittered by up to 0.3 r off
+    /// its plane: the anisotropic kernels keep it one piece; the isotropic ones, whose field peaks below
+    /// the iso value there, lose it.
+    #[test]
+    fn a_sheet_one_particle_thick_stays_one_piece() {
+        let r = 0.01f32;
+        let s = 3.0 * r;
+        let mut x = Vec::new();
+        for i in 0..20 {
+            for k in 0..20 {
+                let (fi, fk) = (i as f32, k as f32);
+                let jitter = Vec3A::new(
+                    0.15 * (fi * 1.7 + fk * 0.3).sin(),
+                    0.3 * (fi * 0.9 + fk * 2.1).sin(),
+                    0.15 * (fi * 2.3 + fk * 0.7).cos(),
+                ) * r;
+                x.push(Vec3A::new(fi * s, 0.3, fk * s) + jitter);
+            }
+        }
+        let components = |method| {
             let p = Parameters {
                 method,
-                smoothing_iterations: iterations,
                 ..Default::default()
             };
-            let mesh = reconstruct(&x, r, &p);
-            assert_eq!(crate::geometry::check_closed(&mesh), Ok(()));
-            let v = mesh.signed_volume();
-            eprintln!(
-                "{method:?}, {iterations} iterations: volume / particles' {}",
-                v / volume
-            );
-            assert!(
-                (v / volume - 1.0).abs() < 0.03,
-                "{iterations} smoothing iterations: mesh volume {v}, particles' {volume}"
-            );
-        }
+            reconstruct(&x, r, &p).connected_components()
+        };
+        assert_eq!(components(Method::Anisotropic), 1);
+        assert_eq!(components(Method::Isotropic), 0);
     }
 }
