@@ -253,6 +253,31 @@ impl Mesh {
             self.vertices = step(&self.vertices, -0.53);
         }
     }
+
+    /// Connected components: triangles sharing a vertex are connected (union-find over the vertices,
+    /// triangles in index order); vertices of no triangle are not counted.
+    pub fn connected_components(&self) -> usize {
+        let mut parent: Vec<u32> = (0..self.vertices.len() as u32).collect();
+        let root = |parent: &mut Vec<u32>, mut i: u32| {
+            while parent[i as usize] != i {
+                let up = parent[parent[i as usize] as usize];
+                parent[i as usize] = up;
+                i = up;
+            }
+            i
+        };
+        let mut used = vec![false; self.vertices.len()];
+        for t in &self.triangles {
+            for &i in t {
+                used[i as usize] = true;
+                let (a, b) = (root(&mut parent, t[0]), root(&mut parent, i));
+                parent[a.max(b) as usize] = a.min(b);
+            }
+        }
+        (0..parent.len())
+            .filter(|&i| used[i] && parent[i] == i as u32)
+            .count()
+    }
 }
 
 /// Why a mesh does not bound a volume.
@@ -452,6 +477,36 @@ mod tests {
         let mut flipped = m;
         flipped.triangles[3] = [1, 3, 2];
         assert!(check_closed(&flipped).is_err());
+    }
+
+    #[test]
+    fn connected_components_count_touching_triangles_as_one() {
+        assert_eq!(Mesh::default().connected_components(), 0);
+        assert_eq!(cube().connected_components(), 1);
+        // Two cubes apart, with an unused vertex: two components.
+        let mut two = cube();
+        let shifted: Vec<Vec3A> = two.vertices.iter().map(|v| *v + Vec3A::X * 3.0).collect();
+        two.triangles
+            .extend(cube().triangles.iter().map(|t| t.map(|i| i + 8)));
+        two.vertices.extend(shifted);
+        two.vertices.push(Vec3A::splat(9.0));
+        assert_eq!(two.connected_components(), 2);
+        // Three tetrahedra where the third shares a vertex with each of the first two: one component, in
+        // either triangle order.
+        let mut chain = tetrahedron();
+        let t = tetrahedron();
+        for (k, shift) in [(4u32, Vec3A::X * 5.0), (8, Vec3A::X * 10.0)] {
+            chain.vertices.extend(t.vertices.iter().map(|v| *v + shift));
+            chain
+                .triangles
+                .extend(t.triangles.iter().map(|tri| tri.map(|i| i + k)));
+        }
+        assert_eq!(chain.connected_components(), 3);
+        chain.triangles.push([3, 8, 11]);
+        chain.triangles.push([7, 9, 11]);
+        assert_eq!(chain.connected_components(), 1);
+        chain.triangles.reverse();
+        assert_eq!(chain.connected_components(), 1);
     }
 
     #[test]

@@ -7,6 +7,7 @@ pub mod checkpoint;
 pub mod mesh;
 pub mod particles;
 pub mod ply;
+pub mod ply_mesh;
 pub mod samples;
 pub mod stats;
 pub mod vdb;

@@ -8,6 +8,7 @@
 
 pub mod density_map;
 pub mod marching_cubes;
+pub mod quality;
 pub mod volume;
 
 use crate::geometry::Mesh;
