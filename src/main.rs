@@ -77,8 +77,8 @@ enum Command {
     Compare(cli::compare::CompareArgs),
     /// Benchmarks, written to docs/benchmarks.md: `solvers` (default) runs a dam break with each solver
     /// (each in a child process; --scene assets/scenes/dam_break_59k_lighthouses.toml for the paper's
-    /// Figure 1d); `surface` times our surface reconstruction against the splashsurf CLI on dam-break
-    /// frames; `sampling` times the Poisson-disk sampling of a scene's mesh boundaries (default: the
+    /// Figure 1d); `reconstruct` measures our surface reconstruction (per method) against the splashsurf
+    /// CLI on a splashing dam-break frame and a still pool; `sampling` times the Poisson-disk sampling of a scene's mesh boundaries (default: the
     /// two-lighthouse dam break).
     Bench(cli::bench::BenchArgs),
 }

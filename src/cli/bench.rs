@@ -10,14 +10,15 @@ pub struct BenchArgs {
     /// What to benchmark.
     #[arg(value_enum, default_value = "solvers")]
     pub what: BenchKind,
-    /// Scene to run (solvers), or scenes whose frame at --end-time is reconstructed (surface; default the
-    /// 59K and 205K dam breaks).
+    /// Scene to run (solvers), or scenes whose frame at --end-time is reconstructed (reconstruct; default
+    /// the 59K dam break at 0.6 s and the still pool at 1.5 s).
     #[arg(long)]
     pub scene: Vec<PathBuf>,
-    /// Simulated seconds per solver (solvers), or the time of the reconstructed frame (surface).
-    #[arg(long, default_value_t = 0.5)]
-    pub end_time: f64,
-    /// Cache root for the simulated frames of `surface`.
+    /// Simulated seconds per solver (solvers; default 0.5), or the time of every reconstructed frame
+    /// (reconstruct; default each default scene's own, 0.6 s for a --scene).
+    #[arg(long)]
+    pub end_time: Option<f64>,
+    /// Cache root for the simulated frames of `reconstruct`.
     #[arg(long, default_value = "out/bench")]
     pub out: PathBuf,
     /// Solvers to compare, in order; `SOLVER+MODEL` adds a turbulence model (e.g. hysph+micropolar).
@@ -54,17 +55,22 @@ pub enum Peer {
 pub enum BenchKind {
     /// A dam break with each solver, each in a child process (docs/benchmarks.md, `solvers`).
     Solvers,
-    /// Our surface reconstruction against the splashsurf CLI on dam-break frames.
-    Surface,
-    /// The earlier name of `surface`.
-    #[value(hide = true)]
+    /// Our surface reconstruction, per method, against the splashsurf CLI on a splashing dam-break frame
+    /// and a still pool.
     Reconstruct,
+    /// The earlier name of `reconstruct`.
+    #[value(hide = true)]
+    Surface,
     /// The Poisson-disk sampling of a scene's mesh boundaries.
     Sampling,
 }
 
-/// The default scene of the solver bench (and the first of the surface bench).
+/// The default scene of the solver bench (and the first of the reconstruction bench).
 const DAM_BREAK: &str = "assets/scenes/dam_break_59k.toml";
+
+/// The reconstruction bench's default frames: the dam break splashing at 0.6 s (issue 20's frame for
+/// connected components) and the still pool settled at 1.5 s (its flatness target).
+const RECONSTRUCT: [(&str, f64); 2] = [(DAM_BREAK, 0.6), ("assets/scenes/still_pool.toml", 1.5)];
 
 /// Runs the bench asked for, with its default scenes where none is given.
 pub fn run(a: &BenchArgs, log: LogFormat) -> anyhow::Result<()> {
@@ -74,7 +80,7 @@ pub fn run(a: &BenchArgs, log: LogFormat) -> anyhow::Result<()> {
             let scene = first(DAM_BREAK);
             let bench = solvers::Bench {
                 scene: &scene,
-                end_time: a.end_time,
+                end_time: a.end_time.unwrap_or(0.5),
                 solvers: &a.solvers,
                 sets: &a.sets,
             };
@@ -89,17 +95,23 @@ pub fn run(a: &BenchArgs, log: LogFormat) -> anyhow::Result<()> {
             &a.report,
             &a.sets,
         ),
-        BenchKind::Surface | BenchKind::Reconstruct => {
-            if a.what == BenchKind::Reconstruct {
-                super::renamed("bench reconstruct", "bench surface");
+        BenchKind::Reconstruct | BenchKind::Surface => {
+            if a.what == BenchKind::Surface {
+                super::renamed("bench surface", "bench reconstruct");
             }
-            let scenes = match a.scene.is_empty() {
-                true => vec![DAM_BREAK.into(), "assets/scenes/dam_break_205k.toml".into()],
-                false => a.scene.clone(),
+            let case = |scene: PathBuf, time: f64| surface::Case {
+                scene,
+                time: a.end_time.unwrap_or(time),
+            };
+            let cases: Vec<surface::Case> = match a.scene.is_empty() {
+                true => RECONSTRUCT
+                    .iter()
+                    .map(|&(s, t)| case(s.into(), t))
+                    .collect(),
+                false => a.scene.iter().map(|s| case(s.clone(), 0.6)).collect(),
             };
             surface::Bench {
-                scenes: &scenes,
-                time: a.end_time,
+                cases: &cases,
                 out: &a.out,
                 report: &a.report,
                 sets: &a.sets,

@@ -1,6 +1,7 @@
 //! `hysph bench` as a user runs it: the solver bench's children run on the thread count asked for, the
 //! SPlisHSPlasH peer (pipeline/peers/setup.sh, which the test command's setup runs) runs the same dam break in
-//! the same bench and lands in the report next to ours; the surface bench answers to its old name too.
+//! the same bench and lands in the report next to ours; the reconstruction bench answers to its old name
+//! too.
 
 use crate::common;
 use common::{hysph, root, run};
@@ -141,16 +142,16 @@ fn the_peer_refuses_a_scene_beyond_boxes_before_running_anything() {
     assert!(!report.exists());
 }
 
-/// `hysph bench surface` reconstructs the simulated frame; its earlier name `reconstruct` still runs it and
-/// says the new name on stderr.
+/// `hysph bench reconstruct` reconstructs the simulated frame with each of our methods; its earlier name
+/// `surface` still runs it and says the new name on stderr.
 #[test]
-fn the_surface_bench_runs_under_its_name_and_its_earlier_one() {
+fn the_reconstruction_bench_runs_under_its_name_and_its_earlier_one() {
     let tmp = tempfile::tempdir().unwrap();
     for (kind, note) in [
-        ("surface", None),
+        ("reconstruct", None),
         (
-            "reconstruct",
-            Some("note: `hysph bench reconstruct` is now `hysph bench surface`"),
+            "surface",
+            Some("note: `hysph bench surface` is now `hysph bench reconstruct`"),
         ),
     ] {
         let o = run(hysph()
@@ -164,7 +165,7 @@ fn the_surface_bench_runs_under_its_name_and_its_earlier_one() {
         assert_eq!(notes, note.as_slice(), "{kind}: {err}");
         let said = String::from_utf8_lossy(&o.stdout);
         assert!(
-            said.contains("tiny/sim/frame_0002.ply: 210 particles: ours "),
+            said.contains("tiny/sim/frame_0002.ply (t = 0.1 s, 210 particles) isotropic: "),
             "{kind}: {said}"
         );
     }
