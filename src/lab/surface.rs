@@ -11,7 +11,7 @@ use crate::pipeline::layout;
 use crate::pipeline::progress::LogFormat;
 use crate::scene;
 use crate::surface::quality::{self, Flatness, Pool};
-use crate::surface::Parameters;
+use crate::surface::{Method, Parameters};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -31,7 +31,19 @@ pub const SPLASHSURF_ISO: f32 = 0.6;
 
 /// Our methods, each a label and the scene's `[surface]` parameters with that method.
 pub fn methods(base: &Parameters) -> Vec<(&'static str, Parameters)> {
-    vec![("isotropic", base.clone())]
+    [
+        ("isotropic", Method::Isotropic),
+        ("anisotropic", Method::Anisotropic),
+    ]
+    .into_iter()
+    .map(|(label, method)| {
+        let p = Parameters {
+            method,
+            ..base.clone()
+        };
+        (label, p)
+    })
+    .collect()
 }
 
 /// One method's figures on one frame.
@@ -289,8 +301,9 @@ pub fn surface_lines(figs: &[FrameFigures]) -> Vec<String> {
         for m in &f.methods {
             let steps = m.timings.map_or(String::new(), |t| {
                 format!(
-                    " (density map {:.0}, marching cubes {:.0}, merge {:.0}, smoothing and normals {:.0})",
-                    t.density_map, t.marching_cubes, t.merge, t.smoothing_and_normals
+                    " (kernels {:.0}, density map {:.0}, marching cubes {:.0}, merge {:.0}, smoothing and \
+                     normals {:.0})",
+                    t.kernels, t.density_map, t.marching_cubes, t.merge, t.smoothing_and_normals
                 )
             });
             let flat = m.flatness.map_or(String::new(), |fl| {
@@ -332,9 +345,11 @@ fn section(
     let mut md = format!(
         "## Surface reconstruction: ours against the splashsurf CLI\n\n\
          Machine: {} cores, {} threads for ours and for splashsurf (`-n`). Cube size {} r and smoothing length {} r\n\
-         (kernel support {} r) for every method. Ours: iso {}, {} Taubin smoothing passes. {}: iso \
-         {SPLASHSURF_ISO}\n\
-         (`-t`) and its recommended smoothing, `{}`.\n\
+         (kernel support {} r) for every method. Ours: iso {}, {} Taubin smoothing passes; anisotropic \
+         kernels with R = {} r,\n\
+         k_r = {}, N_ε = {}, k_n = {}, λ = {}. {}: iso {SPLASHSURF_ISO} (`-t`) and its recommended \
+         smoothing,\n\
+         `{}`.\n\
          Times are the best of 3 and include reading the particles and writing the PLY (splashsurf: the \
          whole process).\n\
          Volume: the mesh's signed volume over N (2r)³. Components: triangles sharing a vertex are \
@@ -350,6 +365,11 @@ fn section(
         2.0 * p.smoothing_length,
         p.iso,
         p.smoothing_iterations,
+        p.anisotropy_radius,
+        p.max_anisotropy,
+        p.min_neighbours,
+        p.sparse_scale,
+        p.centre_smoothing,
         splashsurf.unwrap_or("splashsurf (not installed here)"),
         SPLASHSURF_FLAGS.join(" ")
     );
@@ -413,6 +433,7 @@ mod tests {
                 height_std: tilt * 1e-4,
             }),
             timings: (method != "splashsurf").then_some(crate::surface::Timings {
+                kernels: 40.8,
                 density_map: 300.2,
                 marching_cubes: 200.7,
                 merge: 50.1,
@@ -428,6 +449,7 @@ mod tests {
                 radius: 0.0125,
                 methods: vec![
                     m("isotropic", 916.4, 678272, None),
+                    m("anisotropic", 1216.4, 700123, None),
                     m("splashsurf", 1019.3, 1163476, None),
                 ],
             },
@@ -438,6 +460,7 @@ mod tests {
                 radius: 0.01,
                 methods: vec![
                     m("isotropic", 91.6, 61234, Some(12.345)),
+                    m("anisotropic", 131.6, 62345, Some(0.875)),
                     m("splashsurf", 120.2, 90210, Some(0.5)),
                 ],
             },
