@@ -11,6 +11,7 @@ pub mod density_map;
 pub mod grid;
 pub mod kernels;
 pub mod marching_cubes;
+pub mod quality;
 pub mod smoothing;
 pub mod volume;
 
