@@ -125,13 +125,12 @@ mod tests {
         let top = 9.0 * d + r;
         let (mut middle, mut edge) = (Vec::new(), Vec::new());
         for (v, &w) in mesh.vertices.iter().zip(&w) {
-            if (v.y - top).abs() < 0.2 * r {
-                let inset = v.x.min(v.z).min(19.0 * d - v.x).min(19.0 * d - v.z);
-                if inset > 4.0 * r {
-                    middle.push(w);
-                } else if inset < 0.0 {
-                    edge.push(w);
-                }
+            let inset = v.x.min(v.z).min(19.0 * d - v.x).min(19.0 * d - v.z);
+            if (v.y - top).abs() < 0.2 * r && inset > 4.0 * r {
+                middle.push(w);
+            } else if v.y > top - 2.0 * r && inset < 0.0 {
+                // The rounded edges of the top face, outside the outermost particles.
+                edge.push(w);
             }
         }
         assert!(!middle.is_empty() && middle.iter().all(|&w| w == 1.0));
@@ -140,10 +139,12 @@ mod tests {
             !edge.is_empty() && edge_max < 1.0,
             "edge weights up to {edge_max}"
         );
-        let sheet = lattice(20, 1, 20);
+        // (Spaced 2.1 r, so that no pair sits exactly on the support's edge at 4 r.)
+        let sheet: Vec<Vec3A> = lattice(20, 1, 20).iter().map(|p| *p * 1.05).collect();
         let mesh = reconstruct(&sheet, r, &raw);
         assert!(!mesh.vertices.is_empty());
         let w = weights(&mesh, &sheet, &s);
-        assert!(w.iter().all(|&w| w == 0.0));
+        let most = w.iter().fold(0.0f32, |m, &w| m.max(w));
+        assert_eq!(most, 0.0);
     }
 }
