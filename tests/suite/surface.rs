@@ -218,3 +218,82 @@ fn obj_on_request_holds_the_same_mesh() {
     let m = fs::read_to_string(dir.join("manifest.json")).unwrap();
     assert!(m.contains("surface_0002.obj") && m.contains("surface_0002.ply"));
 }
+
+/// The still pool (assets/scenes/still_pool.toml, 0.5 × 0.5 m, 0.2 m deep at r = 0.01 m) after 1.5 s: the
+/// default surface's top face, 10 r from the walls, is a mirror (mean tilt of the upward normals ≤ 1°,
+/// height spread ≤ 0.05 r) and the closed mesh holds the particles' volume within 2 %. The isotropic
+/// kernels with Taubin smoothing (the surface before anisotropic kernels) are printed beside it.
+#[test]
+fn the_still_pool_is_a_mirror() {
+    use hysph::surface::{quality, reconstruct, Method, Parameters};
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out");
+    let scene = root().join("assets/scenes/still_pool.toml");
+    let o = run(hysph().arg("sim").arg(&scene).arg("--out").arg(&out));
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let loaded = hysph::scene::load(&scene, &[]).unwrap();
+    let pool = hysph::lab::surface::pool_of(&loaded.scene).expect("a pool");
+    let r = loaded.scene.simulation.particle_radius as f32;
+    let frame = hysph::io::ply::read_particles(&out.join("still_pool/sim/frame_0031.ply")).unwrap();
+    let measure = |p: &Parameters| {
+        let mesh = reconstruct(&frame.x, r, p);
+        let f = quality::flatness(&mesh, &pool).expect("a top face");
+        let v = quality::volume_ratio(&mesh, frame.x.len(), r);
+        eprintln!(
+            "{:?}, weighted smoothing {}: tilt {:.2}°, height std {:.3} r over {} vertices, volume ratio {v:.4}",
+            p.method,
+            p.smoothing_weights,
+            f.mean_tilt_deg,
+            f.height_std / r as f64,
+            f.vertices
+        );
+        (f, v)
+    };
+    measure(&Parameters {
+        method: Method::Isotropic,
+        smoothing_weights: false,
+        smoothing_iterations: 5,
+        ..Default::default()
+    });
+    let (f, v) = measure(&Parameters::default());
+    assert!(f.vertices > 1000, "{f:?}");
+    assert!(f.mean_tilt_deg <= 1.0, "mean tilt {:.2}°", f.mean_tilt_deg);
+    assert!(
+        f.height_std <= 0.05 * r as f64,
+        "height std {:.3} r",
+        f.height_std / r as f64
+    );
+    assert!((v - 1.0).abs() < 0.02, "volume ratio {v}");
+}
+
+/// `[surface] method` re-makes the meshes and the VDB volumes, whose grids come from the same kernels,
+/// and takes the simulation and the previews from the cache.
+#[test]
+fn a_method_change_remakes_the_meshes_and_volumes_only() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out");
+    stage("run", &out, &[]);
+    let before = meshes(&out.join("tiny/surface"));
+    let o = stage("run", &out, &["--set", "surface.method=isotropic"]);
+    let said = String::from_utf8_lossy(&o.stdout).into_owned();
+    let line = |stage: &str| {
+        said.lines()
+            .find(|l| l.contains(stage) && l.contains("from the cache)"))
+            .unwrap_or_else(|| panic!("no summary of {stage} in:\n{said}"))
+            .to_string()
+    };
+    assert!(line("tiny/sim").contains("7 from the cache)"), "{said}");
+    assert!(
+        line("surface:").contains("(7 made, 0 from the cache)"),
+        "{said}"
+    );
+    assert!(
+        line("vdb:").contains("(7 made, 0 from the cache)"),
+        "{said}"
+    );
+    assert!(
+        line("preview:").contains("(0 made, 7 from the cache)"),
+        "{said}"
+    );
+    assert_ne!(meshes(&out.join("tiny/surface")), before);
+}
