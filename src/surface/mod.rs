@@ -195,6 +195,8 @@ pub struct Timings {
     pub density_map: f64,
     pub marching_cubes: f64,
     pub merge: f64,
+    /// The feature-aware smoothing's vertex weights.
+    pub smoothing_weights: f64,
     pub smoothing_and_normals: f64,
     /// Blocks of the sparse grid.
     pub blocks: usize,
@@ -272,6 +274,7 @@ pub fn reconstruct_timed(positions: &[Vec3A], radius: f32, p: &Parameters) -> (M
             calm: p.calm_neighbours,
         };
         let w = smoothing::weights(&mesh, positions, &s);
+        timings.smoothing_weights = ms(t);
         smoothing::smooth(&mut mesh, &w, p.smoothing_iterations, 0.5);
     } else {
         mesh.smooth(p.smoothing_iterations);
@@ -280,7 +283,7 @@ pub fn reconstruct_timed(positions: &[Vec3A], radius: f32, p: &Parameters) -> (M
     if p.normals {
         mesh.compute_normals();
     }
-    timings.smoothing_and_normals = ms(t);
+    timings.smoothing_and_normals = ms(t) - timings.smoothing_weights;
     (mesh, timings)
 }
 
