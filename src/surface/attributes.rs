@@ -92,8 +92,8 @@ mod tests {
     }
 
     /// A ball in rigid rotation v = Ω × (x − c) gives Ω × (x − c) at its surface's vertices within a few % of
-    /// the largest speed |Ω| R (measured: mean 3.7 %; worst 5.2 % isotropic, 8.8 % anisotropic; bounds
-    /// 4.5 % and 10 %): the weighted mean of the particles reaching a vertex lies a little inside the
+    /// the largest speed |Ω| R (measured: mean 3.8 % isotropic, 3.5 % anisotropic; worst 6.0 % and 6.9 %;
+    /// bounds 4.5 % and 8 %): the weighted mean of the particles reaching a vertex lies a little inside the
     /// surface, which slows the interpolated rotation there (a Shepard average reproduces constant fields
     /// exactly, linear ones only up to that offset).
     #[test]
@@ -128,7 +128,7 @@ mod tests {
         }
         for (method, mean, worst) in results {
             assert!(
-                mean < 0.045 && worst < 0.1,
+                mean < 0.045 && worst < 0.08,
                 "{method:?}: mean {mean}, worst {worst}"
             );
         }
@@ -139,8 +139,8 @@ mod tests {
     /// and shear (v = Ω × (x − c) + (0, 0, s sin(k x))): interpolated trilinearly to a vertex from the eight
     /// voxels around it, it differs from the vertex's velocity only by the interpolation's error, which
     /// shrinks with the voxel. In units of the largest speed (measured, median / worst): voxel r (the
-    /// export's default) 0.3 % / 1.4 % isotropic, 0.9 % / 9.8 % anisotropic (the flattened kernels vary
-    /// faster across the surface than a voxel of r resolves); voxel r/4 0.02 % / 0.1 % and 0.06 % / 1.1 %.
+    /// export's default) 0.28 % / 1.6 % isotropic, 0.42 % / 2.9 % anisotropic (the flattened kernels vary
+    /// faster across the surface); voxel r/4 0.02 % / 0.10 % and 0.03 % / 0.18 %.
     #[test]
     fn the_vdb_velocity_grid_agrees_at_the_vertices() {
         use crate::surface::volume::{sample, VolumeSettings};
@@ -166,7 +166,7 @@ mod tests {
             let mesh = reconstruct(&x, r, &p);
             let at_vertices = velocities(&k, &v, &mesh.vertices);
             // (voxel, bound on the median, bound on the worst), errors / the largest speed.
-            for (voxel, median_bound, worst_bound) in [(r, 0.015, 0.15), (0.25 * r, 0.002, 0.02)] {
+            for (voxel, median_bound, worst_bound) in [(r, 0.01, 0.05), (0.25 * r, 0.001, 0.005)] {
                 let s = VolumeSettings {
                     voxel_size: voxel,
                     iso: 0.5,
