@@ -210,6 +210,17 @@ pub fn pool_of(s: &scene::Scene) -> Option<Pool> {
     })
 }
 
+/// The frame rate to simulate at and the number of the frame at `time` (frame F at (F − 1) / fps): the
+/// scene's own `fps` where `time` is one of its frames, so the frame is the one `hysph sim` writes; else one
+/// frame after the first.
+fn frame_at(time: f64, fps: f64) -> (f64, usize) {
+    let k = (time * fps).round();
+    match k >= 1.0 && (k / fps - time).abs() <= 1e-9 * time {
+        true => (fps, k as usize + 1),
+        false => (1.0 / time, 2),
+    }
+}
+
 /// A frame to reconstruct: a scene's frame at `time`.
 #[derive(Clone, Debug)]
 pub struct Case {
@@ -238,12 +249,14 @@ impl Bench<'_> {
         let peer = splashsurf_version();
         for case in self.cases {
             let mut all = self.sets.to_vec();
+            let fps = scene::load(&case.scene, &all)?.scene.simulation.fps;
+            let (fps, number) = frame_at(case.time, fps);
             all.push(format!("simulation.end_time={}", case.time));
-            all.push(format!("simulation.fps={}", 1.0 / case.time));
+            all.push(format!("simulation.fps={fps}"));
             let loaded = scene::load(&case.scene, &all)?;
             crate::pipeline::run::simulation(&loaded, self.out, log)?;
-            let frame =
-                layout::stage_dir(self.out, &loaded.name, layout::SIM).join(layout::frame_name(2));
+            let frame = layout::stage_dir(self.out, &loaded.name, layout::SIM)
+                .join(layout::frame_name(number));
             let radius = loaded.scene.simulation.particle_radius as f32;
             let work = layout::scene_dir(self.out, &loaded.name).join("bench-reconstruct");
             let pool = pool_of(&loaded.scene);
@@ -493,6 +506,14 @@ mod tests {
             lines[3],
             "out/pool.ply: splashsurf not installed (cargo install splashsurf)"
         );
+    }
+
+    #[test]
+    fn the_frame_at_a_time_is_the_scenes_own_where_it_has_one() {
+        assert_eq!(frame_at(1.5, 20.0), (20.0, 31));
+        assert_eq!(frame_at(0.6, 30.0), (30.0, 19));
+        assert_eq!(frame_at(0.01, 30.0), (100.0, 2));
+        assert_eq!(frame_at(0.125, 30.0), (8.0, 2));
     }
 
     #[test]

@@ -142,8 +142,9 @@ fn the_peer_refuses_a_scene_beyond_boxes_before_running_anything() {
     assert!(!report.exists());
 }
 
-/// `hysph bench reconstruct` reconstructs the simulated frame with each of our methods; its earlier name
-/// `surface` still runs it and says the new name on stderr.
+/// `hysph bench reconstruct` reconstructs the scene's own frame at the time asked for (0.1 s: frame 3 at
+/// 20 fps) with each of our methods; its earlier name `surface` still runs it and says the new name on
+/// stderr.
 #[test]
 fn the_reconstruction_bench_runs_under_its_name_and_its_earlier_one() {
     let tmp = tempfile::tempdir().unwrap();
@@ -165,7 +166,7 @@ fn the_reconstruction_bench_runs_under_its_name_and_its_earlier_one() {
         assert_eq!(notes, note.as_slice(), "{kind}: {err}");
         let said = String::from_utf8_lossy(&o.stdout);
         assert!(
-            said.contains("tiny/sim/frame_0002.ply (t = 0.1 s, 210 particles) isotropic: "),
+            said.contains("tiny/sim/frame_0003.ply (t = 0.1 s, 210 particles) isotropic: "),
             "{kind}: {said}"
         );
     }
