@@ -346,6 +346,17 @@ pub fn surface_lines(figs: &[FrameFigures]) -> Vec<String> {
     lines
 }
 
+/// Our mesh smoothing as the section says it.
+fn smoothing_text(p: &Parameters) -> String {
+    match p.smoothing_weights {
+        true => format!(
+            "{} feature-aware smoothing iterations (weights from {} to {} neighbours)",
+            p.smoothing_iterations, p.splash_neighbours, p.calm_neighbours
+        ),
+        false => format!("{} Taubin smoothing passes", p.smoothing_iterations),
+    }
+}
+
 /// The report section: the settings of every reconstruction, one row per frame and method, the figure
 /// lines.
 fn section(
@@ -358,11 +369,9 @@ fn section(
     let mut md = format!(
         "## Surface reconstruction: ours against the splashsurf CLI\n\n\
          Machine: {} cores, {} threads for ours and for splashsurf (`-n`). Cube size {} r and smoothing length {} r\n\
-         (kernel support {} r) for every method. Ours: iso {}, {} Taubin smoothing passes; anisotropic \
-         kernels with R = {} r,\n\
-         k_r = {}, N_ε = {}, k_n = {}, λ = {}. {}: iso {SPLASHSURF_ISO} (`-t`) and its recommended \
-         smoothing,\n\
-         `{}`.\n\
+         (kernel support {} r) for every method.\n\
+         Ours: iso {}, {}; anisotropic kernels with R = {} r, k_r = {}, N_ε = {}, k_n = {}, λ = {}.\n\
+         {}: iso {SPLASHSURF_ISO} (`-t`) and its recommended smoothing, `{}`.\n\
          Times are the best of 3 and include reading the particles and writing the PLY (splashsurf: the \
          whole process).\n\
          Volume: the mesh's signed volume over N (2r)³. Components: triangles sharing a vertex are \
@@ -377,7 +386,7 @@ fn section(
         p.smoothing_length,
         2.0 * p.smoothing_length,
         p.iso,
-        p.smoothing_iterations,
+        smoothing_text(p),
         p.anisotropy_radius,
         p.max_anisotropy,
         p.min_neighbours,
@@ -483,7 +492,22 @@ mod tests {
             threads: 2,
             load: "0.50".into(),
         };
-        let p = Parameters::default();
+        // Fixed parameters, so that tuning the defaults does not change the expected text.
+        let p = Parameters {
+            cube_size: 0.5,
+            iso: 0.5,
+            smoothing_length: 2.0,
+            anisotropy_radius: 8.0,
+            max_anisotropy: 4.0,
+            min_neighbours: 15,
+            sparse_scale: 1.0,
+            centre_smoothing: 0.0,
+            smoothing_iterations: 50,
+            smoothing_weights: true,
+            splash_neighbours: 10.0,
+            calm_neighbours: 18.0,
+            ..Default::default()
+        };
         let got = section(
             &machine,
             &p,
@@ -492,6 +516,13 @@ mod tests {
             &surface_lines(&figs),
         );
         assert_eq!(got, include_str!("testdata/surface_section.md"));
+        let taubin = Parameters {
+            smoothing_iterations: 5,
+            smoothing_weights: false,
+            ..p
+        };
+        assert!(section(&machine, &taubin, None, &figs, &[])
+            .contains("Ours: iso 0.5, 5 Taubin smoothing passes; anisotropic kernels"));
         // Without splashsurf each frame says so.
         let ours: Vec<FrameFigures> = figs
             .iter()
