@@ -314,9 +314,14 @@ pub fn surface_lines(figs: &[FrameFigures]) -> Vec<String> {
         for m in &f.methods {
             let steps = m.timings.map_or(String::new(), |t| {
                 format!(
-                    " (kernels {:.0}, density map {:.0}, marching cubes {:.0}, merge {:.0}, smoothing and \
-                     normals {:.0})",
-                    t.kernels, t.density_map, t.marching_cubes, t.merge, t.smoothing_and_normals
+                    " (kernels {:.0}, density map {:.0}, marching cubes {:.0}, merge {:.0}, smoothing \
+                     weights {:.0}, smoothing and normals {:.0})",
+                    t.kernels,
+                    t.density_map,
+                    t.marching_cubes,
+                    t.merge,
+                    t.smoothing_weights,
+                    t.smoothing_and_normals
                 )
             });
             let flat = m.flatness.map_or(String::new(), |fl| {
@@ -459,6 +464,7 @@ mod tests {
                 density_map: 300.2,
                 marching_cubes: 200.7,
                 merge: 50.1,
+                smoothing_weights: 20.3,
                 smoothing_and_normals: 30.4,
                 blocks: 5,
             }),

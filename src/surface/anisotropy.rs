@@ -70,7 +70,7 @@ pub fn kernels(x: &[Vec3A], h: f32, volume: f32, a: &Anisotropy) -> Kernels {
             let mut order = [0usize, 1, 2];
             order.sort_by(|&i, &j| eig.eigenvalues[j].total_cmp(&eig.eigenvalues[i]));
             let s1 = eig.eigenvalues[order[0]];
-            if !(s1 > 0.0) {
+            if s1.is_nan() || s1 <= 0.0 {
                 // All neighbours in one point: nothing to orient by.
                 return (centre, Mat3A::IDENTITY, Vec3A::splat(a.sparse_scale * h));
             }

@@ -423,4 +423,60 @@ mod tests {
         assert_eq!(components(Method::Anisotropic), 1);
         assert_eq!(components(Method::Isotropic), 0);
     }
+
+    /// On a block of particles the middle of the top face is calm (weight 1) and its edges are not; a sheet
+    /// one particle thick is a splash everywhere (weight 0).
+    #[test]
+    fn calm_faces_are_smoothed_and_sheets_are_not() {
+        let r = 0.01f32;
+        let d = 2.0 * r;
+        let lattice = |ni: i32, nj: i32, nk: i32| -> Vec<Vec3A> {
+            let mut x = Vec::new();
+            for k in 0..nk {
+                for j in 0..nj {
+                    for i in 0..ni {
+                        x.push(Vec3A::new(i as f32, j as f32, k as f32) * d);
+                    }
+                }
+            }
+            x
+        };
+        let raw = Parameters {
+            method: Method::Isotropic,
+            smoothing_iterations: 0,
+            ..Default::default()
+        };
+        let s = smoothing::Weights {
+            support: 4.0 * r,
+            splash: raw.splash_neighbours,
+            calm: raw.calm_neighbours,
+        };
+        let block = lattice(20, 10, 20);
+        let mesh = reconstruct(&block, r, &raw);
+        let w = smoothing::weights(&mesh, &block, &s);
+        let top = 9.0 * d + r;
+        let (mut middle, mut edge) = (Vec::new(), Vec::new());
+        for (v, &w) in mesh.vertices.iter().zip(&w) {
+            let inset = v.x.min(v.z).min(19.0 * d - v.x).min(19.0 * d - v.z);
+            if (v.y - top).abs() < 0.2 * r && inset > 4.0 * r {
+                middle.push(w);
+            } else if v.y > top - 2.0 * r && inset < 0.0 {
+                // The rounded edges of the top face, outside the outermost particles.
+                edge.push(w);
+            }
+        }
+        assert!(!middle.is_empty() && middle.iter().all(|&w| w == 1.0));
+        let edge_max = edge.iter().fold(0.0f32, |m, &w| m.max(w));
+        assert!(
+            !edge.is_empty() && edge_max < 1.0,
+            "edge weights up to {edge_max}"
+        );
+        // (Spaced 2.1 r, so that no pair sits exactly on the support's edge at 4 r.)
+        let sheet: Vec<Vec3A> = lattice(20, 1, 20).iter().map(|p| *p * 1.05).collect();
+        let mesh = reconstruct(&sheet, r, &raw);
+        assert!(!mesh.vertices.is_empty());
+        let w = smoothing::weights(&mesh, &sheet, &s);
+        let most = w.iter().fold(0.0f32, |m, &w| m.max(w));
+        assert_eq!(most, 0.0);
+    }
 }
