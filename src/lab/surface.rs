@@ -210,6 +210,17 @@ pub fn pool_of(s: &scene::Scene) -> Option<Pool> {
     })
 }
 
+/// The frame rate to simulate at and the number of the frame at `time` (frame F at (F − 1) / fps): the
+/// scene's own `fps` where `time` is one of its frames, so the frame is the one `hysph sim` writes; else one
+/// frame after the first.
+fn frame_at(time: f64, fps: f64) -> (f64, usize) {
+    let k = (time * fps).round();
+    match k >= 1.0 && (k / fps - time).abs() <= 1e-9 * time {
+        true => (fps, k as usize + 1),
+        false => (1.0 / time, 2),
+    }
+}
+
 /// A frame to reconstruct: a scene's frame at `time`.
 #[derive(Clone, Debug)]
 pub struct Case {
@@ -238,12 +249,14 @@ impl Bench<'_> {
         let peer = splashsurf_version();
         for case in self.cases {
             let mut all = self.sets.to_vec();
+            let fps = scene::load(&case.scene, &all)?.scene.simulation.fps;
+            let (fps, number) = frame_at(case.time, fps);
             all.push(format!("simulation.end_time={}", case.time));
-            all.push(format!("simulation.fps={}", 1.0 / case.time));
+            all.push(format!("simulation.fps={fps}"));
             let loaded = scene::load(&case.scene, &all)?;
             crate::pipeline::run::simulation(&loaded, self.out, log)?;
-            let frame =
-                layout::stage_dir(self.out, &loaded.name, layout::SIM).join(layout::frame_name(2));
+            let frame = layout::stage_dir(self.out, &loaded.name, layout::SIM)
+                .join(layout::frame_name(number));
             let radius = loaded.scene.simulation.particle_radius as f32;
             let work = layout::scene_dir(self.out, &loaded.name).join("bench-reconstruct");
             let pool = pool_of(&loaded.scene);
@@ -301,9 +314,14 @@ pub fn surface_lines(figs: &[FrameFigures]) -> Vec<String> {
         for m in &f.methods {
             let steps = m.timings.map_or(String::new(), |t| {
                 format!(
-                    " (kernels {:.0}, density map {:.0}, marching cubes {:.0}, merge {:.0}, smoothing and \
-                     normals {:.0})",
-                    t.kernels, t.density_map, t.marching_cubes, t.merge, t.smoothing_and_normals
+                    " (kernels {:.0}, density map {:.0}, marching cubes {:.0}, merge {:.0}, smoothing \
+                     weights {:.0}, smoothing and normals {:.0})",
+                    t.kernels,
+                    t.density_map,
+                    t.marching_cubes,
+                    t.merge,
+                    t.smoothing_weights,
+                    t.smoothing_and_normals
                 )
             });
             let flat = m.flatness.map_or(String::new(), |fl| {
@@ -333,6 +351,17 @@ pub fn surface_lines(figs: &[FrameFigures]) -> Vec<String> {
     lines
 }
 
+/// Our mesh smoothing as the section says it.
+fn smoothing_text(p: &Parameters) -> String {
+    match p.smoothing_weights {
+        true => format!(
+            "{} feature-aware smoothing iterations (weights from {} to {} neighbours)",
+            p.smoothing_iterations, p.splash_neighbours, p.calm_neighbours
+        ),
+        false => format!("{} Taubin smoothing passes", p.smoothing_iterations),
+    }
+}
+
 /// The report section: the settings of every reconstruction, one row per frame and method, the figure
 /// lines.
 fn section(
@@ -345,11 +374,9 @@ fn section(
     let mut md = format!(
         "## Surface reconstruction: ours against the splashsurf CLI\n\n\
          Machine: {} cores, {} threads for ours and for splashsurf (`-n`). Cube size {} r and smoothing length {} r\n\
-         (kernel support {} r) for every method. Ours: iso {}, {} Taubin smoothing passes; anisotropic \
-         kernels with R = {} r,\n\
-         k_r = {}, N_ε = {}, k_n = {}, λ = {}. {}: iso {SPLASHSURF_ISO} (`-t`) and its recommended \
-         smoothing,\n\
-         `{}`.\n\
+         (kernel support {} r) for every method.\n\
+         Ours: iso {}, {}; anisotropic kernels with R = {} r, k_r = {}, N_ε = {}, k_n = {}, λ = {}.\n\
+         {}: iso {SPLASHSURF_ISO} (`-t`) and its recommended smoothing, `{}`.\n\
          Times are the best of 3 and include reading the particles and writing the PLY (splashsurf: the \
          whole process).\n\
          Volume: the mesh's signed volume over N (2r)³. Components: triangles sharing a vertex are \
@@ -364,7 +391,7 @@ fn section(
         p.smoothing_length,
         2.0 * p.smoothing_length,
         p.iso,
-        p.smoothing_iterations,
+        smoothing_text(p),
         p.anisotropy_radius,
         p.max_anisotropy,
         p.min_neighbours,
@@ -437,6 +464,7 @@ mod tests {
                 density_map: 300.2,
                 marching_cubes: 200.7,
                 merge: 50.1,
+                smoothing_weights: 20.3,
                 smoothing_and_normals: 30.4,
                 blocks: 5,
             }),
@@ -470,7 +498,22 @@ mod tests {
             threads: 2,
             load: "0.50".into(),
         };
-        let p = Parameters::default();
+        // Fixed parameters, so that tuning the defaults does not change the expected text.
+        let p = Parameters {
+            cube_size: 0.5,
+            iso: 0.5,
+            smoothing_length: 2.0,
+            anisotropy_radius: 8.0,
+            max_anisotropy: 4.0,
+            min_neighbours: 15,
+            sparse_scale: 1.0,
+            centre_smoothing: 0.0,
+            smoothing_iterations: 50,
+            smoothing_weights: true,
+            splash_neighbours: 10.0,
+            calm_neighbours: 18.0,
+            ..Default::default()
+        };
         let got = section(
             &machine,
             &p,
@@ -479,6 +522,13 @@ mod tests {
             &surface_lines(&figs),
         );
         assert_eq!(got, include_str!("testdata/surface_section.md"));
+        let taubin = Parameters {
+            smoothing_iterations: 5,
+            smoothing_weights: false,
+            ..p
+        };
+        assert!(section(&machine, &taubin, None, &figs, &[])
+            .contains("Ours: iso 0.5, 5 Taubin smoothing passes; anisotropic kernels"));
         // Without splashsurf each frame says so.
         let ours: Vec<FrameFigures> = figs
             .iter()
@@ -493,6 +543,14 @@ mod tests {
             lines[3],
             "out/pool.ply: splashsurf not installed (cargo install splashsurf)"
         );
+    }
+
+    #[test]
+    fn the_frame_at_a_time_is_the_scenes_own_where_it_has_one() {
+        assert_eq!(frame_at(1.5, 20.0), (20.0, 31));
+        assert_eq!(frame_at(0.6, 30.0), (30.0, 19));
+        assert_eq!(frame_at(0.01, 30.0), (100.0, 2));
+        assert_eq!(frame_at(0.125, 30.0), (8.0, 2));
     }
 
     #[test]
