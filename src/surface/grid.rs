@@ -63,20 +63,18 @@ impl Grid {
     }
 
     /// Calls `f(j)` for every particle j in the 27 cells around `p` (so every particle within one cell edge of
-    /// `p` along each axis), cells in (z, y, x) order, each cell's particles ascending.
+    /// `p` along each axis), cells in (z, y, x) order, each cell's particles ascending. The three cells of a
+    /// row along x are one run of the sorted cells, found by one binary search.
     #[inline]
     pub fn for_each_near(&self, p: Vec3A, mut f: impl FnMut(u32)) {
         let c = cell_of(p, self.inv_cell);
         for dz in -1..=1 {
             for dy in -1..=1 {
-                for dx in -1..=1 {
-                    let key = [c[0] + dz, c[1] + dy, c[2] + dx];
-                    let Ok(k) = self.cells.binary_search(&key) else {
-                        continue;
-                    };
-                    for &j in &self.order[self.starts[k] as usize..self.starts[k + 1] as usize] {
-                        f(j);
-                    }
+                let (z, y) = (c[0] + dz, c[1] + dy);
+                let first = self.cells.partition_point(|k| *k < [z, y, c[2] - 1]);
+                let last = first + self.cells[first..].partition_point(|k| *k <= [z, y, c[2] + 1]);
+                for &j in &self.order[self.starts[first] as usize..self.starts[last] as usize] {
+                    f(j);
                 }
             }
         }
