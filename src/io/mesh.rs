@@ -118,3 +118,43 @@ pub fn write_ply_with(path: &Path, mesh: &Mesh, extras: &Extras, comment: &str) 
 pub fn write_obj(path: &Path, mesh: &Mesh, comment: &str) -> io::Result<()> {
     atomic::write_with(path, |w| obj::write(w, mesh, comment))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::Vec3A;
+
+    /// Extra columns follow x y z in the header, in order, one float per vertex each; a column of the wrong
+    /// length is refused before anything is written.
+    #[test]
+    fn extra_columns_follow_the_positions() {
+        let dir = tempfile::tempdir().unwrap();
+        let mesh = Mesh::new(vec![Vec3A::ZERO, Vec3A::X, Vec3A::Y], vec![[0, 1, 2]]);
+        let path = dir.path().join("m.ply");
+        let (a, b) = ([1.0f32, 2.0, 3.0], [0.5f32, -0.5, 4.0]);
+        write_ply_with(&path, &mesh, &[("speed", &a), ("vx", &b)], "t").unwrap();
+        let bytes = std::fs::read(&path).unwrap();
+        let end = bytes
+            .windows(11)
+            .position(|w| w == b"end_header\n")
+            .unwrap()
+            + 11;
+        let header = String::from_utf8_lossy(&bytes[..end]);
+        assert!(
+            header.contains("property float z\nproperty float speed\nproperty float vx\n"),
+            "{header}"
+        );
+        // Vertex 1's record: x y z speed vx.
+        let record: Vec<f32> = bytes[end + 20..end + 40]
+            .chunks(4)
+            .map(|c| f32::from_le_bytes(c.try_into().unwrap()))
+            .collect();
+        assert_eq!(record, [1.0, 0.0, 0.0, 2.0, -0.5]);
+        // Three records of five floats, then the face: count 3 and its indices.
+        assert_eq!(bytes.len(), end + 3 * 20 + 1 + 12);
+        assert_eq!(bytes[end + 60], 3);
+        let short = dir.path().join("short.ply");
+        assert!(write_ply_with(&short, &mesh, &[("speed", &a[..2])], "t").is_err());
+        assert!(!short.exists());
+    }
+}
