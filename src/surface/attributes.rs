@@ -5,8 +5,9 @@
 //!
 //! The kernels reaching a vertex are found in a [`Grid`] of the kernel centres with cells of the largest
 //! support half-width ([`Kernels::reach`]): a kernel whose support holds x has its centre within one reach of
-//! x along each axis, so in one of the 27 cells around x. Terms are summed in the grid's order, vertices in
-//! parallel: the same bits on any thread count. A vertex that no kernel reaches (Σ V W = 0; not on the iso
+//! x along each axis, so in one of the 27 cells around x; a kernel whose support box does not hold x is
+//! skipped before its weight is evaluated (its weight is 0: the box holds the support). Terms are summed in
+//! the grid's order, vertices in parallel: the same bits on any thread count. A vertex that no kernel reaches (Σ V W = 0; not on the iso
 //! surface, where Σ V W = iso > 0, only if smoothing moved a vertex out of every support) gets velocity zero.
 
 use super::grid::Grid;
@@ -29,7 +30,11 @@ pub fn velocities(kernels: &Kernels, v: &[Vec3A], points: &[Vec3A]) -> Vec<Vec3A
             let (mut weight, mut sum) = (0.0f32, Vec3A::ZERO);
             grid.for_each_near(x, |j| {
                 let j = j as usize;
-                let w = kernels.weight(j, x - kernels.centres[j]);
+                let d = x - kernels.centres[j];
+                if (d.abs() - kernels.extents[j]).max_element() > 0.0 {
+                    return;
+                }
+                let w = kernels.weight(j, d);
                 weight += w;
                 sum += w * v[j];
             });
