@@ -29,21 +29,26 @@ pub const SPLASHSURF_FLAGS: &[&str] = &[
 /// splashsurf's iso value (`-t`), its README's choice for its field.
 pub const SPLASHSURF_ISO: f32 = 0.6;
 
-/// Our methods, each a label and the scene's `[surface]` parameters with that method.
+/// Our methods, each a label and the scene's `[surface]` parameters with that method: both kernels with
+/// the scene's smoothing, and the isotropic kernels with 5 Taubin pairs (the surface stage of 0.3.0 before
+/// anisotropic kernels and feature-aware smoothing).
 pub fn methods(base: &Parameters) -> Vec<(&'static str, Parameters)> {
-    [
-        ("isotropic", Method::Isotropic),
-        ("anisotropic", Method::Anisotropic),
+    let with = |method| Parameters {
+        method,
+        ..base.clone()
+    };
+    vec![
+        (
+            "isotropic, Taubin 5",
+            Parameters {
+                smoothing_weights: false,
+                smoothing_iterations: 5,
+                ..with(Method::Isotropic)
+            },
+        ),
+        ("isotropic", with(Method::Isotropic)),
+        ("anisotropic", with(Method::Anisotropic)),
     ]
-    .into_iter()
-    .map(|(label, method)| {
-        let p = Parameters {
-            method,
-            ..base.clone()
-        };
-        (label, p)
-    })
-    .collect()
 }
 
 /// One method's figures on one frame.
