@@ -20,11 +20,9 @@ pub const VELOCITY_PROPERTIES: [&str; 4] = ["vx", "vy", "vz", "speed"];
 fn velocity_columns(
     particles: &ply::ParticleFrame,
     vertices: &[Vec3A],
-    radius: f32,
-    p: &crate::surface::Parameters,
+    kernels: &crate::surface::kernels::Kernels,
 ) -> Vec<Vec<f32>> {
-    let kernels = crate::surface::kernels(&particles.x, radius, p);
-    let u = crate::surface::attributes::velocities(&kernels, &particles.v, vertices);
+    let u = crate::surface::attributes::velocities(kernels, &particles.v, vertices);
     vec![
         u.iter().map(|u| u.x).collect(),
         u.iter().map(|u| u.y).collect(),
@@ -67,7 +65,8 @@ impl FrameStage for Surface {
         let particles = ply::read_particles(input)?;
         let p = &scene.scene.surface;
         let radius = scene.scene.simulation.particle_radius as f32;
-        let surface = crate::surface::reconstruct(&particles.x, radius, p);
+        let kernels = crate::surface::kernels(&particles.x, radius, p);
+        let (surface, _) = crate::surface::reconstruct_from(&kernels, &particles.x, radius, p);
         let comment = format!(
             "hysph {} surface of frame {frame}: {} particles, cube {} r, iso {}",
             env!("CARGO_PKG_VERSION"),
@@ -76,7 +75,7 @@ impl FrameStage for Surface {
             p.iso
         );
         let columns = if p.velocity {
-            velocity_columns(&particles, &surface.vertices, radius, p)
+            velocity_columns(&particles, &surface.vertices, &kernels)
         } else {
             Vec::new()
         };

@@ -213,13 +213,31 @@ pub fn reconstruct(positions: &[Vec3A], radius: f32, p: &Parameters) -> Mesh {
 
 /// [`reconstruct`], with the time each step took.
 pub fn reconstruct_timed(positions: &[Vec3A], radius: f32, p: &Parameters) -> (Mesh, Timings) {
+    let t = std::time::Instant::now();
+    let kernels = kernels(positions, radius, p);
+    let ms = t.elapsed().as_secs_f64() * 1e3;
+    let (mesh, timings) = reconstruct_from(&kernels, positions, radius, p);
+    (
+        mesh,
+        Timings {
+            kernels: ms,
+            ..timings
+        },
+    )
+}
+
+/// The surface of the particles at `positions` from their kernels `kernels` (of [`kernels`]), for callers
+/// that sample more with the same kernels (the stage's vertex velocities); `Timings::kernels` is 0.
+pub fn reconstruct_from(
+    kernels: &Kernels,
+    positions: &[Vec3A],
+    radius: f32,
+    p: &Parameters,
+) -> (Mesh, Timings) {
     let ms = |t: std::time::Instant| t.elapsed().as_secs_f64() * 1e3;
     let mut timings = Timings::default();
     let t = std::time::Instant::now();
-    let kernels = kernels(positions, radius, p);
-    timings.kernels = ms(t);
-    let t = std::time::Instant::now();
-    let map = density_map::sample(&kernels, p.cube_size * radius);
+    let map = density_map::sample(kernels, p.cube_size * radius);
     timings.density_map = ms(t);
     timings.blocks = map.blocks.len();
     let t = std::time::Instant::now();
