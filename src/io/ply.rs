@@ -99,20 +99,29 @@ pub struct ParticleFrame {
     pub density: Vec<f32>,
 }
 
+/// The error for a PLY file at `path` that is not what was asked for.
+pub(super) fn invalid(path: &Path, what: String) -> io::Error {
+    io::Error::new(
+        io::ErrorKind::InvalidData,
+        format!("{}: {what}", path.display()),
+    )
+}
+
+/// Any PLY file (ASCII or binary), parsed into ply-rs-bw's generic elements.
+pub(super) fn read_any(
+    path: &Path,
+) -> io::Result<ply_rs_bw::ply::Ply<ply_rs_bw::ply::DefaultElement>> {
+    let mut f = io::BufReader::new(std::fs::File::open(path)?);
+    ply_rs_bw::parser::Parser::<ply_rs_bw::ply::DefaultElement>::new()
+        .read_ply(&mut f)
+        .map_err(|e| invalid(path, format!("not a readable PLY file ({e})")))
+}
+
 /// Reads a particle frame written by [`write_particles`] (any PLY with float x y z vx vy vz density).
 pub fn read_particles(path: &Path) -> io::Result<ParticleFrame> {
-    use ply_rs_bw::parser::Parser;
-    use ply_rs_bw::ply::{DefaultElement, Property};
-    let bad = |what: String| {
-        io::Error::new(
-            io::ErrorKind::InvalidData,
-            format!("{}: {what}", path.display()),
-        )
-    };
-    let mut f = io::BufReader::new(std::fs::File::open(path)?);
-    let ply = Parser::<DefaultElement>::new()
-        .read_ply(&mut f)
-        .map_err(|e| bad(format!("not a readable PLY file ({e})")))?;
+    use ply_rs_bw::ply::Property;
+    let bad = |what: String| invalid(path, what);
+    let ply = read_any(path)?;
     let vertices = ply
         .payload
         .get("vertex")

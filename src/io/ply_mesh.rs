@@ -5,8 +5,7 @@
 
 use crate::geometry::Mesh;
 use glam::Vec3A;
-use ply_rs_bw::parser::Parser;
-use ply_rs_bw::ply::{DefaultElement, Property};
+use ply_rs_bw::ply::Property;
 use std::io;
 use std::path::Path;
 
@@ -43,16 +42,8 @@ fn indices(p: &Property) -> Option<Vec<u32>> {
 
 /// Reads the mesh of a PLY file; normals are kept when every vertex has nx ny nz.
 pub fn read_ply_mesh(path: &Path) -> io::Result<Mesh> {
-    let bad = |what: String| {
-        io::Error::new(
-            io::ErrorKind::InvalidData,
-            format!("{}: {what}", path.display()),
-        )
-    };
-    let mut f = io::BufReader::new(std::fs::File::open(path)?);
-    let ply = Parser::<DefaultElement>::new()
-        .read_ply(&mut f)
-        .map_err(|e| bad(format!("not a readable PLY file ({e})")))?;
+    let bad = |what: String| super::ply::invalid(path, what);
+    let ply = super::ply::read_any(path)?;
     let empty = Vec::new();
     let vertex = ply.payload.get("vertex").unwrap_or(&empty);
     let mut vertices = Vec::with_capacity(vertex.len());

@@ -69,6 +69,23 @@ mod tests {
 
     const METHODS: [Method; 2] = [Method::Isotropic, Method::Anisotropic];
 
+    /// The default surface of particles `x` (velocities `v`) with `method`'s kernels, and its vertex
+    /// velocities.
+    fn surface_velocities(
+        x: &[Vec3A],
+        v: &[Vec3A],
+        r: f32,
+        method: Method,
+    ) -> (crate::geometry::Mesh, Vec<Vec3A>) {
+        let p = Parameters {
+            method,
+            ..Default::default()
+        };
+        let mesh = reconstruct(x, r, &p);
+        let u = velocities(&kernels(x, r, &p), v, &mesh.vertices);
+        (mesh, u)
+    }
+
     /// A block moving at (1, 0, 0) gives (1, 0, 0) at every vertex of its surface, within 1 % (without the
     /// normalisation the surface, where Σ V W = ½, would move at half the speed).
     #[test]
@@ -77,12 +94,7 @@ mod tests {
         let x = block(Vec3A::new(-0.1, 0.0, 0.03), Vec3A::new(0.12, 0.1, 0.17), r);
         let v = vec![Vec3A::X; x.len()];
         for method in METHODS {
-            let p = Parameters {
-                method,
-                ..Default::default()
-            };
-            let mesh = reconstruct(&x, r, &p);
-            let u = velocities(&kernels(&x, r, &p), &v, &mesh.vertices);
+            let (mesh, u) = surface_velocities(&x, &v, r, method);
             let worst = u
                 .iter()
                 .map(|u| (*u - Vec3A::X).length())
@@ -115,12 +127,7 @@ mod tests {
         let top = omega.length() * radius;
         let mut results = Vec::new();
         for method in METHODS {
-            let p = Parameters {
-                method,
-                ..Default::default()
-            };
-            let mesh = reconstruct(&x, r, &p);
-            let u = velocities(&kernels(&x, r, &p), &v, &mesh.vertices);
+            let (mesh, u) = surface_velocities(&x, &v, r, method);
             let errors: Vec<f32> = u
                 .iter()
                 .zip(&mesh.vertices)
