@@ -7,6 +7,7 @@
 //! - [`io`]: PLY frames, stats.csv, checkpoints, VDB volumes, atomic writes.
 //! - [`pipeline`]: the stages (import, sim, surface, vdb, preview), caches, batches and farm scripts.
 //! - [`surface`]: surface reconstruction by marching cubes.
+//! - [`ocean`]: the spectral ocean — wave spectra, Tessendorf's FFT tile, linear wave kinematics.
 //! - [`preview`]: particle renders, contact sheets and plots to PNG.
 //! - [`cli`]: the `hysph` subcommands' arguments and what each runs.
 //! - [`lab`]: measurements about the product — `hysph bench`, `hysph compare` and the peer simulator.
@@ -15,6 +16,7 @@ pub mod cli;
 pub mod geometry;
 pub mod io;
 pub mod lab;
+pub mod ocean;
 pub mod pipeline;
 pub mod preview;
 pub mod rigid;

@@ -1,0 +1,204 @@
+//! Linear (Airy) kinematics of a tile's sea at any point and time, without the grid: the tile's waves as
+//! a list of components, summed directly.
+//!
+//! Each nonzero h0(k) of the tile is one component a cos(ψ), ψ = k·x − ωt + φ, with a = 2|h0(k)| and
+//! φ = arg h0(k) (the k and −k terms of the tile's sum, added: η = 2 Re Σ h0 e^{i(k·x − ωt)}). With still
+//! water at y = 0 and the bottom at y = −d, first-order theory (e.g. Dean & Dalrymple, "Water Wave
+//! Mechanics", ch. 4; DNV-RP-C205 §3.2.2) gives, per component:
+//!
+//! - elevation: η = a cos ψ;
+//! - horizontal velocity: u = a ω cosh(k(y + d))/sinh(kd) cos ψ · k̂;
+//! - vertical velocity: v = a ω sinh(k(y + d))/sinh(kd) sin ψ.
+//!
+//! (a ω / sinh(kd) = a g k / (ω cosh(kd)) by ω² = g k tanh(kd): the same as the cosh(k(y + d))/cosh(kd)
+//! pressure profile.) Deep water (d = ∞) is the limit e^{ky} for both profiles. Above y = 0 the
+//! profiles are extrapolated, as linear theory does; that is for the caller to decide on (e.g. Wheeler
+//! stretching).
+
+use super::tile::Tile;
+
+/// One linear wave: a cos(k·x − ωt + φ).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Component {
+    /// a (m).
+    pub amplitude: f64,
+    /// k (rad/m), (x, z).
+    pub k: [f64; 2],
+    /// ω (rad/s).
+    pub omega: f64,
+    /// φ (rad).
+    pub phase: f64,
+}
+
+/// The sea as a sum of components over water of depth d.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Kinematics {
+    pub components: Vec<Component>,
+    pub depth: f64,
+}
+
+/// Elevation and velocity at one point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sample {
+    /// η (m) above the point's (x, z).
+    pub elevation: f64,
+    /// (u_x, v, u_z) (m/s) at the point's (x, y, z).
+    pub velocity: [f64; 3],
+}
+
+/// cosh(k(y + d))/sinh(kd) and sinh(k(y + d))/sinh(kd), written with e^{ky} and decaying exponentials so
+/// that neither overflows for large kd (and d = ∞ gives e^{ky} for both).
+fn profiles(k: f64, y: f64, depth: f64) -> (f64, f64) {
+    let e = (k * y).exp();
+    let bottom = (-2.0 * k * (y + depth)).exp();
+    let denom = 1.0 - (-2.0 * k * depth).exp();
+    (e * (1.0 + bottom) / denom, e * (1.0 - bottom) / denom)
+}
+
+impl Kinematics {
+    /// Every wave of the tile (its nonzero h0), in the tile's index order: at the grid points and any
+    /// time the components' elevation is the tile's.
+    pub fn from_tile(tile: &Tile) -> Kinematics {
+        let components = tile
+            .amplitudes()
+            .iter()
+            .zip(tile.wave_vectors())
+            .zip(tile.frequencies())
+            .filter(|((h, _), _)| h.norm_sqr() > 0.0)
+            .map(|((h, &k), &omega)| Component {
+                amplitude: 2.0 * h.norm(),
+                k,
+                omega,
+                phase: h.arg(),
+            })
+            .collect();
+        Kinematics {
+            components,
+            depth: tile.params.depth,
+        }
+    }
+
+    /// η(x, z, t) = Σ a cos ψ.
+    pub fn elevation(&self, x: f64, z: f64, t: f64) -> f64 {
+        self.components
+            .iter()
+            .map(|c| c.amplitude * psi(c, x, z, t).cos())
+            .sum()
+    }
+
+    /// Elevation above (x, z) and velocity at (x, y, z), summed in component order.
+    pub fn sample(&self, p: [f64; 3], t: f64) -> Sample {
+        let mut out = Sample {
+            elevation: 0.0,
+            velocity: [0.0; 3],
+        };
+        for c in &self.components {
+            let (s, co) = psi(c, p[0], p[2], t).sin_cos();
+            let km = c.k[0].hypot(c.k[1]);
+            let (ch, sh) = profiles(km, p[1], self.depth);
+            let horizontal = c.amplitude * c.omega * ch * co / km;
+            out.elevation += c.amplitude * co;
+            out.velocity[0] += horizontal * c.k[0];
+            out.velocity[1] += c.amplitude * c.omega * sh * s;
+            out.velocity[2] += horizontal * c.k[1];
+        }
+        out
+    }
+}
+
+/// ψ = k·x − ωt + φ.
+fn psi(c: &Component, x: f64, z: f64, t: f64) -> f64 {
+    c.k[0] * x + c.k[1] * z - c.omega * t + c.phase
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ocean::spectrum::{dispersion, Spectrum, Spreading};
+    use crate::ocean::tile::TileParams;
+
+    fn tile(depth: f64) -> Tile {
+        let s = Spectrum::jonswap(1.5, 6.0, 3.3, Spreading::new(1.0, -0.7));
+        Tile::new(
+            &s,
+            TileParams {
+                n: 32,
+                size: 300.0,
+                depth,
+                choppiness: 1.0,
+                seed: 11,
+            },
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn elevation_is_the_tiles_at_grid_points_and_periodic() {
+        let tile = tile(20.0);
+        let kin = Kinematics::from_tile(&tile);
+        let (n, l, t) = (32, 300.0, 4.25);
+        let eta = tile.elevation(t);
+        let scale = eta.iter().fold(0.0f64, |m, e| m.max(e.abs()));
+        for j in 0..n {
+            for i in 0..n {
+                let (x, z) = (i as f64 * l / n as f64, j as f64 * l / n as f64);
+                let direct = kin.elevation(x, z, t);
+                assert!(
+                    (direct - eta[j * n + i]).abs() < 1e-12 * scale,
+                    "({i}, {j}): {direct} {}",
+                    eta[j * n + i]
+                );
+                // The seam: the first column and row of the direct sum wrap to x + L, z + L.
+                if i == 0 || j == 0 {
+                    let wrapped = kin.elevation(
+                        x + l * f64::from(u8::from(i == 0)),
+                        z + l * f64::from(u8::from(j == 0)),
+                        t,
+                    );
+                    assert!((wrapped - direct).abs() < 1e-12 * scale, "seam ({i}, {j})");
+                }
+            }
+        }
+        let at = kin.sample([37.0, -3.0, 101.0], t);
+        assert_eq!(at.elevation, kin.elevation(37.0, 101.0, t));
+    }
+
+    #[test]
+    fn one_component_has_the_airy_velocities() {
+        let (d, k) = (8.0, 0.3);
+        let omega = dispersion(k, d).0;
+        let c = Component {
+            amplitude: 0.2,
+            k: [k * 0.6, k * 0.8],
+            omega,
+            phase: 0.0,
+        };
+        let kin = Kinematics {
+            components: vec![c],
+            depth: d,
+        };
+        // Under the crest (ψ = 0) at the still-water level: u = a ω coth(kd) k̂, v = 0.
+        let top = kin.sample([0.0, 0.0, 0.0], 0.0);
+        let u = 0.2 * omega / (k * d).tanh();
+        assert!(
+            (top.velocity[0] - 0.6 * u).abs() < 1e-14 && (top.velocity[2] - 0.8 * u).abs() < 1e-14
+        );
+        assert!(top.velocity[1].abs() < 1e-15);
+        // At the bottom the vertical velocity vanishes for any phase; a quarter period on, v = a ω at y = 0.
+        let quarter = std::f64::consts::PI / (2.0 * omega);
+        assert!(kin.sample([1.0, -d, 2.0], 0.7).velocity[1].abs() < 1e-15);
+        assert!((kin.sample([0.0, 0.0, 0.0], -quarter).velocity[1] - 0.2 * omega).abs() < 1e-12);
+        // The free surface moves with the fluid (linearised): ∂η/∂t = v at y = 0.
+        let h = 1e-5;
+        let deta =
+            (kin.elevation(3.0, 1.0, 2.0 + h) - kin.elevation(3.0, 1.0, 2.0 - h)) / (2.0 * h);
+        assert!((deta - kin.sample([3.0, 0.0, 1.0], 2.0).velocity[1]).abs() < 1e-8);
+        // Deep water: both profiles are e^{ky}.
+        let deep = Kinematics {
+            depth: f64::INFINITY,
+            ..kin.clone()
+        };
+        let v = deep.sample([0.0, -2.0, 0.0], 0.0).velocity;
+        assert!((v[0].hypot(v[2]) - 0.2 * omega * (-2.0 * k).exp()).abs() < 1e-14);
+    }
+}

@@ -1,0 +1,12 @@
+//! The spectral ocean (issue 21, item 1): wave spectra with directional spreading and the finite-depth
+//! dispersion (`spectrum`), Tessendorf's periodic FFT tile (`tile`) and the linear kinematics of the same
+//! waves at any point (`kinematics`). Plain numbers in and out, no files; it may import only `geometry`
+//! (docs/architecture.md, "Layers"). docs/waves.md describes the formulas and what is tested.
+
+pub mod kinematics;
+pub mod spectrum;
+pub mod tile;
+
+pub use kinematics::{Component, Kinematics, Sample};
+pub use spectrum::{dispersion, wavenumber, Omnidirectional, Spectrum, Spreading, G};
+pub use tile::{Surface, Tile, TileError, TileParams};

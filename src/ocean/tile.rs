@@ -1,0 +1,425 @@
+//! Tessendorf's FFT ocean (Tessendorf 2001, "Simulating Ocean Water", §4): a periodic tile of size L on
+//! an N × N grid whose elevation, choppy displacement, normals and Jacobian at time t are inverse FFTs of
+//! the spectral amplitudes h(k, t).
+//!
+//! Grid: point (i, j) is at x = i L/N, z = j L/N, stored at index j N + i. Wave vectors are
+//! k = (2π/L)(m, n) with m, n ∈ [−N/2, N/2), array index m mod N. The Nyquist row and column
+//! (m or n = −N/2) and k = 0 carry no wave, so every wave's −k is on the grid too and the field is real.
+//!
+//! Amplitudes (Tessendorf eq. 42, with the variance split between k and −k so the tile has the
+//! spectrum's m0): h0(k) = (ξr + i ξi)/√2 · √(F(k) Δk² / 2), with F(k) = S(|k|, θ)/|k| the spectrum per
+//! unit area of the k plane, Δk = 2π/L, and ξr, ξi independent standard normals. Then
+//! h(k, t) = h0(k) e^{−iωt} + conj(h0(−k)) e^{iωt} (Tessendorf eq. 43, with the sign of t chosen so that
+//! each wave travels along +k, i.e. towards the spreading's θ0), and Σ_k E|h(k, t)|² = Σ_k F Δk² ≈ m0.
+
+use super::spectrum::{dispersion, Spectrum};
+use rand_chacha::rand_core::{RngCore, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+use rustfft::num_complex::Complex64;
+use rustfft::{Fft, FftPlanner};
+use std::f64::consts::PI;
+use std::sync::Arc;
+
+/// The ChaCha stream of the tile's amplitudes: the scene seed picks the key, this the stream, so other
+/// random uses of the same seed never share numbers with it.
+pub const AMPLITUDE_STREAM: u64 = 0x6f63_6561_6e68_3030; // "oceanh00"
+
+/// What a tile is made from.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TileParams {
+    /// N, points per side (even, ≥ 4).
+    pub n: usize,
+    /// L, the side (m).
+    pub size: f64,
+    /// Water depth d (m), `f64::INFINITY` for deep water.
+    pub depth: f64,
+    /// λ, the factor on the horizontal displacement (0: no chop; about 1: Gerstner-like crests).
+    pub choppiness: f64,
+    /// The scene seed.
+    pub seed: u64,
+}
+
+/// A tile's parameters that cannot make a tile.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum TileError {
+    #[error("ocean tile: n = {0} must be even and at least 4")]
+    BadN(usize),
+    #[error("ocean tile: size = {0} m must be positive and finite")]
+    BadSize(f64),
+    #[error("ocean tile: depth = {0} m must be positive (or infinite)")]
+    BadDepth(f64),
+}
+
+/// The tile: the amplitudes h0(k), the wave vectors and their ω(|k|), and the planned FFT of length N.
+#[derive(Clone)]
+pub struct Tile {
+    pub params: TileParams,
+    h0: Vec<Complex64>,
+    k: Vec<[f64; 2]>,
+    omega: Vec<f64>,
+    fft: Arc<dyn Fft<f64>>,
+}
+
+/// The tile's fields at one time, on the grid (index j N + i).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Surface {
+    pub n: usize,
+    pub size: f64,
+    /// η, the elevation (m): η(x) = Σ h(k, t) e^{ik·x}.
+    pub elevation: Vec<f64>,
+    /// D, the horizontal displacement (x, z) of the grid point (m): D = λ Σ i k/|k| h(k, t) e^{ik·x}.
+    /// The displaced point is (x + Dx, η, z + Dz). Tessendorf writes −i k/|k| with his e^{+iωt}; with a
+    /// positive λ either sign convention must pull points towards the crests, which for a wave
+    /// a cos(k·x − ωt) is D = −λ a k̂ sin(k·x − ωt), the Gerstner wave: +i here.
+    pub displacement: Vec<[f64; 2]>,
+    /// The unit normal (x, y, z) from the slope of η: (−∂η/∂x, 1, −∂η/∂z)/|…| (Tessendorf eq. 44; the
+    /// undisplaced grid's slope).
+    pub normal: Vec<[f64; 3]>,
+    /// J, the Jacobian of the displaced grid (Tessendorf eq. 45):
+    /// J = (1 + ∂Dx/∂x)(1 + ∂Dz/∂z) − ∂Dx/∂z ∂Dz/∂x; J < 1 where the grid is compressed, J < 0 where it
+    /// folds over (breaking crests).
+    pub jacobian: Vec<f64>,
+}
+
+impl Surface {
+    /// The foam mask: where J < `threshold` (Tessendorf §4.6 suggests thresholds below 1).
+    pub fn foam(&self, threshold: f64) -> Vec<bool> {
+        self.jacobian.iter().map(|&j| j < threshold).collect()
+    }
+
+    /// Hs = 4 √m0 of the elevation over the grid (the mean is 0 by construction: k = 0 is empty).
+    pub fn hs(&self) -> f64 {
+        let m0 = self.elevation.iter().map(|e| e * e).sum::<f64>() / self.elevation.len() as f64;
+        4.0 * m0.sqrt()
+    }
+}
+
+/// Standard normal pair by the Box–Muller transform of two uniforms in (0, 1].
+fn normal_pair(rng: &mut ChaCha8Rng) -> (f64, f64) {
+    let uniform =
+        |rng: &mut ChaCha8Rng| ((rng.next_u64() >> 11) + 1) as f64 * (1.0 / (1u64 << 53) as f64);
+    let (u1, u2) = (uniform(rng), uniform(rng));
+    let r = (-2.0 * u1.ln()).sqrt();
+    let a = 2.0 * PI * u2;
+    (r * a.cos(), r * a.sin())
+}
+
+/// `out` = the transpose of the n × n row-major `data`.
+fn transpose(data: &[Complex64], out: &mut [Complex64], n: usize) {
+    for (j, row) in data.chunks_exact(n).enumerate() {
+        for (i, &v) in row.iter().enumerate() {
+            out[i * n + j] = v;
+        }
+    }
+}
+
+impl Tile {
+    /// Draws h0 for every grid k: one normal pair per grid point in index order (the empty Nyquist and
+    /// k = 0 points too), so the numbers a point gets depend on the seed and N only.
+    pub fn new(spectrum: &Spectrum, params: TileParams) -> Result<Tile, TileError> {
+        let n = params.n;
+        if n < 4 || !n.is_multiple_of(2) {
+            return Err(TileError::BadN(n));
+        }
+        if !params.size.is_finite() || params.size <= 0.0 {
+            return Err(TileError::BadSize(params.size));
+        }
+        if params.depth.is_nan() || params.depth <= 0.0 {
+            return Err(TileError::BadDepth(params.depth));
+        }
+        let mut rng = ChaCha8Rng::seed_from_u64(params.seed);
+        rng.set_stream(AMPLITUDE_STREAM);
+        let dk = 2.0 * PI / params.size;
+        let wave = |i: usize| {
+            if i < n / 2 {
+                i as f64
+            } else {
+                i as f64 - n as f64
+            }
+        };
+        let (mut h0, mut k, mut omega) = (
+            Vec::with_capacity(n * n),
+            Vec::with_capacity(n * n),
+            Vec::with_capacity(n * n),
+        );
+        for j in 0..n {
+            for i in 0..n {
+                let (xr, xi) = normal_pair(&mut rng);
+                let kv = [wave(i) * dk, wave(j) * dk];
+                let km = kv[0].hypot(kv[1]);
+                let empty = i == n / 2 || j == n / 2 || km == 0.0;
+                let f = if empty {
+                    0.0
+                } else {
+                    spectrum.directional_density(km, kv[1].atan2(kv[0]), params.depth) / km
+                };
+                let scale = (f * dk * dk / 2.0).sqrt() / 2f64.sqrt();
+                h0.push(Complex64::new(xr * scale, xi * scale));
+                k.push(kv);
+                omega.push(dispersion(km, params.depth).0);
+            }
+        }
+        let fft = FftPlanner::new().plan_fft_inverse(n);
+        Ok(Tile {
+            params,
+            h0,
+            k,
+            omega,
+            fft,
+        })
+    }
+
+    /// The amplitudes h0(k), index j N + i.
+    pub fn amplitudes(&self) -> &[Complex64] {
+        &self.h0
+    }
+
+    /// The wave vectors k (rad/m), index j N + i.
+    pub fn wave_vectors(&self) -> &[[f64; 2]] {
+        &self.k
+    }
+
+    /// ω(|k|) (rad/s), index j N + i.
+    pub fn frequencies(&self) -> &[f64] {
+        &self.omega
+    }
+
+    /// h(k, t) = h0(k) e^{−iωt} + conj(h0(−k)) e^{iωt} at grid index `idx`.
+    fn h(&self, idx: usize, t: f64) -> Complex64 {
+        let n = self.params.n;
+        let (i, j) = (idx % n, idx / n);
+        let neg = ((n - j) % n) * n + (n - i) % n;
+        let phase = Complex64::from_polar(1.0, -self.omega[idx] * t);
+        self.h0[idx] * phase + self.h0[neg].conj() * phase.conj()
+    }
+
+    /// The real field Σ_k m(k) h(k, t) e^{ik·x} on the grid, for a spectral multiplier m(k) (e.g. i kx
+    /// for ∂η/∂x): one 2D inverse FFT, rows then columns, each row on its own (rayon over rows, no
+    /// reductions, so the same bytes on any thread count).
+    fn field(&self, t: f64, multiplier: impl Fn([f64; 2]) -> Complex64 + Sync) -> Vec<f64> {
+        let n = self.params.n;
+        let mut data: Vec<Complex64> = (0..n * n)
+            .into_par_iter()
+            .map(|idx| multiplier(self.k[idx]) * self.h(idx, t))
+            .collect();
+        let rows = |d: &mut [Complex64]| d.par_chunks_mut(n).for_each(|row| self.fft.process(row));
+        rows(&mut data);
+        let mut transposed = vec![Complex64::default(); n * n];
+        transpose(&data, &mut transposed, n);
+        rows(&mut transposed);
+        transpose(&transposed, &mut data, n);
+        data.into_iter().map(|c| c.re).collect()
+    }
+
+    /// η alone at time t (one FFT instead of the eight of [`Tile::surface`]).
+    pub fn elevation(&self, t: f64) -> Vec<f64> {
+        self.field(t, |_| Complex64::new(1.0, 0.0))
+    }
+
+    /// Every field at time t: η, D (2 FFTs), the slope (2) and the displacement's derivatives (3).
+    pub fn surface(&self, t: f64) -> Surface {
+        let lambda = self.params.choppiness;
+        let unit = |k: [f64; 2], c: usize| {
+            if k[0] == 0.0 && k[1] == 0.0 {
+                0.0
+            } else {
+                k[c] / k[0].hypot(k[1])
+            }
+        };
+        let i = Complex64::new(0.0, 1.0);
+        let elevation = self.elevation(t);
+        // D = λ i k̂ h;  ∂/∂x_a of it = λ i k̂_b · i k_a h = −λ k_a k_b/|k| h.
+        let disp = |c: usize| self.field(t, move |k| i * lambda * unit(k, c));
+        let slope = |c: usize| self.field(t, move |k| i * k[c]);
+        let strain = |a: usize, b: usize| {
+            self.field(t, move |k| Complex64::new(-lambda * k[a] * unit(k, b), 0.0))
+        };
+        let (dx, dz) = (disp(0), disp(1));
+        let (sx, sz) = (slope(0), slope(1));
+        let (jxx, jzz, jxz) = (strain(0, 0), strain(1, 1), strain(0, 1));
+        let count = elevation.len();
+        let displacement = (0..count).map(|p| [dx[p], dz[p]]).collect();
+        let normal = (0..count)
+            .map(|p| {
+                let len = (sx[p] * sx[p] + 1.0 + sz[p] * sz[p]).sqrt();
+                [-sx[p] / len, 1.0 / len, -sz[p] / len]
+            })
+            .collect();
+        let jacobian = (0..count)
+            .map(|p| (1.0 + jxx[p]) * (1.0 + jzz[p]) - jxz[p] * jxz[p])
+            .collect();
+        Surface {
+            n: self.params.n,
+            size: self.params.size,
+            elevation,
+            displacement,
+            normal,
+            jacobian,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ocean::spectrum::Spreading;
+
+    fn sea() -> Spectrum {
+        Spectrum::jonswap(2.0, 8.0, 3.3, Spreading::new(2.0, 0.4))
+    }
+
+    fn params(n: usize, size: f64, seed: u64) -> TileParams {
+        TileParams {
+            n,
+            size,
+            depth: 50.0,
+            choppiness: 1.0,
+            seed,
+        }
+    }
+
+    fn bytes(s: &Surface) -> Vec<u8> {
+        let mut out = Vec::new();
+        let fields = [&s.elevation, &s.jacobian];
+        for f in fields {
+            out.extend(f.iter().flat_map(|v| v.to_le_bytes()));
+        }
+        out.extend(
+            s.displacement
+                .iter()
+                .flatten()
+                .flat_map(|v| v.to_le_bytes()),
+        );
+        out.extend(s.normal.iter().flatten().flat_map(|v| v.to_le_bytes()));
+        out
+    }
+
+    /// Tp = 8 s at d = 50 m: λp ≈ 98 m, kp ≈ 0.064 rad/m. L = 6400 m ≈ 65 λp gives Δk ≈ kp/65, so the
+    /// peak (relative width ≈ 2σ = 0.14) spans ≈ 9 Δk and its directions (s = 2) a few hundred modes;
+    /// N = 1024 reaches |k| = 512 Δk ≈ 8 kp on the axes, past which the k⁻³ tail holds ≈ 1 % of m0. The
+    /// sampling spread of the tile's m0 (Σ w |ξ|², |ξ|² exponential) is √(Σ w²)/Σ w ≈ 1.1 %, 0.5 % on Hs.
+    #[test]
+    fn tile_has_the_spectrum_hs() {
+        let s = sea();
+        let tile = Tile::new(&s, params(1024, 6400.0, 7)).unwrap();
+        let dk = 2.0 * PI / 6400.0;
+        let n = tile.params.n;
+        let w: Vec<f64> = (0..n * n)
+            .map(|idx| {
+                let k = tile.k[idx];
+                let km = k[0].hypot(k[1]);
+                let empty = idx % n == n / 2 || idx / n == n / 2 || km == 0.0;
+                if empty {
+                    0.0
+                } else {
+                    s.directional_density(km, k[1].atan2(k[0]), 50.0) / km * dk * dk
+                }
+            })
+            .collect();
+        let (sum, sum2) = (w.iter().sum::<f64>(), w.iter().map(|x| x * x).sum::<f64>());
+        assert!(
+            (sum / s.m0() - 1.0).abs() < 0.015,
+            "the grid resolves {:.4} of m0",
+            sum / s.m0()
+        );
+        assert!(
+            sum2.sqrt() / sum < 0.012,
+            "sampling spread of m0 {:.4}",
+            sum2.sqrt() / sum
+        );
+        let eta = tile.elevation(0.0);
+        let hs = 4.0 * (eta.iter().map(|e| e * e).sum::<f64>() / eta.len() as f64).sqrt();
+        assert!(
+            (hs / s.hs() - 1.0).abs() < 0.02,
+            "tile Hs {hs} spectrum {}",
+            s.hs()
+        );
+        // Parseval: the grid's variance is Σ |h(k, t)|², at any t (one-sided spreading: one term per k).
+        let parseval: f64 = (0..n * n).map(|idx| tile.h(idx, 3.0).norm_sqr()).sum();
+        let later = tile.elevation(3.0);
+        let m0_later = later.iter().map(|e| e * e).sum::<f64>() / later.len() as f64;
+        assert!((m0_later / parseval - 1.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn same_seed_same_bytes_on_1_and_2_threads() {
+        let s = sea();
+        let run = |threads: usize, seed: u64| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            pool.install(|| {
+                bytes(
+                    &Tile::new(&s, params(128, 800.0, seed))
+                        .unwrap()
+                        .surface(12.5),
+                )
+            })
+        };
+        let one = run(1, 3);
+        assert_eq!(one, run(1, 3));
+        assert_eq!(one, run(2, 3));
+        assert_ne!(one, run(2, 4), "another seed, another sea");
+    }
+
+    #[test]
+    fn no_chop_leaves_the_grid_in_place() {
+        let tile = Tile::new(
+            &sea(),
+            TileParams {
+                choppiness: 0.0,
+                ..params(64, 800.0, 1)
+            },
+        )
+        .unwrap();
+        let surface = tile.surface(1.0);
+        assert!(surface.jacobian.iter().all(|&j| j == 1.0));
+        assert!(surface.displacement.iter().flatten().all(|&d| d == 0.0));
+        assert!(surface.foam(1.0).iter().all(|&f| !f));
+        // With chop, points move towards the crests: J < 1 where η is highest.
+        let chop = Tile::new(&sea(), params(64, 800.0, 1))
+            .unwrap()
+            .surface(1.0);
+        let top = (0..chop.elevation.len())
+            .max_by(|&a, &b| chop.elevation[a].total_cmp(&chop.elevation[b]))
+            .unwrap();
+        assert!(
+            chop.jacobian[top] < 1.0,
+            "J at the highest crest {}",
+            chop.jacobian[top]
+        );
+        assert!(chop
+            .normal
+            .iter()
+            .all(
+                |n| ((n[0] * n[0] + n[1] * n[1] + n[2] * n[2]) - 1.0).abs() < 1e-12 && n[1] > 0.0
+            ));
+    }
+
+    #[test]
+    fn bad_parameters_are_errors() {
+        let s = sea();
+        assert_eq!(
+            Tile::new(&s, params(7, 100.0, 0)).err(),
+            Some(TileError::BadN(7))
+        );
+        assert_eq!(
+            Tile::new(&s, params(2, 100.0, 0)).err(),
+            Some(TileError::BadN(2))
+        );
+        assert_eq!(
+            Tile::new(&s, params(8, -1.0, 0)).err(),
+            Some(TileError::BadSize(-1.0))
+        );
+        assert!(Tile::new(
+            &s,
+            TileParams {
+                depth: 0.0,
+                ..params(8, 1.0, 0)
+            }
+        )
+        .is_err());
+    }
+}
