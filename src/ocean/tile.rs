@@ -364,6 +364,55 @@ mod tests {
         assert_ne!(one, run(2, 4), "another seed, another sea");
     }
 
+    /// One wave a cos ψ, ψ = k·x − ωt + φ, alone on the grid: every field against its closed form,
+    /// D = −λ a k̂ sin ψ (Gerstner), J = 1 − λ a |k| cos ψ, n ∝ (a kx sin ψ, 1, a kz sin ψ).
+    #[test]
+    fn one_wave_has_the_gerstner_fields() {
+        let (n, size, lambda, a, phi, t) = (16, 40.0, 0.8, 0.3, 0.4, 1.7);
+        let mut tile = Tile::new(
+            &sea(),
+            TileParams {
+                choppiness: lambda,
+                ..params(n, size, 5)
+            },
+        )
+        .unwrap();
+        tile.h0.iter_mut().for_each(|h| *h = Complex64::default());
+        let idx = 2 * n + 3;
+        tile.h0[idx] = Complex64::from_polar(a / 2.0, phi);
+        let (k, omega) = (tile.k[idx], tile.omega[idx]);
+        let km = k[0].hypot(k[1]);
+        let s = tile.surface(t);
+        for j in 0..n {
+            for i in 0..n {
+                let p = j * n + i;
+                let (x, z) = (i as f64 * size / n as f64, j as f64 * size / n as f64);
+                let psi = k[0] * x + k[1] * z - omega * t + phi;
+                let close = |got: f64, want: f64| (got - want).abs() < 1e-13;
+                assert!(close(s.elevation[p], a * psi.cos()), "η at {p}");
+                assert!(
+                    close(s.displacement[p][0], -lambda * a * k[0] / km * psi.sin()),
+                    "Dx at {p}"
+                );
+                assert!(
+                    close(s.displacement[p][1], -lambda * a * k[1] / km * psi.sin()),
+                    "Dz at {p}"
+                );
+                assert!(
+                    close(s.jacobian[p], 1.0 - lambda * a * km * psi.cos()),
+                    "J at {p}"
+                );
+                let (sx, sz) = (a * k[0] * psi.sin(), a * k[1] * psi.sin());
+                let len = (sx * sx + 1.0 + sz * sz).sqrt();
+                assert!(
+                    close(s.normal[p][0], sx / len)
+                        && close(s.normal[p][1], 1.0 / len)
+                        && close(s.normal[p][2], sz / len)
+                );
+            }
+        }
+    }
+
     #[test]
     fn no_chop_leaves_the_grid_in_place() {
         let tile = Tile::new(
