@@ -190,6 +190,19 @@ impl Mesh {
         .expect("a mesh with triangles")
     }
 
+    /// Each vertex's share of the area around it: a third of the area of every triangle it is a corner
+    /// of, summed in triangle order.
+    pub fn vertex_areas(&self) -> Vec<f64> {
+        let mut area = vec![0.0f64; self.vertices.len()];
+        for &t in &self.triangles {
+            let a = self.triangle_area(t) / 3.0;
+            for i in t {
+                area[i as usize] += a;
+            }
+        }
+        area
+    }
+
     /// Area-weighted vertex normals n_i = Σ (b − a) × (c − a) over the triangles at vertex i, normalised;
     /// summed over triangles in index order (deterministic).
     pub fn compute_normals(&mut self) {

@@ -41,13 +41,7 @@ pub fn flatness(mesh: &Mesh, pool: &Pool) -> Option<Flatness> {
         computed = m.normals;
         &computed
     };
-    let mut weight = vec![0.0f64; mesh.vertices.len()];
-    for &t in &mesh.triangles {
-        let a = mesh.triangle_area(t) / 3.0;
-        for i in t {
-            weight[i as usize] += a;
-        }
-    }
+    let weight = mesh.vertex_areas();
     let mid = 0.5 * (pool.floor + pool.level);
     let inside = |v: f32, r: [f32; 2]| v >= r[0] && v <= r[1];
     let chosen: Vec<(f64, f64, f64)> = mesh

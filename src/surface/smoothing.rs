@@ -69,14 +69,12 @@ pub fn smooth(mesh: &mut Mesh, weights: &[f32], iterations: usize, lambda: f32) 
     for _ in 0..2 {
         let lost = before - mesh.signed_volume();
         mesh.compute_normals();
-        let mut area = vec![0.0f64; mesh.vertices.len()];
-        for t in &mesh.triangles {
-            let a = mesh.triangle_area(*t) / 3.0;
-            for &v in t {
-                area[v as usize] += a;
-            }
-        }
-        let moving: f64 = area.iter().zip(weights).map(|(a, &w)| a * w as f64).sum();
+        let moving: f64 = mesh
+            .vertex_areas()
+            .iter()
+            .zip(weights)
+            .map(|(a, &w)| a * w as f64)
+            .sum();
         if moving <= 0.0 {
             return;
         }
