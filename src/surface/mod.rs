@@ -137,29 +137,25 @@ impl Parameters {
         None
     }
 
-    /// The keys that shape the kernels (and so the VDB grids as well as the mesh), as TOML.
+    /// The keys that shape the kernels (and so the VDB grids as well as the mesh), as TOML: the ones
+    /// every method reads, and the anisotropy keys when the method is anisotropic.
     pub fn kernel_text(&self) -> String {
-        let mut t = format!(
-            "method = \"{}\"\nsmoothing_length = {}\niso = {}\n",
-            match self.method {
-                Method::Anisotropic => "anisotropic",
-                Method::Isotropic => "isotropic",
-            },
-            self.smoothing_length,
-            self.iso
-        );
-        if self.method == Method::Anisotropic {
-            t += &format!(
-                "anisotropy_radius = {}\nmax_anisotropy = {}\nmin_neighbours = {}\nsparse_scale = {}\n\
-                 centre_smoothing = {}\n",
-                self.anisotropy_radius,
-                self.max_anisotropy,
-                self.min_neighbours,
-                self.sparse_scale,
-                self.centre_smoothing
-            );
-        }
-        t
+        const SHARED: [&str; 3] = ["method", "smoothing_length", "iso"];
+        const ANISOTROPIC: [&str; 5] = [
+            "anisotropy_radius",
+            "max_anisotropy",
+            "min_neighbours",
+            "sparse_scale",
+            "centre_smoothing",
+        ];
+        let toml::Value::Table(mut keys) =
+            toml::Value::try_from(self).expect("parameters serialise")
+        else {
+            unreachable!("a struct serialises to a table")
+        };
+        let anisotropic = self.method == Method::Anisotropic;
+        keys.retain(|k, _| SHARED.contains(&k) || (anisotropic && ANISOTROPIC.contains(&k)));
+        toml::to_string(&keys).expect("parameters serialise")
     }
 }
 
@@ -413,6 +409,25 @@ mod tests {
                     "{method:?}, weights {weights}, {iterations} iterations: volume / particles' {ratio}"
                 );
             }
+        }
+    }
+
+    /// The VDB's cache key holds the kernel keys only: the anisotropy keys with that method, never the
+    /// mesh's own (cube size, smoothing).
+    #[test]
+    fn kernel_text_names_the_kernel_keys_only() {
+        let a = Parameters::default().kernel_text();
+        let i = Parameters {
+            method: Method::Isotropic,
+            ..Default::default()
+        }
+        .kernel_text();
+        assert!(a.contains("method = \"anisotropic\"") && a.contains("anisotropy_radius = 8.0"));
+        assert!(i.contains("method = \"isotropic\"") && i.contains("iso = 0.5"));
+        assert!(!i.contains("anisotropy_radius") && !i.contains("min_neighbours"));
+        for text in [&a, &i] {
+            assert!(text.contains("smoothing_length = 2.0"), "{text}");
+            assert!(!text.contains("cube_size") && !text.contains("smoothing_iterations"));
         }
     }
 
