@@ -29,6 +29,18 @@ pub struct Scene {
     /// Static hemispheres standing on their flat side (dome up), sampled with boundary particles.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub hemisphere: Vec<HemisphereSpec>,
+    /// Sloping sea beds: planes rising from the floor, sampled with boundary particles like the floor.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub beach: Vec<BeachSpec>,
+    /// Wave-making paddles (pistons or flaps): kinematic bodies driven by wave-maker theory.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub wave_maker: Vec<WaveMakerSpec>,
+    /// Bands at tank sides where the water is blended towards a target wave (or still water).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub relaxation_zone: Vec<RelaxationZoneSpec>,
+    /// The spectral far-field ocean (the `ocean` stage) around the tank; none by default.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ocean: Option<OceanSettings>,
     /// Surface reconstruction (the `surface` stage).
     #[serde(default)]
     pub surface: crate::surface::Parameters,
@@ -353,6 +365,220 @@ impl Default for PreviewSettings {
             height: 540,
             speed_max: 0.0,
             colormap: crate::preview::Colormap::Ocean,
+        }
+    }
+}
+
+/// A tank side, named by the outward axis direction: the wall a relaxation zone leans on, the way a
+/// paddle's waves travel, the way a beach rises.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+pub enum Side {
+    #[serde(rename = "-x")]
+    MinusX,
+    #[serde(rename = "+x")]
+    PlusX,
+    #[serde(rename = "-z")]
+    MinusZ,
+    #[serde(rename = "+z")]
+    PlusZ,
+}
+
+impl Side {
+    /// The horizontal axis (0 = x, 2 = z) and the sign (±1) of the side's outward direction.
+    pub fn axis_sign(self) -> (usize, f64) {
+        match self {
+            Side::MinusX => (0, -1.0),
+            Side::PlusX => (0, 1.0),
+            Side::MinusZ => (2, -1.0),
+            Side::PlusZ => (2, 1.0),
+        }
+    }
+}
+
+/// The water a wave maker makes or a relaxation zone blends towards: linear (Airy) waves over the still
+/// level. `type` selects the variant.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+pub enum WaveSpec {
+    /// Still water at the level: a numerical beach (absorbs whatever comes in).
+    Still,
+    /// One regular wave of height H (m, crest to trough) and period T (s).
+    Regular {
+        height: f64,
+        period: f64,
+        /// Phase at t = start, degrees.
+        #[serde(default)]
+        phase: f64,
+    },
+    /// A long-crested irregular sea from a JONSWAP spectrum: Hs (m), Tp (s), γ, as `components` waves
+    /// with random phases from `seed`.
+    Jonswap {
+        hs: f64,
+        tp: f64,
+        #[serde(default = "default_gamma")]
+        gamma: f64,
+        #[serde(default)]
+        seed: u64,
+        #[serde(default = "default_components")]
+        components: u32,
+    },
+    /// The `[ocean]` section's spectral sea, evaluated at each particle.
+    Ocean,
+}
+
+fn default_gamma() -> f64 {
+    3.3
+}
+
+fn default_components() -> u32 {
+    200
+}
+
+/// Paddle type of a wave maker.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum PaddleKind {
+    /// Translates along its axis: uniform stroke over the depth (shallow and intermediate water).
+    Piston,
+    /// Rotates about a hinge at the floor: stroke growing linearly with height (deep water).
+    Flap,
+}
+
+/// A `[[wave_maker]]`: a paddle box moved by first-order wave-maker theory (Biesel) so that it makes
+/// `wave` travelling towards `direction`.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct WaveMakerSpec {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    pub kind: PaddleKind,
+    /// The paddle at rest, m.
+    #[serde(rename = "box")]
+    pub cuboid: BoxSpec,
+    /// The way the made waves travel.
+    pub direction: Side,
+    /// The still water level y, m; the depth is level − container floor.
+    pub level: f64,
+    /// The wave to make ("regular" or "jonswap").
+    pub wave: WaveSpec,
+    /// When the paddle starts, s (the water settles before).
+    #[serde(default)]
+    pub start: f64,
+    /// Ramp-up time over which the stroke grows from 0 (a half cosine), s.
+    #[serde(default = "default_ramp")]
+    pub ramp: f64,
+    /// Add Madsen's (1971) second-order correction for regular waves (suppresses the free second harmonic).
+    #[serde(default)]
+    pub second_order: bool,
+}
+
+fn default_ramp() -> f64 {
+    2.0
+}
+
+/// A `[[relaxation_zone]]`: the band `box` at the tank side `wall`, where velocities are blended towards
+/// `target`, the weight rising from 0 at the inner edge to 1 at the wall (Jacobsen et al. 2012).
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RelaxationZoneSpec {
+    #[serde(rename = "box")]
+    pub cuboid: BoxSpec,
+    pub wall: Side,
+    /// The still water level y, m (the ocean's level for an "ocean" target).
+    pub level: f64,
+    /// What the zone blends towards: "still" (a numerical beach), "regular", "jonswap" or "ocean".
+    pub target: WaveSpec,
+    /// The direction regular and JONSWAP targets travel towards, degrees in the x–z plane from +x
+    /// towards +z; default: away from the wall.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub direction: Option<f64>,
+    /// Ramp-up time of the target's waves from still water, s.
+    #[serde(default = "default_ramp")]
+    pub ramp: f64,
+    /// When the target's waves start, s.
+    #[serde(default)]
+    pub start: f64,
+}
+
+/// A `[[beach]]`: a plane rising at `slope` (rise over run) from the floor at `toe` (the coordinate along
+/// the rising axis) towards `rising`, across the whole tank, up to `top` (y, m; default the container's
+/// top). Sampled with boundary particle layers, like the floor.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct BeachSpec {
+    pub toe: f64,
+    pub slope: f64,
+    pub rising: Side,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub top: Option<f64>,
+}
+
+/// The spectrum of the `[ocean]`.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum SpectrumKind {
+    Jonswap,
+    PiersonMoskowitz,
+    Phillips,
+}
+
+/// The `[ocean]` section: a periodic Tessendorf tile of the spectrum, repeated to `extent` around the
+/// tank, written by the `ocean` stage as a mesh per frame with a hole over the tank.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct OceanSettings {
+    pub spectrum: SpectrumKind,
+    /// JONSWAP and Pierson–Moskowitz: significant wave height Hs (m), peak period Tp (s).
+    pub hs: f64,
+    pub tp: f64,
+    /// JONSWAP: peak enhancement γ.
+    pub gamma: f64,
+    /// Phillips: wind speed U (m/s) and Tessendorf's amplitude A.
+    pub wind_speed: f64,
+    pub amplitude: f64,
+    /// The direction the waves travel towards, degrees in the x–z plane from +x towards +z.
+    pub direction: f64,
+    /// The spreading exponent s of cos^2s((θ − θ0)/2).
+    pub spreading: f64,
+    /// The still water level y, m.
+    pub level: f64,
+    /// Water depth d, m (0: infinite).
+    pub depth: f64,
+    /// Tile side L, m.
+    pub tile_size: f64,
+    /// Grid points per tile side N (a power of two).
+    pub resolution: u32,
+    /// λ on the horizontal displacement (0: none).
+    pub choppiness: f64,
+    pub seed: u64,
+    /// The side of the square the far-field mesh covers, centred on the tank, m (0: one tile).
+    pub extent: f64,
+    /// Jacobian below which a vertex is foam.
+    pub foam_threshold: f64,
+    /// How many of the tile's strongest waves drive "ocean" relaxation targets.
+    pub components: u32,
+}
+
+impl Default for OceanSettings {
+    fn default() -> Self {
+        Self {
+            spectrum: SpectrumKind::Jonswap,
+            hs: 0.1,
+            tp: 1.2,
+            gamma: 3.3,
+            wind_speed: 5.0,
+            amplitude: 1e-3,
+            direction: 0.0,
+            spreading: 10.0,
+            level: 0.0,
+            depth: 0.0,
+            tile_size: 20.0,
+            resolution: 256,
+            choppiness: 1.0,
+            seed: 0,
+            extent: 0.0,
+            foam_threshold: 0.3,
+            components: 256,
         }
     }
 }
