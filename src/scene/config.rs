@@ -104,6 +104,7 @@ fn convert<E>(scene: &Scene, err: impl Fn(&str, String) -> E) -> Result<SimConfi
         domain_max: f.vector("container.max", c.max)?,
         wcsph_speed_of_sound: f.positive(&key("speed_of_sound"), s.speed_of_sound)?,
         wcsph_gamma: f.finite(&key("tait_gamma"), s.tait_gamma)?,
+        zones: Vec::new(),
     })
 }
 
@@ -115,9 +116,12 @@ pub(super) fn problem(scene: &Scene) -> Option<(String, String)> {
 impl TryFrom<&LoadedScene> for SimConfig {
     type Error = SceneError;
 
-    /// Solver settings in the solver's units; an error names the key whose value f32 cannot hold.
+    /// Solver settings in the solver's units, with the relaxation zones; an error names the key whose
+    /// value f32 cannot hold.
     fn try_from(ls: &LoadedScene) -> Result<Self, SceneError> {
-        convert(&ls.scene, |key, what| ls.error_at(key, what))
+        let mut config = convert(&ls.scene, |key, what| ls.error_at(key, what))?;
+        config.zones = super::waves::zones(ls)?;
+        Ok(config)
     }
 }
 

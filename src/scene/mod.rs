@@ -2,7 +2,8 @@
 //! and turn the scene into particles and a [`SimConfig`](crate::sph::SimConfig).
 //!
 //! The files depend one way only, from the bottom up: [`schema`] (the format), [`error`], `keys` (key
-//! paths and their lines), [`loaded`] ([`LoadedScene`]), [`prepared`], [`config`] (the solver's
+//! paths and their lines), [`loaded`] ([`LoadedScene`]), [`prepared`], [`waves`] (relaxation zones and
+//! their target seas), [`config`] (the solver's
 //! `SimConfig`, by `TryFrom`); then the builders [`geometry`] (meshes) → [`sampling`] (particles) →
 //! [`bodies`], [`colliders`], each taking what it needs as arguments; then [`build`] (the scene at t = 0)
 //! on top of them; and `validate` (each section checks itself) and `overrides` (`--set`), which this
@@ -21,6 +22,7 @@ pub mod prepared;
 pub mod sampling;
 pub mod schema;
 mod validate;
+pub mod waves;
 
 pub use error::SceneError;
 pub use loaded::LoadedScene;

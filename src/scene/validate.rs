@@ -5,6 +5,7 @@ use super::loaded::LoadedScene;
 use super::sampling;
 use super::schema::{
     BoxSpec, ExportSettings, MeshBoundary, PreviewSettings, Scale, Scene, SimulationSettings,
+    WaveSpec,
 };
 
 /// The problems found so far, in the order they were checked.
@@ -53,6 +54,7 @@ pub(super) fn validate(s: &Scene, name: &str) -> Vec<(String, String)> {
     obstacles(&mut out, s);
     rigid_bodies(&mut out, s);
     hemispheres(&mut out, s);
+    relaxation_zones(&mut out, s);
     grid(&mut out, s);
     out.0
 }
@@ -461,6 +463,159 @@ fn hemispheres(out: &mut Checks, s: &Scene) {
             format!("hemisphere[{i}].center"),
             "the hemisphere (base centre, dome up to center + radius) must lie inside the container",
         );
+    }
+}
+
+/// A target or made wave at `path` over water `depth` deep, with particle spacing `spacing`: positive
+/// heights and periods, below Miche's breaking limit H/L ≤ 0.142 tanh(kd), and at least 5 spacings per
+/// height (Hs for a JONSWAP sea), the least SPH carries without the wave dying in a few periods.
+fn wave(out: &mut Checks, path: &str, w: &WaveSpec, depth: f64, spacing: f64) {
+    let (height, period, name) = match w {
+        WaveSpec::Regular { height, period, .. } => (*height, *period, ("height", "period")),
+        WaveSpec::Jonswap {
+            hs,
+            tp,
+            gamma,
+            components,
+            ..
+        } => {
+            out.check(
+                gamma.is_finite() && *gamma >= 1.0,
+                format!("{path}.gamma"),
+                "must be a finite number ≥ 1 (1 is Pierson–Moskowitz; 3.3 the mean JONSWAP sea)",
+            );
+            out.check(
+                *components >= 1,
+                format!("{path}.components"),
+                "must be at least 1 wave",
+            );
+            (*hs, *tp, ("hs", "tp"))
+        }
+        WaveSpec::Still | WaveSpec::Ocean => return,
+    };
+    out.check(
+        pos(height),
+        format!("{path}.{}", name.0),
+        "must be a finite number > 0 (metres, crest to trough)",
+    );
+    out.check(
+        pos(period),
+        format!("{path}.{}", name.1),
+        "must be a finite number > 0 (seconds)",
+    );
+    if !(pos(height) && pos(period) && pos(depth)) {
+        return;
+    }
+    let k = crate::ocean::wavenumber(2.0 * std::f64::consts::PI / period, depth);
+    let length = 2.0 * std::f64::consts::PI / k;
+    let limit = 0.142 * (k * depth).tanh();
+    out.check(
+        height / length <= limit,
+        format!("{path}.{}", name.0),
+        &format!(
+            "H = {height} m over L = {length:.3} m (T = {period} s, d = {depth} m) is steeper than \
+             Miche's breaking limit H/L ≤ 0.142 tanh(kd) = {limit:.4}: at most {:.4} m",
+            limit * length
+        ),
+    );
+    out.check(
+        height >= 5.0 * spacing,
+        format!("{path}.{}", name.0),
+        &format!(
+            "H = {height} m is {:.1} particle spacings (2r = {spacing} m); SPH cannot carry a wave of \
+             fewer than 5 spacings per height: make it at least {} m or the particles smaller",
+            height / spacing,
+            5.0 * spacing
+        ),
+    );
+}
+
+/// `[[relaxation_zone]]`: a band inside the container, against the wall it names, at least 4 particle
+/// spacings thick, over water; a wave target that SPH can carry, or the `[ocean]` at its level.
+fn relaxation_zones(out: &mut Checks, s: &Scene) {
+    let (c, r) = (&s.container, s.simulation.particle_radius);
+    if !(box_ok(c) && pos(r)) {
+        return;
+    }
+    for (i, z) in s.relaxation_zone.iter().enumerate() {
+        let path = format!("relaxation_zone[{i}]");
+        let b = &z.cuboid;
+        let (axis, sign) = z.wall.axis_sign();
+        let inside = box_ok(b) && in_container(c, &b.min, &b.max);
+        out.check(
+            inside,
+            format!("{path}.box"),
+            &format!(
+                "the band must be a box (min < max) inside the container {:?} – {:?}",
+                c.min, c.max
+            ),
+        );
+        if !inside {
+            continue;
+        }
+        let (face, wall) = match sign > 0.0 {
+            true => (b.max[axis], c.max[axis]),
+            false => (b.min[axis], c.min[axis]),
+        };
+        out.check(
+            (face - wall).abs() <= r,
+            format!("{path}.wall"),
+            &format!(
+                "the band must lean on the {} wall of the container (at {wall} m); its face is at {face} m",
+                ["x", "y", "z"][axis]
+            ),
+        );
+        let thickness = b.max[axis] - b.min[axis];
+        out.check(
+            thickness >= 8.0 * r - 1e-9,
+            format!("{path}.box"),
+            &format!(
+                "the band is {thickness} m thick; it must be at least 4 particle spacings (8r = {} m) \
+                 to blend without reflecting",
+                8.0 * r
+            ),
+        );
+        out.check(
+            z.level.is_finite() && z.level > c.min[1] && z.level < c.max[1],
+            format!("{path}.level"),
+            "the still water level must lie between the container's floor and top (y, metres)",
+        );
+        out.check(
+            z.ramp.is_finite() && z.ramp >= 0.0,
+            format!("{path}.ramp"),
+            "must be a finite number ≥ 0 (seconds)",
+        );
+        out.check(
+            z.start.is_finite() && z.start >= 0.0,
+            format!("{path}.start"),
+            "must be a finite number ≥ 0 (seconds)",
+        );
+        if let Some(d) = z.direction {
+            out.check(
+                d.is_finite(),
+                format!("{path}.direction"),
+                "must be a finite angle (degrees from +x towards +z)",
+            );
+        }
+        match (&z.target, &s.ocean) {
+            (WaveSpec::Ocean, None) => out.check(
+                false,
+                format!("{path}.target.type"),
+                "an \"ocean\" target needs an [ocean] section",
+            ),
+            (WaveSpec::Ocean, Some(o)) => out.check(
+                (o.level - z.level).abs() <= 1e-9,
+                format!("{path}.level"),
+                &format!("must be the [ocean]'s level, {} m", o.level),
+            ),
+            (w, _) => wave(
+                out,
+                &format!("{path}.target"),
+                w,
+                z.level - c.min[1],
+                2.0 * r,
+            ),
+        }
     }
 }
 

@@ -2,12 +2,12 @@
 //! units, which also defines the scene's turbulence names ([`TurbulenceKind`]) (docs/architecture.md).
 
 use super::force::Force;
-use super::{micropolar, viscosity, vorticity_confinement, xsph};
+use super::{micropolar, relaxation, viscosity, vorticity_confinement, xsph};
 
 /// What the units' constructors read of the run: the non-pressure part of crate::sph::SimConfig and
 /// the number of fluid particles.
 #[derive(Clone, Copy, Debug)]
-pub struct ForceConfig {
+pub struct ForceConfig<'a> {
     /// Kinematic viscosity ν, m²/s.
     pub viscosity: f32,
     /// XSPH coefficient c.
@@ -16,6 +16,8 @@ pub struct ForceConfig {
     /// Kernel support h.
     pub support: f32,
     pub particles: usize,
+    /// The relaxation zones (crate::sph::forces::relaxation).
+    pub zones: &'a [relaxation::Zone],
 }
 
 /// A unit's constructor from the run's config: the unit, or `None` where the run leaves it off (a zero
@@ -51,11 +53,13 @@ pub fn units(config: &ForceConfig) -> Vec<Unit> {
 }
 
 /// Defines [`TurbulenceKind`] (the scene's names) and [`REGISTRY`] from one table: the units every run
-/// asks for, then the turbulence models, each `Variant => "name" => constructor`.
+/// asks for, then the turbulence models, each `Variant => "name" => constructor`, then the units every run
+/// asks for that act on the velocities the others leave (`last`).
 macro_rules! registry {
     (
         always: [$($always:literal => $always_build:expr),* $(,)?],
-        turbulence: [$($(#[$meta:meta])* $kind:ident => $name:literal => $build:expr),* $(,)?] $(,)?
+        turbulence: [$($(#[$meta:meta])* $kind:ident => $name:literal => $build:expr),* $(,)?],
+        last: [$($last:literal => $last_build:expr),* $(,)?] $(,)?
     ) => {
         /// The turbulence model a scene names (`simulation.turbulence`).
         #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -76,6 +80,7 @@ macro_rules! registry {
         pub const REGISTRY: &[Registration] = &[
             $(Registration { name: $always, turbulence: None, build: $always_build },)*
             $(Registration { name: $name, turbulence: Some(TurbulenceKind::$kind), build: $build },)*
+            $(Registration { name: $last, turbulence: None, build: $last_build },)*
         ];
     };
 }
@@ -95,6 +100,10 @@ registry! {
         /// The micropolar model (Section 3, Bender et al. 2017/2019), the paper's MPSPH.
         Micropolar => "micropolar"
             => |c| micropolar::build(&c.turbulence.micropolar, c.viscosity, c.support, c.particles),
+    ],
+    last: [
+        // After the turbulence models: the blend towards the target has the last word on the velocities.
+        "relaxation_zone" => |c| relaxation::build(c.zones),
     ],
 }
 

@@ -56,6 +56,8 @@ pub struct SimConfig {
     pub domain_max: Vec3A,
     pub wcsph_speed_of_sound: f32,
     pub wcsph_gamma: f32,
+    /// Relaxation zones at the tank sides (crate::sph::forces::relaxation); none by default.
+    pub zones: Vec<forces::relaxation::Zone>,
 }
 
 /// Figures of one time step, as stats.csv records them.
@@ -222,6 +224,7 @@ impl Simulation {
                 turbulence: config.turbulence,
                 support: config.support,
                 particles: n,
+                zones: &config.zones,
             }),
             solids: None,
             first_body_particle: 0,
