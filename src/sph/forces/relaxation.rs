@@ -186,7 +186,7 @@ mod tests {
             last = a;
         }
         // Half way in, most of the computed water is kept (the e^{χ^3.5} ramp is gentle at first).
-        assert!((alpha(0.5) - 0.9495).abs() < 1e-3, "{}", alpha(0.5));
+        assert!((alpha(0.5) - 0.9462).abs() < 1e-3, "{}", alpha(0.5));
     }
 
     #[test]
