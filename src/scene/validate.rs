@@ -506,9 +506,8 @@ fn wave(out: &mut Checks, path: &str, w: &WaveSpec, depth: f64, spacing: f64) {
     if !(pos(height) && pos(period) && pos(depth)) {
         return;
     }
-    let k = crate::ocean::wavenumber(2.0 * std::f64::consts::PI / period, depth);
-    let length = 2.0 * std::f64::consts::PI / k;
-    let limit = 0.142 * (k * depth).tanh();
+    let length = crate::ocean::wavemaker::wavelength(period, depth);
+    let limit = crate::ocean::wavemaker::miche_limit(period, depth);
     out.check(
         height / length <= limit,
         format!("{path}.{}", name.0),

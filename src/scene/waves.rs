@@ -5,7 +5,8 @@
 use super::error::SceneError;
 use super::loaded::LoadedScene;
 use super::schema::{RelaxationZoneSpec, Side, WaveSpec};
-use crate::ocean::{self, Component, Kinematics};
+use crate::ocean::wavemaker::{jonswap, regular};
+use crate::ocean::Kinematics;
 use crate::sph::forces::relaxation::{Target, Zone};
 use glam::Vec3A;
 use std::sync::Arc;
@@ -114,23 +115,7 @@ pub fn away_from(wall: Side) -> f64 {
     }
 }
 
-/// One regular wave of height `height` and period `period` over depth `depth`, travelling towards
-/// `direction` (radians), with `phase` (radians): a = H/2, ω = 2π/T, k from ω² = g k tanh(kd).
-pub fn regular(height: f64, period: f64, depth: f64, direction: f64, phase: f64) -> Kinematics {
-    let omega = 2.0 * std::f64::consts::PI / period;
-    let k = ocean::wavenumber(omega, depth);
-    Kinematics {
-        components: vec![Component {
-            amplitude: 0.5 * height,
-            k: [k * direction.cos(), k * direction.sin()],
-            omega,
-            phase,
-        }],
-        depth,
-    }
-}
-
-/// Zone `k`'s target sea, or `None` for still water.
+/// Zone `k`'s target: still water, or a sea over its level.
 fn target(
     ls: &LoadedScene,
     k: usize,
@@ -148,10 +133,25 @@ fn target(
             period,
             phase,
         } => regular(*height, *period, depth, direction, phase.to_radians()),
-        WaveSpec::Jonswap { .. } | WaveSpec::Ocean => {
+        WaveSpec::Jonswap {
+            hs,
+            tp,
+            gamma,
+            seed,
+            components,
+        } => jonswap(
+            *hs,
+            *tp,
+            *gamma,
+            *seed,
+            *components as usize,
+            depth,
+            direction,
+        ),
+        WaveSpec::Ocean => {
             return Err(ls.error_at(
                 &format!("relaxation_zone[{k}].target.type"),
-                "only \"still\" and \"regular\" targets are built so far".into(),
+                "only \"still\", \"regular\" and \"jonswap\" targets are built so far".into(),
             ))
         }
     };
