@@ -6,6 +6,7 @@
 pub mod kinematics;
 pub mod spectrum;
 pub mod tile;
+pub mod wavemaker;
 
 pub use kinematics::{Component, Kinematics, Sample};
 pub use spectrum::{dispersion, wavenumber, Omnidirectional, Spectrum, Spreading, G};
