@@ -81,6 +81,9 @@ enum Command {
     /// CLI on a splashing dam-break frame and a still pool; `sampling` times the Poisson-disk sampling of a scene's mesh boundaries (default: the
     /// two-lighthouse dam break).
     Bench(cli::bench::BenchArgs),
+    /// Wave probes on a run's frames (OUT/<scene>): elevation time series, zero-down-crossing H and T,
+    /// spectral Hs and Tp, Goda–Suzuki reflection, the still water before the paddle.
+    Waves(cli::waves::WavesArgs),
 }
 
 fn main() -> ExitCode {
@@ -133,5 +136,6 @@ fn run(command: Command, log: LogFormat) -> anyhow::Result<()> {
         Command::Farm(f) => cli::farm::run(f),
         Command::Compare(a) => cli::compare::run(&a, log),
         Command::Bench(a) => cli::bench::run(&a, log),
+        Command::Waves(a) => cli::waves::run(&a),
     }
 }

@@ -12,6 +12,7 @@ pub mod compare;
 pub mod farm;
 pub mod run;
 pub mod stage;
+pub mod waves;
 
 use crate::pipeline::frames::FrameRange;
 use crate::scene::{self, LoadedScene};

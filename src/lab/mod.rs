@@ -1,5 +1,5 @@
 //! Measurements about the product, not part of it: `hysph bench` ([`solvers`], [`surface`], [`sampling`]),
-//! `hysph compare` ([`compare`]), the peer simulator the solver bench compares against ([`peer`]), and the
+//! `hysph compare` ([`compare`]), `hysph waves` ([`waves`]), the peer simulator the solver bench compares against ([`peer`]), and the
 //! Markdown they write ([`report`]: docs/benchmarks.md, docs/turbulence.md).
 
 pub mod compare;
@@ -8,3 +8,4 @@ pub mod report;
 pub mod sampling;
 pub mod solvers;
 pub mod surface;
+pub mod waves;

@@ -30,6 +30,11 @@ pub fn cache_key(scene: &LoadedScene) -> String {
         /// Fluid particles inside or next to a body are left out, so the bodies shape the fluid too.
         #[serde(skip_serializing_if = "<[_]>::is_empty")]
         rigid_bodies: &'a [crate::scene::schema::RigidBodySpec],
+        /// Paddles keep water out of their boxes; beaches add boundary particles.
+        #[serde(skip_serializing_if = "<[_]>::is_empty")]
+        wave_maker: &'a [crate::scene::schema::WaveMakerSpec],
+        #[serde(skip_serializing_if = "<[_]>::is_empty")]
+        beach: &'a [crate::scene::schema::BeachSpec],
     }
     let sampling = Sampling {
         particle_radius: s.simulation.particle_radius,
@@ -39,6 +44,8 @@ pub fn cache_key(scene: &LoadedScene) -> String {
         obstacle: &s.obstacle,
         boundaries: &s.boundaries,
         rigid_bodies: &s.rigid_bodies,
+        wave_maker: &s.wave_maker,
+        beach: &s.beach,
     };
     let text = format!(
         "hysph {} stage {STAGE}\n{}",

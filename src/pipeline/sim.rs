@@ -158,7 +158,7 @@ pub fn run(
     let s = &scene.scene.simulation;
     let frames = frame_count(s.end_time, s.fps);
     let key = cache_key(scene);
-    let with_bodies = !scene.scene.rigid_bodies.is_empty();
+    let with_bodies = !scene.scene.rigid_bodies.is_empty() || !scene.scene.wave_maker.is_empty();
     let Resume {
         mut manifest,
         frame: done,

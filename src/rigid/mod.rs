@@ -40,6 +40,82 @@ pub enum Motion {
         start: f64,
         end: f64,
     },
+    /// Scripted wave-maker paddle (scene::bodies builds it from ocean::wavemaker).
+    Paddle(Paddle),
+}
+
+/// A wave-maker paddle's script: X(t) = R(t − start) Σ s sin(ω(t − start) − φ), the half-cosine ramp
+/// R(τ) = (1 − cos(πτ/ramp))/2 up to `ramp`; the same numbers as `ocean::wavemaker::Signal`.
+///
+/// A piston translates by X(t) along `axis`. A flap turns about the horizontal line through `hinge`
+/// perpendicular to `axis` by θ = atan(X(t)/`lever`), X being the stroke at the still-water level
+/// `lever` above the hinge. For the fluid, the body moves at the exact dX/dt (dθ/dt) at each step's
+/// start; for rapier, each step's velocity is the chord from the body's pose now to the scripted pose
+/// at the step's end, so the pose follows X(t) without drift whatever the steps are.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Paddle {
+    /// (s, ω, φ) per component: m, rad/s, rad.
+    pub strokes: Vec<[f64; 3]>,
+    pub start: f64,
+    pub ramp: f64,
+    pub flap: bool,
+    /// Unit horizontal direction the waves travel.
+    pub axis: Vec3,
+    /// A point on the flap's hinge line (the floor under the paddle).
+    pub hinge: Vec3,
+    /// Hinge to still-water level, m.
+    pub lever: f64,
+}
+
+impl Paddle {
+    fn ramp(&self, tau: f64) -> (f64, f64) {
+        if tau <= 0.0 {
+            (0.0, 0.0)
+        } else if tau >= self.ramp {
+            (1.0, 0.0)
+        } else {
+            let w = std::f64::consts::PI / self.ramp;
+            (0.5 * (1.0 - (w * tau).cos()), 0.5 * w * (w * tau).sin())
+        }
+    }
+
+    /// X(t) and dX/dt (m, m/s).
+    pub fn stroke(&self, t: f64) -> (f64, f64) {
+        let tau = t - self.start;
+        let (r, dr) = self.ramp(tau);
+        if r == 0.0 && dr == 0.0 {
+            return (0.0, 0.0);
+        }
+        let (mut x, mut u) = (0.0, 0.0);
+        for &[s, w, p] in &self.strokes {
+            let (sn, cs) = (w * tau - p).sin_cos();
+            x += s * sn;
+            u += s * w * cs;
+        }
+        (r * x, dr * x + r * u)
+    }
+
+    /// The flap's rotation axis: positive θ tips the top towards `axis` (up × axis).
+    fn hinge_axis(&self) -> Vec3 {
+        Vec3::Y.cross(self.axis)
+    }
+
+    /// θ(t) = atan(X/lever) and dθ/dt.
+    fn angle(&self, t: f64) -> (f64, f64) {
+        let (x, u) = self.stroke(t);
+        let l = self.lever;
+        (x.atan2(l), u * l / (l * l + x * x))
+    }
+
+    /// The body frame's pose at `t` for a body whose frame is at `rest` (translation; rotation identity).
+    fn pose(&self, t: f64, rest: Vec3) -> (Vec3, Quat) {
+        if self.flap {
+            let q = Quat::from_axis_angle(self.hinge_axis(), self.angle(t).0 as f32);
+            (self.hinge + q * (rest - self.hinge), q)
+        } else {
+            (rest + self.axis * self.stroke(t).0 as f32, Quat::IDENTITY)
+        }
+    }
 }
 
 /// One body as the scene describes it, with its boundary particles sampled in the body frame.
@@ -141,7 +217,9 @@ impl RigidBodies {
                     Motion::Dynamic { mass } => {
                         RigidBodyBuilder::dynamic().additional_mass_properties(*mass)
                     }
-                    Motion::Kinematic { .. } => RigidBodyBuilder::kinematic_velocity_based(),
+                    Motion::Kinematic { .. } | Motion::Paddle(_) => {
+                        RigidBodyBuilder::kinematic_velocity_based()
+                    }
                 };
                 let rb = builder
                     .pose(pose)
@@ -177,20 +255,51 @@ impl RigidBodies {
         self.bodies.iter().map(|b| &b.spec).enumerate()
     }
 
-    /// Sets the kinematic bodies' velocities for the step starting at `time`.
+    /// Sets the kinematic bodies' velocities for the step starting at `time` (paddles: the exact dX/dt
+    /// or dθ/dt, the velocity the fluid sees).
     fn script(&mut self, time: f64) {
         for b in &self.bodies {
-            if let Motion::Kinematic {
-                velocity,
-                angular_velocity,
-                start,
-                end,
-            } = b.spec.motion
-            {
-                let on = time >= start && time < end;
+            let rb = &mut self.world.bodies[b.handle];
+            match &b.spec.motion {
+                &Motion::Kinematic {
+                    velocity,
+                    angular_velocity,
+                    start,
+                    end,
+                } => {
+                    let on = time >= start && time < end;
+                    rb.set_linvel(if on { velocity } else { Vec3::ZERO }, true);
+                    rb.set_angvel(if on { angular_velocity } else { Vec3::ZERO }, true);
+                }
+                Motion::Paddle(p) if p.flap => {
+                    let w = p.hinge_axis() * p.angle(time).1 as f32;
+                    rb.set_angvel(w, true);
+                    rb.set_linvel(w.cross(rb.center_of_mass() - p.hinge), true);
+                }
+                Motion::Paddle(p) => {
+                    rb.set_linvel(p.axis * p.stroke(time).1 as f32, true);
+                    rb.set_angvel(Vec3::ZERO, true);
+                }
+                Motion::Dynamic { .. } => {}
+            }
+        }
+    }
+
+    /// Gives the paddles the chord velocities that take them from their pose now to their scripted
+    /// pose at `end` over `dt` (rapier moves the centre of mass by linvel·dt and turns about it).
+    fn chord(&mut self, end: f64, dt: f32) {
+        for b in &self.bodies {
+            if let Motion::Paddle(p) = &b.spec.motion {
                 let rb = &mut self.world.bodies[b.handle];
-                rb.set_linvel(if on { velocity } else { Vec3::ZERO }, true);
-                rb.set_angvel(if on { angular_velocity } else { Vec3::ZERO }, true);
+                let (target, q) = p.pose(end, b.spec.translation);
+                let com_target = target + q * rb.local_center_of_mass();
+                rb.set_linvel((com_target - rb.center_of_mass()) / dt, true);
+                let mut turn = q * rb.position().rotation.inverse();
+                if turn.w < 0.0 {
+                    turn = -turn;
+                }
+                let (axis, angle) = turn.to_axis_angle();
+                rb.set_angvel(axis * angle / dt, true);
             }
         }
     }
@@ -272,6 +381,7 @@ impl MovingSolids for RigidBodies {
             rb.add_force((w.impulse / dt as f64).as_vec3(), true);
             rb.add_torque((w.angular / dt as f64).as_vec3(), true);
         }
+        self.chord(time + dt as f64, dt);
         self.parameters.dt = dt;
         let w = &mut self.world;
         self.pipeline.step(

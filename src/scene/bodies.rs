@@ -15,9 +15,10 @@ use super::error::SceneError;
 use super::geometry::{self, SceneMesh};
 use super::loaded::LoadedScene;
 use super::sampling::{boundary_layers, box_shell};
-use super::schema::{BoxSpec, Scene};
+use super::schema::{BoxSpec, PaddleKind, Scene, Side, WaveSpec};
 use crate::geometry::Mesh;
-use crate::rigid::{BodySpec, Motion, RigidBodies, Shape, StaticShape};
+use crate::ocean::{wavemaker, Kinematics};
+use crate::rigid::{BodySpec, Motion, Paddle, RigidBodies, Shape, StaticShape};
 use crate::sph::boundary;
 use crate::sph::kernel::CubicSpline;
 use crate::sph::simulation::fluid_volume;
@@ -122,6 +123,131 @@ struct Sampled {
     solid_volume: f64,
 }
 
+/// A box body's shell of boundary particles r inside its faces, in the body frame (the box's centre).
+fn box_body(c: &BoxSpec, r: f64, layers: i64, config: &SimConfig) -> Sampled {
+    let d = 2.0 * r;
+    let half = (v3(c.max) - v3(c.min)) * 0.5;
+    let local = BoxSpec {
+        min: [-half.x as f64 + r, -half.y as f64 + r, -half.z as f64 + r],
+        max: [half.x as f64 - r, half.y as f64 - r, half.z as f64 - r],
+    };
+    let (particles, cell) = box_shell(&local, d, layers, false);
+    let volume = boundary::volumes(fluid_volume(config), d as f32, &vec![cell; particles.len()]);
+    let size = 2.0 * half;
+    Sampled {
+        shape: Shape::Cuboid(half),
+        translation: (v3(c.min) + v3(c.max)) * 0.5,
+        particles,
+        volume,
+        solid_volume: (size.x * size.y * size.z) as f64,
+    }
+}
+
+/// The name wave maker `k` has in the outputs.
+pub fn wave_maker_name(scene: &Scene, k: usize) -> String {
+    scene.wave_maker[k]
+        .name
+        .clone()
+        .unwrap_or_else(|| format!("wave_maker{k}"))
+}
+
+/// The direction of `side` as an angle in the x–z plane from +x towards +z (radians).
+pub fn side_angle(side: Side) -> f64 {
+    match side {
+        Side::PlusX => 0.0,
+        Side::MinusX => std::f64::consts::PI,
+        Side::PlusZ => std::f64::consts::FRAC_PI_2,
+        Side::MinusZ => -std::f64::consts::FRAC_PI_2,
+    }
+}
+
+/// The sea wave maker `k` makes (ocean::wavemaker; x = 0 at the paddle, t = 0 at its start), over the
+/// depth level − container floor; `None` for a wave type a paddle cannot make (validation rejects it).
+pub fn wave_maker_sea(scene: &Scene, k: usize) -> Option<Kinematics> {
+    let w = &scene.wave_maker[k];
+    let depth = w.level - scene.container.min[1];
+    let dir = side_angle(w.direction);
+    match w.wave {
+        WaveSpec::Regular {
+            height,
+            period,
+            phase,
+        } => Some(wavemaker::regular(
+            height,
+            period,
+            depth,
+            dir,
+            phase.to_radians(),
+        )),
+        WaveSpec::Jonswap {
+            hs,
+            tp,
+            gamma,
+            seed,
+            components,
+        } => Some(wavemaker::jonswap(
+            hs,
+            tp,
+            gamma,
+            seed,
+            components as usize,
+            depth,
+            dir,
+        )),
+        WaveSpec::Still | WaveSpec::Ocean => None,
+    }
+}
+
+/// Wave maker `k`'s paddle signal (ocean::wavemaker::Signal).
+pub fn wave_maker_signal(scene: &Scene, k: usize) -> Option<wavemaker::Signal> {
+    let w = &scene.wave_maker[k];
+    let kind = match w.kind {
+        PaddleKind::Piston => wavemaker::Paddle::Piston,
+        PaddleKind::Flap => wavemaker::Paddle::Flap,
+    };
+    Some(wavemaker::Signal::for_sea(
+        &wave_maker_sea(scene, k)?,
+        kind,
+        w.start,
+        w.ramp,
+    ))
+}
+
+/// Wave maker `k` as a scripted paddle: the signal's strokes, the unit direction the waves travel, the
+/// flap's hinge on the container floor under the paddle's centre and its lever, level − floor.
+pub fn paddle(scene: &Scene, k: usize) -> Option<Paddle> {
+    let w = &scene.wave_maker[k];
+    let signal = wave_maker_signal(scene, k)?;
+    let (axis, sign) = w.direction.axis_sign();
+    let mut a = Vec3::ZERO;
+    a[axis] = sign as f32;
+    let c = &w.cuboid;
+    let floor = scene.container.min[1];
+    Some(Paddle {
+        strokes: signal
+            .strokes
+            .iter()
+            .map(|s| [s.amplitude, s.omega, s.phase])
+            .collect(),
+        start: signal.start,
+        ramp: signal.ramp,
+        flap: w.kind == PaddleKind::Flap,
+        axis: a,
+        hinge: v3([
+            0.5 * (c.min[0] + c.max[0]),
+            floor,
+            0.5 * (c.min[2] + c.max[2]),
+        ]),
+        lever: w.level - floor,
+    })
+}
+
+/// Whether `p` lies within `margin` of wave maker `k`'s box at rest.
+pub fn near_wave_maker(scene: &Scene, k: usize, p: [f64; 3], margin: f64) -> bool {
+    let c = &scene.wave_maker[k].cuboid;
+    (0..3).all(|a| p[a] > c.min[a] - margin && p[a] < c.max[a] + margin)
+}
+
 /// The bodies of the scene and the world that moves them, for the solver settings `config`; mesh samples
 /// come from (and go to) `cache`.
 pub fn rigid_bodies(
@@ -137,24 +263,7 @@ pub fn rigid_bodies(
     let mut specs = Vec::new();
     for (k, b) in scene.rigid_bodies.iter().enumerate() {
         let sampled = match &b.cuboid {
-            Some(c) => {
-                let half = (v3(c.max) - v3(c.min)) * 0.5;
-                let local = BoxSpec {
-                    min: [-half.x as f64 + r, -half.y as f64 + r, -half.z as f64 + r],
-                    max: [half.x as f64 - r, half.y as f64 - r, half.z as f64 - r],
-                };
-                let (particles, cell) = box_shell(&local, d, layers, false);
-                let volume =
-                    boundary::volumes(fluid_volume(config), d as f32, &vec![cell; particles.len()]);
-                let size = 2.0 * half;
-                Sampled {
-                    shape: Shape::Cuboid(half),
-                    translation: (v3(c.min) + v3(c.max)) * 0.5,
-                    particles,
-                    volume,
-                    solid_volume: (size.x * size.y * size.z) as f64,
-                }
-            }
+            Some(c) => box_body(c, r, layers, config),
             None => {
                 let m: SceneMesh = ls.body_mesh(k)?;
                 let (samples, _) = geometry::local_samples(&m, d, &kernel, cache).map_err(|e| {
@@ -206,6 +315,28 @@ pub fn rigid_bodies(
             particles: sampled.particles,
         });
     }
+    for k in 0..scene.wave_maker.len() {
+        let w = &scene.wave_maker[k];
+        let sampled = box_body(&w.cuboid, r, layers, config);
+        let script = paddle(scene, k).ok_or_else(|| {
+            ls.error_at(
+                &format!("wave_maker[{k}].wave.type"),
+                "a paddle makes \"regular\" or \"jonswap\" waves".into(),
+            )
+        })?;
+        specs.push(BodySpec {
+            name: wave_maker_name(scene, k),
+            shape: sampled.shape,
+            motion: Motion::Paddle(script),
+            translation: sampled.translation,
+            rotation: Quat::IDENTITY,
+            velocity: Vec3::ZERO,
+            angular_velocity: Vec3::ZERO,
+            friction: 0.5,
+            volume: sampled.volume,
+            particles: sampled.particles,
+        });
+    }
     Ok(RigidBodies::new(
         specs,
         &statics(ls)?,
@@ -243,6 +374,17 @@ fn statics(ls: &LoadedScene) -> Result<Vec<StaticShape>, SceneError> {
         out.push(StaticShape {
             shape: Shape::Cuboid((v3(g.max) - v3(g.min)) * 0.5),
             translation: (v3(g.max) + v3(g.min)) * 0.5,
+            rotation: Quat::IDENTITY,
+        });
+    }
+    for b in &scene.beach {
+        let placed = super::sampling::Beach::new(scene, b).mesh(scene, 4.0 * r);
+        out.push(StaticShape {
+            shape: Shape::Mesh {
+                vertices: placed.points(),
+                triangles: placed.triangles,
+            },
+            translation: Vec3::ZERO,
             rotation: Quat::IDENTITY,
         });
     }

@@ -58,6 +58,7 @@ impl LoadedScene {
             .collect::<Result<Vec<_>, _>>()?;
         let near_body = |p: [f64; 3], margin: f64| {
             (0..scene.rigid_bodies.len()).any(|k| bodies::near_body(scene, k, p, margin))
+                || (0..scene.wave_maker.len()).any(|k| bodies::near_wave_maker(scene, k, p, margin))
         };
         let (fluid_x, fluid_v, per_block) =
             sampling::fluid_particles(scene, &fluid_solids, &solids, near_body);
@@ -119,7 +120,7 @@ impl LoadedScene {
         mesh_cache: Option<&Path>,
     ) -> Result<Simulation, SceneError> {
         let config = self.sim_config()?;
-        let rigid = match self.scene.rigid_bodies.is_empty() {
+        let rigid = match self.scene.rigid_bodies.is_empty() && self.scene.wave_maker.is_empty() {
             true => None,
             false => Some(bodies::rigid_bodies(self, &config, mesh_cache)?),
         };

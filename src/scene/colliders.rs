@@ -42,6 +42,10 @@ pub fn colliders(ls: &LoadedScene, rigid: Option<&RigidBodies>) -> Result<Collid
     for m in ls.boundary_meshes()? {
         statics.extend(mesh_region(&m.placed(), 0.0));
     }
+    for b in &s.beach {
+        let beach = super::sampling::Beach::new(s, b);
+        statics.extend(mesh_region(&beach.mesh(s, 4.0 * r as f64), 0.0));
+    }
     let mut bodies = Vec::new();
     for (k, spec) in rigid.into_iter().flat_map(|r| r.particles()) {
         let region = match &spec.shape {

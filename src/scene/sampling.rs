@@ -6,7 +6,7 @@
 use super::error::SceneError;
 use super::geometry::SceneMesh;
 use super::loaded::LoadedScene;
-use super::schema::{BoxSpec, HemisphereSpec, Scene};
+use super::schema::{BeachSpec, BoxSpec, HemisphereSpec, Scene};
 use glam::{Vec3, Vec3A};
 use parry3d::query::PointQuery;
 use parry3d::shape::TriMesh;
@@ -157,6 +157,13 @@ pub fn fluid_particles(
             {
                 continue;
             }
+            if scene
+                .beach
+                .iter()
+                .any(|b| Beach::new(scene, b).within(p, 0.999 * d))
+            {
+                continue;
+            }
             // A body's particles lie r inside its box (scene::bodies).
             let r = 0.5 * d;
             if near_body(p, 0.999 * d - r) {
@@ -282,6 +289,164 @@ pub fn hemisphere_shell(h: &HemisphereSpec, d: f64, layers: i64) -> (Vec<Vec3A>,
     (out, (d * d * d) as f32)
 }
 
+/// A `[[beach]]` in its own coordinates: u along the rising axis (u = sign · coordinate, so the beach
+/// rises with u), the solid below y_b(u) = floor + slope (u − u_toe) and below `top`.
+pub struct Beach {
+    /// 0 (x) or 2 (z): the rising axis; the other horizontal axis is across.
+    pub axis: usize,
+    pub sign: f64,
+    pub slope: f64,
+    /// u of the toe, of the crest (where the plane reaches `top`) and of the container wall it rises to.
+    pub toe: f64,
+    pub crest: f64,
+    pub wall: f64,
+    pub floor: f64,
+    pub top: f64,
+}
+
+impl Beach {
+    pub fn new(scene: &Scene, b: &BeachSpec) -> Self {
+        let c = &scene.container;
+        let (axis, sign) = b.rising.axis_sign();
+        let floor = c.min[1];
+        let toe = sign * b.toe;
+        let wall = if sign > 0.0 {
+            c.max[axis]
+        } else {
+            -c.min[axis]
+        };
+        // A plane that meets the wall below `top` ends there.
+        let top = b
+            .top
+            .unwrap_or(c.max[1])
+            .min(floor + b.slope * (wall - toe));
+        Self {
+            axis,
+            sign,
+            slope: b.slope,
+            toe,
+            crest: (toe + (top - floor) / b.slope).min(wall),
+            wall,
+            floor,
+            top,
+        }
+    }
+
+    /// The beach's surface height at u.
+    pub fn height(&self, u: f64) -> f64 {
+        (self.floor + self.slope * (u - self.toe).max(0.0)).min(self.top)
+    }
+
+    /// Whether `p` is in the solid or within `margin` of its surface (the slope or the shelf at `top`).
+    pub fn within(&self, p: [f64; 3], margin: f64) -> bool {
+        let u = self.sign * p[self.axis];
+        if u <= self.toe {
+            return false;
+        }
+        let cos = 1.0 / (1.0 + self.slope * self.slope).sqrt();
+        let to_plane = (p[1] - self.floor - self.slope * (u - self.toe)) * cos;
+        let to_shelf = if u >= self.crest {
+            p[1] - self.top
+        } else {
+            (p[1] - self.top).hypot(u - self.crest)
+        };
+        p[1] < self.height(u) || to_plane.min(to_shelf) < margin
+    }
+
+    fn point(&self, u: f64, y: f64, across: usize, w: f64) -> Vec3A {
+        let mut p = [0.0; 3];
+        p[self.axis] = self.sign * u;
+        p[1] = y;
+        p[across] = w;
+        vec3(p)
+    }
+
+    /// Boundary particles: `layers` layers at spacing d on the slope (d apart along it, then along its
+    /// inward normal) and on the shelf at `top`, across the container at its wall-to-wall spacing, left
+    /// out within d/2 of the floor's or the rising wall's own particles. Cell volume d³.
+    pub fn shell(&self, scene: &Scene, d: f64, layers: i64) -> (Vec<Vec3A>, f32) {
+        let c = &scene.container;
+        let across = 2 - self.axis;
+        let len = c.max[across] - c.min[across];
+        let n = ((len / d).round() as i64).max(1);
+        let step = len / n as f64;
+        let (cos, sin) = {
+            let h = (1.0 + self.slope * self.slope).sqrt();
+            (1.0 / h, self.slope / h)
+        };
+        let keep = |u: f64, y: f64| y > self.floor + 0.5 * d && u < self.wall - 0.5 * d;
+        let mut plane = Vec::new();
+        let length = (self.crest - self.toe) / cos;
+        let count = (length / d).floor() as i64;
+        for l in 0..layers {
+            let off = l as f64 * d;
+            for j in 0..=count {
+                let s = j as f64 * d;
+                let (u, y) = (
+                    self.toe + s * cos + off * sin,
+                    self.floor + s * sin - off * cos,
+                );
+                if keep(u, y) && y <= self.top - 0.5 * d {
+                    plane.push((u, y));
+                }
+            }
+            // The shelf from the crest to the wall.
+            let mut u = self.crest;
+            while u < self.wall {
+                let y = self.top - off;
+                if keep(u, y) {
+                    plane.push((u, y));
+                }
+                u += d;
+            }
+        }
+        let mut out = Vec::with_capacity(plane.len() * (n + 1) as usize);
+        for i in 0..=n {
+            let w = c.min[across] + i as f64 * step;
+            out.extend(plane.iter().map(|&(u, y)| self.point(u, y, across, w)));
+        }
+        (out, (d * d * d) as f32)
+    }
+
+    /// The solid as a closed prism (for the fluid's non-penetration test and the bodies' contacts):
+    /// the cross-section toe–crest–wall–floor, grown by `out` beyond the container's walls and floor.
+    pub fn mesh(&self, scene: &Scene, out: f64) -> crate::geometry::Mesh {
+        let c = &scene.container;
+        let across = 2 - self.axis;
+        let section = [
+            (self.toe, self.floor - out),
+            (self.toe, self.floor),
+            (self.crest, self.top),
+            (self.wall + out, self.top),
+            (self.wall + out, self.floor - out),
+        ];
+        let mut vertices = Vec::new();
+        for w in [c.min[across] - out, c.max[across] + out] {
+            vertices.extend(section.iter().map(|&(u, y)| self.point(u, y, across, w)));
+        }
+        let m = section.len() as u32;
+        let mut triangles = Vec::new();
+        for i in 0..m {
+            let j = (i + 1) % m;
+            triangles.push([i, j, m + j]);
+            triangles.push([i, m + j, m + i]);
+        }
+        for i in 1..m - 1 {
+            triangles.push([0, i, i + 1]);
+            triangles.push([m, m + i + 1, m + i]);
+        }
+        // Orient every triangle outward from the centroid (the section is convex).
+        let centre = vertices.iter().copied().sum::<Vec3A>() / vertices.len() as f32;
+        for t in &mut triangles {
+            let [a, b, cc] = t.map(|i| vertices[i as usize]);
+            if (b - a).cross(cc - a).dot(a - centre) < 0.0 {
+                t.swap(1, 2);
+            }
+        }
+        crate::geometry::Mesh::new(vertices, triangles)
+    }
+}
+
 /// Boundary layers: enough lattice layers to fill a kernel support behind a wall, ⌈h / 2r⌉.
 pub fn boundary_layers(scene: &Scene) -> i64 {
     (scene.simulation.support_factor / 2.0).ceil() as i64
@@ -303,6 +468,11 @@ pub fn boundary_particles(scene: &Scene) -> (Vec<Vec3A>, Vec<f32>) {
         let (hx, cell) = hemisphere_shell(h, d, layers);
         volume.extend(std::iter::repeat_n(cell, hx.len()));
         x.extend(hx);
+    }
+    for b in &scene.beach {
+        let (bx, cell) = Beach::new(scene, b).shell(scene, d, layers);
+        volume.extend(std::iter::repeat_n(cell, bx.len()));
+        x.extend(bx);
     }
     (x, volume)
 }

@@ -4,7 +4,8 @@
 use super::loaded::LoadedScene;
 use super::sampling;
 use super::schema::{
-    BoxSpec, ExportSettings, MeshBoundary, PreviewSettings, Scale, Scene, SimulationSettings,
+    BoxSpec, ExportSettings, MeshBoundary, PaddleKind, PreviewSettings, Scale, Scene,
+    SimulationSettings, WaveSpec,
 };
 
 /// The problems found so far, in the order they were checked.
@@ -53,8 +54,160 @@ pub(super) fn validate(s: &Scene, name: &str) -> Vec<(String, String)> {
     obstacles(&mut out, s);
     rigid_bodies(&mut out, s);
     hemispheres(&mut out, s);
+    wave_makers(&mut out, s);
+    beaches(&mut out, s);
     grid(&mut out, s);
     out.0
+}
+
+/// `[[wave_maker]]`: a paddle box in the container, a level between the floor and the top, a regular or
+/// JONSWAP wave that does not break (Miche: H/L < 0.142 tanh kd) and that SPH can carry (at least 5
+/// particle spacings per height; Hs for JONSWAP), and a stroke that keeps the paddle in the container.
+fn wave_makers(out: &mut Checks, s: &Scene) {
+    let c = &s.container;
+    let d = 2.0 * s.simulation.particle_radius;
+    for (k, w) in s.wave_maker.iter().enumerate() {
+        let key = |f: &str| format!("wave_maker[{k}].{f}");
+        let b = &w.cuboid;
+        out.check(
+            box_ok(b) && in_container(c, &b.min, &b.max),
+            key("box"),
+            "must be a box with min < max inside the container",
+        );
+        out.check(
+            w.level.is_finite() && w.level > c.min[1] && w.level < c.max[1],
+            key("level"),
+            &format!(
+                "must be above the container floor ({}) and below its top ({})",
+                c.min[1], c.max[1]
+            ),
+        );
+        out.check(
+            w.ramp.is_finite() && w.ramp >= 0.0,
+            key("ramp"),
+            "must be ≥ 0 s",
+        );
+        out.check(
+            w.start.is_finite(),
+            key("start"),
+            "must be a finite time, s",
+        );
+        let depth = w.level - c.min[1];
+        let (height, period, names) = match w.wave {
+            WaveSpec::Regular {
+                height,
+                period,
+                phase,
+            } => {
+                out.check(
+                    phase.is_finite(),
+                    key("wave.phase"),
+                    "must be finite, degrees",
+                );
+                (height, period, ["height", "period"])
+            }
+            WaveSpec::Jonswap {
+                hs,
+                tp,
+                gamma,
+                components,
+                ..
+            } => {
+                out.check(pos(gamma), key("wave.gamma"), "must be > 0");
+                out.check(components >= 1, key("wave.components"), "must be ≥ 1");
+                (hs, tp, ["hs", "tp"])
+            }
+            WaveSpec::Still | WaveSpec::Ocean => {
+                out.check(
+                    false,
+                    key("wave.type"),
+                    "a paddle makes \"regular\" or \"jonswap\" waves (\"still\" and \"ocean\" \
+                     are relaxation-zone targets)",
+                );
+                continue;
+            }
+        };
+        let wave = |f: &str| key(&format!("wave.{f}"));
+        out.check(pos(height), wave(names[0]), "must be > 0 m");
+        out.check(pos(period), wave(names[1]), "must be > 0 s");
+        if !(pos(height) && pos(period) && pos(depth)) {
+            continue;
+        }
+        let length = crate::ocean::wavemaker::wavelength(period, depth);
+        let limit = crate::ocean::wavemaker::miche_limit(period, depth);
+        out.check(
+            height / length <= limit,
+            wave(names[0]),
+            &format!(
+                "breaks: H/L = {:.4} is above Miche's limit 0.142 tanh(kd) = {limit:.4} for L = {length:.3} m \
+                 at depth {depth} m; the highest wave of this period is {:.4} m",
+                height / length,
+                limit * length
+            ),
+        );
+        out.check(
+            height >= 5.0 * d,
+            wave(names[0]),
+            &format!(
+                "is {:.2} particle spacings (2r = {d} m); SPH cannot carry a wave of fewer than 5 \
+                 spacings per height (≥ {} m), make it higher or the particles smaller",
+                height / d,
+                5.0 * d
+            ),
+        );
+        if !box_ok(b) {
+            continue;
+        }
+        let Some(signal) = super::bodies::wave_maker_signal(s, k) else {
+            continue;
+        };
+        let (axis, _) = w.direction.axis_sign();
+        // A flap's top moves by the stroke × its height over the lever (the stroke is at the level).
+        let reach = match w.kind {
+            PaddleKind::Piston => signal.bound(),
+            PaddleKind::Flap => signal.bound() * (b.max[1] - c.min[1]) / depth,
+        };
+        out.check(
+            b.min[axis] - reach >= c.min[axis] && b.max[axis] + reach <= c.max[axis],
+            key("box"),
+            &format!(
+                "the paddle's stroke reaches ±{reach:.4} m along the wave direction, which takes it out \
+                 of the container; move it in or lower the wave"
+            ),
+        );
+    }
+}
+
+/// `[[beach]]`: a slope in (0, 1], the toe inside the container along the rising axis, a top above the
+/// floor and not above the container's top.
+fn beaches(out: &mut Checks, s: &Scene) {
+    let c = &s.container;
+    for (k, b) in s.beach.iter().enumerate() {
+        let key = |f: &str| format!("beach[{k}].{f}");
+        out.check(
+            b.slope.is_finite() && b.slope > 0.0 && b.slope <= 1.0,
+            key("slope"),
+            "must be > 0 and ≤ 1 (rise over run)",
+        );
+        let (axis, _) = b.rising.axis_sign();
+        out.check(
+            b.toe.is_finite() && b.toe > c.min[axis] && b.toe < c.max[axis],
+            key("toe"),
+            &format!(
+                "must lie inside the container along {} ({} .. {})",
+                ["x", "y", "z"][axis],
+                c.min[axis],
+                c.max[axis]
+            ),
+        );
+        if let Some(top) = b.top {
+            out.check(
+                top.is_finite() && top > c.min[1] && top <= c.max[1],
+                key("top"),
+                "must be above the container floor and not above its top",
+            );
+        }
+    }
 }
 
 /// The cache folder name (`name`, or the file stem).

@@ -25,3 +25,4 @@ mod surface;
 mod time_step;
 mod turbulence;
 mod vdb;
+mod waves;
