@@ -78,6 +78,33 @@ impl Kinematics {
         }
     }
 
+    /// The `n` components of largest amplitude a (ties to the lower index), kept in their order here,
+    /// so the sums stay in the tile's index order. The kept set's m0 = Σ a²/2 is the most of the sea's
+    /// m0 any `n` components hold.
+    pub fn strongest(&self, n: usize) -> Kinematics {
+        let mut order: Vec<usize> = (0..self.components.len()).collect();
+        order.sort_by(|&a, &b| {
+            let (x, y) = (self.components[a].amplitude, self.components[b].amplitude);
+            y.total_cmp(&x).then(a.cmp(&b))
+        });
+        order.truncate(n);
+        order.sort_unstable();
+        Kinematics {
+            components: order.iter().map(|&i| self.components[i]).collect(),
+            depth: self.depth,
+        }
+    }
+
+    /// Hs = 4 √m0 of the components, m0 = Σ a²/2 (the variance of a cos ψ is a²/2).
+    pub fn hs(&self) -> f64 {
+        let m0: f64 = self
+            .components
+            .iter()
+            .map(|c| c.amplitude * c.amplitude / 2.0)
+            .sum();
+        4.0 * m0.sqrt()
+    }
+
     /// η(x, z, t) = Σ a cos ψ.
     pub fn elevation(&self, x: f64, z: f64, t: f64) -> f64 {
         self.components
@@ -161,6 +188,63 @@ mod tests {
         }
         let at = kin.sample([37.0, -3.0, 101.0], t);
         assert_eq!(at.elevation, kin.elevation(37.0, 101.0, t));
+    }
+
+    /// The 256 strongest of the default `[ocean]` sea's 256² tile (JONSWAP Hs = 0.1 m, Tp = 1.2 s,
+    /// γ = 3.3, s = 10, L = 20 m, deep water): Hs of the kept set within 5 % of the full set's; the
+    /// kept amplitudes are each ≥ every dropped one; ties go to the lower index and the order is kept.
+    #[test]
+    fn strongest_components_keep_the_sea() {
+        let s = Spectrum::jonswap(0.1, 1.2, 3.3, Spreading::new(10.0, 0.0));
+        let params = TileParams {
+            n: 256,
+            size: 20.0,
+            depth: f64::INFINITY,
+            choppiness: 1.0,
+            seed: 0,
+        };
+        let full = Kinematics::from_tile(&Tile::new(&s, params).unwrap());
+        let kept = full.strongest(256);
+        assert_eq!(kept.components.len(), 256);
+        let ratio = kept.hs() / full.hs();
+        eprintln!(
+            "strongest 256 of {}: Hs {:.5} m of {:.5} m (ratio {ratio:.4})",
+            full.components.len(),
+            kept.hs(),
+            full.hs()
+        );
+        assert!(ratio > 0.95 && ratio <= 1.0, "ratio {ratio}");
+        let weakest_kept = kept
+            .components
+            .iter()
+            .map(|c| c.amplitude)
+            .fold(f64::INFINITY, f64::min);
+        let dropped = full
+            .components
+            .iter()
+            .filter(|c| !kept.components.contains(c))
+            .map(|c| c.amplitude)
+            .fold(0.0, f64::max);
+        assert!(weakest_kept >= dropped);
+        let position = |c: &Component| full.components.iter().position(|f| f == c).unwrap();
+        assert!(kept
+            .components
+            .windows(2)
+            .all(|w| position(&w[0]) < position(&w[1])));
+        // Ties: equal amplitudes keep the lower indices.
+        let c = |phase: f64| Component {
+            amplitude: 1.0,
+            k: [1.0, 0.0],
+            omega: 1.0,
+            phase,
+        };
+        let tied = Kinematics {
+            components: vec![c(0.0), c(1.0), c(2.0)],
+            depth: 5.0,
+        };
+        assert_eq!(tied.strongest(2).components, vec![c(0.0), c(1.0)]);
+        assert_eq!(full.strongest(0).components.len(), 0);
+        assert_eq!(tied.strongest(9), tied);
     }
 
     #[test]

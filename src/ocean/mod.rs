@@ -1,8 +1,10 @@
 //! The spectral ocean (issue 21, item 1): wave spectra with directional spreading and the finite-depth
 //! dispersion (`spectrum`), Tessendorf's periodic FFT tile (`tile`) and the linear kinematics of the same
-//! waves at any point (`kinematics`). Plain numbers in and out, no files; it may import only `geometry`
+//! waves at any point (`kinematics`), and the far-field mesh of a tile with a hole over the tank
+//! (`far_field`). Plain numbers in and out, no files; it may import only `geometry`
 //! (docs/architecture.md, "Layers"). docs/waves.md describes the formulas and what is tested.
 
+pub mod far_field;
 pub mod kinematics;
 pub mod spectrum;
 pub mod tile;

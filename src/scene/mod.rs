@@ -5,7 +5,7 @@
 //! paths and their lines), [`loaded`] ([`LoadedScene`]), [`prepared`], [`config`] (the solver's
 //! `SimConfig`, by `TryFrom`); then the builders [`geometry`] (meshes) → [`sampling`] (particles) →
 //! [`bodies`], [`colliders`], each taking what it needs as arguments; then [`build`] (the scene at t = 0)
-//! on top of them; and `validate` (each section checks itself) and `overrides` (`--set`), which this
+//! on top of them; and `ocean` (the `[ocean]` section into the spectral ocean's types, and its rules), `validate` (each section checks itself) and `overrides` (`--set`), which this
 //! file's [`load`] uses. No file uses this one: it declares the files and re-exports their types.
 
 pub mod bodies;
@@ -16,6 +16,7 @@ pub mod error;
 pub mod geometry;
 mod keys;
 pub mod loaded;
+pub mod ocean;
 mod overrides;
 pub mod prepared;
 pub mod sampling;

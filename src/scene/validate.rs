@@ -54,6 +54,7 @@ pub(super) fn validate(s: &Scene, name: &str) -> Vec<(String, String)> {
     rigid_bodies(&mut out, s);
     hemispheres(&mut out, s);
     grid(&mut out, s);
+    ocean(&mut out, s);
     out.0
 }
 
@@ -478,6 +479,14 @@ fn grid(out: &mut Checks, s: &Scene) {
             "simulation.particle_radius".into(),
             "too small for this container: the neighbour grid would exceed 2·10⁸ cells",
         );
+    }
+}
+
+/// `[ocean]`: the spectrum's numbers, a power-of-two grid, a tile and extent no smaller than the tank
+/// ([`super::ocean::problems`]).
+fn ocean(out: &mut Checks, s: &Scene) {
+    for (key, msg) in super::ocean::problems(s) {
+        out.check(false, key, &msg);
     }
 }
 
