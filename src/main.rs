@@ -5,7 +5,7 @@
 use clap::{Parser, Subcommand};
 use hysph::cli::{self, CacheArgs, FramesArgs, SceneArgs};
 use hysph::pipeline::progress::LogFormat;
-use hysph::pipeline::{preview, surface, vdb};
+use hysph::pipeline::{ocean, preview, surface, vdb};
 use std::process::ExitCode;
 
 #[derive(Parser)]
@@ -27,7 +27,7 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Run every stage of the pipeline for a scene (import, sim, surface, vdb, preview) into
+    /// Run every stage of the pipeline for a scene (import, sim, surface, vdb, preview, ocean) into
     /// OUT/<scene name>/.
     Run(CacheArgs),
     /// Import stage: the scene's particles at t = 0, OUT/<scene>/import/fluid.bin and boundary.bin (the
@@ -45,6 +45,9 @@ enum Command {
     /// Preview stage (after sim, run or resumed first if needed): particle pictures
     /// OUT/<scene>/preview/frame_0001.png … coloured by speed, then contact_sheet.png and plots of stats.csv.
     Preview(FramesArgs),
+    /// Ocean stage (after sim, run or resumed first if needed; scenes with an [ocean] only): the far-field
+    /// sea OUT/<scene>/ocean/ocean_0001.ply … with a hole over the tank, foam and blend per vertex.
+    Ocean(FramesArgs),
     /// The earlier name of `sim`.
     #[command(hide = true)]
     Simulate(CacheArgs),
@@ -112,6 +115,7 @@ fn run(command: Command, log: LogFormat) -> anyhow::Result<()> {
         Command::Surface(a) => stage::frames(&surface::Surface, &a, log),
         Command::Vdb(a) => stage::frames(&vdb::Vdb, &a, log),
         Command::Preview(a) => stage::frames(&preview::Preview, &a, log),
+        Command::Ocean(a) => stage::frames(&ocean::Ocean, &a, log),
         Command::Simulate(a) => {
             cli::renamed("simulate", "sim");
             stage::sim(&a, log)

@@ -1,6 +1,6 @@
 //! `hysph bench`: the benches of [`crate::lab`], each writing its section of docs/benchmarks.md.
 
-use crate::lab::{sampling, solvers, surface};
+use crate::lab::{ocean, sampling, solvers, surface};
 use crate::pipeline::progress::LogFormat;
 use std::path::PathBuf;
 
@@ -18,7 +18,10 @@ pub struct BenchArgs {
     /// (reconstruct; default each default scene's own, 0.6 s for a --scene).
     #[arg(long)]
     pub end_time: Option<f64>,
-    /// Cache root for the simulated frames of `reconstruct`.
+    /// Frames the ocean bench makes (ocean).
+    #[arg(long, default_value_t = 30)]
+    pub frames: usize,
+    /// Cache root for the simulated frames of `reconstruct` (and the ocean bench's scratch files).
     #[arg(long, default_value = "out/bench")]
     pub out: PathBuf,
     /// Solvers to compare, in order; `SOLVER+MODEL` adds a turbulence model (e.g. hysph+micropolar).
@@ -63,6 +66,9 @@ pub enum BenchKind {
     Surface,
     /// The Poisson-disk sampling of a scene's mesh boundaries.
     Sampling,
+    /// The `ocean` stage per frame (tile surface, far-field mesh, PLY) on a scene's [ocean] (default: a
+    /// 256² tile of the section's defaults around a 4 × 2 m tank).
+    Ocean,
 }
 
 /// The default scene of the solver bench (and the first of the reconstruction bench).
@@ -90,6 +96,13 @@ pub fn run(a: &BenchArgs, log: LogFormat) -> anyhow::Result<()> {
             let peer = a.peer.map(|Peer::Splishsplash| a.out.join("peer"));
             bench.run(&a.report, peer.as_deref())
         }
+        BenchKind::Ocean => ocean::bench(
+            a.scene.first().map(PathBuf::as_path),
+            a.frames,
+            &a.out,
+            &a.report,
+            &a.sets,
+        ),
         BenchKind::Sampling => sampling::bench(
             &first("assets/scenes/dam_break_59k_lighthouses.toml"),
             &a.report,

@@ -1,4 +1,4 @@
-//! One stage alone: `hysph import`, `hysph sim`, and the per-frame stages `hysph surface|vdb|preview` (each
+//! One stage alone: `hysph import`, `hysph sim`, and the per-frame stages `hysph surface|vdb|preview|ocean` (each
 //! after the simulation, which it runs or resumes first if needed).
 
 use super::{print_warnings, CacheArgs, FramesArgs};
@@ -29,7 +29,7 @@ pub fn sim(a: &CacheArgs, log: LogFormat) -> anyhow::Result<()> {
     crate::pipeline::run::simulation(&loaded, &a.out, log)
 }
 
-/// `hysph surface|vdb|preview`: `stage` on the frames asked for, after the simulation.
+/// `hysph surface|vdb|preview|ocean`: `stage` on the frames asked for, after the simulation.
 pub fn frames(stage: &dyn FrameStage, a: &FramesArgs, log: LogFormat) -> anyhow::Result<()> {
     let loaded = a.cache.scene.load()?;
     crate::pipeline::run::after_simulation(stage, &loaded, &a.cache.out, a.frames, log)

@@ -1,8 +1,10 @@
-//! Measurements about the product, not part of it: `hysph bench` ([`solvers`], [`surface`], [`sampling`]),
+//! Measurements about the product, not part of it: `hysph bench` ([`solvers`], [`surface`], [`sampling`],
+//! [`ocean`]),
 //! `hysph compare` ([`compare`]), the peer simulator the solver bench compares against ([`peer`]), and the
 //! Markdown they write ([`report`]: docs/benchmarks.md, docs/turbulence.md).
 
 pub mod compare;
+pub mod ocean;
 pub mod peer;
 pub mod report;
 pub mod sampling;

@@ -194,30 +194,56 @@ impl Tile {
         self.h0[idx] * phase + self.h0[neg].conj() * phase.conj()
     }
 
-    /// The real field Σ_k m(k) h(k, t) e^{ik·x} on the grid, for a spectral multiplier m(k) (e.g. i kx
-    /// for ∂η/∂x): one 2D inverse FFT, rows then columns, each row on its own (rayon over rows, no
-    /// reductions, so the same bytes on any thread count).
-    fn field(&self, t: f64, multiplier: impl Fn([f64; 2]) -> Complex64 + Sync) -> Vec<f64> {
-        let n = self.params.n;
-        let mut data: Vec<Complex64> = (0..n * n)
+    /// h(k, t) at every grid index.
+    fn spectrum_at(&self, t: f64) -> Vec<Complex64> {
+        (0..self.h0.len())
             .into_par_iter()
-            .map(|idx| multiplier(self.k[idx]) * self.h(idx, t))
-            .collect();
+            .map(|idx| self.h(idx, t))
+            .collect()
+    }
+
+    /// The 2D inverse FFT of `data` in place: rows, then columns, each row on its own (rayon over rows, no
+    /// reductions, so the same bytes on any thread count).
+    fn inverse_fft(&self, data: &mut [Complex64]) {
+        let n = self.params.n;
         let rows = |d: &mut [Complex64]| d.par_chunks_mut(n).for_each(|row| self.fft.process(row));
-        rows(&mut data);
+        rows(data);
         let mut transposed = vec![Complex64::default(); n * n];
-        transpose(&data, &mut transposed, n);
+        transpose(data, &mut transposed, n);
         rows(&mut transposed);
-        transpose(&transposed, &mut data, n);
+        transpose(&transposed, data, n);
+    }
+
+    /// Two real fields Σ_k m(k) h(k, t) e^{ik·x} at once, for the spectral multipliers `ma` and `mb`
+    /// (e.g. i kx for ∂η/∂x): each has a Hermitian spectrum (m(−k) = conj m(k)), so one complex inverse FFT
+    /// of ma h + i mb h gives field a as its real part and field b as its imaginary part.
+    fn field_pair(
+        &self,
+        h: &[Complex64],
+        ma: impl Fn([f64; 2]) -> Complex64 + Sync,
+        mb: impl Fn([f64; 2]) -> Complex64 + Sync,
+    ) -> (Vec<f64>, Vec<f64>) {
+        let i = Complex64::new(0.0, 1.0);
+        let mut data: Vec<Complex64> = (0..h.len())
+            .into_par_iter()
+            .map(|idx| (ma(self.k[idx]) + i * mb(self.k[idx])) * h[idx])
+            .collect();
+        self.inverse_fft(&mut data);
+        (
+            data.iter().map(|c| c.re).collect(),
+            data.iter().map(|c| c.im).collect(),
+        )
+    }
+
+    /// η alone at time t (one FFT).
+    pub fn elevation(&self, t: f64) -> Vec<f64> {
+        let mut data = self.spectrum_at(t);
+        self.inverse_fft(&mut data);
         data.into_iter().map(|c| c.re).collect()
     }
 
-    /// η alone at time t (one FFT instead of the eight of [`Tile::surface`]).
-    pub fn elevation(&self, t: f64) -> Vec<f64> {
-        self.field(t, |_| Complex64::new(1.0, 0.0))
-    }
-
-    /// Every field at time t: η, D (2 FFTs), the slope (2) and the displacement's derivatives (3).
+    /// Every field at time t: η, D (2 fields), the slope (2) and the displacement's derivatives (3), as
+    /// four inverse FFTs of two real fields each ([`Tile::field_pair`]).
     pub fn surface(&self, t: f64) -> Surface {
         let lambda = self.params.choppiness;
         let unit = |k: [f64; 2], c: usize| {
@@ -228,16 +254,18 @@ impl Tile {
             }
         };
         let i = Complex64::new(0.0, 1.0);
-        let elevation = self.elevation(t);
+        let h = self.spectrum_at(t);
         // D = λ i k̂ h;  ∂/∂x_a of it = λ i k̂_b · i k_a h = −λ k_a k_b/|k| h.
-        let disp = |c: usize| self.field(t, move |k| i * lambda * unit(k, c));
-        let slope = |c: usize| self.field(t, move |k| i * k[c]);
-        let strain = |a: usize, b: usize| {
-            self.field(t, move |k| Complex64::new(-lambda * k[a] * unit(k, b), 0.0))
+        let disp = move |c: usize| move |k: [f64; 2]| i * lambda * unit(k, c);
+        let slope = move |c: usize| move |k: [f64; 2]| i * k[c];
+        let strain = move |a: usize, b: usize| {
+            move |k: [f64; 2]| Complex64::new(-lambda * k[a] * unit(k, b), 0.0)
         };
-        let (dx, dz) = (disp(0), disp(1));
-        let (sx, sz) = (slope(0), slope(1));
-        let (jxx, jzz, jxz) = (strain(0, 0), strain(1, 1), strain(0, 1));
+        // The displacement's fields pair with each other, so λ = 0 leaves D = 0 and J = 1 exactly.
+        let (elevation, sx) = self.field_pair(&h, |_| Complex64::new(1.0, 0.0), slope(0));
+        let (sz, jxz) = self.field_pair(&h, slope(1), strain(0, 1));
+        let (dx, dz) = self.field_pair(&h, disp(0), disp(1));
+        let (jxx, jzz) = self.field_pair(&h, strain(0, 0), strain(1, 1));
         let count = elevation.len();
         let displacement = (0..count).map(|p| [dx[p], dz[p]]).collect();
         let normal = (0..count)

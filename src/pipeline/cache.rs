@@ -36,16 +36,18 @@ pub fn current_key(stage: &Stage, s: &scene::LoadedScene) -> String {
 /// One stage's state, as `status` prints it.
 fn stage_state(scene_dir: &Path, stage: &Stage) -> String {
     let dir = scene_dir.join(stage.name);
+    let loaded = scene::load(&scene_dir.join(layout::RESOLVED_SCENE), &[]).ok();
     let Some(m) = Manifest::load(&dir) else {
+        let unused = stage.per_frame().zip(loaded.as_ref());
         return if dir.exists() {
             "damaged (no readable manifest)".into()
+        } else if unused.is_some_and(|(f, s)| !f.used_by(s)) {
+            "not used by this scene".into()
         } else {
             "missing".into()
         };
     };
-    let current = scene::load(&scene_dir.join(layout::RESOLVED_SCENE), &[])
-        .map(|s| current_key(stage, &s))
-        .ok();
+    let current = loaded.map(|s| current_key(stage, &s));
     let bad = m.verify(&dir);
     let what = if current.as_deref() != Some(m.key.as_str()) {
         "stale (made from another scene or tool version)".to_string()

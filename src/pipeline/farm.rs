@@ -100,7 +100,8 @@ pub fn write_slurm(
         let s = &v.scene.scene.simulation;
         let total = layout::frame_count(s.end_time, s.fps);
         let tasks = total.div_ceil(per_task);
-        for f in stage::STAGES.iter().filter(|f| f.per_frame().is_some()) {
+        let used = |f: &&stage::Stage| f.per_frame().is_some_and(|p| p.used_by(&v.scene));
+        for f in stage::STAGES.iter().filter(used) {
             let stage = f.name;
             let mut job = String::new();
             let array = format!("#SBATCH --array=1-{tasks}\n");

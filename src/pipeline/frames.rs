@@ -1,4 +1,4 @@
-//! Per-frame stages (`surface`, `vdb`, `preview`; [`super::stage::STAGES`]): each frame's files depend only on that frame of
+//! Per-frame stages (`surface`, `vdb`, `preview`, `ocean`; [`super::stage::STAGES`]): each frame's files depend only on that frame of
 //! the simulation, so a stage can run on a range of frames (`--frames 10-20`), and several processes — farm
 //! array tasks — can work on disjoint ranges of one cache at once.
 //!
@@ -64,6 +64,12 @@ impl FrameRange {
 pub trait FrameStage: Sync {
     /// The stage's name in [`super::stage::STAGES`] (its folder under `OUT/<scene>/`), e.g. `surface`.
     fn name(&self) -> &'static str;
+    /// Whether `scene` has anything for this stage (e.g. `ocean` needs an `[ocean]` section); a stage a
+    /// scene does not use is skipped by `hysph run`, listed as such by `status` and left out of the farm
+    /// scripts. Default: every scene.
+    fn used_by(&self, _scene: &LoadedScene) -> bool {
+        true
+    }
     /// The stage's parameters as text, hashed into its cache key together with the upstream key.
     fn parameters(&self, scene: &LoadedScene) -> String;
     /// The files frame `frame` makes, relative to the stage folder.

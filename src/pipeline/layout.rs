@@ -1,5 +1,5 @@
 //! The cache's file layout, in one place: `OUT/<scene>/` holds `scene.resolved.toml`, one folder per stage
-//! (named as the stage: `import`, `sim`, `surface`, `vdb`, `preview`), the sampled mesh boundaries
+//! (named as the stage: `import`, `sim`, `surface`, `vdb`, `preview`, `ocean`), the sampled mesh boundaries
 //! (`meshes/`), the per-frame stages' lock files (`.<stage>.lock`) and the folders set aside when a stage's
 //! key changed (`<stage>@<first 8 hex of the old key>/`). Every frame file name is made here.
 
@@ -16,6 +16,8 @@ pub const SURFACE: &str = "surface";
 pub const VDB: &str = "vdb";
 /// The preview stage's folder (and name).
 pub const PREVIEW: &str = "preview";
+/// The far-field ocean stage's folder (and name).
+pub const OCEAN: &str = "ocean";
 
 /// The resolved scene, beside the stage folders.
 pub const RESOLVED_SCENE: &str = "scene.resolved.toml";
@@ -88,6 +90,11 @@ pub fn body_mesh_name(body: &str, frame: usize) -> String {
     format!("body_{body}_{frame:04}.ply")
 }
 
+/// `ocean_0001.ply` for F = 1: the far-field ocean at t = (F − 1)/fps.
+pub fn ocean_name(frame: usize) -> String {
+    format!("ocean_{frame:04}.ply")
+}
+
 /// `frame_0001.png` for F = 1.
 pub fn picture_name(frame: usize) -> String {
     format!("frame_{frame:04}.png")
@@ -139,6 +146,7 @@ mod tests {
         assert_eq!(surface_name(12, "obj"), "surface_0012.obj");
         assert_eq!(volume_name(1), "fluid_0001.vdb");
         assert_eq!(picture_name(1), "frame_0001.png");
+        assert_eq!(ocean_name(7), "ocean_0007.ply");
         assert_eq!(bodies_name(3), "bodies_0003.json");
         assert_eq!(body_mesh_name("box", 2), "body_box_0002.ply");
         assert_eq!(checkpoint_name(5), "checkpoints/checkpoint_0005.bin");

@@ -94,6 +94,18 @@ pub fn after_simulation(
     frames: Option<FrameRange>,
     log: LogFormat,
 ) -> anyhow::Result<()> {
+    anyhow::ensure!(
+        stage.used_by(loaded),
+        "{}: the scene {} has nothing for the `{}` stage{}",
+        loaded.file.display(),
+        loaded.name,
+        stage.name(),
+        if stage.name() == layout::OCEAN {
+            " (add an [ocean] section)"
+        } else {
+            ""
+        }
+    );
     simulation(loaded, out, log)?;
     frame_stage(stage, loaded, out, frames, log)
 }
@@ -101,7 +113,7 @@ pub fn after_simulation(
 /// Every stage in order, each reusing what the cache holds.
 pub fn all(loaded: &LoadedScene, out: &Path, log: LogFormat) -> anyhow::Result<()> {
     simulation(loaded, out, log)?;
-    for stage in super::stage::frame_stages() {
+    for stage in super::stage::frame_stages().filter(|s| s.used_by(loaded)) {
         frame_stage(stage, loaded, out, None, log)?;
     }
     Ok(())

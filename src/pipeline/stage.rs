@@ -39,7 +39,7 @@ impl Stage {
 }
 
 /// Every stage, in pipeline order.
-pub static STAGES: [Stage; 5] = [
+pub static STAGES: [Stage; 6] = [
     Stage {
         name: layout::IMPORT,
         upstream: None,
@@ -70,6 +70,14 @@ pub static STAGES: [Stage; 5] = [
         sections: &["preview", "camera"],
         kind: Kind::PerFrame(&super::preview::Preview),
     },
+    Stage {
+        name: layout::OCEAN,
+        upstream: Some(layout::SIM),
+        // `[ocean]` stays in the simulation's key only when a relaxation zone follows the ocean
+        // (`sim::cache_key`).
+        sections: &["ocean"],
+        kind: Kind::PerFrame(&super::ocean::Ocean),
+    },
 ];
 
 /// The stage called `name`.
@@ -77,7 +85,8 @@ pub fn find(name: &str) -> Option<&'static Stage> {
     STAGES.iter().find(|s| s.name == name)
 }
 
-/// The per-frame stages, in the order `hysph run` runs them (each reads only the simulation).
+/// The per-frame stages, in the order `hysph run` runs them (each reads only the simulation); those a
+/// scene does not use ([`FrameStage::used_by`]) are skipped by `run`, `status` and the farm scripts.
 pub fn frame_stages() -> impl Iterator<Item = &'static dyn FrameStage> {
     STAGES.iter().filter_map(Stage::per_frame)
 }
@@ -108,8 +117,11 @@ mod tests {
             }
         }
         let names: Vec<_> = STAGES.iter().map(|s| s.name).collect();
-        assert_eq!(names, ["import", "sim", "surface", "vdb", "preview"]);
+        assert_eq!(
+            names,
+            ["import", "sim", "surface", "vdb", "preview", "ocean"]
+        );
         let later: Vec<_> = sections_after(layout::SIM).collect();
-        assert_eq!(later, ["surface", "export", "preview", "camera"]);
+        assert_eq!(later, ["surface", "export", "preview", "camera", "ocean"]);
     }
 }

@@ -16,6 +16,7 @@ mod golden;
 mod hydrostatic;
 mod meshes;
 mod momentum;
+mod ocean;
 mod preview;
 mod resume;
 mod rigid;

@@ -1,0 +1,195 @@
+//! `hysph bench ocean`: the `ocean` stage's work per frame (the tile's surface, the far-field mesh, the
+//! PLY file), on the scene's `[ocean]` or a default sea (a 256² tile, the section's defaults), timed over
+//! consecutive frames; written as the `ocean` section of docs/benchmarks.md. The target (issue 21):
+//! ≤ 0.1 s per frame for a 256² tile on 2 threads.
+
+use super::report::{self, Table};
+use crate::pipeline::ocean::{make_frame, tile_of, FrameTimes};
+use crate::scene::{self, LoadedScene};
+use std::path::Path;
+use std::time::Instant;
+
+/// The default scene: a 4 × 1 × 2 m tank with a relaxation band on −x, in the `[ocean]` defaults' sea
+/// (JONSWAP Hs = 0.1 m, Tp = 1.2 s, a 20 m tile of 256², one tile).
+pub const DEFAULT_SCENE: &str = r#"
+name = "ocean_bench"
+[simulation]
+particle_radius = 0.02
+end_time = 1.0
+fps = 30.0
+[container]
+min = [0.0, 0.0, 0.0]
+max = [4.0, 1.0, 2.0]
+[[fluid]]
+min = [0.0, 0.0, 0.0]
+max = [4.0, 0.5, 2.0]
+[[relaxation_zone]]
+wall = "-x"
+level = 0.5
+target = { type = "still" }
+box = { min = [0.0, 0.0, 0.0], max = [0.5, 1.0, 2.0] }
+[ocean]
+level = 0.5
+"#;
+
+/// What the bench measured.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct OceanFigures {
+    pub scene: String,
+    pub resolution: u32,
+    pub tile_size: f64,
+    pub extent: f64,
+    pub frames: usize,
+    pub vertices: usize,
+    pub triangles: usize,
+    pub file_bytes: u64,
+    /// Tile::new, once per run, ms.
+    pub tile_ms: f64,
+    /// Means per frame, ms.
+    pub surface_ms: f64,
+    pub mesh_ms: f64,
+    pub write_ms: f64,
+    pub frame_ms: f64,
+    /// The slowest frame, ms.
+    pub worst_ms: f64,
+    /// Frame 1's file on a 1-thread pool is the same bytes.
+    pub deterministic: bool,
+}
+
+/// Makes frames 1..=`frames` of `loaded` into `dir`, timing each.
+pub fn measure(loaded: &LoadedScene, frames: usize, dir: &Path) -> anyhow::Result<OceanFigures> {
+    let o = (loaded.scene.ocean.as_ref())
+        .ok_or_else(|| anyhow::anyhow!("{}: no [ocean] section", loaded.file.display()))?;
+    std::fs::create_dir_all(dir)?;
+    let t = Instant::now();
+    let tile = tile_of(o);
+    let tile_ms = t.elapsed().as_secs_f64() * 1e3;
+    let mut times: Vec<FrameTimes> = Vec::new();
+    for frame in 1..=frames {
+        times.push(make_frame(loaded, &tile, frame, &dir.join(name(frame)))?);
+    }
+    let first = std::fs::read(dir.join(name(1)))?;
+    let single = dir.join("single_thread.ply");
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()?
+        .install(|| make_frame(loaded, &tile, 1, &single))?;
+    let deterministic = std::fs::read(&single)? == first;
+    let f = crate::pipeline::ocean::frame_mesh_counts(&first);
+    let mean = |part: fn(&FrameTimes) -> f64| {
+        times.iter().map(part).sum::<f64>() / times.len() as f64 * 1e3
+    };
+    let total = |t: &FrameTimes| t.surface + t.mesh + t.write;
+    Ok(OceanFigures {
+        scene: loaded.file.display().to_string(),
+        resolution: o.resolution,
+        tile_size: o.tile_size,
+        extent: crate::scene::ocean::mesh_extent(o),
+        frames,
+        vertices: f.0,
+        triangles: f.1,
+        file_bytes: first.len() as u64,
+        tile_ms,
+        surface_ms: mean(|t| t.surface),
+        mesh_ms: mean(|t| t.mesh),
+        write_ms: mean(|t| t.write),
+        frame_ms: mean(total),
+        worst_ms: times.iter().map(total).fold(0.0, f64::max) * 1e3,
+        deterministic,
+    })
+}
+
+fn name(frame: usize) -> String {
+    crate::pipeline::layout::ocean_name(frame)
+}
+
+/// The figure line.
+pub fn ocean_line(f: &OceanFigures) -> String {
+    format!(
+        "ocean {}² tile, L = {} m, extent {} m: {} vertices, {} triangles, {} bytes; tile {:.1} ms once; \
+         per frame (mean of {}) surface {:.1} ms + mesh {:.1} ms + PLY {:.1} ms = {:.1} ms (worst {:.1} \
+         ms; target ≤ 100 ms), deterministic {}",
+        f.resolution,
+        f.tile_size,
+        f.extent,
+        f.vertices,
+        f.triangles,
+        f.file_bytes,
+        f.tile_ms,
+        f.frames,
+        f.surface_ms,
+        f.mesh_ms,
+        f.write_ms,
+        f.frame_ms,
+        f.worst_ms,
+        f.deterministic
+    )
+}
+
+/// `hysph bench ocean` on `file` (or [`DEFAULT_SCENE`]) for `frames` frames into `out`: prints the figure
+/// line and writes the report section (unless `report` is "-").
+pub fn bench(
+    file: Option<&Path>,
+    frames: usize,
+    out: &Path,
+    report: &Path,
+    sets: &[String],
+) -> anyhow::Result<()> {
+    let loaded = match file {
+        Some(f) => scene::load(f, sets)?,
+        None => scene::parse(
+            DEFAULT_SCENE,
+            "ocean bench",
+            Path::new("ocean_bench.toml"),
+            sets,
+        )?,
+    };
+    let dir = out.join("ocean_bench");
+    let figs = measure(&loaded, frames.max(1), &dir)?;
+    std::fs::remove_dir_all(&dir)?;
+    let line = ocean_line(&figs);
+    println!("{line}");
+    if report::wanted(report) {
+        let md = section(&report::Machine::now(), &figs, &line);
+        report::write_bench_section(report, "ocean", &md)?;
+    }
+    Ok(())
+}
+
+/// The report section: the machine, a table of the parts, the figure line.
+fn section(machine: &report::Machine, f: &OceanFigures, line: &str) -> String {
+    let mut md = format!(
+        "## Ocean stage: the far-field mesh per frame, {}\n\n\
+         Machine: {} cores, {} worker threads, load average {}. Per frame: `Tile::surface` (eight FFTs),\n\
+         the far-field mesh (`ocean::far_field`) and its binary PLY, frames 1–{} at the scene's fps; the\n\
+         tile is made once per run. Target: ≤ 100 ms per frame for a 256² tile on 2 threads.\n\n",
+        f.scene, machine.cores, machine.threads, machine.load, f.frames
+    );
+    let mut table = Table::new(&[
+        "N",
+        "L m",
+        "extent m",
+        "vertices",
+        "surface ms",
+        "mesh ms",
+        "PLY ms",
+        "frame ms",
+        "worst ms",
+        "deterministic",
+    ]);
+    table.row(&[
+        f.resolution.to_string(),
+        f.tile_size.to_string(),
+        f.extent.to_string(),
+        f.vertices.to_string(),
+        format!("{:.1}", f.surface_ms),
+        format!("{:.1}", f.mesh_ms),
+        format!("{:.1}", f.write_ms),
+        format!("{:.1}", f.frame_ms),
+        format!("{:.1}", f.worst_ms),
+        f.deterministic.to_string(),
+    ]);
+    md.push_str(&table.finish());
+    md.push_str(&report::figure_block(&[line.to_string()]));
+    md
+}

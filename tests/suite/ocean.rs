@@ -1,0 +1,282 @@
+//! The `ocean` stage (docs/waves.md, "The `ocean` stage") as a user runs it on a small tank with a
+//! relaxation band: the far-field meshes have their hole over the tank's inner region, their elevation
+//! at the lattice points is the tile's, their bytes are the same on 1 and 2 threads, a scene without an
+//! `[ocean]` has no ocean stage, and bad `[ocean]` values are errors naming the key with nothing written.
+
+use crate::common;
+use common::{hysph, run};
+use hysph::ocean::far_field::Rect;
+use std::fs;
+use std::path::{Path, PathBuf};
+
+/// The small dam break (729 particles, 4 frames) with a 0.2 m relaxation band on +x, in a 2 m tile of
+/// 32² repeated over 4 m.
+const SCENE: &str = r#"
+name = "oc"
+[simulation]
+particle_radius = 0.02
+end_time = 0.1
+fps = 30.0
+[container]
+min = [-0.5, 0.0, -0.25]
+max = [0.5, 0.8, 0.25]
+[[fluid]]
+min = [-0.5, 0.0, -0.2]
+max = [-0.1, 0.4, 0.2]
+[[relaxation_zone]]
+wall = "+x"
+level = 0.3
+target = { type = "still" }
+box = { min = [0.3, 0.0, -0.25], max = [0.5, 0.8, 0.25] }
+[ocean]
+hs = 0.05
+tp = 1.0
+tile_size = 2.0
+resolution = 32
+extent = 4.0
+level = 0.3
+"#;
+
+fn write_scene(dir: &Path, text: &str) -> PathBuf {
+    let p = dir.join("scene.toml");
+    fs::write(&p, text).unwrap();
+    p
+}
+
+/// Runs `hysph <args> scene --out out` on `threads` threads; panics with its stderr if it fails.
+fn hysph_ok(args: &[&str], scene: &Path, out: &Path, threads: &str) -> String {
+    let o = run(hysph()
+        .env("RAYON_NUM_THREADS", threads)
+        .args(args)
+        .arg(scene)
+        .arg("--out")
+        .arg(out));
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+/// `hysph status OUT`.
+fn status(out: &Path) -> String {
+    let o = run(hysph().arg("status").arg(out));
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+/// An ocean PLY as its header's property names, the vertex records and the triangles (read here from
+/// the bytes, by the PLY format, not by the crate's writer).
+struct OceanPly {
+    properties: Vec<String>,
+    vertices: Vec<Vec<f32>>,
+    triangles: Vec<[u32; 3]>,
+}
+
+fn read_ocean(path: &Path) -> OceanPly {
+    let bytes = fs::read(path).unwrap();
+    let end = bytes
+        .windows(11)
+        .position(|w| w == b"end_header\n")
+        .expect("a PLY header")
+        + 11;
+    let header = String::from_utf8_lossy(&bytes[..end]).into_owned();
+    assert!(header.starts_with("ply\nformat binary_little_endian 1.0\n"));
+    let count = |e: &str| -> usize {
+        let l = header.lines().find_map(|l| l.strip_prefix(e)).unwrap();
+        l.trim().parse().unwrap()
+    };
+    let (nv, nf) = (count("element vertex "), count("element face "));
+    let properties: Vec<String> = header
+        .lines()
+        .filter_map(|l| l.strip_prefix("property float "))
+        .map(str::to_string)
+        .collect();
+    let f32_at = |o: usize| f32::from_le_bytes(bytes[o..o + 4].try_into().unwrap());
+    let u32_at = |o: usize| u32::from_le_bytes(bytes[o..o + 4].try_into().unwrap());
+    let record = 4 * properties.len();
+    let vertices = (0..nv)
+        .map(|v| {
+            (0..properties.len())
+                .map(|p| f32_at(end + v * record + 4 * p))
+                .collect()
+        })
+        .collect();
+    let faces = end + nv * record;
+    let triangles = (0..nf)
+        .map(|f| {
+            let o = faces + 13 * f;
+            assert_eq!(bytes[o], 3, "face {f} is a triangle");
+            [u32_at(o + 1), u32_at(o + 5), u32_at(o + 9)]
+        })
+        .collect();
+    assert_eq!(bytes.len(), faces + 13 * nf, "nothing after the faces");
+    OceanPly {
+        properties,
+        vertices,
+        triangles,
+    }
+}
+
+/// Without chop the vertices stay on the lattice: each one's y is level + η of `Tile::surface` at its
+/// lattice point mod N, at the frame's time; no triangle has a corner strictly inside the inner region
+/// (the container shrunk by the +x band), the mesh reaches the band (the skirt) and the square's
+/// corners; foam is 0 or 1 and blend is 0 at the hole's edge, 1 at the walls and beyond.
+#[test]
+fn the_ocean_has_its_hole_and_the_tiles_elevation() {
+    let tmp = tempfile::tempdir().unwrap();
+    let text = SCENE.replace(
+        "extent = 4.0\nlevel = 0.3\n",
+        "extent = 4.0\nlevel = 0.3\nchoppiness = 0.0\n",
+    );
+    let scene = write_scene(tmp.path(), &text);
+    let out = tmp.path().join("out");
+    hysph_ok(&["ocean"], &scene, &out, "2");
+    let loaded = hysph::scene::load(&scene, &[]).unwrap();
+    let o = loaded.scene.ocean.clone().unwrap();
+    assert_eq!(o.choppiness, 0.0);
+    let tile = hysph::scene::ocean::tile(&o);
+    let inner = Rect {
+        min: [-0.5, -0.25],
+        max: [0.3, 0.25],
+    };
+    assert_eq!(hysph::scene::ocean::inner_region(&loaded.scene), inner);
+    let dx = 2.0 / 32.0;
+    for frame in [1usize, 4] {
+        let path = out.join(format!("oc/ocean/ocean_{frame:04}.ply"));
+        let ply = read_ocean(&path);
+        assert_eq!(
+            ply.properties,
+            ["x", "y", "z", "nx", "ny", "nz", "foam", "blend"]
+        );
+        let surface = tile.surface((frame - 1) as f64 / 30.0);
+        let mut checked = 0;
+        for v in &ply.vertices {
+            let (i, j) = (
+                (f64::from(v[0]) / dx).round() as i64,
+                (f64::from(v[2]) / dx).round() as i64,
+            );
+            assert_eq!(v[0], (i as f64 * dx) as f32, "vertex off the lattice");
+            assert_eq!(v[2], (j as f64 * dx) as f32, "vertex off the lattice");
+            let g = (j.rem_euclid(32) * 32 + i.rem_euclid(32)) as usize;
+            assert_eq!(v[1], (0.3 + surface.elevation[g]) as f32, "({i}, {j})");
+            assert_eq!(v[4], surface.normal[g][1] as f32);
+            assert!(v[6] == 0.0 || v[6] == 1.0);
+            assert!((0.0..=1.0).contains(&v[7]));
+            checked += 1;
+        }
+        // 2 m of chop-free lattice over 4 m: (4 / 0.0625 + 1)² points less the hole's.
+        let hole = (-7..=4).count() * (-3..=3).count();
+        assert_eq!(checked, 65 * 65 - hole);
+        let used: std::collections::BTreeSet<u32> =
+            ply.triangles.iter().flatten().copied().collect();
+        assert_eq!(
+            used.len(),
+            ply.vertices.len(),
+            "every vertex is in a triangle"
+        );
+        for &i in &used {
+            let v = &ply.vertices[i as usize];
+            assert!(
+                !inner.contains_strictly(f64::from(v[0]), f64::from(v[2])),
+                "vertex {i} at ({}, {}) is inside the inner region",
+                v[0],
+                v[2]
+            );
+        }
+        let at = |x: f64, z: f64| {
+            ply.vertices
+                .iter()
+                .find(|v| (f64::from(v[0]) - x).abs() < 1e-6 && (f64::from(v[2]) - z).abs() < 1e-6)
+        };
+        // The skirt over the band x ∈ [0.3, 0.5]: blend = (x − 0.3)/0.2 from the first lattice point
+        // outside the hole (x = 0.3125) to 1 at the wall.
+        assert_eq!(at(0.3125, 0.0).unwrap()[7], 0.0625);
+        assert_eq!(at(0.4375, 0.0).unwrap()[7], 0.6875);
+        assert_eq!(at(0.5, 0.0).unwrap()[7], 1.0);
+        assert_eq!(at(-0.5625, 0.0).unwrap()[7], 1.0);
+        assert!(at(0.0, 0.0).is_none() && at(0.25, 0.0).is_none());
+        assert!(at(-2.0, -2.0).is_some() && at(2.0, 2.0).is_some());
+    }
+}
+
+/// The ocean files of a run on 1 thread and of one on 2 threads are the same bytes; a second run takes
+/// every frame from the cache.
+#[test]
+fn ocean_files_are_the_same_on_1_and_2_threads() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = write_scene(tmp.path(), SCENE);
+    let (one, two) = (tmp.path().join("one"), tmp.path().join("two"));
+    hysph_ok(&["ocean"], &scene, &one, "1");
+    hysph_ok(&["ocean"], &scene, &two, "2");
+    let (a, b) = (
+        common::ply_files(&one.join("oc/ocean")),
+        common::ply_files(&two.join("oc/ocean")),
+    );
+    assert_eq!(a.len(), 4);
+    assert!(a == b, "ocean bytes differ between 1 and 2 threads");
+    assert!(a[0].1 != a[3].1, "frames 1 and 4 are the same sea");
+    let again = hysph_ok(&["ocean"], &scene, &two, "2");
+    assert!(again.contains("0 made, 4 from the cache"), "{again}");
+    let status = status(&two);
+    assert!(
+        status.contains("ocean      cached, valid: 4/4 frames"),
+        "{status}"
+    );
+}
+
+/// Without `[ocean]` the stage is not used: `hysph ocean` says so before anything is written, and
+/// `status` lists it as not used.
+#[test]
+fn a_scene_without_ocean_has_no_ocean_stage() {
+    let tmp = tempfile::tempdir().unwrap();
+    let text = &SCENE[..SCENE.find("[ocean]").unwrap()];
+    let scene = write_scene(tmp.path(), text);
+    let out = tmp.path().join("out");
+    let o = run(hysph().arg("ocean").arg(&scene).arg("--out").arg(&out));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("[ocean]"), "{err}");
+    assert!(!out.exists(), "something was written: {err}");
+    hysph_ok(&["sim"], &scene, &out, "2");
+    let status = status(&out);
+    assert!(
+        status.contains("ocean      not used by this scene"),
+        "{status}"
+    );
+    assert!(!out.join("oc/ocean").exists());
+}
+
+/// Runs `ocean` on `text` and expects a failure whose message contains every `needle`, with nothing written.
+fn rejects(text: &str, needles: &[&str]) {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = write_scene(tmp.path(), text);
+    let out = tmp.path().join("out");
+    let o = run(hysph().arg("ocean").arg(&scene).arg("--out").arg(&out));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "accepted: {text}");
+    for n in needles {
+        assert!(err.contains(n), "error does not mention {n:?}: {err}");
+    }
+    assert!(
+        !out.exists(),
+        "something was written for a bad input: {err}"
+    );
+}
+
+#[test]
+fn bad_ocean_values_name_their_key() {
+    rejects(
+        &SCENE.replace("resolution = 32", "resolution = 48"),
+        &["scene.toml:22:", "ocean.resolution", "power of two"],
+    );
+    rejects(
+        &SCENE.replace("tile_size = 2.0", "tile_size = 0.8"),
+        &[
+            "ocean.tile_size",
+            "smaller than the SPH domain",
+            "1 m × 0.5 m",
+        ],
+    );
+    rejects(&SCENE.replace("tp = 1.0", "tp = 0.0"), &["ocean.tp", "> 0"]);
+    rejects(
+        &SCENE.replace("extent = 4.0", "extent = 0.6"),
+        &["ocean.extent", "container"],
+    );
+}
