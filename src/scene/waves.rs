@@ -1,6 +1,7 @@
 //! The scene's waves in the solver: the `[[relaxation_zone]]` bands as crate::sph::forces::relaxation
-//! zones, each with its target sea (still water, a regular or JONSWAP wave, or the `[ocean]`) as linear
-//! kinematics over the still level.
+//! zones, each with its target sea (still water, a regular or JONSWAP wave, or the `[ocean]`'s strongest
+//! waves, scene::ocean::kinematics) as linear kinematics over the still level. An "ocean" zone ignores
+//! `direction` (the ocean's waves have their own).
 
 use super::error::SceneError;
 use super::loaded::LoadedScene;
@@ -148,12 +149,15 @@ fn target(
             depth,
             direction,
         ),
-        WaveSpec::Ocean => {
-            return Err(ls.error_at(
-                &format!("relaxation_zone[{k}].target.type"),
-                "only \"still\", \"regular\" and \"jonswap\" targets are built so far".into(),
-            ))
-        }
+        WaveSpec::Ocean => match &ls.scene.ocean {
+            Some(o) => super::ocean::kinematics(o),
+            None => {
+                return Err(ls.error_at(
+                    &format!("relaxation_zone[{k}].target.type"),
+                    "an \"ocean\" target needs an [ocean] section".into(),
+                ))
+            }
+        },
     };
     Ok(Arc::new(Sea::new(kinematics, z.level, z.start, z.ramp)))
 }

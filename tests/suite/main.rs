@@ -18,6 +18,7 @@ mod meshes;
 mod momentum;
 mod ocean;
 mod preview;
+mod relaxation;
 mod resume;
 mod rigid;
 mod slurm;

@@ -9,7 +9,8 @@
 //! blended: the water level follows through the density solve (continuity).
 //!
 //! The target is evaluated on a lattice over the band once per step and interpolated at the particles
-//! (trilinear), so a target of many waves (the spectral ocean) costs per lattice node, not per particle.
+//! (trilinear), so a target of many waves (the spectral ocean) costs per lattice node, not per particle;
+//! only the nodes of cells holding water are evaluated.
 //! The blend is a function of the positions, the velocities and the time only: the unit has no state of
 //! its own to checkpoint, and each particle is written by itself (the same bytes on any thread count).
 
@@ -98,8 +99,8 @@ pub fn build(zones: &[Zone]) -> Option<Box<dyn Force>> {
     })
 }
 
-/// Trilinear interpolation of `values` (x fastest, then y, then z) on `zone`'s lattice at `x`.
-fn interpolate(zone: &Zone, n: [usize; 3], values: &[Vec3A], x: Vec3A) -> Vec3A {
+/// The lattice cell holding `x` (its lowest node) and `x`'s place in it, each coordinate in [0, 1].
+fn cell(zone: &Zone, n: [usize; 3], x: Vec3A) -> ([usize; 3], [f32; 3]) {
     let e = zone.max - zone.min;
     let mut base = [0usize; 3];
     let mut frac = [0f32; 3];
@@ -109,16 +110,29 @@ fn interpolate(zone: &Zone, n: [usize; 3], values: &[Vec3A], x: Vec3A) -> Vec3A 
         base[a] = i;
         frac[a] = s - i as f32;
     }
-    let mut u = Vec3A::ZERO;
-    for c in 0..8 {
-        let d = [c & 1, (c >> 1) & 1, (c >> 2) & 1];
-        let w: f32 = (0..3)
-            .map(|a| if d[a] == 1 { frac[a] } else { 1.0 - frac[a] })
-            .product();
-        let idx = (base[0] + d[0]) + n[0] * ((base[1] + d[1]) + n[1] * (base[2] + d[2]));
-        u += w * values[idx];
-    }
-    u
+    (base, frac)
+}
+
+/// Corner `c` (bit a set: +1 along axis a) of the cell at `base`, as a node index (x fastest).
+fn corner(n: [usize; 3], base: [usize; 3], c: usize) -> usize {
+    let d = [c & 1, (c >> 1) & 1, (c >> 2) & 1];
+    (base[0] + d[0]) + n[0] * ((base[1] + d[1]) + n[1] * (base[2] + d[2]))
+}
+
+/// Trilinear interpolation of `values` (x fastest, then y, then z) on `zone`'s lattice at `x`.
+fn interpolate(zone: &Zone, n: [usize; 3], values: &[Vec3A], x: Vec3A) -> Vec3A {
+    let (base, frac) = cell(zone, n, x);
+    (0..8)
+        .map(|c| {
+            let w: f32 = (0..3)
+                .map(|a| match (c >> a) & 1 {
+                    1 => frac[a],
+                    _ => 1.0 - frac[a],
+                })
+                .product();
+            w * values[corner(n, base, c)]
+        })
+        .fold(Vec3A::ZERO, |u, t| u + t)
 }
 
 impl Relaxation {
@@ -127,20 +141,36 @@ impl Relaxation {
     pub fn relax(&mut self, x: &[Vec3A], v: &mut [Vec3A], time: f64) {
         for (zone, lattice) in self.zones.iter().zip(self.lattices.iter_mut()) {
             let n = zone.nodes();
-            *lattice = (0..n[0] * n[1] * n[2])
+            // Only the nodes of cells that hold a particle are evaluated (the air above the water and
+            // the inside of solids cost nothing); which nodes that is depends on the positions alone.
+            let mut used = vec![false; n[0] * n[1] * n[2]];
+            for &p in x {
+                if zone.chi(p).is_some() {
+                    let (base, _) = cell(zone, n, p);
+                    for c in 0..8 {
+                        used[corner(n, base, c)] = true;
+                    }
+                }
+            }
+            *lattice = (0..used.len())
                 .into_par_iter()
-                .map(|idx| {
-                    let ijk = [idx % n[0], (idx / n[0]) % n[1], idx / (n[0] * n[1])];
-                    zone.target.velocity(zone.node(n, ijk), time)
+                .map(|idx| match used[idx] {
+                    true => {
+                        let ijk = [idx % n[0], (idx / n[0]) % n[1], idx / (n[0] * n[1])];
+                        zone.target.velocity(zone.node(n, ijk), time)
+                    }
+                    false => Vec3A::ZERO,
                 })
                 .collect();
             let values = &lattice[..];
-            v.par_iter_mut().zip(x.par_iter()).for_each(|(v, &x)| {
-                if let Some(chi) = zone.chi(x) {
-                    let a = alpha(chi);
-                    *v = a * *v + (1.0 - a) * interpolate(zone, n, values, x);
-                }
-            });
+            v.par_iter_mut()
+                .zip(x.par_iter())
+                .for_each(|(v, &x)| {
+                    if let Some(chi) = zone.chi(x) {
+                        let a = alpha(chi);
+                        *v = a * *v + (1.0 - a) * interpolate(zone, n, values, x);
+                    }
+                });
         }
     }
 }
