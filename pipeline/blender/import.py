@@ -8,7 +8,10 @@ cache for the current frame by a frame-change handler kept in the .blend as the 
 (the .blend stays small; render.py runs it, the Blender UI runs it once scripts are trusted), or with
 `--water embed` every mesh stored in the .blend, one object per frame shown on its own frame by keyed
 visibility (no Python needed, but the file is ~10× the meshes' size: 3.5 GB for the 12K demo); the VDB
-sequence (vdb/fluid_NNNN.vdb) as one Volume object rendering its `density` grid; floor and obstacles from
+sequence (vdb/fluid_NNNN.vdb) as one Volume object rendering its `density` grid; the far-field ocean
+(ocean/ocean_NNNN.ply, when the scene has an [ocean]) as one object `ocean` streamed by the same handler,
+with the same water material, whitened by its `foam` attribute and faded over the relaxation band by
+`blend`; floor and obstacles from
 the container and [[obstacle]] boxes; a camera from [camera] (or hysph's default framing of the container);
 a sun and a world colour; Cycles on the CPU. hysph's y-up coordinates are kept: everything hangs under one
 empty, `hysph_root`, turned +90° about x so that y points up in Blender's z-up world.
@@ -30,6 +33,7 @@ FOAM_COLOUR = (0.95, 0.97, 1.0, 1.0)  # aerated water: nearly white
 FOAM_SPEED = (1.5, 4.0)  # m/s: clear below, fully foamy above (the water material's `speed` ramp)
 FOAM_MIX = 0.35  # how much of the transmission foam takes away at most
 FOAM_ROUGHNESS = 0.35
+WHITECAP_ROUGHNESS = 0.6  # the ocean's `foam` (Jacobian) whitecaps: a white, rough, opaque surface
 WORLD_COLOUR = (0.55, 0.62, 0.7)
 DEFAULT_FOV = 40.0  # degrees, as hysph::preview::camera::DEFAULT_FOV
 
@@ -158,6 +162,13 @@ def read_ply(path):
         attrs["velocity"] = np.stack([verts[c] for c in ("vx", "vy", "vz")], axis=1).astype(np.float32)
     if "speed" in verts.dtype.names:
         attrs["speed"] = np.ascontiguousarray(verts["speed"], np.float32)
+    # The far-field ocean's foam mask and blend (0 at the tank's inner region, 1 at its walls and beyond);
+    # `fade` = 1 − blend is what the water material reads, so meshes without it (the near field) read 0.
+    for name in ("foam", "blend"):
+        if name in verts.dtype.names:
+            attrs[name] = np.ascontiguousarray(verts[name], np.float32)
+    if "blend" in attrs:
+        attrs["fade"] = 1.0 - attrs["blend"]
     return pos, nrm, faces, attrs
 
 
@@ -222,7 +233,10 @@ def water_material():
     whiter and rougher where the surface moves fast: the mesh's `speed` attribute, mapped from
     FOAM_SPEED[0]..[1] m/s to 0..1 (clamped), mixes in FOAM_COLOUR, lowers the transmission by up to
     FOAM_MIX and raises the roughness to FOAM_ROUGHNESS, as aerated water in splashes and jets is. A mesh
-    without `speed` reads 0 there and stays clear."""
+    without `speed` reads 0 there and stays clear. The far-field ocean shares it: its `foam` attribute (the
+    Jacobian's whitecaps) mixes the water towards a white rough shader (node `whitecaps`), and its `fade`
+    (1 − blend) towards a transparent one (node `skirt`), so the ocean's skirt over the relaxation band fades
+    into the near-field surface; the near-field mesh has neither attribute and reads 0 for both."""
     mat = bpy.data.materials.new("water")
     mat.use_nodes = True
     nodes, links = mat.node_tree.nodes, mat.node_tree.links
@@ -251,6 +265,24 @@ def water_material():
         blend.inputs["To Min"].default_value, blend.inputs["To Max"].default_value = clear, foamy
         links.new(foam, blend.inputs["Value"])
         links.new(blend.outputs["Result"], bsdf.inputs[socket])
+    output = next(n for n in nodes if n.type == "OUTPUT_MATERIAL")
+    white = nodes.new("ShaderNodeBsdfPrincipled")
+    white.name = "whitecap"
+    set_input(white, ["Base Color"], FOAM_COLOUR)
+    set_input(white, ["Roughness"], WHITECAP_ROUGHNESS)
+    shader = bsdf.outputs["BSDF"]
+    for name, attribute, other in (("whitecaps", "foam", white.outputs["BSDF"]), ("skirt", "fade", None)):
+        attr = nodes.new("ShaderNodeAttribute")
+        attr.name, attr.attribute_name = f"{name}_{attribute}", attribute
+        mix = nodes.new("ShaderNodeMixShader")
+        mix.name = name
+        if other is None:
+            other = nodes.new("ShaderNodeBsdfTransparent").outputs["BSDF"]
+        links.new(attr.outputs["Fac"], mix.inputs["Fac"])
+        links.new(shader, mix.inputs[1])
+        links.new(other, mix.inputs[2])
+        shader = mix.outputs["Shader"]
+    links.new(shader, output.inputs["Surface"])
     return mat
 
 
@@ -299,9 +331,10 @@ def mesh_from_ply(name, path, material):
     return mesh
 
 
-WATER_HANDLER = '''# Written by hysph's pipeline/blender/import.py: loads the water surface of the current frame from the
-# cache (object "water", custom properties hysph_surfaces, hysph_first, hysph_last). Registered when the
-# .blend is opened with trusted scripts, or when pipeline/blender/render.py runs it.
+WATER_HANDLER = '''# Written by hysph's pipeline/blender/import.py: loads the water surface and the far-field ocean of the
+# current frame from the cache (objects "water" and "ocean", custom properties hysph_surfaces (the folder),
+# hysph_prefix (the file name's), hysph_first, hysph_last). Registered when the .blend is opened with
+# trusted scripts, or when pipeline/blender/render.py runs it.
 import math
 import os
 
@@ -315,14 +348,12 @@ PLY_TYPES = %(types)r
 
 %(mesh_from_ply)s
 
-@persistent
-def hysph_water(scene, *_):
-    obj = bpy.data.objects.get("water")
+def hysph_stream(obj, scene):
     if obj is None or "hysph_surfaces" not in obj:
         return
     # The nearest frame: motion blur evaluates subframes around F (F − 1 + 0.75 …), which keep F's mesh.
     frame = min(max(int(math.floor(scene.frame_current_final + 0.5)), obj["hysph_first"]), obj["hysph_last"])
-    name = f"surface_{frame:04d}"
+    name = f"{obj.get('hysph_prefix', 'surface')}_{frame:04d}"
     if obj.data.name == name:
         return
     old = obj.data
@@ -332,6 +363,12 @@ def hysph_water(scene, *_):
         bpy.data.meshes.remove(old)
 
 
+@persistent
+def hysph_water(scene, *_):
+    for name in ("water", "ocean"):
+        hysph_stream(bpy.data.objects.get(name), scene)
+
+
 for h in [h for h in bpy.app.handlers.frame_change_pre if getattr(h, "__name__", "") == "hysph_water"]:
     bpy.app.handlers.frame_change_pre.remove(h)
 bpy.app.handlers.frame_change_pre.append(hysph_water)
@@ -339,15 +376,22 @@ hysph_water(bpy.context.scene)
 '''
 
 
-def add_streamed_water(scene, root, surfaces, first, last, blend):
-    """One object `water`; the handler text block swaps in each frame's mesh from the cache."""
+def streamed_object(scene, root, name, prefix, files, first, last, blend, material):
+    """One object `name` in a collection of that name showing files[first]; the handler swaps in each
+    frame's mesh prefix_NNNN.ply from the files' folder."""
+    coll = new_collection(scene, name)
+    obj = new_object(name, mesh_from_ply(f"{prefix}_{first:04d}", files[first], material), coll, root)
+    folder = os.path.dirname(files[first])
+    obj["hysph_surfaces"] = bpy.path.relpath(folder, start=os.path.dirname(blend))
+    obj["hysph_prefix"] = prefix
+    obj["hysph_first"], obj["hysph_last"] = first, last
+    return folder
+
+
+def add_handler(scene):
+    """The text block `hysph_water.py` that streams the `water` and `ocean` meshes, run once here."""
     import inspect
 
-    coll = new_collection(scene, "water")
-    obj = new_object("water", mesh_from_ply(f"surface_{first:04d}", surfaces[first], water_material()), coll, root)
-    folder = os.path.dirname(surfaces[first])
-    obj["hysph_surfaces"] = bpy.path.relpath(folder, start=os.path.dirname(blend))
-    obj["hysph_first"], obj["hysph_last"] = first, last
     text = bpy.data.texts.new("hysph_water.py")
     text.from_string(WATER_HANDLER % {
         "types": PLY_TYPES,
@@ -357,24 +401,37 @@ def add_streamed_water(scene, root, surfaces, first, last, blend):
     text.use_module = True  # runs on open when the user trusts the file's scripts
     scene.render.use_lock_interface = True  # the handler changes data while Cycles renders
     exec(compile(text.as_string(), text.name, "exec"), {"__name__": "hysph_water"})
+
+
+def add_streamed_water(scene, root, surfaces, first, last, blend, material):
+    """One object `water`; the handler text block swaps in each frame's mesh from the cache."""
+    folder = streamed_object(scene, root, "water", "surface", surfaces, first, last, blend, material)
     print(f"import.py: water: {last - first + 1} surface meshes streamed from {folder}, frames {first}-{last}")
 
 
-def add_water(scene, root, surfaces, first, last):
+def add_ocean(scene, root, oceans, first, last, blend, material):
+    """The far-field ocean: one object `ocean` streamed like the water, with the same material."""
+    missing = [f for f in range(first, last + 1) if f not in oceans]
+    if missing:
+        raise ValueError(f"ocean: frames {missing} missing for the range {first}-{last} (run `hysph ocean`)")
+    folder = streamed_object(scene, root, "ocean", "ocean", oceans, first, last, blend, material)
+    print(f"import.py: ocean: {last - first + 1} far-field meshes streamed from {folder}, frames {first}-{last}")
+
+
+def add_water(scene, root, surfaces, first, last, mat, name="water", prefix="surface"):
     """One object per frame, shown only on its frame: visibility keyed at F−1 (hidden), F (shown) and F+1
     (hidden). Boolean properties animate in steps, so no frame shows two meshes or none. The first and last
-    meshes stay shown before and after the range."""
-    coll = new_collection(scene, "water")
-    mat = water_material()
+    meshes stay shown before and after the range. (The ocean too, with name "ocean", prefix "ocean".)"""
+    coll = new_collection(scene, name)
     for frame in range(first, last + 1):
-        obj = new_object(f"water_{frame:04d}", mesh_from_ply(f"surface_{frame:04d}", surfaces[frame], mat), coll, root)
+        obj = new_object(f"{name}_{frame:04d}", mesh_from_ply(f"{prefix}_{frame:04d}", surfaces[frame], mat), coll, root)
         for f, hidden in ((frame - 1, True), (frame, False), (frame + 1, True)):
             if (f < first and hidden) or (f > last and hidden):
                 continue
             obj.hide_render = obj.hide_viewport = hidden
             obj.keyframe_insert("hide_render", frame=f)
             obj.keyframe_insert("hide_viewport", frame=f)
-    print(f"import.py: water: {last - first + 1} surface meshes, frames {first}-{last}")
+    print(f"import.py: {name}: {last - first + 1} {prefix} meshes, frames {first}-{last}")
 
 
 def add_volume(scene, root, vdbs, cache, blend, density_scale):
@@ -575,6 +632,7 @@ def main(argv):
     resolved = read_toml(os.path.join(cache, "scene.resolved.toml"))
     surfaces = numbered_files(os.path.join(cache, "surface"), "surface", "ply")
     vdbs = numbered_files(os.path.join(cache, "vdb"), "fluid", "vdb")
+    oceans = numbered_files(os.path.join(cache, "ocean"), "ocean", "ply")
     if not surfaces and not vdbs:
         raise ValueError(f"{cache}: no surface/surface_NNNN.ply and no vdb/fluid_NNNN.vdb")
     first, last = frame_range(args.frames, surfaces or vdbs)
@@ -591,10 +649,19 @@ def main(argv):
     scene.collection.objects.link(root)
     root.rotation_euler = (math.pi / 2, 0.0, 0.0)  # hysph y up → Blender z up: (x, y, z) ↦ (x, −z, y)
 
-    if surfaces and args.water == "stream":
-        add_streamed_water(scene, root, surfaces, first, last, blend)
-    elif surfaces:
-        add_water(scene, root, surfaces, first, last)
+    material = water_material()  # one water material for the near-field surface and the far-field ocean
+    if args.water == "stream":
+        if surfaces:
+            add_streamed_water(scene, root, surfaces, first, last, blend, material)
+        if oceans:
+            add_ocean(scene, root, oceans, first, last, blend, material)
+        if surfaces or oceans:
+            add_handler(scene)
+    else:
+        if surfaces:
+            add_water(scene, root, surfaces, first, last, material)
+        if oceans:
+            add_water(scene, root, oceans, first, last, material, "ocean", "ocean")
     # The export's `density` grid is the water volume fraction φ (1 inside, ½ at the surface), so
     # --volume-density is the volume's density inside the water.
     add_volume(scene, root, vdbs, cache, blend, args.volume_density)

@@ -4,7 +4,8 @@
 
 Per frame: the water objects Cycles would render (name, vertex and face counts, a hash of the vertex
 positions, the point attributes `velocity` and `speed` summarised: type, mean velocity, largest speed and
-the first vertex's values), the rigid bodies (world position, first vertex in world coordinates) and the volume file the
+the first vertex's values), the far-field ocean objects likewise (with `foam`, `blend` and `fade`, and
+the names of their material's nodes), the rigid bodies (world position, first vertex in world coordinates) and the volume file the
 sequence points at; plus the scene settings and the camera.
 """
 
@@ -42,10 +43,10 @@ info["camera"] = {
 }
 
 
-def attributes(mesh):
-    """The mesh's `velocity` and `speed` point attributes, summarised."""
+def attributes(mesh, names=(("velocity", "vector", 3), ("speed", "value", 1))):
+    """The mesh's `velocity` and `speed` (or `names`) point attributes, summarised."""
     out = {}
-    for name, field, width in (("velocity", "vector", 3), ("speed", "value", 1)):
+    for name, field, width in names:
         a = mesh.attributes.get(name)
         if a is None:
             continue
@@ -57,6 +58,7 @@ def attributes(mesh):
             "domain": a.domain,
             "mean": values.mean(axis=0).tolist() if len(values) else None,
             "max": float(np.abs(values).max()) if len(values) else 0.0,
+            "min": float(values.min()) if len(values) else 0.0,
             "first": values[0].tolist() if len(values) else None,
         }
     return out
@@ -83,6 +85,20 @@ for f in frames:
             "attributes": attributes(obj.data),
         })
     entry = {"water": shown}
+    ocean = bpy.data.collections.get("ocean")
+    entry["ocean"] = [
+        {
+            "name": obj.name,
+            "mesh": obj.data.name,
+            "vertices": len(obj.data.vertices),
+            "faces": len(obj.data.polygons),
+            "material": obj.data.materials[0].name if obj.data.materials else None,
+            "nodes": sorted(n.name for n in obj.data.materials[0].node_tree.nodes) if obj.data.materials else [],
+            "attributes": attributes(obj.data, tuple((a, "value", 1) for a in ("foam", "blend", "fade"))),
+        }
+        for obj in (ocean.objects if ocean else [])
+        if not obj.hide_render
+    ]
     bodies = bpy.data.collections.get("bodies")
     entry["bodies"] = [
         {

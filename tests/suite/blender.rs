@@ -461,3 +461,60 @@ density = 400.0
         }
     }
 }
+
+/// A scene with an `[ocean]`: import.py streams the far-field sequence as the object `ocean` beside the
+/// water, with the same material (its whitecap and skirt mixes), and the PLY's `foam` and `blend` as point
+/// attributes (`fade` = 1 − blend), on each frame its own mesh.
+#[test]
+fn the_ocean_reaches_blender_with_the_water_material() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = tmp.path().join("scene.toml");
+    // A lower foam threshold than the default, so the mild sea has whitecaps.
+    let text =
+        common::OCEAN_TANK.replace("extent = 4.0\n", "extent = 4.0\nfoam_threshold = 0.98\n");
+    fs::write(&scene, text).unwrap();
+    let out = tmp.path().join("out");
+    let o = run(hysph().arg("run").arg(&scene).arg("--out").arg(&out));
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let cache = out.join("oc");
+    let blend = cache.join("blend/scene.blend");
+    let log = import_blend(&cache, &blend, &["--samples", "4"]);
+    assert!(log.contains("ocean: 4 far-field meshes streamed"), "{log}");
+    let info = blend_info(&blend, &["1", "4"]);
+    assert_eq!(
+        info["text_blocks"], 1,
+        "one loader for the water and the ocean"
+    );
+    for f in ["1", "4"] {
+        let frame = &info["frames"][f];
+        let ocean = frame["ocean"].as_array().unwrap();
+        assert_eq!(ocean.len(), 1, "frame {f}: one ocean: {ocean:?}");
+        let ocean = &ocean[0];
+        assert_eq!(ocean["name"], "ocean");
+        assert_eq!(ocean["mesh"], format!("ocean_000{f}"));
+        assert_eq!(ocean["material"], "water");
+        assert_eq!(frame["water"][0]["material"], "water");
+        let nodes = ocean["nodes"].as_array().unwrap();
+        for n in ["whitecaps", "whitecaps_foam", "skirt", "skirt_fade"] {
+            assert!(nodes.iter().any(|x| x == n), "no node {n}: {nodes:?}");
+        }
+        let ply = fs::read(cache.join(format!("ocean/ocean_000{f}.ply"))).unwrap();
+        let header = String::from_utf8_lossy(&ply[..400]);
+        for (element, count) in [("vertex", &ocean["vertices"]), ("face", &ocean["faces"])] {
+            let want = format!("element {element} {}\n", count.as_u64().unwrap());
+            assert!(header.contains(&want), "frame {f}: {want} vs\n{header}");
+        }
+        let a = &ocean["attributes"];
+        for name in ["foam", "blend", "fade"] {
+            assert_eq!(a[name]["type"], "FLOAT", "{name}: {a}");
+            assert_eq!(a[name]["domain"], "POINT", "{name}: {a}");
+            assert_eq!(
+                (a[name]["min"].as_f64(), a[name]["max"].as_f64()),
+                (Some(0.0), Some(1.0)),
+                "{name}: {a}"
+            );
+        }
+        let mean = |name: &str| a[name]["mean"][0].as_f64().unwrap();
+        assert!((mean("blend") + mean("fade") - 1.0).abs() < 1e-6, "{a}");
+    }
+}

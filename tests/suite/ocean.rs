@@ -4,38 +4,10 @@
 //! `[ocean]` has no ocean stage, and bad `[ocean]` values are errors naming the key with nothing written.
 
 use crate::common;
-use common::{hysph, run};
+use common::{hysph, run, OCEAN_TANK as SCENE};
 use hysph::ocean::far_field::Rect;
 use std::fs;
 use std::path::{Path, PathBuf};
-
-/// The small dam break (729 particles, 4 frames) with a 0.2 m relaxation band on +x, in a 2 m tile of
-/// 32² repeated over 4 m.
-const SCENE: &str = r#"
-name = "oc"
-[simulation]
-particle_radius = 0.02
-end_time = 0.1
-fps = 30.0
-[container]
-min = [-0.5, 0.0, -0.25]
-max = [0.5, 0.8, 0.25]
-[[fluid]]
-min = [-0.5, 0.0, -0.2]
-max = [-0.1, 0.4, 0.2]
-[[relaxation_zone]]
-wall = "+x"
-level = 0.3
-target = { type = "still" }
-box = { min = [0.3, 0.0, -0.25], max = [0.5, 0.8, 0.25] }
-[ocean]
-hs = 0.05
-tp = 1.0
-tile_size = 2.0
-resolution = 32
-extent = 4.0
-level = 0.3
-"#;
 
 fn write_scene(dir: &Path, text: &str) -> PathBuf {
     let p = dir.join("scene.toml");

@@ -36,6 +36,34 @@ min = [-0.5, 0.0, -0.2]
 max = [-0.1, 0.4, 0.2]
 "#;
 
+/// The small dam break (729 particles, 4 frames at 30 fps) with a 0.2 m relaxation band on +x, in a 2 m tile of
+/// 32² repeated over 4 m.
+pub const OCEAN_TANK: &str = r#"
+name = "oc"
+[simulation]
+particle_radius = 0.02
+end_time = 0.1
+fps = 30.0
+[container]
+min = [-0.5, 0.0, -0.25]
+max = [0.5, 0.8, 0.25]
+[[fluid]]
+min = [-0.5, 0.0, -0.2]
+max = [-0.1, 0.4, 0.2]
+[[relaxation_zone]]
+wall = "+x"
+level = 0.3
+target = { type = "still" }
+box = { min = [0.3, 0.0, -0.25], max = [0.5, 0.8, 0.25] }
+[ocean]
+hs = 0.05
+tp = 1.0
+tile_size = 2.0
+resolution = 32
+extent = 4.0
+level = 0.3
+"#;
+
 /// A scene from TOML text with overrides.
 pub fn scene(toml: &str, sets: &[&str]) -> LoadedScene {
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
