@@ -50,7 +50,9 @@ pub struct OceanFigures {
     pub mesh_ms: f64,
     pub write_ms: f64,
     pub frame_ms: f64,
-    /// The slowest frame, ms.
+    /// The fastest and the slowest frame, ms (on a shared machine the fastest is the nearest to the
+    /// uncontended cost).
+    pub best_ms: f64,
     pub worst_ms: f64,
     /// Frame 1's file on a 1-thread pool is the same bytes.
     pub deterministic: bool,
@@ -94,6 +96,7 @@ pub fn measure(loaded: &LoadedScene, frames: usize, dir: &Path) -> anyhow::Resul
         mesh_ms: mean(|t| t.mesh),
         write_ms: mean(|t| t.write),
         frame_ms: mean(total),
+        best_ms: times.iter().map(total).fold(f64::INFINITY, f64::min) * 1e3,
         worst_ms: times.iter().map(total).fold(0.0, f64::max) * 1e3,
         deterministic,
     })
@@ -107,8 +110,8 @@ fn name(frame: usize) -> String {
 pub fn ocean_line(f: &OceanFigures) -> String {
     format!(
         "ocean {}² tile, L = {} m, extent {} m: {} vertices, {} triangles, {} bytes; tile {:.1} ms once; \
-         per frame (mean of {}) surface {:.1} ms + mesh {:.1} ms + PLY {:.1} ms = {:.1} ms (worst {:.1} \
-         ms; target ≤ 100 ms), deterministic {}",
+         per frame (mean of {}) surface {:.1} ms + mesh {:.1} ms + PLY {:.1} ms = {:.1} ms (best {:.1} ms, \
+         worst {:.1} ms; target ≤ 100 ms), deterministic {}",
         f.resolution,
         f.tile_size,
         f.extent,
@@ -121,6 +124,7 @@ pub fn ocean_line(f: &OceanFigures) -> String {
         f.mesh_ms,
         f.write_ms,
         f.frame_ms,
+        f.best_ms,
         f.worst_ms,
         f.deterministic
     )
@@ -160,9 +164,10 @@ pub fn bench(
 fn section(machine: &report::Machine, f: &OceanFigures, line: &str) -> String {
     let mut md = format!(
         "## Ocean stage: the far-field mesh per frame, {}\n\n\
-         Machine: {} cores, {} worker threads, load average {}. Per frame: `Tile::surface` (eight FFTs),\n\
+         Machine: {} cores, {} worker threads, load average {}. Per frame: `Tile::surface` (eight fields in four FFTs),\n\
          the far-field mesh (`ocean::far_field`) and its binary PLY, frames 1–{} at the scene's fps; the\n\
-         tile is made once per run. Target: ≤ 100 ms per frame for a 256² tile on 2 threads.\n\n",
+         tile is made once per run. Target: ≤ 100 ms per frame for a 256² tile on 2 threads. Wall times:\n\
+         on a loaded machine (load average above the cores) the mean is the load's as much as the code's.\n\n",
         f.scene, machine.cores, machine.threads, machine.load, f.frames
     );
     let mut table = Table::new(&[
@@ -174,6 +179,7 @@ fn section(machine: &report::Machine, f: &OceanFigures, line: &str) -> String {
         "mesh ms",
         "PLY ms",
         "frame ms",
+        "best ms",
         "worst ms",
         "deterministic",
     ]);
@@ -186,6 +192,7 @@ fn section(machine: &report::Machine, f: &OceanFigures, line: &str) -> String {
         format!("{:.1}", f.mesh_ms),
         format!("{:.1}", f.write_ms),
         format!("{:.1}", f.frame_ms),
+        format!("{:.1}", f.best_ms),
         format!("{:.1}", f.worst_ms),
         f.deterministic.to_string(),
     ]);

@@ -538,7 +538,7 @@ pub struct OceanSettings {
     pub amplitude: f64,
     /// The direction the waves travel towards, degrees in the x–z plane from +x towards +z.
     pub direction: f64,
-    /// The spreading exponent s of cos^2s((θ − θ0)/2).
+    /// The spreading exponent s of D(θ) ∝ cos^2s(θ − θ0) (0: the half plane around θ0).
     pub spreading: f64,
     /// The still water level y, m.
     pub level: f64,
@@ -546,7 +546,7 @@ pub struct OceanSettings {
     pub depth: f64,
     /// Tile side L, m.
     pub tile_size: f64,
-    /// Grid points per tile side N (a power of two).
+    /// Grid points per tile side N (a power of two, 16–4096).
     pub resolution: u32,
     /// λ on the horizontal displacement (0: none).
     pub choppiness: f64,

@@ -252,3 +252,39 @@ fn bad_ocean_values_name_their_key() {
         &["ocean.extent", "container"],
     );
 }
+
+/// `hysph bench ocean` writes its section of the report with the figure line (a 64² tile, 3 frames).
+#[test]
+fn the_ocean_bench_writes_its_section() {
+    let tmp = tempfile::tempdir().unwrap();
+    let report = tmp.path().join("benchmarks.md");
+    let o = run(hysph()
+        .args([
+            "bench",
+            "ocean",
+            "--frames",
+            "3",
+            "--set",
+            "ocean.resolution=64",
+        ])
+        .arg("--out")
+        .arg(tmp.path().join("out"))
+        .arg("--report")
+        .arg(&report));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        stdout.contains("ocean 64² tile, L = 20 m") && stdout.contains("deterministic true"),
+        "{stdout}"
+    );
+    let md = fs::read_to_string(&report).unwrap();
+    assert!(
+        md.contains("<!-- bench:ocean -->") && md.contains("<!-- /bench:ocean -->"),
+        "{md}"
+    );
+    assert!(md.contains("| 64 | 20 | 20 | "), "{md}");
+    assert!(
+        !tmp.path().join("out/ocean_bench").exists(),
+        "scratch files left"
+    );
+}
