@@ -288,3 +288,23 @@ fn the_ocean_bench_writes_its_section() {
         "scratch files left"
     );
 }
+
+/// `[ocean]` is the ocean stage's section: changing it leaves the simulation's key alone, unless a
+/// relaxation zone's target is the ocean (the simulation then reads it); the ocean stage's key follows it.
+#[test]
+fn the_ocean_enters_the_simulation_key_only_when_a_zone_follows_it() {
+    use hysph::pipeline::{cache, stage};
+    let key = |text: &str, stage_name: &str| {
+        cache::current_key(stage::find(stage_name).unwrap(), &common::scene(text, &[]))
+    };
+    let taller = SCENE.replace("hs = 0.05", "hs = 0.06");
+    assert_eq!(key(SCENE, "sim"), key(&taller, "sim"));
+    assert_ne!(key(SCENE, "ocean"), key(&taller, "ocean"));
+    let follow = |t: &str| {
+        t.replace(
+            "target = { type = \"still\" }",
+            "target = { type = \"ocean\" }",
+        )
+    };
+    assert_ne!(key(&follow(SCENE), "sim"), key(&follow(&taller), "sim"));
+}
