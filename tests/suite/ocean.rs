@@ -4,38 +4,10 @@
 //! `[ocean]` has no ocean stage, and bad `[ocean]` values are errors naming the key with nothing written.
 
 use crate::common;
-use common::{hysph, run};
+use common::{hysph, run, OCEAN_TANK as SCENE};
 use hysph::ocean::far_field::Rect;
 use std::fs;
 use std::path::{Path, PathBuf};
-
-/// The small dam break (729 particles, 4 frames) with a 0.2 m relaxation band on +x, in a 2 m tile of
-/// 32² repeated over 4 m.
-const SCENE: &str = r#"
-name = "oc"
-[simulation]
-particle_radius = 0.02
-end_time = 0.1
-fps = 30.0
-[container]
-min = [-0.5, 0.0, -0.25]
-max = [0.5, 0.8, 0.25]
-[[fluid]]
-min = [-0.5, 0.0, -0.2]
-max = [-0.1, 0.4, 0.2]
-[[relaxation_zone]]
-wall = "+x"
-level = 0.3
-target = { type = "still" }
-box = { min = [0.3, 0.0, -0.25], max = [0.5, 0.8, 0.25] }
-[ocean]
-hs = 0.05
-tp = 1.0
-tile_size = 2.0
-resolution = 32
-extent = 4.0
-level = 0.3
-"#;
 
 fn write_scene(dir: &Path, text: &str) -> PathBuf {
     let p = dir.join("scene.toml");
@@ -279,4 +251,60 @@ fn bad_ocean_values_name_their_key() {
         &SCENE.replace("extent = 4.0", "extent = 0.6"),
         &["ocean.extent", "container"],
     );
+}
+
+/// `hysph bench ocean` writes its section of the report with the figure line (a 64² tile, 3 frames).
+#[test]
+fn the_ocean_bench_writes_its_section() {
+    let tmp = tempfile::tempdir().unwrap();
+    let report = tmp.path().join("benchmarks.md");
+    let o = run(hysph()
+        .args([
+            "bench",
+            "ocean",
+            "--frames",
+            "3",
+            "--set",
+            "ocean.resolution=64",
+        ])
+        .arg("--out")
+        .arg(tmp.path().join("out"))
+        .arg("--report")
+        .arg(&report));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        stdout.contains("ocean 64² tile, L = 20 m") && stdout.contains("deterministic true"),
+        "{stdout}"
+    );
+    let md = fs::read_to_string(&report).unwrap();
+    assert!(
+        md.contains("<!-- bench:ocean -->") && md.contains("<!-- /bench:ocean -->"),
+        "{md}"
+    );
+    assert!(md.contains("| 64 | 20 | 20 | "), "{md}");
+    assert!(
+        !tmp.path().join("out/ocean_bench").exists(),
+        "scratch files left"
+    );
+}
+
+/// `[ocean]` is the ocean stage's section: changing it leaves the simulation's key alone, unless a
+/// relaxation zone's target is the ocean (the simulation then reads it); the ocean stage's key follows it.
+#[test]
+fn the_ocean_enters_the_simulation_key_only_when_a_zone_follows_it() {
+    use hysph::pipeline::{cache, stage};
+    let key = |text: &str, stage_name: &str| {
+        cache::current_key(stage::find(stage_name).unwrap(), &common::scene(text, &[]))
+    };
+    let taller = SCENE.replace("hs = 0.05", "hs = 0.06");
+    assert_eq!(key(SCENE, "sim"), key(&taller, "sim"));
+    assert_ne!(key(SCENE, "ocean"), key(&taller, "ocean"));
+    let follow = |t: &str| {
+        t.replace(
+            "target = { type = \"still\" }",
+            "target = { type = \"ocean\" }",
+        )
+    };
+    assert_ne!(key(&follow(SCENE), "sim"), key(&follow(&taller), "sim"));
 }
