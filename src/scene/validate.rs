@@ -92,6 +92,11 @@ fn wave_makers(out: &mut Checks, s: &Scene) {
             key("start"),
             "must be a finite time, s",
         );
+        out.check(
+            !w.second_order,
+            key("second_order"),
+            "Madsen's second-order correction is not implemented; leave it false",
+        );
         let depth = w.level - c.min[1];
         let (height, period, names) = match w.wave {
             WaveSpec::Regular {
