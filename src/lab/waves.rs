@@ -217,7 +217,7 @@ pub struct Options {
     pub to: Option<f64>,
     /// The probes' half width along the axis, × r (default 2).
     pub half_width: f64,
-    /// Time series CSV (default OUT/<scene>/waves.csv).
+    /// Time series CSV (default OUT/<scene>/waves.csv); a plot of it goes beside it (.png).
     pub csv: Option<PathBuf>,
 }
 
@@ -316,6 +316,25 @@ pub fn measure(o: &Options) -> anyhow::Result<Report> {
     let csv_path = o.csv.clone().unwrap_or_else(|| o.dir.join("waves.csv"));
     std::fs::write(&csv_path, csv)
         .with_context(|| format!("cannot write {}", csv_path.display()))?;
+    // And a plot of the records beside it.
+    let names: Vec<String> = o.probes.iter().map(|x| format!("x = {x} m")).collect();
+    let points: Vec<Vec<(f64, f64)>> = eta
+        .iter()
+        .map(|e| t.iter().copied().zip(e.iter().copied()).collect())
+        .collect();
+    let series: Vec<(&str, &[(f64, f64)])> = names
+        .iter()
+        .zip(&points)
+        .map(|(n, p)| (n.as_str(), p.as_slice()))
+        .collect();
+    let plot_path = csv_path.with_extension("png");
+    crate::preview::plots::plot_series(
+        &plot_path,
+        "free-surface elevation at the probes",
+        "t (s)",
+        "eta (m)",
+        &series,
+    )?;
 
     let mut text = String::new();
     let wt: Vec<f64> = window.iter().map(|&i| t[i]).collect();
@@ -324,7 +343,7 @@ pub fn measure(o: &Options) -> anyhow::Result<Report> {
         text,
         "target H = {target_h} m, T = {target_t} s over d = {depth} m: L = {length:.4} m, kd = {:.3}, \
          group velocity {cg:.3} m/s; window {t0:.3} .. {t1:.3} s ({:.1} periods, {} frames at {:.4} s); \
-         time series in {}",
+         time series in {} (plot beside it, .png)",
         k * depth,
         (t1 - t0) / target_t,
         wt.len(),
