@@ -251,3 +251,44 @@ fn a_flume_bake_is_deterministic_and_resumes_bit_for_bit() {
     let x = poses["bodies"][0]["translation"][0].as_f64().unwrap();
     assert!((x + 0.0775).abs() > 0.02, "the paddle is at {x}");
 }
+
+/// A flap turns about its hinge on the floor by θ = atan(X/l), l = level − floor, and its centre moves
+/// on the circle about the hinge.
+#[test]
+fn a_flap_turns_about_its_hinge_by_its_signal() {
+    // A flap's stroke amplitude for this wave is ≈ 0.16 m at the level, 0.3 m at the box's top.
+    let sets = [
+        "wave_maker[0].kind=\"flap\"",
+        "container.min=[-0.6, 0.0, 0.0]",
+    ];
+    let ls = parse(&flume(REGULAR, ""), &sets).unwrap();
+    let signal = hysph::scene::bodies::wave_maker_signal(&ls.scene, 0).unwrap();
+    let mut sim = ls.build().unwrap();
+    let (rest, hinge, lever) = ([-0.0775f64, 0.275], [-0.0775f64, 0.0], 0.3f64);
+    for t in [0.2, 0.4] {
+        run_to(&mut sim, t);
+        let pose = &sim.body_poses()[0];
+        let q = pose.rotation;
+        // Positive θ tips the top towards +x: a turn about up × axis = −z.
+        let theta = 2.0 * (-q[2] as f64).atan2(q[3] as f64);
+        let want = signal.displacement(t).atan2(lever);
+        assert!(
+            (theta - want).abs() < 1e-5,
+            "t = {t}: θ = {theta}, the signal says {want}"
+        );
+        let (s, c) = want.sin_cos();
+        let (dx, dy) = (rest[0] - hinge[0], rest[1] - hinge[1]);
+        let centre = [hinge[0] + c * dx + s * dy, hinge[1] - s * dx + c * dy];
+        for a in 0..2 {
+            assert!(
+                (pose.translation[a] as f64 - centre[a]).abs() < 1e-5,
+                "t = {t}: centre {:?}, want {centre:?}",
+                pose.translation
+            );
+        }
+    }
+    assert!(
+        signal.displacement(0.4).abs() > 0.02,
+        "the flap hardly moved"
+    );
+}
