@@ -163,14 +163,12 @@ impl Relaxation {
                 })
                 .collect();
             let values = &lattice[..];
-            v.par_iter_mut()
-                .zip(x.par_iter())
-                .for_each(|(v, &x)| {
-                    if let Some(chi) = zone.chi(x) {
-                        let a = alpha(chi);
-                        *v = a * *v + (1.0 - a) * interpolate(zone, n, values, x);
-                    }
-                });
+            v.par_iter_mut().zip(x.par_iter()).for_each(|(v, &x)| {
+                if let Some(chi) = zone.chi(x) {
+                    let a = alpha(chi);
+                    *v = a * *v + (1.0 - a) * interpolate(zone, n, values, x);
+                }
+            });
         }
     }
 }
