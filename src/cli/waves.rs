@@ -10,8 +10,16 @@ pub struct WavesArgs {
     pub dir: PathBuf,
     /// Probe positions along the first wave maker's axis, m (consecutive probes also make a
     /// Goda–Suzuki pair).
-    #[arg(long = "probe", value_delimiter = ',', required = true)]
+    #[arg(
+        long = "probe",
+        value_delimiter = ',',
+        required_unless_present = "seam"
+    )]
     pub probes: Vec<f64>,
+    /// Measure the seam instead: the SPH surface against the `[ocean]` along the inner edges of the
+    /// bands that follow it.
+    #[arg(long)]
+    pub seam: bool,
     /// Start of the analysis window, s (default: paddle start + ramp + group travel to the farthest probe).
     #[arg(long)]
     pub from: Option<f64>,
@@ -32,6 +40,10 @@ pub fn run(a: &WavesArgs) -> anyhow::Result<()> {
         a.half_width.is_finite() && a.half_width > 0.0,
         "--half-width must be > 0"
     );
+    if a.seam {
+        print!("{}", waves::seam(&a.dir)?);
+        return Ok(());
+    }
     let report = waves::measure(&waves::Options {
         dir: a.dir.clone(),
         probes: a.probes.clone(),

@@ -498,3 +498,106 @@ mod tests {
         assert_eq!(elevation(&p, 0, 2.0, 0.01, 0.005, 0.25), None);
     }
 }
+
+/// The seam between the near and the far field (issue 21's target: RMS ≤ 10 % of Hs). Along the inner
+/// edges of the bands that follow the `[ocean]` (the edges of scene::ocean::inner_region), at points
+/// every 2h, the SPH surface's elevation (the highest particle within 2r in x and z, plus r, about the
+/// level the point saw before the bands started: the settled water) is compared with the elevation of
+/// the waves the bands follow (scene::ocean::kinematics, ramped as the bands ramp them), over the frames
+/// from the bands' start + ramp on. Returns the report's lines.
+pub fn seam(dir: &Path) -> anyhow::Result<String> {
+    use crate::scene::schema::WaveSpec;
+    use anyhow::Context;
+    let resolved = dir.join(crate::pipeline::layout::RESOLVED_SCENE);
+    let scene = crate::scene::load(&resolved, &[])
+        .with_context(|| format!("cannot read {}", resolved.display()))?
+        .scene;
+    let ocean = scene.ocean.as_ref().context("the scene has no [ocean]")?;
+    let zones: Vec<_> = scene
+        .relaxation_zone
+        .iter()
+        .filter(|z| z.target == WaveSpec::Ocean)
+        .collect();
+    let first = zones
+        .first()
+        .context("no [[relaxation_zone]] follows the ocean")?;
+    let (start, ramp) = (first.start, first.ramp);
+    let kin = crate::scene::ocean::kinematics(ocean);
+    let hs = crate::scene::ocean::spectrum(ocean).hs();
+    let r = scene.simulation.particle_radius;
+    let h = scene.simulation.support_factor * r;
+    let inner = crate::scene::ocean::inner_region(&scene);
+    let mut points = Vec::new();
+    for z in &zones {
+        let (axis, sign) = z.wall.axis_sign();
+        // The edge: the inner rectangle's side towards this wall, across the other horizontal axis.
+        let (a, b) = if axis == 0 { (0, 1) } else { (1, 0) };
+        let at = if sign > 0.0 {
+            inner.max[a]
+        } else {
+            inner.min[a]
+        };
+        let n = ((inner.max[b] - inner.min[b]) / (2.0 * h)).floor().max(1.0) as usize;
+        for i in 0..=n {
+            let s = inner.min[b] + (inner.max[b] - inner.min[b]) * i as f64 / n as f64;
+            points.push(if axis == 0 { [at, s] } else { [s, at] });
+        }
+    }
+    let sim = dir.join(crate::pipeline::layout::SIM);
+    let frames = frame_times(&sim)?;
+    let mut records: Vec<Vec<(f64, f64)>> = vec![Vec::new(); points.len()];
+    for &(f, time) in &frames {
+        let path = sim.join(crate::pipeline::layout::frame_name(f));
+        let p = crate::io::ply::read_particles(&path)
+            .with_context(|| format!("cannot read {}", path.display()))?;
+        for (k, q) in points.iter().enumerate() {
+            let top =
+                p.x.iter()
+                    .filter(|x| {
+                        (x.x as f64 - q[0]).abs() <= 2.0 * r && (x.z as f64 - q[1]).abs() <= 2.0 * r
+                    })
+                    .map(|x| x.y as f64)
+                    .fold(f64::NAN, f64::max);
+            records[k].push((time, top + r - ocean.level));
+        }
+    }
+    let (mut sum, mut count, mut settled_frames) = (0.0, 0usize, 0usize);
+    for (q, rec) in points.iter().zip(&records) {
+        let before: Vec<f64> = rec
+            .iter()
+            .filter(|(t, e)| *t < start && e.is_finite())
+            .map(|&(_, e)| e)
+            .collect();
+        anyhow::ensure!(
+            !before.is_empty(),
+            "no frame before the bands start at {start} s to measure the settled level"
+        );
+        settled_frames = before.len();
+        let settled = before.iter().sum::<f64>() / before.len() as f64;
+        for &(t, e) in rec
+            .iter()
+            .filter(|(t, e)| *t >= start + ramp && e.is_finite())
+        {
+            let s = crate::scene::waves::ramp_factor(t, start, ramp);
+            let d = (e - settled) - s * kin.elevation(q[0], q[1], t);
+            sum += d * d;
+            count += 1;
+        }
+    }
+    anyhow::ensure!(
+        count > 0,
+        "no frame after the bands' ramp ({} s)",
+        start + ramp
+    );
+    let rms = (sum / count as f64).sqrt();
+    Ok(format!(
+        "seam: {} points along the bands' inner edges, {} samples from t = {} s; settled level from {} \
+         frames before {start} s; RMS(η_SPH − η_ocean) = {:.4} m = {:.1} % of Hs = {hs:.3} m (target ≤ 10 %)\n",
+        points.len(),
+        count,
+        start + ramp,
+        settled_frames,
+        rms,
+        100.0 * rms / hs
+    ))
+}

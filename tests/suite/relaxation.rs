@@ -71,7 +71,7 @@ target = { type = "still" }
     );
 }
 
-/// The generating flume, 2 particles across: 0.4 m deep at r = 0.02 m (10 spacings), a band one wavelength (2.56 m) wide at
+/// The generating flume, 3 particles across: 0.4 m deep at r = 0.02 m (10 spacings), a band one wavelength (2.56 m) wide at
 /// −x with a regular target H = 0.2 m (5 spacings), T = 1.4 s (L = 2.55 m), ramped in over 2 s from
 /// 0.5 s, then 2.6 m of free water and a still band 2.6 m wide at +x.
 const FLUME: &str = r#"
@@ -80,19 +80,19 @@ particle_radius = 0.02
 end_time = 8.0
 [container]
 min = [0.0, 0.0, 0.0]
-max = [7.76, 0.8, 0.08]
+max = [7.76, 0.8, 0.12]
 [[fluid]]
 min = [0.0, 0.0, 0.0]
-max = [7.76, 0.4, 0.08]
+max = [7.76, 0.4, 0.12]
 [[relaxation_zone]]
-box = { min = [0.0, 0.0, 0.0], max = [2.56, 0.8, 0.08] }
+box = { min = [0.0, 0.0, 0.0], max = [2.56, 0.8, 0.12] }
 wall = "-x"
 level = 0.4
 target = { type = "regular", height = 0.2, period = 1.4 }
 start = 0.5
 ramp = 2.0
 [[relaxation_zone]]
-box = { min = [5.16, 0.0, 0.0], max = [7.76, 0.8, 0.08] }
+box = { min = [5.16, 0.0, 0.0], max = [7.76, 0.8, 0.12] }
 wall = "+x"
 level = 0.4
 target = { type = "still" }
@@ -113,7 +113,7 @@ fn flume_record() -> (Vec<f64>, Vec<f64>, Vec<f64>) {
                 elevation(&sim.fluid.x, 0, 2.56, 0.04, 0.02, 0.4).expect("water at the probe"),
             );
             let ramp = hysph::scene::waves::ramp_factor(sim.time, 0.5, 2.0);
-            target.push(ramp * kin.elevation(2.56, 0.04, sim.time));
+            target.push(ramp * kin.elevation(2.56, 0.06, sim.time));
             next += 0.04;
         }
         sim.step(next - sim.time).expect("the flume stays stable");
@@ -127,7 +127,7 @@ fn flume_record() -> (Vec<f64>, Vec<f64>, Vec<f64>) {
 }
 
 /// After the ramp and the time the waves take across the band, the inner edge sees the target's
-/// period within 2 %. Measured: 1.2 % long.
+/// period within 2 %. Measured: 1.0 % long (T = 1.414 s).
 #[test]
 fn a_wave_band_makes_its_period_at_the_inner_edge() {
     let (t, eta, _) = flume_record();
@@ -147,8 +147,8 @@ fn a_wave_band_makes_its_period_at_the_inner_edge() {
 
 /// The issue's seam target, for a band with a regular target: at the inner edge the RMS difference
 /// between the SPH surface and the target is at most 10 % of H. NOT MET at this resolution (5 spacings
-/// per H): measured 15 % (H there is 0.84 of the target; the wave loses height within the band, where
-/// the weight leaves the water nearly free). At r = 0.01 m (10 spacings per H) the same flume gives
+/// per H): measured 16.3 % over 4–8 s (H there is 0.74 of the target; the wave loses height within the
+/// band, where the weight leaves the water nearly free, and SPH damps it; docs/waves.md). At r = 0.01 m (10 spacings per H) the same flume gives
 /// 9.8 % with dfsph and 11.8 % with hysph (docs/waves.md).
 #[test]
 #[ignore = "the seam target is not met at 5 spacings per wave height (docs/waves.md)"]
