@@ -419,86 +419,6 @@ pub fn measure(o: &Options) -> anyhow::Result<Report> {
     Ok(Report { text })
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn zero_crossing_of_a_sine_gives_its_height_and_period() {
-        let (h, period, dt) = (0.06, 0.8, 0.01);
-        let t: Vec<f64> = (0..1000).map(|i| i as f64 * dt).collect();
-        let eta: Vec<f64> = t
-            .iter()
-            .map(|t| 0.5 * h * (2.0 * PI * t / period + 0.3).sin() + 0.2)
-            .collect();
-        let z = zero_down_crossing(&t, &eta).unwrap();
-        assert_eq!(z.waves, 12); // down-crossings at 0.362 + 0.8 n s, n = 0 … 12
-        assert!(
-            (z.mean_period / period - 1.0).abs() < 1e-3,
-            "{}",
-            z.mean_period
-        );
-        // Sampled at 80 points a period, the sampled peak is within cos(π/80) of the crest.
-        assert!((z.mean_height / h - 1.0).abs() < 1e-3, "{}", z.mean_height);
-        let s = spectral(&eta, dt, 2).unwrap();
-        assert!((s.hs / (h * 2.0f64.sqrt()) - 1.0).abs() < 0.02, "{}", s.hs);
-        // The peak is a bin: within half the resolution 1/(N dt) of 1/T.
-        let df = 1.0 / (eta.len() as f64 * dt);
-        assert!(
-            (1.0 / s.tp - 1.0 / period).abs() <= 0.5 * df + 1e-12,
-            "{}",
-            s.tp
-        );
-    }
-
-    #[test]
-    fn goda_suzuki_recovers_the_reflection() {
-        // Incident a = 0.03 and reflected 0.3 × that, phase 1.1, on bin-exact frequencies; two probes
-        // 0.25 m apart in 0.3 m of water.
-        let (depth, dt, n) = (0.3, 0.02, 1000);
-        let spacing = 0.25;
-        let mut e1 = vec![0.0; n];
-        let mut e2 = vec![0.0; n];
-        for (m, (a, kr)) in [(16usize, (0.03, 0.3)), (20, (0.02, 0.5))] {
-            let f = m as f64 / (n as f64 * dt);
-            let w = 2.0 * PI * f;
-            let k = wavenumber(w, depth);
-            for i in 0..n {
-                let t = i as f64 * dt;
-                for (x, e) in [(1.0, &mut e1), (1.0 + spacing, &mut e2)] {
-                    e[i] += a * (k * x - w * t).cos() + kr * a * (k * x + w * t + 1.1).cos();
-                }
-            }
-        }
-        let s = goda_suzuki(&e1, &e2, dt, spacing, depth, [0.0, 10.0]).unwrap();
-        let (mi, mr) = (
-            0.03f64.powi(2) / 2.0 + 0.02f64.powi(2) / 2.0,
-            (0.3f64 * 0.03).powi(2) / 2.0 + (0.5f64 * 0.02).powi(2) / 2.0,
-        );
-        assert!((s.m0_incident / mi - 1.0).abs() < 1e-9, "{}", s.m0_incident);
-        assert!(
-            (s.reflection - (mr / mi).sqrt()).abs() < 1e-9,
-            "{}",
-            s.reflection
-        );
-        // A probe order or direction mix-up would swap incident and reflected: check it does not.
-        let swapped = goda_suzuki(&e2, &e1, dt, spacing, depth, [0.0, 10.0]).unwrap();
-        assert!(swapped.reflection > 1.0);
-    }
-
-    #[test]
-    fn a_probe_sees_the_highest_particle_plus_r() {
-        let p = vec![
-            Vec3A::new(1.0, 0.2, 0.0),
-            Vec3A::new(1.005, 0.25, 0.02),
-            Vec3A::new(1.2, 0.4, 0.0),
-        ];
-        let e = elevation(&p, 0, 1.0, 0.01, 0.005, 0.25).unwrap();
-        assert!((e - 0.005).abs() < 1e-6);
-        assert_eq!(elevation(&p, 0, 2.0, 0.01, 0.005, 0.25), None);
-    }
-}
-
 /// The seam between the near and the far field (issue 21's target: RMS ≤ 10 % of Hs). Along the inner
 /// edges of the bands that follow the `[ocean]` (the edges of scene::ocean::inner_region), at points
 /// every 2h, the SPH surface's elevation (the highest particle within 2r in x and z, plus r, about the
@@ -600,4 +520,84 @@ pub fn seam(dir: &Path) -> anyhow::Result<String> {
         rms,
         100.0 * rms / hs
     ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn zero_crossing_of_a_sine_gives_its_height_and_period() {
+        let (h, period, dt) = (0.06, 0.8, 0.01);
+        let t: Vec<f64> = (0..1000).map(|i| i as f64 * dt).collect();
+        let eta: Vec<f64> = t
+            .iter()
+            .map(|t| 0.5 * h * (2.0 * PI * t / period + 0.3).sin() + 0.2)
+            .collect();
+        let z = zero_down_crossing(&t, &eta).unwrap();
+        assert_eq!(z.waves, 12); // down-crossings at 0.362 + 0.8 n s, n = 0 … 12
+        assert!(
+            (z.mean_period / period - 1.0).abs() < 1e-3,
+            "{}",
+            z.mean_period
+        );
+        // Sampled at 80 points a period, the sampled peak is within cos(π/80) of the crest.
+        assert!((z.mean_height / h - 1.0).abs() < 1e-3, "{}", z.mean_height);
+        let s = spectral(&eta, dt, 2).unwrap();
+        assert!((s.hs / (h * 2.0f64.sqrt()) - 1.0).abs() < 0.02, "{}", s.hs);
+        // The peak is a bin: within half the resolution 1/(N dt) of 1/T.
+        let df = 1.0 / (eta.len() as f64 * dt);
+        assert!(
+            (1.0 / s.tp - 1.0 / period).abs() <= 0.5 * df + 1e-12,
+            "{}",
+            s.tp
+        );
+    }
+
+    #[test]
+    fn goda_suzuki_recovers_the_reflection() {
+        // Incident a = 0.03 and reflected 0.3 × that, phase 1.1, on bin-exact frequencies; two probes
+        // 0.25 m apart in 0.3 m of water.
+        let (depth, dt, n) = (0.3, 0.02, 1000);
+        let spacing = 0.25;
+        let mut e1 = vec![0.0; n];
+        let mut e2 = vec![0.0; n];
+        for (m, (a, kr)) in [(16usize, (0.03, 0.3)), (20, (0.02, 0.5))] {
+            let f = m as f64 / (n as f64 * dt);
+            let w = 2.0 * PI * f;
+            let k = wavenumber(w, depth);
+            for i in 0..n {
+                let t = i as f64 * dt;
+                for (x, e) in [(1.0, &mut e1), (1.0 + spacing, &mut e2)] {
+                    e[i] += a * (k * x - w * t).cos() + kr * a * (k * x + w * t + 1.1).cos();
+                }
+            }
+        }
+        let s = goda_suzuki(&e1, &e2, dt, spacing, depth, [0.0, 10.0]).unwrap();
+        let (mi, mr) = (
+            0.03f64.powi(2) / 2.0 + 0.02f64.powi(2) / 2.0,
+            (0.3f64 * 0.03).powi(2) / 2.0 + (0.5f64 * 0.02).powi(2) / 2.0,
+        );
+        assert!((s.m0_incident / mi - 1.0).abs() < 1e-9, "{}", s.m0_incident);
+        assert!(
+            (s.reflection - (mr / mi).sqrt()).abs() < 1e-9,
+            "{}",
+            s.reflection
+        );
+        // A probe order or direction mix-up would swap incident and reflected: check it does not.
+        let swapped = goda_suzuki(&e2, &e1, dt, spacing, depth, [0.0, 10.0]).unwrap();
+        assert!(swapped.reflection > 1.0);
+    }
+
+    #[test]
+    fn a_probe_sees_the_highest_particle_plus_r() {
+        let p = vec![
+            Vec3A::new(1.0, 0.2, 0.0),
+            Vec3A::new(1.005, 0.25, 0.02),
+            Vec3A::new(1.2, 0.4, 0.0),
+        ];
+        let e = elevation(&p, 0, 1.0, 0.01, 0.005, 0.25).unwrap();
+        assert!((e - 0.005).abs() < 1e-6);
+        assert_eq!(elevation(&p, 0, 2.0, 0.01, 0.005, 0.25), None);
+    }
 }
