@@ -6,7 +6,6 @@ use crate::common;
 use common::{hysph, run};
 use hysph::sph::Simulation;
 use std::fs;
-use std::path::Path;
 
 const R: f64 = 0.015;
 /// Half the height of the test box.
@@ -285,67 +284,13 @@ fn a_moving_plate_pushes_a_drop_ahead_without_it_entering() {
     }
 }
 
-fn bake(scene: &Path, out: &Path, threads: &str, sets: &[&str]) {
-    let mut cmd = hysph();
-    cmd.arg("sim")
-        .arg(scene)
-        .arg("--out")
-        .arg(out)
-        .env("RAYON_NUM_THREADS", threads);
-    for s in sets {
-        cmd.args(["--set", s]);
-    }
-    let o = run(&mut cmd);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-}
-
-/// Every frame, body and checkpoint file of a bake, by name.
-fn files(dir: &Path) -> Vec<(String, Vec<u8>)> {
-    let mut out: Vec<(String, Vec<u8>)> = fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.is_file() && p.file_name().unwrap() != "stats.csv")
-        .map(|p| {
-            (
-                p.file_name().unwrap().to_string_lossy().into_owned(),
-                fs::read(&p).unwrap(),
-            )
-        })
-        .collect();
-    out.sort();
-    out
-}
-
 #[test]
 fn bakes_with_bodies_are_deterministic_and_resume_bit_for_bit() {
     let tmp = tempfile::tempdir().unwrap();
     let scene = tmp.path().join("tank.toml");
     fs::write(&scene, tank(500.0)).unwrap();
     let sets = ["simulation.end_time=0.6", "simulation.checkpoint_every=4"];
-    let one = tmp.path().join("one");
-    let two = tmp.path().join("two");
-    bake(&scene, &one, "1", &sets);
-    bake(&scene, &two, "2", &sets);
-    let a = files(&one.join("tank/sim"));
-    let b = files(&two.join("tank/sim"));
-    assert_eq!(a.len(), 13 + 13 + 2, "frames, bodies, frames.csv, manifest");
-    for ((na, fa), (nb, fb)) in a.iter().zip(&b) {
-        assert_eq!(na, nb);
-        assert!(fa == fb, "{na} differs between 1 and 2 threads");
-    }
-    // Cut the bake back to its checkpoint at frame 8 and let it resume.
-    let dir = one.join("tank/sim");
-    for f in 9..=13 {
-        fs::remove_file(dir.join(format!("frame_{f:04}.ply"))).unwrap();
-    }
-    fs::remove_file(dir.join("bodies_0011.json")).unwrap();
-    bake(&scene, &one, "2", &sets);
-    let c = files(&dir);
-    assert_eq!(a.len(), c.len());
-    for ((na, fa), (nc, fc)) in a.iter().zip(&c) {
-        assert_eq!(na, nc);
-        assert!(fa == fc, "{na} differs after resuming");
-    }
+    let dir = crate::common::assert_bodies_bake_deterministic_and_resumable(&scene, "tank", &sets);
     let poses: serde_json::Value =
         serde_json::from_slice(&fs::read(dir.join("bodies_0013.json")).unwrap()).unwrap();
     assert_eq!(poses["bodies"][0]["name"], "crate");

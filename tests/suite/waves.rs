@@ -181,35 +181,6 @@ fn a_piston_follows_its_signal_and_the_beach_holds_the_water() {
     assert!(signal.displacement(0.5) > 0.05, "the paddle hardly moved");
 }
 
-fn bake(scene: &Path, out: &Path, threads: &str, sets: &[&str]) {
-    let mut cmd = crate::common::hysph();
-    cmd.arg("sim")
-        .arg(scene)
-        .arg("--out")
-        .arg(out)
-        .env("RAYON_NUM_THREADS", threads);
-    for s in sets {
-        cmd.args(["--set", s]);
-    }
-    let o = crate::common::run(&mut cmd);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-}
-
-/// Every frame and body file of a bake (and frames.csv, the manifest), by name.
-fn files(dir: &Path) -> Vec<(String, Vec<u8>)> {
-    let mut out: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.is_file() && p.file_name().unwrap() != "stats.csv")
-        .map(|p| {
-            let name = p.file_name().unwrap().to_string_lossy().into_owned();
-            (name, std::fs::read(&p).unwrap())
-        })
-        .collect();
-    out.sort();
-    out
-}
-
 /// A flume bake with a moving piston is the same bytes on 1 and 2 threads, and resumed from its frame-8
 /// checkpoint (the paddle mid-stroke) it continues bit for bit.
 #[test]
@@ -222,28 +193,7 @@ fn a_flume_bake_is_deterministic_and_resumes_bit_for_bit() {
         "simulation.checkpoint_every=4",
         "wave_maker[0].start=0.0",
     ];
-    let (one, two) = (tmp.path().join("one"), tmp.path().join("two"));
-    bake(&scene, &one, "1", &sets);
-    bake(&scene, &two, "2", &sets);
-    let a = files(&one.join("flume/sim"));
-    let b = files(&two.join("flume/sim"));
-    assert_eq!(a.len(), 13 + 13 + 2, "frames, bodies, frames.csv, manifest");
-    for ((na, fa), (nb, fb)) in a.iter().zip(&b) {
-        assert_eq!(na, nb);
-        assert!(fa == fb, "{na} differs between 1 and 2 threads");
-    }
-    let dir = one.join("flume/sim");
-    for f in 9..=13 {
-        std::fs::remove_file(dir.join(format!("frame_{f:04}.ply"))).unwrap();
-    }
-    std::fs::remove_file(dir.join("bodies_0011.json")).unwrap();
-    bake(&scene, &one, "2", &sets);
-    let c = files(&dir);
-    assert_eq!(a.len(), c.len());
-    for ((na, fa), (nc, fc)) in a.iter().zip(&c) {
-        assert_eq!(na, nc);
-        assert!(fa == fc, "{na} differs after resuming");
-    }
+    let dir = crate::common::assert_bodies_bake_deterministic_and_resumable(&scene, "flume", &sets);
     let poses: serde_json::Value =
         serde_json::from_slice(&std::fs::read(dir.join("bodies_0013.json")).unwrap()).unwrap();
     assert_eq!(poses["bodies"][0]["name"], "wave_maker0");

@@ -162,3 +162,68 @@ pub fn read_mesh_outside(path: &Path) -> serde_json::Value {
     );
     serde_json::from_slice(&out.stdout).unwrap()
 }
+
+/// `hysph sim SCENE --out OUT` on `threads` threads with the overrides `sets`; it must succeed.
+pub fn bake(scene: &Path, out: &Path, threads: &str, sets: &[&str]) {
+    let mut cmd = hysph();
+    cmd.arg("sim")
+        .arg(scene)
+        .arg("--out")
+        .arg(out)
+        .env("RAYON_NUM_THREADS", threads);
+    for s in sets {
+        cmd.args(["--set", s]);
+    }
+    let o = run(&mut cmd);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+/// Every frame, body and checkpoint file of a bake (not stats.csv, which holds wall times), by name.
+pub fn bake_files(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut out: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.is_file() && p.file_name().unwrap() != "stats.csv")
+        .map(|p| {
+            let name = p.file_name().unwrap().to_string_lossy().into_owned();
+            (name, std::fs::read(&p).unwrap())
+        })
+        .collect();
+    out.sort();
+    out
+}
+
+/// Bakes the scene file `scene` (cache folder `name`, with bodies) as `sets` say (they must give 13
+/// frames and body files, e.g. end_time 0.6 s at 20 fps, and a checkpoint every 4 frames) on 1 and 2 threads and asserts
+/// the same bytes; then cuts the 1-thread bake back to its frame-8 checkpoint, resumes it on 2 threads and
+/// asserts the same bytes again. Returns the 1-thread bake's sim folder.
+pub fn assert_bodies_bake_deterministic_and_resumable(
+    scene: &Path,
+    name: &str,
+    sets: &[&str],
+) -> PathBuf {
+    let root = scene.parent().unwrap();
+    let (one, two) = (root.join("one"), root.join("two"));
+    bake(scene, &one, "1", sets);
+    bake(scene, &two, "2", sets);
+    let dir = one.join(name).join("sim");
+    let a = bake_files(&dir);
+    let b = bake_files(&two.join(name).join("sim"));
+    assert_eq!(a.len(), 13 + 13 + 2, "frames, bodies, frames.csv, manifest");
+    for ((na, fa), (nb, fb)) in a.iter().zip(&b) {
+        assert_eq!(na, nb);
+        assert!(fa == fb, "{na} differs between 1 and 2 threads");
+    }
+    for f in 9..=13 {
+        std::fs::remove_file(dir.join(format!("frame_{f:04}.ply"))).unwrap();
+    }
+    std::fs::remove_file(dir.join("bodies_0011.json")).unwrap();
+    bake(scene, &one, "2", sets);
+    let c = bake_files(&dir);
+    assert_eq!(a.len(), c.len());
+    for ((na, fa), (nc, fc)) in a.iter().zip(&c) {
+        assert_eq!(na, nc);
+        assert!(fa == fc, "{na} differs after resuming");
+    }
+    dir
+}
