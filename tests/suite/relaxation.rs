@@ -168,3 +168,89 @@ fn a_wave_band_meets_its_target_at_the_inner_edge() {
         rms / 0.2 * 100.0
     );
 }
+
+/// `hysph sim` on `text` fails before writing anything, with a message holding every `needle`.
+fn rejects(text: &str, needles: &[&str]) {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = tmp.path().join("zones.toml");
+    std::fs::write(&scene, text).unwrap();
+    let out = tmp.path().join("out");
+    let o = common::run(
+        common::hysph()
+            .arg("sim")
+            .arg(&scene)
+            .arg("--out")
+            .arg(&out),
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "accepted: {text}");
+    for n in needles {
+        assert!(err.contains(n), "error does not mention {n:?}: {err}");
+    }
+    assert!(
+        !out.exists(),
+        "something was written for a bad input: {err}"
+    );
+}
+
+/// A band outside the tank, one not against its wall, one thinner than 4 spacings, a wave SPH cannot
+/// carry or that breaks, and an "ocean" target without an `[ocean]`: each an error naming its key.
+#[test]
+fn bad_bands_name_their_key_and_write_nothing() {
+    let band = |b: &str, wall: &str, target: &str| {
+        FLUME.replace(
+            r#"box = { min = [0.0, 0.0, 0.0], max = [2.56, 0.8, 0.12] }
+wall = "-x"
+level = 0.4
+target = { type = "regular", height = 0.2, period = 1.4 }"#,
+            &format!("box = {b}\nwall = \"{wall}\"\nlevel = 0.4\ntarget = {target}"),
+        )
+    };
+    let regular = r#"{ type = "regular", height = 0.2, period = 1.4 }"#;
+    let ok = "{ min = [0.0, 0.0, 0.0], max = [2.56, 0.8, 0.12] }";
+    assert_eq!(
+        band(ok, "-x", regular),
+        FLUME,
+        "the replacement finds the band"
+    );
+    rejects(
+        &band(
+            "{ min = [-1.0, 0.0, 0.0], max = [2.56, 0.8, 0.12] }",
+            "-x",
+            regular,
+        ),
+        &["relaxation_zone[0].box", "inside the container"],
+    );
+    rejects(
+        &band(ok, "+x", regular),
+        &["relaxation_zone[0].wall", "lean on the x wall"],
+    );
+    rejects(
+        &band(
+            "{ min = [0.0, 0.0, 0.0], max = [0.12, 0.8, 0.12] }",
+            "-x",
+            regular,
+        ),
+        &["relaxation_zone[0].box", "4 particle spacings"],
+    );
+    rejects(
+        &band(
+            ok,
+            "-x",
+            r#"{ type = "regular", height = 0.15, period = 1.4 }"#,
+        ),
+        &["relaxation_zone[0].target.height", "SPH cannot carry"],
+    );
+    rejects(
+        &band(
+            ok,
+            "-x",
+            r#"{ type = "regular", height = 0.3, period = 1.0 }"#,
+        ),
+        &["relaxation_zone[0].target.height", "Miche"],
+    );
+    rejects(
+        &band(ok, "-x", r#"{ type = "ocean" }"#),
+        &["relaxation_zone[0].target.type", "[ocean]"],
+    );
+}
