@@ -5,8 +5,9 @@
 //! A sea here is an [`ocean::Kinematics`](super::Kinematics) of long-crested components
 //! η = Σ a cos(k·x − ωt + φ) along one direction. Its x = 0 and t = 0 are the paddle's rest face and its
 //! start time: a paddle there moving X(τ) = Σ (a/F(kd)) sin(ωτ − φ), τ = t − start, F = H/S, makes the
-//! same sea far from the paddle (evanescent modes decay within about a depth), so a paddle and a
-//! relaxation zone built from the same wave spec make the same waves.
+//! same sea far from the paddle (evanescent modes decay within about a depth). A relaxation zone built
+//! from the same wave spec uses the same components, with the scene's x = 0 and t = 0 as its phase
+//! reference (crate::scene::waves).
 
 use super::kinematics::{Component, Kinematics};
 use super::spectrum::{wavenumber, Spectrum, Spreading};
