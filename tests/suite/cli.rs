@@ -3,15 +3,9 @@
 //! clear error, a non-zero exit and nothing written.
 
 use crate::common::{self, SMALL_DAM_BREAK as SMALL};
-use common::{hysph, run};
+use common::{hysph, run, write_scene};
 use std::fs;
 use std::path::Path;
-
-fn write_scene(dir: &Path, text: &str) -> std::path::PathBuf {
-    let p = dir.join("scene.toml");
-    fs::write(&p, text).unwrap();
-    p
-}
 
 fn frames(dir: &Path) -> Vec<(String, Vec<u8>)> {
     common::ply_files(dir)
@@ -109,27 +103,7 @@ fn frames_read_back_by_plyfile_and_land_on_frame_times() {
 
 /// Runs `sim` on `text` (plus `sets`) and expects a failure whose message contains every `needle`.
 fn rejects(text: Option<&str>, sets: &[&str], needles: &[&str]) {
-    let tmp = tempfile::tempdir().unwrap();
-    let scene = match text {
-        Some(t) => write_scene(tmp.path(), t),
-        None => tmp.path().join("missing.toml"),
-    };
-    let out = tmp.path().join("out");
-    let mut cmd = hysph();
-    cmd.arg("sim").arg(&scene).arg("--out").arg(&out);
-    for s in sets {
-        cmd.args(["--set", s]);
-    }
-    let o = run(&mut cmd);
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(!o.status.success(), "accepted: {sets:?}");
-    for n in needles {
-        assert!(err.contains(n), "error does not mention {n:?}: {err}");
-    }
-    assert!(
-        !out.exists(),
-        "something was written for a bad input: {err}"
-    );
+    crate::common::assert_rejected("sim", text, sets, needles);
 }
 
 #[test]

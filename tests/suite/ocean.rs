@@ -4,16 +4,10 @@
 //! `[ocean]` has no ocean stage, and bad `[ocean]` values are errors naming the key with nothing written.
 
 use crate::common;
-use common::{hysph, run, OCEAN_TANK as SCENE};
+use common::{hysph, run, write_scene, OCEAN_TANK as SCENE};
 use hysph::ocean::far_field::Rect;
 use std::fs;
-use std::path::{Path, PathBuf};
-
-fn write_scene(dir: &Path, text: &str) -> PathBuf {
-    let p = dir.join("scene.toml");
-    fs::write(&p, text).unwrap();
-    p
-}
+use std::path::Path;
 
 /// Runs `hysph <args> scene --out out` on `threads` threads; panics with its stderr if it fails.
 fn hysph_ok(args: &[&str], scene: &Path, out: &Path, threads: &str) -> String {
@@ -217,19 +211,7 @@ fn a_scene_without_ocean_has_no_ocean_stage() {
 
 /// Runs `ocean` on `text` and expects a failure whose message contains every `needle`, with nothing written.
 fn rejects(text: &str, needles: &[&str]) {
-    let tmp = tempfile::tempdir().unwrap();
-    let scene = write_scene(tmp.path(), text);
-    let out = tmp.path().join("out");
-    let o = run(hysph().arg("ocean").arg(&scene).arg("--out").arg(&out));
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(!o.status.success(), "accepted: {text}");
-    for n in needles {
-        assert!(err.contains(n), "error does not mention {n:?}: {err}");
-    }
-    assert!(
-        !out.exists(),
-        "something was written for a bad input: {err}"
-    );
+    crate::common::assert_rejected("ocean", Some(text), &[], needles);
 }
 
 #[test]

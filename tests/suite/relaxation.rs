@@ -171,26 +171,7 @@ fn a_wave_band_meets_its_target_at_the_inner_edge() {
 
 /// `hysph sim` on `text` fails before writing anything, with a message holding every `needle`.
 fn rejects(text: &str, needles: &[&str]) {
-    let tmp = tempfile::tempdir().unwrap();
-    let scene = tmp.path().join("zones.toml");
-    std::fs::write(&scene, text).unwrap();
-    let out = tmp.path().join("out");
-    let o = common::run(
-        common::hysph()
-            .arg("sim")
-            .arg(&scene)
-            .arg("--out")
-            .arg(&out),
-    );
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(!o.status.success(), "accepted: {text}");
-    for n in needles {
-        assert!(err.contains(n), "error does not mention {n:?}: {err}");
-    }
-    assert!(
-        !out.exists(),
-        "something was written for a bad input: {err}"
-    );
+    common::assert_rejected("sim", Some(text), &[], needles);
 }
 
 /// A band outside the tank, one not against its wall, one thinner than 4 spacings, a wave SPH cannot

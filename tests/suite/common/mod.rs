@@ -227,3 +227,37 @@ pub fn assert_bodies_bake_deterministic_and_resumable(
     }
     dir
 }
+
+/// Writes `text` as `dir/scene.toml` and returns its path.
+pub fn write_scene(dir: &Path, text: &str) -> PathBuf {
+    let p = dir.join("scene.toml");
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+/// Runs `hysph <command> scene.toml --out OUT` with the overrides `sets` on the scene `text` (`None`: a
+/// scene file that does not exist) and expects a failure whose message contains every `needle`, with
+/// nothing written.
+pub fn assert_rejected(command: &str, text: Option<&str>, sets: &[&str], needles: &[&str]) {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = match text {
+        Some(t) => write_scene(tmp.path(), t),
+        None => tmp.path().join("missing.toml"),
+    };
+    let out = tmp.path().join("out");
+    let mut cmd = hysph();
+    cmd.arg(command).arg(&scene).arg("--out").arg(&out);
+    for s in sets {
+        cmd.args(["--set", s]);
+    }
+    let o = run(&mut cmd);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "accepted: {sets:?} on {text:?}");
+    for n in needles {
+        assert!(err.contains(n), "error does not mention {n:?}: {err}");
+    }
+    assert!(
+        !out.exists(),
+        "something was written for a bad input: {err}"
+    );
+}
