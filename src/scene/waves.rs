@@ -12,15 +12,10 @@ use crate::sph::forces::relaxation::{Target, Zone};
 use glam::Vec3A;
 use std::sync::Arc;
 
-/// The half-cosine ramp from 0 at `start` to 1 at `start + ramp` (0 before, 1 after).
+/// The half-cosine ramp from 0 at `start` to 1 at `start + ramp` (0 before, 1 after): the paddles' ramp,
+/// ocean::wavemaker::ramp, in absolute time.
 pub fn ramp_factor(t: f64, start: f64, ramp: f64) -> f64 {
-    if t <= start {
-        0.0
-    } else if t >= start + ramp {
-        1.0
-    } else {
-        0.5 * (1.0 - (std::f64::consts::PI * (t - start) / ramp).cos())
-    }
+    crate::ocean::wavemaker::ramp(t - start, ramp).0
 }
 
 /// A sea of linear waves over still water at y = `level`, switched on by the ramp: the target of a wave
