@@ -119,7 +119,8 @@ impl LoadedScene {
         p: Prepared,
         mesh_cache: Option<&Path>,
     ) -> Result<Simulation, SceneError> {
-        let config = self.sim_config()?;
+        let mut config = self.sim_config()?;
+        config.zones = super::waves::zones(self)?;
         let rigid = match self.scene.rigid_bodies.is_empty() && self.scene.wave_maker.is_empty() {
             true => None,
             false => Some(bodies::rigid_bodies(self, &config, mesh_cache)?),

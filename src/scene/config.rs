@@ -116,12 +116,11 @@ pub(super) fn problem(scene: &Scene) -> Option<(String, String)> {
 impl TryFrom<&LoadedScene> for SimConfig {
     type Error = SceneError;
 
-    /// Solver settings in the solver's units, with the relaxation zones; an error names the key whose
-    /// value f32 cannot hold.
+    /// Solver settings in the solver's units; an error names the key whose value f32 cannot hold. The
+    /// relaxation zones (their target seas) are left empty: [`LoadedScene::build_with`] adds them, so
+    /// that reading the settings (the import's radius and volumes) does not build an ocean.
     fn try_from(ls: &LoadedScene) -> Result<Self, SceneError> {
-        let mut config = convert(&ls.scene, |key, what| ls.error_at(key, what))?;
-        config.zones = super::waves::zones(ls)?;
-        Ok(config)
+        convert(&ls.scene, |key, what| ls.error_at(key, what))
     }
 }
 
