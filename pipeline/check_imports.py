@@ -145,7 +145,7 @@ def resolve(src: Path, here: list, path: str, inline: int = 0):
 REEXPORTS = {}
 
 # The crate's top-level modules, top first (docs/architecture.md, "Layers").
-LAYERS = ["cli", "lab", "pipeline", "scene", "preview", "io", "surface", "ocean", "rigid", "sph", "geometry"]
+LAYERS = ["cli", "lab", "pipeline", "scene", "preview", "io", "whitewater", "surface", "ocean", "rigid", "sph", "geometry"]
 
 
 def collect_reexports(src: Path):

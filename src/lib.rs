@@ -7,6 +7,7 @@
 //! - [`io`]: PLY frames, stats.csv, checkpoints, VDB volumes, atomic writes.
 //! - [`pipeline`]: the stages (import, sim, surface, vdb, preview), caches, batches and farm scripts.
 //! - [`surface`]: surface reconstruction by marching cubes.
+//! - [`whitewater`]: spray, foam and bubbles from the cached fluid (Ihmsen et al. 2012).
 //! - [`ocean`]: the spectral ocean — wave spectra, Tessendorf's FFT tile, linear wave kinematics.
 //! - [`preview`]: particle renders, contact sheets and plots to PNG.
 //! - [`cli`]: the `hysph` subcommands' arguments and what each runs.
@@ -23,3 +24,4 @@ pub mod rigid;
 pub mod scene;
 pub mod sph;
 pub mod surface;
+pub mod whitewater;

@@ -27,7 +27,7 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Run every stage of the pipeline for a scene (import, sim, surface, vdb, preview, ocean) into
+    /// Run every stage of the pipeline for a scene (import, sim, whitewater, surface, vdb, preview, ocean) into
     /// OUT/<scene name>/.
     Run(CacheArgs),
     /// Import stage: the scene's particles at t = 0, OUT/<scene>/import/fluid.bin and boundary.bin (the
@@ -36,6 +36,9 @@ enum Command {
     /// Simulation stage (after import): frames OUT/<scene>/sim/frame_0001.ply … (frame F at t = (F−1)/fps),
     /// stats.csv, checkpoints.
     Sim(CacheArgs),
+    /// Whitewater stage (after sim, run or resumed first if needed; scenes with a [whitewater] only): spray,
+    /// foam and bubbles OUT/<scene>/whitewater/whitewater_0001.ply … and counts.csv.
+    Whitewater(CacheArgs),
     /// Surface stage (after sim, which it runs or resumes first if needed): water meshes
     /// OUT/<scene>/surface/surface_0001.ply … by marching cubes.
     Surface(FramesArgs),
@@ -115,6 +118,7 @@ fn run(command: Command, log: LogFormat) -> anyhow::Result<()> {
         Command::Run(a) => cli::run::run(&a, log),
         Command::Import(a) => stage::import(&a),
         Command::Sim(a) => stage::sim(&a, log),
+        Command::Whitewater(a) => stage::whitewater(&a, log),
         Command::Surface(a) => stage::frames(&surface::Surface, &a, log),
         Command::Vdb(a) => stage::frames(&vdb::Vdb, &a, log),
         Command::Preview(a) => stage::frames(&preview::Preview, &a, log),

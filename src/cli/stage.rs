@@ -1,4 +1,4 @@
-//! One stage alone: `hysph import`, `hysph sim`, and the per-frame stages `hysph surface|vdb|preview|ocean` (each
+//! One stage alone: `hysph import`, `hysph sim`, `hysph whitewater`, and the per-frame stages `hysph surface|vdb|preview|ocean` (each
 //! after the simulation, which it runs or resumes first if needed).
 
 use super::{print_warnings, CacheArgs, FramesArgs};
@@ -27,6 +27,12 @@ pub fn sim(a: &CacheArgs, log: LogFormat) -> anyhow::Result<()> {
     let loaded = a.scene.load()?;
     print_warnings(&loaded);
     crate::pipeline::run::simulation(&loaded, &a.out, log)
+}
+
+/// `hysph whitewater`: spray, foam and bubbles from the simulation, which it runs or resumes first.
+pub fn whitewater(a: &CacheArgs, log: LogFormat) -> anyhow::Result<()> {
+    let loaded = a.scene.load()?;
+    crate::pipeline::run::whitewater(&loaded, &a.out, log)
 }
 
 /// `hysph surface|vdb|preview|ocean`: `stage` on the frames asked for, after the simulation.

@@ -23,6 +23,7 @@ pub fn current_key(stage: &Stage, s: &scene::LoadedScene) -> String {
     match stage.kind {
         Kind::Import => super::import::cache_key(s),
         Kind::Sim => super::sim::cache_key(s),
+        Kind::Whitewater => super::whitewater::cache_key(s),
         Kind::PerFrame(f) => {
             let upstream = stage
                 .upstream
@@ -38,10 +39,14 @@ fn stage_state(scene_dir: &Path, stage: &Stage) -> String {
     let dir = scene_dir.join(stage.name);
     let loaded = scene::load(&scene_dir.join(layout::RESOLVED_SCENE), &[]).ok();
     let Some(m) = Manifest::load(&dir) else {
-        let unused = stage.per_frame().zip(loaded.as_ref());
+        let unused = loaded.as_ref().is_some_and(|s| match stage.kind {
+            Kind::PerFrame(f) => !f.used_by(s),
+            Kind::Whitewater => !super::whitewater::used_by(s),
+            Kind::Import | Kind::Sim => false,
+        });
         return if dir.exists() {
             "damaged (no readable manifest)".into()
-        } else if unused.is_some_and(|(f, s)| !f.used_by(s)) {
+        } else if unused {
             "not used by this scene".into()
         } else {
             "missing".into()
@@ -69,6 +74,10 @@ fn stage_state(scene_dir: &Path, stage: &Stage) -> String {
             m.checkpoints.len()
         ),
         Kind::Import => format!("{what}: {}/{} files", m.frames.len(), m.frames_total),
+        Kind::Whitewater => {
+            let frames = m.frames.iter().map(|e| e.frame).max().unwrap_or(0);
+            format!("{what}: {frames}/{} frames", m.frames_total)
+        }
         Kind::PerFrame(_) => {
             let frames: std::collections::BTreeSet<usize> = m
                 .frames

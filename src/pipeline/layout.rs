@@ -1,5 +1,5 @@
 //! The cache's file layout, in one place: `OUT/<scene>/` holds `scene.resolved.toml`, one folder per stage
-//! (named as the stage: `import`, `sim`, `surface`, `vdb`, `preview`, `ocean`), the sampled mesh boundaries
+//! (named as the stage: `import`, `sim`, `whitewater`, `surface`, `vdb`, `preview`, `ocean`), the sampled mesh boundaries
 //! (`meshes/`), the per-frame stages' lock files (`.<stage>.lock`) and the folders set aside when a stage's
 //! key changed (`<stage>@<first 8 hex of the old key>/`). Every frame file name is made here.
 
@@ -18,6 +18,10 @@ pub const VDB: &str = "vdb";
 pub const PREVIEW: &str = "preview";
 /// The far-field ocean stage's folder (and name).
 pub const OCEAN: &str = "ocean";
+/// The whitewater stage's folder (and name).
+pub const WHITEWATER: &str = "whitewater";
+/// The whitewater stage's counts per kind and frame.
+pub const WHITEWATER_COUNTS: &str = "counts.csv";
 
 /// The resolved scene, beside the stage folders.
 pub const RESOLVED_SCENE: &str = "scene.resolved.toml";
@@ -83,6 +87,16 @@ pub fn surface_name(frame: usize, ext: &str) -> String {
 /// `fluid_0001.vdb` for F = 1.
 pub fn volume_name(frame: usize) -> String {
     format!("fluid_{frame:04}.vdb")
+}
+
+/// `whitewater_0001.ply`: the diffuse particles in frame F.
+pub fn whitewater_name(frame: usize) -> String {
+    format!("whitewater_{frame:04}.ply")
+}
+
+/// `foam_0001.vdb`: the whitewater stage's foam density in frame F.
+pub fn foam_volume_name(frame: usize) -> String {
+    format!("foam_{frame:04}.vdb")
 }
 
 /// `body_<name>_0001.ply`: a rigid body's surface in frame F, in world coordinates.

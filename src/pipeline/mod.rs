@@ -22,3 +22,4 @@ pub mod sim;
 pub mod stage;
 pub mod surface;
 pub mod vdb;
+pub mod whitewater;

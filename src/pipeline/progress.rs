@@ -69,6 +69,51 @@ impl Reporter {
         }
     }
 
+    /// The terminal's progress bar over `frames` frames, made on first use.
+    fn bar(&mut self, frames: usize) -> &ProgressBar {
+        let stage = self.stage;
+        self.bar.get_or_insert_with(|| {
+            let b = ProgressBar::new(frames as u64);
+            b.set_style(
+                ProgressStyle::with_template(
+                    "[{prefix}] {bar:30} {pos}/{len} frames  {msg}  ETA {eta}",
+                )
+                .expect("valid template"),
+            );
+            b.set_prefix(stage);
+            b
+        })
+    }
+
+    /// A frame of the whitewater stage.
+    pub fn whitewater_frame(&mut self, p: &super::whitewater::FrameProgress) {
+        let [spray, foam, bubbles] = p.counts;
+        match self.format {
+            LogFormat::Json => {
+                let v = serde_json::json!({
+                    "stage": self.stage,
+                    "frame": p.frame,
+                    "frames": p.frames,
+                    "spray": spray,
+                    "foam": foam,
+                    "bubbles": bubbles,
+                    "generated": p.report.generated,
+                    "wall_seconds": p.wall_seconds,
+                });
+                let _ = writeln!(std::io::stdout(), "{v}");
+            }
+            LogFormat::Text if std::io::stderr().is_terminal() => {
+                let bar = self.bar(p.frames);
+                bar.set_position(p.frame as u64);
+                bar.set_message(format!("spray {spray}  foam {foam}  bubbles {bubbles}"));
+            }
+            LogFormat::Text => eprintln!(
+                "[{}] frame {:>4}/{}  spray {spray}  foam {foam}  bubbles {bubbles}  (made {})  {:.1} s",
+                self.stage, p.frame, p.frames, p.report.generated, p.wall_seconds
+            ),
+        }
+    }
+
     pub fn frame(&mut self, p: &FrameProgress) {
         let f = FrameFigures::of(p);
         match self.format {
@@ -79,15 +124,7 @@ impl Reporter {
                 let _ = writeln!(std::io::stdout(), "{v}");
             }
             LogFormat::Text if std::io::stderr().is_terminal() => {
-                let bar = self.bar.get_or_insert_with(|| {
-                    let b = ProgressBar::new(f.frames as u64);
-                    b.set_style(
-                        ProgressStyle::with_template("[{prefix}] {bar:30} {pos}/{len} frames  {msg}  ETA {eta}")
-                            .expect("valid template"),
-                    );
-                    b.set_prefix(self.stage);
-                    b
-                });
+                let bar = self.bar(f.frames);
                 bar.set_position(f.frame as u64);
                 bar.set_message(format!(
                     "t = {:.3} s  Δt {:.3} ms  iterations {:.1} + {:.1}",
@@ -125,17 +162,7 @@ impl Reporter {
                 let _ = writeln!(std::io::stdout(), "{v}");
             }
             LogFormat::Text if std::io::stderr().is_terminal() => {
-                let bar = self.bar.get_or_insert_with(|| {
-                    let b = ProgressBar::new(p.of as u64);
-                    b.set_style(
-                        ProgressStyle::with_template(
-                            "[{prefix}] {bar:30} {pos}/{len} frames  {msg}  ETA {eta}",
-                        )
-                        .expect("valid template"),
-                    );
-                    b.set_prefix(self.stage);
-                    b
-                });
+                let bar = self.bar(p.of);
                 bar.set_position(p.done as u64);
                 bar.set_message(format!("frame {}", p.frame));
             }

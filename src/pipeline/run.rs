@@ -1,5 +1,6 @@
 //! Stages run as the command line runs them: with progress on stderr (or JSON lines on stdout) and a summary
-//! line per stage. The simulation first, then each per-frame stage on a finished simulation; the whole
+//! line per stage. The simulation first, then the whitewater stage (scenes with `[whitewater]`), then each
+//! per-frame stage on a finished simulation; the whole
 //! pipeline ([`all`]) and a batch of scene variants ([`batch`]) are those in order.
 
 use super::batch::Batch;
@@ -48,6 +49,31 @@ pub fn simulation(loaded: &LoadedScene, out: &Path, log: LogFormat) -> anyhow::R
         summary.wall_seconds
     );
     print_done(layout::SIM, line, log);
+    Ok(())
+}
+
+/// The whitewater stage on a finished simulation (which it runs or resumes first).
+pub fn whitewater(loaded: &LoadedScene, out: &Path, log: LogFormat) -> anyhow::Result<()> {
+    anyhow::ensure!(
+        super::whitewater::used_by(loaded),
+        "{}: the scene {} has nothing for the `whitewater` stage (add a [whitewater] section)",
+        loaded.file.display(),
+        loaded.name
+    );
+    simulation(loaded, out, log)?;
+    let mut reporter = Reporter::new(layout::WHITEWATER, log);
+    let summary = super::whitewater::run(loaded, out, |p| reporter.whitewater_frame(p));
+    reporter.finish();
+    let s = summary?;
+    let line = format!(
+        "whitewater: {} frames ({} from the cache), at most {} diffuse particles, in {} ({:.1} s)",
+        s.frames,
+        s.cached_frames,
+        s.peak,
+        s.dir.display(),
+        s.wall_seconds
+    );
+    print_done(layout::WHITEWATER, line, log);
     Ok(())
 }
 
@@ -113,6 +139,9 @@ pub fn after_simulation(
 /// Every stage in order, each reusing what the cache holds.
 pub fn all(loaded: &LoadedScene, out: &Path, log: LogFormat) -> anyhow::Result<()> {
     simulation(loaded, out, log)?;
+    if super::whitewater::used_by(loaded) {
+        whitewater(loaded, out, log)?;
+    }
     for stage in super::stage::frame_stages().filter(|s| s.used_by(loaded)) {
         frame_stage(stage, loaded, out, None, log)?;
     }

@@ -12,6 +12,9 @@ pub enum Kind {
     Import,
     /// The time stepping, resumable from checkpoints ([`super::sim::run`]).
     Sim,
+    /// The diffuse particles, frame after frame from the finished simulation, resumable
+    /// ([`super::whitewater::run`]); only scenes with a `[whitewater]` section use it.
+    Whitewater,
     /// One file set per simulation frame ([`super::frames::run`]).
     PerFrame(&'static dyn FrameStage),
 }
@@ -33,13 +36,13 @@ impl Stage {
     pub fn per_frame(&self) -> Option<&'static dyn FrameStage> {
         match self.kind {
             Kind::PerFrame(f) => Some(f),
-            Kind::Import | Kind::Sim => None,
+            Kind::Import | Kind::Sim | Kind::Whitewater => None,
         }
     }
 }
 
 /// Every stage, in pipeline order.
-pub static STAGES: [Stage; 6] = [
+pub static STAGES: [Stage; 7] = [
     Stage {
         name: layout::IMPORT,
         upstream: None,
@@ -51,6 +54,12 @@ pub static STAGES: [Stage; 6] = [
         upstream: Some(layout::IMPORT),
         sections: &[],
         kind: Kind::Sim,
+    },
+    Stage {
+        name: layout::WHITEWATER,
+        upstream: Some(layout::SIM),
+        sections: &["whitewater"],
+        kind: Kind::Whitewater,
     },
     Stage {
         name: layout::SURFACE,
@@ -119,9 +128,27 @@ mod tests {
         let names: Vec<_> = STAGES.iter().map(|s| s.name).collect();
         assert_eq!(
             names,
-            ["import", "sim", "surface", "vdb", "preview", "ocean"]
+            [
+                "import",
+                "sim",
+                "whitewater",
+                "surface",
+                "vdb",
+                "preview",
+                "ocean"
+            ]
         );
         let later: Vec<_> = sections_after(layout::SIM).collect();
-        assert_eq!(later, ["surface", "export", "preview", "camera", "ocean"]);
+        assert_eq!(
+            later,
+            [
+                "whitewater",
+                "surface",
+                "export",
+                "preview",
+                "camera",
+                "ocean"
+            ]
+        );
     }
 }

@@ -41,6 +41,9 @@ pub struct Scene {
     /// The spectral far-field ocean (the `ocean` stage) around the tank; none by default.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub ocean: Option<OceanSettings>,
+    /// Spray, foam and bubbles (the `whitewater` stage); the stage runs for scenes that have the section.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub whitewater: Option<crate::whitewater::Settings>,
     /// Surface reconstruction (the `surface` stage).
     #[serde(default)]
     pub surface: crate::surface::Parameters,

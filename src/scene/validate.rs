@@ -45,6 +45,7 @@ pub(super) fn validate(s: &Scene, name: &str) -> Vec<(String, String)> {
     let mut out = Checks(Vec::new());
     self::name(&mut out, name);
     surface(&mut out, &s.surface);
+    whitewater(&mut out, s.whitewater.as_ref());
     preview(&mut out, &s.preview);
     export(&mut out, &s.export);
     simulation(&mut out, &s.simulation);
@@ -180,6 +181,13 @@ fn name(out: &mut Checks, name: &str) {
         "name".into(),
         "must be a non-empty folder name of letters, digits, '-', '_' and '.'",
     );
+}
+
+/// `[whitewater]`: thresholds [min, max] with 0 ≤ min < max, a lifetime > 0, a cap ≥ 1 (the stage's own rules).
+fn whitewater(out: &mut Checks, w: Option<&crate::whitewater::Settings>) {
+    if let Some((key, msg)) = w.and_then(|w| w.problem()) {
+        out.check(false, format!("whitewater.{key}"), &msg);
+    }
 }
 
 /// `[surface]`: the surface reconstruction's own rules.

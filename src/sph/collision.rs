@@ -186,6 +186,13 @@ impl Colliders {
         self.container.is_none() && self.statics.is_empty() && self.bodies.is_empty()
     }
 
+    /// Whether `p` lies inside one of the static solids (the container's box is not one of them).
+    pub fn in_static_solid(&self, p: Vec3A) -> bool {
+        self.statics
+            .iter()
+            .any(|r| r.exit(p, 0.0, &|_| true).is_some())
+    }
+
     /// Moves every fluid particle out of every solid and removes its velocity into the solid. Each
     /// particle is treated on its own, so the result does not depend on the thread count.
     /// `frames` are the bodies' frames now, by body index.
