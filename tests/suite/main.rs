@@ -28,3 +28,4 @@ mod time_step;
 mod turbulence;
 mod vdb;
 mod waves;
+mod whitewater;

@@ -1,0 +1,216 @@
+//! The whitewater stage (issue 22): a resting pool makes nothing; the 12K dam break makes whitewater at
+//! its impact on the far wall; the stage gives the same bytes on 1 and 2 threads and after a resume; a
+//! changed `[whitewater]` re-makes only this stage; bad settings are rejected naming the key.
+
+use crate::common::{self, assert_rejected, hysph, root, run};
+use hysph::io::diffuse;
+use hysph::whitewater::Kind;
+use std::path::Path;
+
+/// `hysph whitewater SCENE --out OUT` on `threads` threads with `sets`; it must succeed. Returns stderr.
+fn whitewater(scene: &Path, out: &Path, threads: &str, sets: &[&str]) -> String {
+    let mut cmd = hysph();
+    cmd.arg("whitewater")
+        .arg(scene)
+        .arg("--out")
+        .arg(out)
+        .env("RAYON_NUM_THREADS", threads);
+    for s in sets {
+        cmd.args(["--set", s]);
+    }
+    let o = run(&mut cmd);
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert!(o.status.success(), "{err}");
+    err
+}
+
+/// The rows of `counts.csv` as numbers (the wall time column left out).
+fn counts(dir: &Path) -> Vec<Vec<f64>> {
+    let text = std::fs::read_to_string(dir.join("counts.csv")).unwrap();
+    text.lines()
+        .skip(1)
+        .map(|l| {
+            let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+            v[..9].to_vec()
+        })
+        .collect()
+}
+
+/// Every file of the whitewater folder but counts.csv (wall times), by name.
+fn files(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    common::bake_files(dir)
+        .into_iter()
+        .filter(|(n, _)| n != "counts.csv")
+        .collect()
+}
+
+#[test]
+fn a_resting_pool_makes_no_whitewater_over_two_seconds() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = root().join("assets/scenes/still_pool.toml");
+    let sets = ["simulation.end_time=2.0", "whitewater.seed=0"];
+    whitewater(&scene, tmp.path(), "2", &sets);
+    let dir = tmp.path().join("still_pool/whitewater");
+    let rows = counts(&dir);
+    assert_eq!(rows.len(), 41, "frames 1–41 at 20 fps");
+    for r in &rows {
+        assert_eq!(r[5], 0.0, "diffuse particles made at t = {} s", r[1]);
+    }
+    for f in 1..=41 {
+        assert!(diffuse::read(&dir.join(format!("whitewater_{f:04}.ply")))
+            .unwrap()
+            .is_empty());
+    }
+}
+
+/// The 12K dam break to 1.4 s: its front reaches the far wall (x = 2 m) at about 0.75 s.
+const DAM_BREAK: [&str; 2] = ["simulation.end_time=1.4", "whitewater.seed=0"];
+
+/// Diffuse particles at x > 1 m (the far third of the tank) and those of them made in the last frame.
+fn far_side(dir: &Path, frame: usize) -> (usize, usize) {
+    let p = diffuse::read(&dir.join(format!("whitewater_{frame:04}.ply"))).unwrap();
+    let far: Vec<_> = p.iter().filter(|d| d.x.x > 1.0).collect();
+    let new = far.iter().filter(|d| d.age <= 1.0 / 30.0 + 1e-6).count();
+    (far.len(), new)
+}
+
+/// The impact on the far wall: the first frame whose fluid reaches x ≥ 1.9 m.
+fn impact_frame(sim: &Path) -> usize {
+    (1..)
+        .find(|&f| {
+            let p = hysph::io::ply::read_particles(&sim.join(format!("frame_{f:04}.ply"))).unwrap();
+            p.x.iter().any(|x| x.x >= 1.9)
+        })
+        .unwrap()
+}
+
+#[test]
+fn the_dam_break_makes_whitewater_at_its_impact_deterministically_and_resumably() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = root().join("assets/scenes/dam_break_12k.toml");
+    let (one, two) = (tmp.path().join("one"), tmp.path().join("two"));
+    whitewater(&scene, &one, "1", &DAM_BREAK);
+    let dir = one.join("dam_break_12k/whitewater");
+    let sim = one.join("dam_break_12k/sim");
+    let frames = 43;
+    let rows = counts(&dir);
+    assert_eq!(rows.len(), frames);
+
+    // Whitewater appears on the far side with the impact, not before, and its making there peaks
+    // within 0.3 s of it.
+    let impact = impact_frame(&sim);
+    let t_impact = (impact - 1) as f64 / 30.0;
+    assert!((0.6..=0.85).contains(&t_impact), "impact at {t_impact} s");
+    for f in 1..impact - 3 {
+        assert_eq!(
+            far_side(&dir, f).0,
+            0,
+            "whitewater on the far side at frame {f}, before the impact"
+        );
+    }
+    let made: Vec<usize> = (1..=frames).map(|f| far_side(&dir, f).1).collect();
+    let peak = (0..frames)
+        .max_by_key(|&i| (made[i], std::cmp::Reverse(i)))
+        .unwrap()
+        + 1;
+    let t_peak = (peak - 1) as f64 / 30.0;
+    assert!(made[peak - 1] > 0);
+    assert!(
+        t_peak >= t_impact - 1e-9 && t_peak - t_impact <= 0.3 + 1e-9,
+        "far-side making peaks at {t_peak} s, impact at {t_impact} s: {made:?}"
+    );
+    // All three kinds exist at the end.
+    let last = diffuse::read(&dir.join(format!("whitewater_{frames:04}.ply"))).unwrap();
+    for k in Kind::ALL {
+        assert!(
+            last.iter().any(|d| d.kind == k),
+            "no {} at the end",
+            k.name()
+        );
+    }
+
+    // The same bytes on 2 threads (the simulation copied, so only the whitewater stage runs).
+    std::fs::create_dir_all(two.join("dam_break_12k")).unwrap();
+    let copy = |from: &Path, to: &Path| {
+        std::fs::create_dir_all(to).unwrap();
+        for e in std::fs::read_dir(from).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_file() {
+                std::fs::copy(&p, to.join(p.file_name().unwrap())).unwrap();
+            }
+        }
+    };
+    copy(&sim, &two.join("dam_break_12k/sim"));
+    copy(
+        &one.join("dam_break_12k/import"),
+        &two.join("dam_break_12k/import"),
+    );
+    let err = whitewater(&scene, &two, "2", &DAM_BREAK);
+    assert!(
+        err.contains("frames cached"),
+        "the copied simulation was not reused: {err}"
+    );
+    let a = files(&dir);
+    assert_eq!(a.len(), frames + 1, "frames and the manifest");
+    assert!(
+        a == files(&two.join("dam_break_12k/whitewater")),
+        "1 and 2 threads differ"
+    );
+    assert_eq!(rows, counts(&two.join("dam_break_12k/whitewater")));
+
+    // A run cut after frame 30 (later frames gone, frame 31 damaged) resumes to the same bytes.
+    let wdir = two.join("dam_break_12k/whitewater");
+    for f in 32..=frames {
+        std::fs::remove_file(wdir.join(format!("whitewater_{f:04}.ply"))).unwrap();
+    }
+    let p31 = wdir.join("whitewater_0031.ply");
+    let mut bytes = std::fs::read(&p31).unwrap();
+    let n = bytes.len();
+    bytes[n - 5] ^= 0x40;
+    std::fs::write(&p31, bytes).unwrap();
+    let err = whitewater(&scene, &two, "2", &DAM_BREAK);
+    assert!(err.contains("resuming after frame 30"), "{err}");
+    assert!(a == files(&wdir), "the resumed run differs");
+
+    // Another lifetime re-makes the whitewater stage only: the simulation stays cached.
+    let mut sets = DAM_BREAK.to_vec();
+    sets.push("whitewater.lifetime=0.5");
+    let err = whitewater(&scene, &two, "2", &sets);
+    assert!(
+        err.contains("frames cached") && !err.contains("[sim] frame"),
+        "{err}"
+    );
+    assert!(a != files(&wdir), "a shorter lifetime changed nothing");
+    assert!(std::fs::read_dir(two.join("dam_break_12k"))
+        .unwrap()
+        .any(|e| e
+            .unwrap()
+            .file_name()
+            .to_string_lossy()
+            .starts_with("whitewater@")));
+}
+
+#[test]
+fn bad_whitewater_settings_are_rejected_naming_the_key() {
+    let scene = "[container]\nmin = [0.0, 0.0, 0.0]\nmax = [0.5, 0.5, 0.5]\n[[fluid]]\nmin = [0.0, 0.0, 0.0]\nmax = [0.5, 0.2, 0.5]\n[whitewater]\n";
+    for (set, key) in [
+        (
+            "whitewater.trapped_air=[-1.0, 5.0]",
+            "whitewater.trapped_air",
+        ),
+        ("whitewater.wave_crest=[8.0, 2.0]", "whitewater.wave_crest"),
+        (
+            "whitewater.kinetic_energy=[3.0, 3.0]",
+            "whitewater.kinetic_energy",
+        ),
+        ("whitewater.lifetime=0", "whitewater.lifetime"),
+        ("whitewater.lifetime=-2", "whitewater.lifetime"),
+        ("whitewater.max_particles=0", "whitewater.max_particles"),
+    ] {
+        assert_rejected("whitewater", Some(scene), &[set], &[key]);
+        assert_rejected("run", Some(scene), &[set], &[key]);
+    }
+    // A scene without the section has nothing for the stage.
+    let plain = scene.replace("[whitewater]\n", "");
+    assert_rejected("whitewater", Some(&plain), &[], &["[whitewater]"]);
+}
