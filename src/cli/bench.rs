@@ -1,6 +1,6 @@
 //! `hysph bench`: the benches of [`crate::lab`], each writing its section of docs/benchmarks.md.
 
-use crate::lab::{ocean, sampling, solvers, surface};
+use crate::lab::{ocean, sampling, solvers, surface, whitewater};
 use crate::pipeline::progress::LogFormat;
 use std::path::PathBuf;
 
@@ -69,6 +69,9 @@ pub enum BenchKind {
     /// The `ocean` stage per frame (tile surface, far-field mesh, PLY) on a scene's [ocean] (default: a
     /// 256² tile of the section's defaults around a 4 × 2 m tank).
     Ocean,
+    /// The `whitewater` stage's time per frame against the simulation's, both made in one run (default:
+    /// the 59K dam break, 4 s).
+    Whitewater,
 }
 
 /// The default scene of the solver bench (and the first of the reconstruction bench).
@@ -103,6 +106,13 @@ pub fn run(a: &BenchArgs, log: LogFormat) -> anyhow::Result<()> {
             &a.report,
             &a.sets,
         ),
+        BenchKind::Whitewater => {
+            let mut sets = a.sets.clone();
+            if let Some(t) = a.end_time {
+                sets.push(format!("simulation.end_time={t}"));
+            }
+            whitewater::bench(&first(DAM_BREAK), &a.out, &a.report, &sets)
+        }
         BenchKind::Sampling => sampling::bench(
             &first("assets/scenes/dam_break_59k_lighthouses.toml"),
             &a.report,

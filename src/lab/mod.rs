@@ -11,3 +11,4 @@ pub mod sampling;
 pub mod solvers;
 pub mod surface;
 pub mod waves;
+pub mod whitewater;

@@ -66,18 +66,66 @@ impl Grid {
     /// `p` along each axis), cells in (z, y, x) order, each cell's particles ascending. The three cells of a
     /// row along x are one run of the sorted cells, found by one binary search.
     #[inline]
-    pub fn for_each_near(&self, p: Vec3A, mut f: impl FnMut(u32)) {
-        let c = cell_of(p, self.inv_cell);
-        for dz in -1..=1 {
-            for dy in -1..=1 {
-                let (z, y) = (c[0] + dz, c[1] + dy);
-                let first = self.cells.partition_point(|k| *k < [z, y, c[2] - 1]);
-                let last = first + self.cells[first..].partition_point(|k| *k <= [z, y, c[2] + 1]);
-                for &j in &self.order[self.starts[first] as usize..self.starts[last] as usize] {
-                    f(j);
-                }
+    pub fn for_each_near(&self, p: Vec3A, f: impl FnMut(u32)) {
+        self.around(self.cell(p)).for_each(f);
+    }
+
+    /// The (z, y, x) cell of `p`.
+    #[inline]
+    pub fn cell(&self, p: Vec3A) -> [i32; 3] {
+        cell_of(p, self.inv_cell)
+    }
+
+    /// The particles of the 27 cells around cell `c`, in [`Grid::for_each_near`]'s order: work out once
+    /// for many points of one cell.
+    pub fn around(&self, c: [i32; 3]) -> Around<'_> {
+        let mut runs = [(0u32, 0u32); 9];
+        for (k, run) in runs.iter_mut().enumerate() {
+            let (z, y) = (c[0] + k as i32 / 3 - 1, c[1] + k as i32 % 3 - 1);
+            let first = self.cells.partition_point(|q| *q < [z, y, c[2] - 1]);
+            let last = first + self.cells[first..].partition_point(|q| *q <= [z, y, c[2] + 1]);
+            *run = (self.starts[first], self.starts[last]);
+        }
+        Around { grid: self, runs }
+    }
+}
+
+/// The particles of a cell's 27-cell neighbourhood, as nine runs of the grid's order (one per row of
+/// three cells along x).
+#[derive(Clone, Copy)]
+pub struct Around<'a> {
+    grid: &'a Grid,
+    runs: [(u32, u32); 9],
+}
+
+impl Around<'_> {
+    /// Calls `f(j)` for every particle j of the neighbourhood.
+    #[inline]
+    pub fn for_each(&self, mut f: impl FnMut(u32)) {
+        for &(a, b) in &self.runs {
+            for &j in &self.grid.order[a as usize..b as usize] {
+                f(j);
             }
         }
+    }
+
+    /// Calls `f(j, x_j − p, |x_j − p|²)` for every particle j of the neighbourhood within `radius` of `p`.
+    #[inline]
+    pub fn for_each_within(
+        &self,
+        x: &[Vec3A],
+        p: Vec3A,
+        radius: f32,
+        mut f: impl FnMut(u32, Vec3A, f32),
+    ) {
+        let r2 = radius * radius;
+        self.for_each(|j| {
+            let d = x[j as usize] - p;
+            let d2 = d.length_squared();
+            if d2 < r2 {
+                f(j, d, d2);
+            }
+        });
     }
 }
 

@@ -13,6 +13,7 @@
 //!
 //! Physics only: no files, no scene types (the pipeline's `whitewater` stage reads and writes them).
 
+mod cells;
 pub mod emission;
 pub mod motion;
 mod particle;
@@ -99,7 +100,8 @@ pub fn advance_frame(
     for k in 0..s.substeps {
         // New particles from the fluid at the substep's start.
         let normals = potentials::normals(&x0, &grid0, h, volume);
-        let pots = potentials::potentials(&x0, &v0, &normals, &grid0, h);
+        let pots =
+            potentials::potentials(&x0, &v0, &normals, &grid0, h, s.kinetic_energy[0] as f32);
         let new: Vec<Diffuse> = (0..x0.len())
             .into_par_iter()
             .with_min_len(1024)
@@ -126,23 +128,20 @@ pub fn advance_frame(
         interpolate(before.v, after.v, t1, &mut v1);
         let grid1 = Grid::new(&x1, h);
         let (lo, hi) = domain.bounds;
-        let moved: Vec<Result<Diffuse, bool>> = particles
-            .par_iter()
-            .with_min_len(512)
-            .map(|d| {
-                let (n, v_f) = motion::fluid_at(Vec3A::from(d.x), &x1, &v1, &grid1, h);
-                let Some(d) = motion::advance(s, *d, n, v_f, domain.gravity, dt) else {
-                    return Err(true);
-                };
-                let p = Vec3A::from(d.x);
-                let inside = p.cmpge(lo).all() && p.cmple(hi).all() && !(domain.solid)(p);
-                if inside {
-                    Ok(d)
-                } else {
-                    Err(false)
-                }
-            })
-            .collect();
+        let at: Vec<Vec3A> = particles.iter().map(|d| Vec3A::from(d.x)).collect();
+        let moved: Vec<Result<Diffuse, bool>> = cells::map_by_cell(&grid1, &at, |i, around| {
+            let (n, v_f) = motion::fluid_at(at[i], &x1, &v1, around, h);
+            let Some(d) = motion::advance(s, particles[i], n, v_f, domain.gravity, dt) else {
+                return Err(true);
+            };
+            let p = Vec3A::from(d.x);
+            let inside = p.cmpge(lo).all() && p.cmple(hi).all() && !(domain.solid)(p);
+            if inside {
+                Ok(d)
+            } else {
+                Err(false)
+            }
+        });
         particles.clear();
         for m in moved {
             match m {

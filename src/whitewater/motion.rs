@@ -13,13 +13,14 @@
 use super::particle::{Diffuse, Kind};
 use super::potentials::weight;
 use super::settings::Settings;
-use crate::surface::grid::Grid;
+use crate::surface::grid::Around;
 use glam::{Vec3, Vec3A};
 
-/// The fluid around a point: its neighbour count within h and ṽ_f (zero with no neighbours).
-pub fn fluid_at(p: Vec3A, x: &[Vec3A], v: &[Vec3A], grid: &Grid, h: f32) -> (u32, Vec3A) {
+/// The fluid around a point: its neighbour count within h and ṽ_f (zero with no neighbours), from the
+/// fluid particles `around` its cell.
+pub fn fluid_at(p: Vec3A, x: &[Vec3A], v: &[Vec3A], around: &Around, h: f32) -> (u32, Vec3A) {
     let (mut count, mut sum_w, mut sum_v) = (0u32, 0.0f32, Vec3A::ZERO);
-    grid.for_each_within(x, p, h, |j, _, d2| {
+    around.for_each_within(x, p, h, |j, _, d2| {
         let w = weight(d2.sqrt(), h);
         count += 1;
         sum_w += w;
@@ -139,8 +140,9 @@ mod tests {
         ];
         let v = vec![Vec3A::X, Vec3A::Y, Vec3A::Z];
         let h = 0.04;
-        let grid = Grid::new(&x, h);
-        let (n, v_f) = fluid_at(Vec3A::new(0.005, 0.0, 0.0), &x, &v, &grid, h);
+        let grid = crate::surface::grid::Grid::new(&x, h);
+        let p = Vec3A::new(0.005, 0.0, 0.0);
+        let (n, v_f) = fluid_at(p, &x, &v, &grid.around(grid.cell(p)), h);
         assert_eq!(n, 2);
         // Weights 1 − 0.005/0.04 = 0.875 and 1 − 0.015/0.04 = 0.625.
         let expected = (0.875 * Vec3A::X + 0.625 * Vec3A::Y) / 1.5;

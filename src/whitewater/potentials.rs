@@ -13,10 +13,10 @@
 //! [`SURFACE_GRADIENT`] a particle has no normal, and pairs with such a particle add no curvature
 //! (inside the water the normal is noise, and the paper's sum would count every interior neighbour).
 
+use super::cells::map_by_cell;
 use crate::sph::kernel::CubicSpline;
 use crate::surface::grid::Grid;
 use glam::Vec3A;
-use rayon::prelude::*;
 
 /// |∇c| h above which a particle is at the surface. A particle on a flat lattice surface has
 /// |∇c| h ≈ 1.1 and one a layer below ≈ 0.4 (cubic spline, h = 4r; `the_normal_is_outward_at_the_surface_only`),
@@ -46,61 +46,70 @@ pub fn weight(distance: f32, h: f32) -> f32 {
 /// The outward surface normal of each particle (zero away from the surface), from the colour-field gradient.
 pub fn normals(x: &[Vec3A], grid: &Grid, h: f32, volume: f32) -> Vec<Vec3A> {
     let kernel = CubicSpline::new(h);
-    x.par_iter()
-        .with_min_len(1024)
-        .map(|&xi| {
-            let mut grad = Vec3A::ZERO;
-            grid.for_each_within(x, xi, h, |_, d, d2| {
-                // d = x_j − x_i, so ∇_i W(x_i − x_j) = F(r) (x_i − x_j) = −F(r) d.
-                grad -= kernel.grad_factor(d2.sqrt()) * d;
-            });
-            let grad = volume * grad;
-            if grad.length() * h < SURFACE_GRADIENT {
-                Vec3A::ZERO
-            } else {
-                -grad.normalize()
-            }
-        })
-        .collect()
+    map_by_cell(grid, x, |i, around| {
+        let xi = x[i];
+        let mut grad = Vec3A::ZERO;
+        around.for_each_within(x, xi, h, |_, d, d2| {
+            // d = x_j − x_i, so ∇_i W(x_i − x_j) = F(r) (x_i − x_j) = −F(r) d.
+            grad -= kernel.grad_factor(d2.sqrt()) * d;
+        });
+        let grad = volume * grad;
+        if grad.length() * h < SURFACE_GRADIENT {
+            Vec3A::ZERO
+        } else {
+            -grad.normalize()
+        }
+    })
 }
 
 /// The potentials of every fluid particle (positions `x`, velocities `v`, outward normals `n` from
-/// [`normals`]), in particle order.
-pub fn potentials(x: &[Vec3A], v: &[Vec3A], n: &[Vec3A], grid: &Grid, h: f32) -> Vec<Potentials> {
-    (0..x.len())
-        .into_par_iter()
-        .with_min_len(1024)
-        .map(|i| {
-            let (xi, vi, ni) = (x[i], v[i], n[i]);
-            let mut trapped = 0.0f32;
-            let mut curvature = 0.0f32;
-            let surface = ni != Vec3A::ZERO;
-            grid.for_each_within(x, xi, h, |j, d, d2| {
-                let j = j as usize;
-                if j == i {
-                    return;
-                }
-                let r = d2.sqrt();
-                let w = weight(r, h);
-                let x_ij = -d / r; // x̂_ij, from j to i
-                let v_ij = vi - v[j];
-                let speed = v_ij.length();
-                if speed > 0.0 {
-                    trapped += speed * (1.0 - (v_ij / speed).dot(x_ij)) * w;
-                }
-                if surface && n[j] != Vec3A::ZERO && (-x_ij).dot(ni) < 0.0 {
-                    curvature += (1.0 - ni.dot(n[j])) * w;
-                }
-            });
-            let speed = vi.length();
-            let along_normal = surface && speed > 0.0 && (vi / speed).dot(ni) >= CREST_ALIGNMENT;
-            Potentials {
-                trapped_air: trapped,
-                wave_crest: if along_normal { curvature } else { 0.0 },
-                kinetic_energy: 0.5 * speed * speed,
+/// [`normals`]), in particle order. Particles with ½|v|² below `min_energy` make nothing whatever their
+/// other potentials (eq. 8's Φ(E_k) is 0), so only their kinetic energy is computed.
+pub fn potentials(
+    x: &[Vec3A],
+    v: &[Vec3A],
+    n: &[Vec3A],
+    grid: &Grid,
+    h: f32,
+    min_energy: f32,
+) -> Vec<Potentials> {
+    map_by_cell(grid, x, |i, around| {
+        let (xi, vi, ni) = (x[i], v[i], n[i]);
+        let kinetic_energy = 0.5 * vi.length_squared();
+        if kinetic_energy < min_energy {
+            return Potentials {
+                kinetic_energy,
+                ..Potentials::default()
+            };
+        }
+        let mut trapped = 0.0f32;
+        let mut curvature = 0.0f32;
+        let surface = ni != Vec3A::ZERO;
+        around.for_each_within(x, xi, h, |j, d, d2| {
+            let j = j as usize;
+            if j == i {
+                return;
             }
-        })
-        .collect()
+            let r = d2.sqrt();
+            let w = weight(r, h);
+            let x_ij = -d / r; // x̂_ij, from j to i
+            let v_ij = vi - v[j];
+            let speed = v_ij.length();
+            if speed > 0.0 {
+                trapped += speed * (1.0 - (v_ij / speed).dot(x_ij)) * w;
+            }
+            if surface && n[j] != Vec3A::ZERO && (-x_ij).dot(ni) < 0.0 {
+                curvature += (1.0 - ni.dot(n[j])) * w;
+            }
+        });
+        let speed = vi.length();
+        let along_normal = surface && speed > 0.0 && (vi / speed).dot(ni) >= CREST_ALIGNMENT;
+        Potentials {
+            trapped_air: trapped,
+            wave_crest: if along_normal { curvature } else { 0.0 },
+            kinetic_energy,
+        }
+    })
 }
 
 /// Φ(I, τ_min, τ_max) = (min(I, τ_max) − min(I, τ_min)) / (τ_max − τ_min): 0 below τ_min, 1 above τ_max,
@@ -156,7 +165,7 @@ mod tests {
         let normals = normals(&x, &grid, h, (2.0 * r).powi(3));
         // Moving up, along the top face's normal: the crest criterion holds, but the top is flat.
         let v = vec![Vec3A::new(0.0, 3.0, 0.0); x.len()];
-        let p = potentials(&x, &v, &normals, &grid, h);
+        let p = potentials(&x, &v, &normals, &grid, h, 0.0);
         let top_middle = 5 + n * ((n - 1) + n * 5);
         assert_eq!(p[top_middle].trapped_air, 0.0);
         assert!(p[top_middle].wave_crest < 1e-3, "{:?}", p[top_middle]);
@@ -165,11 +174,11 @@ mod tests {
         let corner = (n - 1) + n * ((n - 1) + n * (n - 1));
         let outward = normals[corner];
         let v = vec![3.0 * outward; x.len()];
-        let p = potentials(&x, &v, &normals, &grid, h);
+        let p = potentials(&x, &v, &normals, &grid, h, 0.0);
         assert!(p[corner].wave_crest > 0.5, "{:?}", p[corner]);
         // The same corner moving into the water: no crest.
         let v = vec![-3.0 * outward; x.len()];
-        let p = potentials(&x, &v, &normals, &grid, h);
+        let p = potentials(&x, &v, &normals, &grid, h, 0.0);
         assert_eq!(p[corner].wave_crest, 0.0);
     }
 
@@ -189,8 +198,8 @@ mod tests {
         let apart: Vec<Vec3A> = towards.iter().map(|v| -*v).collect();
         // A particle on the left block's face that meets the right block.
         let face = (n - 1) + n * (3 + n * 3);
-        let meeting = potentials(&x, &towards, &normals, &grid, h)[face].trapped_air;
-        let parting = potentials(&x, &apart, &normals, &grid, h)[face].trapped_air;
+        let meeting = potentials(&x, &towards, &normals, &grid, h, 0.0)[face].trapped_air;
+        let parting = potentials(&x, &apart, &normals, &grid, h, 0.0)[face].trapped_air;
         assert!(meeting > 1.0, "{meeting}");
         // Parting: v_ij along x̂_ij gives 1 − v̂·x̂ = 0 for the pair straight across; oblique pairs add a little.
         assert!(parting < 0.25 * meeting, "{parting} against {meeting}");
