@@ -10,8 +10,11 @@ cache for the current frame by a frame-change handler kept in the .blend as the 
 visibility (no Python needed, but the file is ~10× the meshes' size: 3.5 GB for the 12K demo); the VDB
 sequence (vdb/fluid_NNNN.vdb) as one Volume object rendering its `density` grid; the far-field ocean
 (ocean/ocean_NNNN.ply, when the scene has an [ocean]) as one object `ocean` streamed by the same handler,
-with the same water material, whitened by its `foam` attribute and faded over the relaxation band by
-`blend`; floor and obstacles from
+with the same water material, whitened by its `foam` attribute (the foam shader `hysph_foam`) and faded over
+the relaxation band by `blend`; the whitewater (whitewater/whitewater_NNNN.ply, when the scene has a
+[whitewater]; left out with `--no-whitewater`) as one object `whitewater` streamed by the same handler, its
+points turned into spheres of half the particle radius by a Geometry Nodes modifier, spray and foam with the
+material `whitewater_foam`, bubbles with the dimmer `whitewater_bubbles`; floor and obstacles from
 the container and [[obstacle]] boxes; a camera from [camera] (or hysph's default framing of the container);
 a sun and a world colour; Cycles on the CPU. hysph's y-up coordinates are kept: everything hangs under one
 empty, `hysph_root`, turned +90° about x so that y points up in Blender's z-up world.
@@ -29,11 +32,14 @@ import numpy as np
 from mathutils import Matrix, Quaternion, Vector
 
 WATER_COLOUR = (0.8, 0.92, 1.0, 1.0)
-FOAM_COLOUR = (0.95, 0.97, 1.0, 1.0)  # aerated water: nearly white
+FOAM_COLOUR = (0.95, 0.97, 1.0, 1.0)  # aerated water: nearly white (the speed foam, whitecaps, whitewater)
 FOAM_SPEED = (1.5, 4.0)  # m/s: clear below, fully foamy above (the water material's `speed` ramp)
 FOAM_MIX = 0.35  # how much of the transmission foam takes away at most
 FOAM_ROUGHNESS = 0.35
-WHITECAP_ROUGHNESS = 0.6  # the ocean's `foam` (Jacobian) whitecaps: a white, rough, opaque surface
+WHITECAP_ROUGHNESS = 0.6  # the foam shader `hysph_foam` (whitecaps and whitewater): white and rough ...
+FOAM_TRANSLUCENCY = 0.25  # ... and slightly translucent: this much of it is a Translucent BSDF
+BUBBLE_DIM = 0.35  # bubbles (inside the water): FOAM_COLOUR times this, half transmissive
+WHITEWATER_RADIUS = 0.5  # a diffuse particle's sphere radius, in particle radii
 WORLD_COLOUR = (0.55, 0.62, 0.7)
 DEFAULT_FOV = 40.0  # degrees, as hysph::preview::camera::DEFAULT_FOV
 
@@ -49,6 +55,10 @@ def parse_args(argv):
         help="stream: load each frame's mesh from the cache at frame change (default); embed: store every mesh",
     )
     p.add_argument("--resolution", type=int, nargs=2, default=(1280, 720), metavar=("W", "H"))
+    p.add_argument(
+        "--no-whitewater", action="store_true",
+        help="leave the whitewater (whitewater/whitewater_NNNN.ply) out of the scene",
+    )
     p.add_argument(
         "--volume-density",
         type=float,
@@ -167,6 +177,12 @@ def read_ply(path):
     for name in ("foam", "blend"):
         if name in verts.dtype.names:
             attrs[name] = np.ascontiguousarray(verts[name], np.float32)
+    # The whitewater's diffuse particles: `type` (0 spray, 1 foam, 2 bubble; INT), `age` and `life` (s).
+    if "type" in verts.dtype.names:
+        attrs["type"] = np.ascontiguousarray(verts["type"], np.int32)
+    for name in ("age", "life"):
+        if name in verts.dtype.names:
+            attrs[name] = np.ascontiguousarray(verts[name], np.float32)
     if "blend" in attrs:
         attrs["fade"] = 1.0 - attrs["blend"]
     return pos, nrm, faces, attrs
@@ -228,6 +244,99 @@ def set_input(node, names, value):
     return False
 
 
+def new_group(name, kind, inputs, outputs):
+    """A node group with sockets [(socket type, name)] (the 3.x `inputs`/`outputs` or the 4.x `interface`)."""
+    group = bpy.data.node_groups.new(name, kind)
+    for in_out, sockets in (("INPUT", inputs), ("OUTPUT", outputs)):
+        for socket_type, socket in sockets:
+            if hasattr(group, "interface"):
+                group.interface.new_socket(name=socket, in_out=in_out, socket_type=socket_type)
+            else:
+                (group.inputs if in_out == "INPUT" else group.outputs).new(socket_type, socket)
+    return group
+
+
+def foam_shader():
+    """The shader node group `hysph_foam`, the one foam look of the ocean's whitecaps and the whitewater's
+    spray and foam: a white (FOAM_COLOUR), rough (WHITECAP_ROUGHNESS) Principled BSDF mixed with
+    FOAM_TRANSLUCENCY of a Translucent BSDF of the same colour (slightly translucent, as foam is)."""
+    group = bpy.data.node_groups.get("hysph_foam")
+    if group is not None:
+        return group
+    group = new_group("hysph_foam", "ShaderNodeTree", [], [("NodeSocketShader", "Shader")])
+    nodes, links = group.nodes, group.links
+    bsdf = nodes.new("ShaderNodeBsdfPrincipled")
+    set_input(bsdf, ["Base Color"], FOAM_COLOUR)
+    set_input(bsdf, ["Roughness"], WHITECAP_ROUGHNESS)
+    translucent = nodes.new("ShaderNodeBsdfTranslucent")
+    translucent.inputs["Color"].default_value = FOAM_COLOUR
+    mix = nodes.new("ShaderNodeMixShader")
+    mix.inputs["Fac"].default_value = FOAM_TRANSLUCENCY
+    links.new(bsdf.outputs["BSDF"], mix.inputs[1])
+    links.new(translucent.outputs["BSDF"], mix.inputs[2])
+    links.new(mix.outputs["Shader"], nodes.new("NodeGroupOutput").inputs["Shader"])
+    return group
+
+
+def whitewater_materials():
+    """`whitewater_foam` (spray and foam: the foam shader `hysph_foam`) and `whitewater_bubbles` (bubbles,
+    which sit inside the water: FOAM_COLOUR × BUBBLE_DIM, half transmissive, IOR 1.0 so that they read as air
+    pockets in the water rather than as glass)."""
+    foam = bpy.data.materials.new("whitewater_foam")
+    foam.use_nodes = True
+    nodes = foam.node_tree.nodes
+    nodes.remove(next(n for n in nodes if n.type == "BSDF_PRINCIPLED"))
+    group = nodes.new("ShaderNodeGroup")
+    group.name, group.node_tree = "foam", foam_shader()
+    output = next(n for n in nodes if n.type == "OUTPUT_MATERIAL")
+    foam.node_tree.links.new(group.outputs["Shader"], output.inputs["Surface"])
+    bubbles = bpy.data.materials.new("whitewater_bubbles")
+    bubbles.use_nodes = True
+    bsdf = next(n for n in bubbles.node_tree.nodes if n.type == "BSDF_PRINCIPLED")
+    set_input(bsdf, ["Base Color"], tuple(c * BUBBLE_DIM for c in FOAM_COLOUR[:3]) + (1.0,))
+    set_input(bsdf, ["Roughness"], 0.3)
+    set_input(bsdf, ["Transmission Weight", "Transmission"], 0.5)
+    set_input(bsdf, ["IOR"], 1.0)
+    return foam, bubbles
+
+
+def whitewater_nodes(radius, foam, bubbles):
+    """The Geometry Nodes group `hysph_whitewater`: the mesh's vertices become a point cloud of spheres of
+    `radius` (Mesh to Points; Cycles renders points as spheres), split by the `type` attribute into spray and
+    foam (type < 2, material `foam`) and bubbles (type 2, material `bubbles`), each point cloud an instance."""
+    group = new_group(
+        "hysph_whitewater", "GeometryNodeTree",
+        [("NodeSocketGeometry", "Geometry")], [("NodeSocketGeometry", "Geometry")],
+    )
+    nodes, links = group.nodes, group.links
+    points = nodes.new("GeometryNodeMeshToPoints")
+    points.name = "points"
+    points.inputs["Radius"].default_value = radius
+    links.new(nodes.new("NodeGroupInput").outputs[0], points.inputs["Mesh"])
+    kind = nodes.new("GeometryNodeInputNamedAttribute")
+    kind.data_type = "FLOAT"
+    kind.inputs["Name"].default_value = "type"
+    is_bubble = nodes.new("FunctionNodeCompare")
+    is_bubble.data_type, is_bubble.operation = "FLOAT", "GREATER_THAN"
+    # The enabled output: 3.x has one socket "Attribute" per data type.
+    links.new(next(o for o in kind.outputs if o.name == "Attribute" and o.enabled), is_bubble.inputs[0])
+    is_bubble.inputs[1].default_value = 1.5  # type 2
+    split = nodes.new("GeometryNodeSeparateGeometry")
+    split.domain = "POINT"
+    links.new(points.outputs["Points"], split.inputs["Geometry"])
+    links.new(is_bubble.outputs["Result"], split.inputs["Selection"])
+    # Two instances rather than Join Geometry, which keeps one material per point cloud (Blender 3.4).
+    join = nodes.new("GeometryNodeGeometryToInstance")
+    for output, material in (("Inverted", foam), ("Selection", bubbles)):
+        setter = nodes.new("GeometryNodeSetMaterial")
+        setter.name = material.name
+        setter.inputs["Material"].default_value = material
+        links.new(split.outputs[output], setter.inputs["Geometry"])
+        links.new(setter.outputs["Geometry"], join.inputs["Geometry"])
+    links.new(join.outputs["Instances"], nodes.new("NodeGroupOutput").inputs[0])
+    return group
+
+
 def water_material():
     """Clear water (Principled BSDF: transmission 1, IOR 1.33, roughness 0.02, slightly blue) that turns
     whiter and rougher where the surface moves fast: the mesh's `speed` attribute, mapped from
@@ -266,12 +375,10 @@ def water_material():
         links.new(foam, blend.inputs["Value"])
         links.new(blend.outputs["Result"], bsdf.inputs[socket])
     output = next(n for n in nodes if n.type == "OUTPUT_MATERIAL")
-    white = nodes.new("ShaderNodeBsdfPrincipled")
-    white.name = "whitecap"
-    set_input(white, ["Base Color"], FOAM_COLOUR)
-    set_input(white, ["Roughness"], WHITECAP_ROUGHNESS)
+    white = nodes.new("ShaderNodeGroup")
+    white.name, white.node_tree = "whitecap", foam_shader()
     shader = bsdf.outputs["BSDF"]
-    for name, attribute, other in (("whitecaps", "foam", white.outputs["BSDF"]), ("skirt", "fade", None)):
+    for name, attribute, other in (("whitecaps", "foam", white.outputs["Shader"]), ("skirt", "fade", None)):
         attr = nodes.new("ShaderNodeAttribute")
         attr.name, attr.attribute_name = f"{name}_{attribute}", attribute
         mix = nodes.new("ShaderNodeMixShader")
@@ -303,9 +410,9 @@ def diffuse_material(name, colour, checker=None):
 
 
 def mesh_from_ply(name, path, material):
-    """A mesh from a PLY file, with its normals as custom normals and its velocity (FLOAT_VECTOR, m/s in the
-    file's coordinates: Cycles' motion blur reads a point attribute named `velocity`) and speed (FLOAT) as
-    point attributes."""
+    """A mesh from a PLY file (without faces: vertices only), with its normals as custom normals and its
+    velocity (FLOAT_VECTOR, m/s in the file's coordinates: Cycles' motion blur reads a point attribute named
+    `velocity`), speed, foam, blend, fade, age, life (FLOAT) and type (INT) as point attributes."""
     pos, nrm, tris, attrs = read_ply(path)
     mesh = bpy.data.meshes.new(name)
     mesh.vertices.add(len(pos))
@@ -324,15 +431,16 @@ def mesh_from_ply(name, path, material):
         mesh.normals_split_custom_set_from_vertices(nrm)
     for attr, values in attrs.items():
         vector = values.ndim == 2
-        a = mesh.attributes.new(attr, "FLOAT_VECTOR" if vector else "FLOAT", "POINT")
+        kind = "FLOAT_VECTOR" if vector else "INT" if values.dtype.kind == "i" else "FLOAT"
+        a = mesh.attributes.new(attr, kind, "POINT")
         a.data.foreach_set("vector" if vector else "value", values.ravel())
     if material is not None:
         mesh.materials.append(material)
     return mesh
 
 
-WATER_HANDLER = '''# Written by hysph's pipeline/blender/import.py: loads the water surface and the far-field ocean of the
-# current frame from the cache (objects "water" and "ocean", custom properties hysph_surfaces (the folder),
+WATER_HANDLER = '''# Written by hysph's pipeline/blender/import.py: loads the water surface, the far-field ocean and the
+# whitewater of the current frame from the cache (objects "water", "ocean" and "whitewater", custom properties hysph_surfaces (the folder),
 # hysph_prefix (the file name's), hysph_first, hysph_last). Registered when the .blend is opened with
 # trusted scripts, or when pipeline/blender/render.py runs it.
 import math
@@ -365,7 +473,7 @@ def hysph_stream(obj, scene):
 
 @persistent
 def hysph_water(scene, *_):
-    for name in ("water", "ocean"):
+    for name in ("water", "ocean", "whitewater"):
         hysph_stream(bpy.data.objects.get(name), scene)
 
 
@@ -389,7 +497,8 @@ def streamed_object(scene, root, name, prefix, files, first, last, blend, materi
 
 
 def add_handler(scene):
-    """The text block `hysph_water.py` that streams the `water` and `ocean` meshes, run once here."""
+    """The text block `hysph_water.py` that streams the `water`, `ocean` and `whitewater` meshes, run once
+    here."""
     import inspect
 
     text = bpy.data.texts.new("hysph_water.py")
@@ -416,6 +525,22 @@ def add_ocean(scene, root, oceans, first, last, blend, material):
         raise ValueError(f"ocean: frames {missing} missing for the range {first}-{last} (run `hysph ocean`)")
     folder = streamed_object(scene, root, "ocean", "ocean", oceans, first, last, blend, material)
     print(f"import.py: ocean: {last - first + 1} far-field meshes streamed from {folder}, frames {first}-{last}")
+
+
+def add_whitewater(scene, root, files, first, last, blend, radius):
+    """The whitewater: one object `whitewater` streamed like the water (whitewater_NNNN.ply: the diffuse
+    particles as vertices with their `type`, `velocity`, `age` and `life`), turned into spheres of `radius`
+    by the Geometry Nodes modifier `whitewater` (whitewater_nodes)."""
+    missing = [f for f in range(first, last + 1) if f not in files]
+    if missing:
+        raise ValueError(f"whitewater: frames {missing} missing for the range {first}-{last} (run `hysph whitewater`)")
+    folder = streamed_object(scene, root, "whitewater", "whitewater", files, first, last, blend, None)
+    modifier = bpy.data.objects["whitewater"].modifiers.new("whitewater", "NODES")
+    modifier.node_group = whitewater_nodes(radius, *whitewater_materials())
+    print(
+        f"import.py: whitewater: {last - first + 1} diffuse particle files streamed from {folder}, frames "
+        f"{first}-{last}, spheres of radius {radius:.4g} m"
+    )
 
 
 def add_water(scene, root, surfaces, first, last, mat, name="water", prefix="surface"):
@@ -633,6 +758,7 @@ def main(argv):
     surfaces = numbered_files(os.path.join(cache, "surface"), "surface", "ply")
     vdbs = numbered_files(os.path.join(cache, "vdb"), "fluid", "vdb")
     oceans = numbered_files(os.path.join(cache, "ocean"), "ocean", "ply")
+    whitewater = {} if args.no_whitewater else numbered_files(os.path.join(cache, "whitewater"), "whitewater", "ply")
     if not surfaces and not vdbs:
         raise ValueError(f"{cache}: no surface/surface_NNNN.ply and no vdb/fluid_NNNN.vdb")
     first, last = frame_range(args.frames, surfaces or vdbs)
@@ -655,13 +781,16 @@ def main(argv):
             add_streamed_water(scene, root, surfaces, first, last, blend, material)
         if oceans:
             add_ocean(scene, root, oceans, first, last, blend, material)
-        if surfaces or oceans:
-            add_handler(scene)
     else:
         if surfaces:
             add_water(scene, root, surfaces, first, last, material)
         if oceans:
             add_water(scene, root, oceans, first, last, material, "ocean", "ocean")
+    if whitewater:  # streamed in both modes: diffuse particles are small files, many per second of shot
+        radius = WHITEWATER_RADIUS * float(resolved["simulation"]["particle_radius"])
+        add_whitewater(scene, root, whitewater, first, last, blend, radius)
+    if (args.water == "stream" and (surfaces or oceans)) or whitewater:
+        add_handler(scene)
     # The export's `density` grid is the water volume fraction φ (1 inside, ½ at the surface), so
     # --volume-density is the volume's density inside the water.
     add_volume(scene, root, vdbs, cache, blend, args.volume_density)
