@@ -5,7 +5,8 @@
 Per frame: the water objects Cycles would render (name, vertex and face counts, a hash of the vertex
 positions, the point attributes `velocity` and `speed` summarised: type, mean velocity, largest speed and
 the first vertex's values), the far-field ocean objects likewise (with `foam`, `blend` and `fade`, and
-the names of their material's nodes), the rigid bodies (world position, first vertex in world coordinates) and the volume file the
+the names of their material's nodes), the whitewater's point clouds (material, point count, radius range,
+the `type` values in each), the rigid bodies (world position, first vertex in world coordinates) and the volume file the
 sequence points at; plus the scene settings and the camera.
 """
 
@@ -64,6 +65,23 @@ def attributes(mesh, names=(("velocity", "vector", 3), ("speed", "value", 1))):
     return out
 
 
+def radii(cloud):
+    """[smallest, largest] sphere radius of a point cloud."""
+    r = np.empty(len(cloud.points), np.float32)
+    cloud.attributes["radius"].data.foreach_get("value", r)
+    return [float(r.min()), float(r.max())] if len(r) else None
+
+
+def types(cloud):
+    """The sorted distinct values of a point cloud's `type` attribute (0 spray, 1 foam, 2 bubble)."""
+    a = cloud.attributes.get("type")
+    if a is None:
+        return None
+    t = np.empty(len(a.data), np.int32)
+    a.data.foreach_get("value", t)
+    return sorted(int(v) for v in np.unique(t))
+
+
 water = bpy.data.collections.get("water")
 vol = bpy.data.objects.get("fluid_volume")
 for f in frames:
@@ -99,6 +117,21 @@ for f in frames:
         for obj in (ocean.objects if ocean else [])
         if not obj.hide_render
     ]
+    # The whitewater as Cycles sees it: the point clouds its Geometry Nodes modifier makes (instances).
+    depsgraph = bpy.context.evaluated_depsgraph_get()
+    entry["whitewater"] = sorted(
+        (
+            {
+                "material": inst.object.data.materials[0].name if inst.object.data.materials else None,
+                "points": len(inst.object.data.points),
+                "radius": radii(inst.object.data),
+                "types": types(inst.object.data),
+            }
+            for inst in depsgraph.object_instances
+            if inst.object.name == "whitewater" and inst.object.type == "POINTCLOUD"
+        ),
+        key=lambda c: str(c["material"]),
+    )
     bodies = bpy.data.collections.get("bodies")
     entry["bodies"] = [
         {

@@ -1,7 +1,8 @@
 //! The Blender side (pipeline/blender/, docs/blender.md) end to end on the tiny scene: `import.py` builds a
 //! .blend from the cache, a fresh Blender process finds one water mesh per frame (a different one on frames
 //! 1 and 3) and the VDB sequence, and `render.py` renders PNGs in which the water changes the pixels where
-//! the particles project and little elsewhere. Needs Debian's `blender` (pipeline/setup.sh installs it).
+//! the particles project and little elsewhere; rigid bodies, the ocean, and the whitewater of the 12K dam
+//! break's impact, which brightens it in Cycles. Needs Debian's `blender` (pipeline/setup.sh installs it).
 
 use crate::common;
 use common::{hysph, root, run};
@@ -9,6 +10,7 @@ use glam::{Vec3, Vec3A};
 use hysph::io::ply::read_particles;
 use hysph::preview::render::project;
 use hysph::preview::{Camera, RgbImage};
+use hysph::whitewater::Kind;
 use serde_json::Value;
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -109,15 +111,20 @@ fn scene_camera(resolved: &toml::Value) -> Camera {
 
 /// Pixels within `grow` pixels of a projected particle.
 fn particle_mask(camera: &Camera, particles: &[Vec3A], grow: i64) -> Vec<bool> {
-    let mut mask = vec![false; (W * H) as usize];
-    for p in particles {
-        let (x, y, _) =
-            project(camera, W, H, Vec3::from(*p)).expect("particles in front of the camera");
+    let points: Vec<Vec3> = particles.iter().map(|p| Vec3::from(*p)).collect();
+    mask_of(camera, W, H, &points, grow)
+}
+
+/// In a `w` × `h` image, the pixels within `grow` pixels of a projected point.
+fn mask_of(camera: &Camera, w: u32, h: u32, points: &[Vec3], grow: i64) -> Vec<bool> {
+    let mut mask = vec![false; (w * h) as usize];
+    for p in points {
+        let (x, y, _) = project(camera, w, h, *p).expect("points in front of the camera");
         for dy in -grow..=grow {
             for dx in -grow..=grow {
                 let (px, py) = (x.floor() as i64 + dx, y.floor() as i64 + dy);
-                if (0..W as i64).contains(&px) && (0..H as i64).contains(&py) {
-                    mask[(py * W as i64 + px) as usize] = true;
+                if (0..w as i64).contains(&px) && (0..h as i64).contains(&py) {
+                    mask[(py * w as i64 + px) as usize] = true;
                 }
             }
         }
@@ -517,4 +524,213 @@ fn the_ocean_reaches_blender_with_the_water_material() {
         let mean = |name: &str| a[name]["mean"][0].as_f64().unwrap();
         assert!((mean("blend") + mean("fade") - 1.0).abs() < 1e-6, "{a}");
     }
+}
+
+/// The raw RGB rows of a PNG as the standard-library reader tests/helpers/read_png.py decodes them, with its
+/// JSON answer.
+fn read_png_outside(path: &Path) -> (Value, Vec<u8>) {
+    let raw = path.with_extension("raw");
+    let out = Command::new("python3")
+        .arg(root().join("tests/helpers/read_png.py"))
+        .arg(path)
+        .arg(&raw)
+        .output()
+        .expect("python3 runs");
+    assert!(
+        out.status.success(),
+        "read_png.py could not read {}: {}",
+        path.display(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let json = serde_json::from_slice(&out.stdout).expect("read_png.py prints JSON");
+    (json, fs::read(&raw).unwrap())
+}
+
+/// The mean grey level (0–255, the mean of R, G and B) of the pixels of `rgb` where `mask` is set.
+fn mean_grey(rgb: &[u8], mask: &[bool]) -> f64 {
+    assert_eq!(rgb.len(), 3 * mask.len());
+    let (sum, n) = rgb
+        .chunks_exact(3)
+        .zip(mask)
+        .filter(|(_, m)| **m)
+        .fold((0.0, 0usize), |(s, n), (p, _)| {
+            (s + (p[0] as f64 + p[1] as f64 + p[2] as f64) / 3.0, n + 1)
+        });
+    assert!(n > 50, "too few pixels ({n}) to compare");
+    sum / n as f64
+}
+
+/// Whitewater in Cycles (issue 22): the 12K dam break with `[whitewater]` to t = 1 s, whose frame 31 is the
+/// run-up after the impact on the far wall (x = 2 m). import.py streams `whitewater_0031.ply` as the object
+/// `whitewater`, whose Geometry Nodes make two point clouds of spheres of half the particle radius: bubbles
+/// with `whitewater_bubbles`, spray and foam with `whitewater_foam`, the counts of the PLY; `--no-whitewater`
+/// leaves it out. Frame 31 rendered (320 × 180, 8 samples) with and without it: where the spray and foam
+/// near the far wall project (hysph's camera), the mean grey level read by tests/helpers/read_png.py is
+/// higher with whitewater, and where the bubbles project it is lower than there (the dimmer material).
+#[test]
+fn whitewater_brightens_the_impact_in_cycles() {
+    const FRAME: usize = 31;
+    let (w, h) = (320u32, 180u32);
+    let start = Instant::now();
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out");
+    let scene = root().join("assets/scenes/dam_break_12k.toml");
+    let sets = ["whitewater.seed=0", "simulation.end_time=1.0"];
+    let frame = FRAME.to_string();
+    for stage in [vec!["whitewater"], vec!["surface", "--frames", &frame]] {
+        let mut cmd = hysph();
+        cmd.args(&stage).arg(&scene).arg("--out").arg(&out);
+        for s in sets {
+            cmd.args(["--set", s]);
+        }
+        let o = run(&mut cmd);
+        assert!(
+            o.status.success(),
+            "{stage:?}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    }
+    let cache = out.join("dam_break_12k");
+    eprintln!("bake: {:.1} s", start.elapsed().as_secs_f64());
+
+    // Frame 31 is the impact: the water runs up the far wall, and the whitewater is there.
+    let fluid = read_particles(&cache.join(format!("sim/frame_{FRAME:04}.ply")))
+        .unwrap()
+        .x;
+    let run_up = fluid
+        .iter()
+        .filter(|p| p.x > 1.7)
+        .map(|p| p.y)
+        .fold(0.0f32, f32::max);
+    assert!(
+        run_up > 2.0,
+        "frame {FRAME}: the water is {run_up} m up the far wall"
+    );
+    let diffuse =
+        hysph::io::diffuse::read(&cache.join(format!("whitewater/whitewater_{FRAME:04}.ply")))
+            .unwrap();
+    let at_wall = |bubbles: bool| -> Vec<Vec3> {
+        diffuse
+            .iter()
+            .filter(|d| d.x.x > 1.5 && (d.kind == Kind::Bubble) == bubbles)
+            .map(|d| d.x)
+            .collect()
+    };
+    let (white, bubbles) = (at_wall(false), at_wall(true));
+    assert!(
+        white.len() > 1000 && bubbles.len() > 100,
+        "frame {FRAME}: {} spray and foam, {} bubbles within 0.5 m of the far wall",
+        white.len(),
+        bubbles.len()
+    );
+
+    let frames = format!("{FRAME}-{FRAME}");
+    let common_args = [
+        "--frames",
+        &frames,
+        "--samples",
+        "8",
+        "--resolution",
+        "320",
+        "180",
+    ];
+    let with = cache.join("blend/with.blend");
+    let without = cache.join("blend/without.blend");
+    let log = import_blend(&cache, &with, &common_args);
+    assert!(
+        log.contains("whitewater: 1 diffuse particle files streamed"),
+        "{log}"
+    );
+    let log = import_blend(
+        &cache,
+        &without,
+        &[&common_args[..], &["--no-whitewater"]].concat(),
+    );
+    assert!(!log.contains("whitewater:"), "{log}");
+
+    // Cycles' view of the object: two point clouds, the counts and types of the PLY, radius r/2.
+    let info = blend_info(&with, &[&frame]);
+    let clouds = &info["frames"][&frame]["whitewater"];
+    let count = |f: &dyn Fn(Kind) -> bool| diffuse.iter().filter(|d| f(d.kind)).count() as u64;
+    let r = resolved_radius(&cache) / 2.0;
+    for (k, (material, points, types)) in [
+        ("whitewater_bubbles", count(&|k| k == Kind::Bubble), vec![2]),
+        ("whitewater_foam", count(&|k| k != Kind::Bubble), vec![0, 1]),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let c = &clouds[k];
+        assert_eq!(c["material"], material, "{clouds}");
+        assert_eq!(c["points"].as_u64(), Some(points), "{material}: {clouds}");
+        assert_eq!(c["types"], serde_json::json!(types), "{material}: {clouds}");
+        for bound in 0..2 {
+            let got = c["radius"][bound].as_f64().unwrap();
+            assert!((got - r).abs() < 1e-6, "{material}: radius {got}, want {r}");
+        }
+    }
+    assert_eq!(
+        blend_info(&without, &[&frame])["frames"][&frame]["whitewater"],
+        serde_json::json!([]),
+        "--no-whitewater"
+    );
+
+    let picture = |blend: &Path, name: &str| -> Vec<u8> {
+        let dir = tmp.path().join(name);
+        let (blend_s, dir_s) = (blend.to_string_lossy(), dir.to_string_lossy());
+        let render = script("render.py");
+        let log = blender(&[
+            "-b",
+            &blend_s,
+            "--python-exit-code",
+            "1",
+            "--python",
+            &render,
+            "--",
+            "--out",
+            &dir_s,
+            "--frames",
+            &frames,
+        ]);
+        assert!(log.contains(&format!("render.py: frame {FRAME}")), "{log}");
+        let (json, rgb) = read_png_outside(&dir.join(format!("render_{FRAME:04}.png")));
+        assert_eq!(
+            (json["width"].as_u64(), json["height"].as_u64()),
+            (Some(w as u64), Some(h as u64))
+        );
+        rgb
+    };
+    let (lit, plain) = (picture(&with, "with"), picture(&without, "without"));
+    let resolved: toml::Value =
+        toml::from_str(&fs::read_to_string(cache.join("scene.resolved.toml")).unwrap()).unwrap();
+    let camera = scene_camera(&resolved);
+    let white_px = mask_of(&camera, w, h, &white, 0);
+    let bubble_px = mask_of(&camera, w, h, &bubbles, 0);
+    let (white_with, white_without) = (mean_grey(&lit, &white_px), mean_grey(&plain, &white_px));
+    let bubbles_with = mean_grey(&lit, &bubble_px);
+    eprintln!(
+        "impact region ({} pixels): mean grey {white_with:.2} with whitewater, {white_without:.2} \
+         without; bubbles ({} pixels) {bubbles_with:.2}; {:.1} s in all",
+        white_px.iter().filter(|m| **m).count(),
+        bubble_px.iter().filter(|m| **m).count(),
+        start.elapsed().as_secs_f64()
+    );
+    assert!(
+        white_with > white_without + 2.5,
+        "the whitewater does not brighten the impact: mean grey {white_with:.2} with, \
+         {white_without:.2} without"
+    );
+    assert!(
+        bubbles_with < white_with,
+        "the bubbles ({bubbles_with:.2}) are not dimmer than the spray and foam ({white_with:.2})"
+    );
+}
+
+/// `simulation.particle_radius` of a cache's scene.resolved.toml.
+fn resolved_radius(cache: &Path) -> f64 {
+    let resolved: toml::Value =
+        toml::from_str(&fs::read_to_string(cache.join("scene.resolved.toml")).unwrap()).unwrap();
+    resolved["simulation"]["particle_radius"]
+        .as_float()
+        .unwrap()
 }
