@@ -561,9 +561,9 @@ fn mean_grey(rgb: &[u8], mask: &[bool]) -> f64 {
 }
 
 /// Whitewater in Cycles (issue 22): the 12K dam break with `[whitewater]` to t = 1 s, whose frame 31 is the
-/// run-up after the impact on the far wall (x = 2 m). import.py streams `whitewater_0031.ply` as the object
+/// run-up after the impact on the far wall (x = 2 m). import.py streams frames 30 and 31 as the object
 /// `whitewater`, whose Geometry Nodes make two point clouds of spheres of half the particle radius: bubbles
-/// with `whitewater_bubbles`, spray and foam with `whitewater_foam`, the counts of the PLY; `--no-whitewater`
+/// with `whitewater_bubbles`, spray and foam with `whitewater_foam`, on each frame the counts of its PLY; `--no-whitewater`
 /// leaves it out. Frame 31 rendered (320 × 180, 8 samples) with and without it: where the spray and foam
 /// near the far wall project (hysph's camera), the mean grey level read by tests/helpers/read_png.py is
 /// higher with whitewater, and where the bubbles project it is lower than there (the dimmer material).
@@ -577,7 +577,9 @@ fn whitewater_brightens_the_impact_in_cycles() {
     let scene = root().join("assets/scenes/dam_break_12k.toml");
     let sets = ["whitewater.seed=0", "simulation.end_time=1.0"];
     let frame = FRAME.to_string();
-    for stage in [vec!["whitewater"], vec!["surface", "--frames", &frame]] {
+    // Frames 30 and 31 imported, so that the handler swaps the whitewater's mesh; frame 31 rendered.
+    let imported = format!("{}-{FRAME}", FRAME - 1);
+    for stage in [vec!["whitewater"], vec!["surface", "--frames", &imported]] {
         let mut cmd = hysph();
         cmd.args(&stage).arg(&scene).arg("--out").arg(&out);
         for s in sets {
@@ -624,10 +626,9 @@ fn whitewater_brightens_the_impact_in_cycles() {
         bubbles.len()
     );
 
-    let frames = format!("{FRAME}-{FRAME}");
     let common_args = [
         "--frames",
-        &frames,
+        &imported,
         "--samples",
         "8",
         "--resolution",
@@ -638,7 +639,7 @@ fn whitewater_brightens_the_impact_in_cycles() {
     let without = cache.join("blend/without.blend");
     let log = import_blend(&cache, &with, &common_args);
     assert!(
-        log.contains("whitewater: 1 diffuse particle files streamed"),
+        log.contains("whitewater: 2 diffuse particle files streamed"),
         "{log}"
     );
     let log = import_blend(
@@ -648,33 +649,54 @@ fn whitewater_brightens_the_impact_in_cycles() {
     );
     assert!(!log.contains("whitewater:"), "{log}");
 
-    // Cycles' view of the object: two point clouds, the counts and types of the PLY, radius r/2.
-    let info = blend_info(&with, &[&frame]);
-    let clouds = &info["frames"][&frame]["whitewater"];
-    let count = |f: &dyn Fn(Kind) -> bool| diffuse.iter().filter(|d| f(d.kind)).count() as u64;
+    // Cycles' view of the object on frames 30 and 31: two point clouds, the counts and types of each
+    // frame's PLY, radius r/2.
+    let before = (FRAME - 1).to_string();
+    let info = blend_info(&with, &[&before, &frame]);
     let r = resolved_radius(&cache) / 2.0;
-    for (k, (material, points, types)) in [
-        ("whitewater_bubbles", count(&|k| k == Kind::Bubble), vec![2]),
-        ("whitewater_foam", count(&|k| k != Kind::Bubble), vec![0, 1]),
-    ]
-    .into_iter()
-    .enumerate()
-    {
-        let c = &clouds[k];
-        assert_eq!(c["material"], material, "{clouds}");
-        assert_eq!(c["points"].as_u64(), Some(points), "{material}: {clouds}");
-        assert_eq!(c["types"], serde_json::json!(types), "{material}: {clouds}");
-        for bound in 0..2 {
-            let got = c["radius"][bound].as_f64().unwrap();
-            assert!((got - r).abs() < 1e-6, "{material}: radius {got}, want {r}");
+    for f in [FRAME - 1, FRAME] {
+        let clouds = &info["frames"][f.to_string()]["whitewater"];
+        let file = cache.join(format!("whitewater/whitewater_{f:04}.ply"));
+        let particles = hysph::io::diffuse::read(&file).unwrap();
+        let count =
+            |f: &dyn Fn(Kind) -> bool| particles.iter().filter(|d| f(d.kind)).count() as u64;
+        for (k, (material, points, types)) in [
+            ("whitewater_bubbles", count(&|k| k == Kind::Bubble), vec![2]),
+            ("whitewater_foam", count(&|k| k != Kind::Bubble), vec![0, 1]),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let c = &clouds[k];
+            assert_eq!(c["material"], material, "frame {f}: {clouds}");
+            assert_eq!(
+                c["points"].as_u64(),
+                Some(points),
+                "frame {f}: {material}: {clouds}"
+            );
+            assert_eq!(
+                c["types"],
+                serde_json::json!(types),
+                "frame {f}: {material}: {clouds}"
+            );
+            for bound in 0..2 {
+                let got = c["radius"][bound].as_f64().unwrap();
+                assert!((got - r).abs() < 1e-6, "{material}: radius {got}, want {r}");
+            }
         }
     }
+    assert_ne!(
+        info["frames"][&before]["whitewater"][1]["points"],
+        info["frames"][&frame]["whitewater"][1]["points"],
+        "frames 30 and 31 show as many spray and foam particles"
+    );
     assert_eq!(
         blend_info(&without, &[&frame])["frames"][&frame]["whitewater"],
         serde_json::json!([]),
         "--no-whitewater"
     );
 
+    let shot = format!("{FRAME}-{FRAME}");
     let picture = |blend: &Path, name: &str| -> Vec<u8> {
         let dir = tmp.path().join(name);
         let (blend_s, dir_s) = (blend.to_string_lossy(), dir.to_string_lossy());
@@ -690,7 +712,7 @@ fn whitewater_brightens_the_impact_in_cycles() {
             "--out",
             &dir_s,
             "--frames",
-            &frames,
+            &shot,
         ]);
         assert!(log.contains(&format!("render.py: frame {FRAME}")), "{log}");
         let (json, rgb) = read_png_outside(&dir.join(format!("render_{FRAME:04}.png")));
