@@ -1,7 +1,7 @@
 """Builds a Blender scene from a hysph cache folder (docs/blender.md).
 
     blender -b --factory-startup --python pipeline/blender/import.py -- \
-        --cache OUT/<scene> --blend OUT/<scene>/blend/scene.blend [--frames A-B] [--samples N]
+        --cache OUT/<scene> --blend OUT/<scene>/blend/scene.blend [--frames A-B] [--samples N] [--no-whitewater]
 
 The scene: the water surface (surface/surface_NNNN.ply) as one object `water` whose mesh is loaded from the
 cache for the current frame by a frame-change handler kept in the .blend as the text block `hysph_water.py`
@@ -343,9 +343,9 @@ def water_material():
     FOAM_SPEED[0]..[1] m/s to 0..1 (clamped), mixes in FOAM_COLOUR, lowers the transmission by up to
     FOAM_MIX and raises the roughness to FOAM_ROUGHNESS, as aerated water in splashes and jets is. A mesh
     without `speed` reads 0 there and stays clear. The far-field ocean shares it: its `foam` attribute (the
-    Jacobian's whitecaps) mixes the water towards a white rough shader (node `whitecaps`), and its `fade`
-    (1 − blend) towards a transparent one (node `skirt`), so the ocean's skirt over the relaxation band fades
-    into the near-field surface; the near-field mesh has neither attribute and reads 0 for both."""
+    Jacobian's whitecaps) mixes the water towards the foam shader `hysph_foam` (node `whitecaps`), and its
+    `fade` (1 − blend) towards a transparent one (node `skirt`), so the ocean's skirt over the relaxation band
+    fades into the near-field surface; the near-field mesh has neither attribute and reads 0 for both."""
     mat = bpy.data.materials.new("water")
     mat.use_nodes = True
     nodes, links = mat.node_tree.nodes, mat.node_tree.links
@@ -533,7 +533,9 @@ def add_whitewater(scene, root, files, first, last, blend, radius):
     by the Geometry Nodes modifier `whitewater` (whitewater_nodes)."""
     missing = [f for f in range(first, last + 1) if f not in files]
     if missing:
-        raise ValueError(f"whitewater: frames {missing} missing for the range {first}-{last} (run `hysph whitewater`)")
+        raise ValueError(
+            f"whitewater: frames {missing} missing for the range {first}-{last} (run `hysph whitewater`)"
+        )
     folder = streamed_object(scene, root, "whitewater", "whitewater", files, first, last, blend, None)
     modifier = bpy.data.objects["whitewater"].modifiers.new("whitewater", "NODES")
     modifier.node_group = whitewater_nodes(radius, *whitewater_materials())
@@ -758,7 +760,9 @@ def main(argv):
     surfaces = numbered_files(os.path.join(cache, "surface"), "surface", "ply")
     vdbs = numbered_files(os.path.join(cache, "vdb"), "fluid", "vdb")
     oceans = numbered_files(os.path.join(cache, "ocean"), "ocean", "ply")
-    whitewater = {} if args.no_whitewater else numbered_files(os.path.join(cache, "whitewater"), "whitewater", "ply")
+    whitewater = numbered_files(os.path.join(cache, "whitewater"), "whitewater", "ply")
+    if args.no_whitewater:
+        whitewater = {}
     if not surfaces and not vdbs:
         raise ValueError(f"{cache}: no surface/surface_NNNN.ply and no vdb/fluid_NNNN.vdb")
     first, last = frame_range(args.frames, surfaces or vdbs)
