@@ -41,6 +41,8 @@ pub const FRAMES_CSV: &str = "frames.csv";
 pub const CHECKPOINTS: &str = "checkpoints";
 /// The preview stage's tiles of the whole run.
 pub const CONTACT_SHEET: &str = "contact_sheet.png";
+/// The preview stage's plot of the whitewater counts per frame.
+pub const WHITEWATER_COUNTS_PLOT: &str = "whitewater_counts.png";
 
 /// `OUT/<scene>/`.
 pub fn scene_dir(out: &Path, scene: &str) -> PathBuf {

@@ -3,13 +3,21 @@
 //! frames), and once every frame is there `contact_sheet.png` and the plots of `sim/stats.csv`
 //! (`density_error.png`, `iterations.png`). A per-frame stage ([`super::frames`]) drawn by
 //! [`crate::preview`].
+//!
+//! For a scene with `[whitewater]` each picture also shows the frame's diffuse particles
+//! (`whitewater/whitewater_NNNN.ply`, which the whitewater stage makes first) as flat dots over the
+//! splats: bubbles light grey-blue, then foam and spray white over them; `finish` also plots
+//! `whitewater/counts.csv` as `whitewater_counts.png`, and the stage's key includes the `[whitewater]`
+//! section (with the simulation's key, upstream of both, that is what the whitewater key covers).
 
 use super::frames::FrameStage;
-use super::layout::{self, picture_name};
-use crate::io::ply;
-use crate::preview::{self, Camera, RenderSettings, Splats};
+use super::layout::{self, picture_name, whitewater_name};
+use super::manifest::Manifest;
+use crate::io::{diffuse, ply};
+use crate::preview::{self, Camera, Dots, RenderSettings, Splats};
 use crate::scene::LoadedScene;
 use anyhow::Context;
+use glam::Vec3A;
 use std::path::Path;
 
 /// The `preview` stage.
@@ -36,19 +44,80 @@ fn camera(scene: &LoadedScene) -> Camera {
     scene.scene.camera.expect("the loader fills in the camera")
 }
 
+/// Colour of bubbles' dots: light grey-blue, dimmer than spray and foam.
+pub const BUBBLE_COLOUR: [u8; 3] = [150, 172, 200];
+/// Colour of spray's and foam's dots.
+pub const FOAM_COLOUR: [u8; 3] = [245, 247, 250];
+/// World radius of a diffuse particle's dot, in particle radii.
+pub const DOT_RADIUS: f32 = 0.35;
+
+/// Whether the pictures draw whitewater: the scene has a `[whitewater]` section (the whitewater
+/// stage's own test, not imported: that stage reads the simulation's key, whose module reads the stage
+/// table that lists this stage).
+fn uses_whitewater(scene: &LoadedScene) -> bool {
+    scene.scene.whitewater.is_some()
+}
+
+/// The whitewater stage's folder beside the preview folder `dir`.
+fn whitewater_dir(dir: &Path) -> std::path::PathBuf {
+    dir.parent()
+        .expect("a stage folder is inside its scene folder")
+        .join(layout::WHITEWATER)
+}
+
+/// Positions of frame `frame`'s diffuse particles by kind (spray, foam, bubbles), from the complete
+/// whitewater stage beside `dir` (the commands run it, or find it cached, before the preview); an error
+/// when that stage is missing, unfinished or the frame's file damaged.
+fn diffuse_positions(dir: &Path, frame: usize) -> anyhow::Result<[Vec<Vec3A>; 3]> {
+    let ww = whitewater_dir(dir);
+    let name = whitewater_name(frame);
+    let m = Manifest::load(&ww)
+        .filter(|m| m.complete)
+        .with_context(|| {
+            format!(
+                "{}: no finished whitewater stage of this scene; run `hysph whitewater` first",
+                ww.display()
+            )
+        })?;
+    let entry = (m.frames.iter())
+        .find(|e| e.frame == frame && e.file == name)
+        .with_context(|| format!("{}: {name} is not in the manifest", ww.display()))?;
+    if let Some(bad) = entry.check(&ww) {
+        anyhow::bail!("{}: {}", bad.path.display(), bad.problem);
+    }
+    let path = ww.join(&name);
+    let particles =
+        diffuse::read(&path).with_context(|| format!("cannot read {}", path.display()))?;
+    // Indexed by `Kind`'s values: 0 spray, 1 foam, 2 bubble.
+    let mut by_kind: [Vec<Vec3A>; 3] = Default::default();
+    for d in &particles {
+        by_kind[d.kind as usize].push(Vec3A::from(d.x));
+    }
+    Ok(by_kind)
+}
+
 impl FrameStage for Preview {
     fn name(&self) -> &'static str {
         layout::PREVIEW
     }
 
     fn parameters(&self, scene: &LoadedScene) -> String {
-        format!(
+        let mut text = format!(
             "particle_radius = {}\nspeed_max = {}\n{}\n{}",
             scene.scene.simulation.particle_radius,
             speed_max(scene),
             toml::to_string(&scene.scene.preview).expect("serialises"),
             toml::to_string(&camera(scene)).expect("serialises")
-        )
+        );
+        // Only with whitewater, so a scene without it keeps its key and pictures. The simulation's key is
+        // upstream of this one, so with the section this covers all the whitewater key does.
+        if let Some(ww) = &scene.scene.whitewater {
+            text.push_str(&format!(
+                "\n[whitewater]\n{}\ndots = {DOT_RADIUS} {FOAM_COLOUR:?} {BUBBLE_COLOUR:?}",
+                toml::to_string(ww).expect("serialises")
+            ));
+        }
+        text
     }
 
     fn files(&self, _scene: &LoadedScene, frame: usize) -> Vec<String> {
@@ -72,8 +141,30 @@ impl FrameStage for Preview {
         );
         settings.range = (0.0, speed_max(scene));
         settings.colormap = p.colormap;
-        let image = preview::render(
+        let diffuse = if uses_whitewater(scene) {
+            Some(diffuse_positions(dir, frame)?)
+        } else {
+            None
+        };
+        let radius = DOT_RADIUS * settings.radius;
+        let dots: Vec<Dots> = diffuse
+            .iter()
+            .flat_map(|[spray, foam, bubbles]| {
+                [
+                    (bubbles, BUBBLE_COLOUR),
+                    (foam, FOAM_COLOUR),
+                    (spray, FOAM_COLOUR),
+                ]
+                .map(|(positions, colour)| Dots {
+                    positions,
+                    radius,
+                    colour,
+                })
+            })
+            .collect();
+        let image = preview::render_with_dots(
             &Splats::new(&particles.x, &speed),
+            &dots,
             &camera(scene),
             &settings,
         )
@@ -112,6 +203,15 @@ impl FrameStage for Preview {
                     .to_string_lossy()
                     .into_owned(),
             );
+        }
+        if uses_whitewater(scene) {
+            let counts = whitewater_dir(dir).join(layout::WHITEWATER_COUNTS);
+            preview::plots::plot_whitewater_counts(
+                &counts,
+                &dir.join(layout::WHITEWATER_COUNTS_PLOT),
+            )
+            .context("cannot plot the whitewater counts")?;
+            files.push(layout::WHITEWATER_COUNTS_PLOT.to_string());
         }
         Ok(files)
     }

@@ -112,7 +112,8 @@ pub fn frame_stage(
     Ok(())
 }
 
-/// A per-frame stage on `frames` (default all), after making sure the simulation is complete and valid.
+/// A per-frame stage on `frames` (default all), after making sure the simulation (and, for the preview of
+/// a scene with `[whitewater]`, the whitewater stage) is complete and valid.
 pub fn after_simulation(
     stage: &dyn FrameStage,
     loaded: &LoadedScene,
@@ -132,7 +133,12 @@ pub fn after_simulation(
             ""
         }
     );
-    simulation(loaded, out, log)?;
+    // The preview draws the diffuse particles, so their stage comes first (it runs the simulation).
+    if stage.name() == layout::PREVIEW && super::whitewater::used_by(loaded) {
+        whitewater(loaded, out, log)?;
+    } else {
+        simulation(loaded, out, log)?;
+    }
     frame_stage(stage, loaded, out, frames, log)
 }
 

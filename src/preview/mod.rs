@@ -2,7 +2,8 @@
 //! `OUT/<scene>/preview/`).
 //!
 //! - [`render`]: a software splat renderer — perspective camera, one shaded disc per particle, z-buffer,
-//!   a colour map over a per-particle scalar and a colour bar with tick labels.
+//!   a colour map over a per-particle scalar, flat dots painted over it (diffuse particles) and a colour
+//!   bar with tick labels.
 //! - [`camera`]: the [`Camera`] (serde-ready for a scene's `[camera]` table) and
 //!   [`Camera::framing`] for a bounding box.
 //! - [`colormap`]: `viridis` and the blue→white `ocean` map, from tables of control points.
@@ -24,4 +25,4 @@ pub mod render;
 pub use camera::Camera;
 pub use colormap::Colormap;
 pub use raster::RgbImage;
-pub use render::{render, RenderError, RenderSettings, Splats};
+pub use render::{render, render_with_dots, Dots, RenderError, RenderSettings, Splats};

@@ -1,5 +1,6 @@
 //! Line plots of series over time with plotters (bitmap backend into memory, encoded by [`RgbImage`] and
-//! written atomically), and the standard plots of a simulation's `stats.csv`.
+//! written atomically), the standard plots of a simulation's `stats.csv` and the whitewater counts of a
+//! `whitewater/counts.csv`.
 //!
 //! Text (title, axes, legend) is drawn with a system TrueType font found through fontconfig (plotters'
 //! `ttf` feature), so plot bytes may differ between machines with different fonts; renders do not (they
@@ -268,6 +269,31 @@ pub fn plot_stats(stats_csv: &Path, out_dir: &Path) -> anyhow::Result<Vec<PathBu
         written.push(path);
     }
     Ok(written)
+}
+
+/// Reads a whitewater `counts.csv` (columns `time`, `spray`, `foam`, `bubbles`, as
+/// [`crate::pipeline::whitewater::COUNTS_HEADER`]) and writes the three counts over simulated time to
+/// `out`.
+pub fn plot_whitewater_counts(counts_csv: &Path, out: &Path) -> anyhow::Result<()> {
+    let table = Table::read(counts_csv)?;
+    let kinds = ["spray", "foam", "bubbles"];
+    let points = kinds
+        .iter()
+        .map(|k| table.points("time", k))
+        .collect::<anyhow::Result<Vec<_>>>()
+        .with_context(|| format!("in {}", counts_csv.display()))?;
+    let series: Vec<(&str, &[(f64, f64)])> = kinds
+        .iter()
+        .zip(&points)
+        .map(|(k, p)| (*k, p.as_slice()))
+        .collect();
+    plot_series(
+        out,
+        "Whitewater particles per frame",
+        "time (s)",
+        "diffuse particles",
+        &series,
+    )
 }
 
 #[cfg(test)]

@@ -5,14 +5,16 @@
 //! and each pixel inside the disc gets the depth and normal of the sphere's front surface there, so a
 //! z-buffer keeps the nearest surface and discs that cut each other intersect as spheres would. The colour
 //! is the colour map at the particle's scalar (optionally blended towards a tint by a second scalar), shaded
-//! Lambert-like with a light fixed to the camera plus ambient light. A colour bar with tick labels (a
-//! built-in bitmap font) is drawn at the right edge.
+//! Lambert-like with a light fixed to the camera plus ambient light. [`render_with_dots`] then paints sets of
+//! [`Dots`] (flat discs, e.g. whitewater's diffuse particles) over the splats. A colour bar with tick labels
+//! (a built-in bitmap font) is drawn at the right edge.
 //!
 //! Determinism: particles are projected independently; the image is rasterised in bands of
 //! [`BAND_ROWS`] rows, each band owned by one task, drawing its particles in input order with a strict
-//! depth test (an equal depth keeps the earlier particle). The bytes do not depend on the thread count.
+//! depth test (an equal depth keeps the earlier particle). Dots are painted after, in order, one set after
+//! the other. The bytes do not depend on the thread count.
 
-use super::camera::{Camera, CameraError};
+use super::camera::{Basis, Camera, CameraError};
 use super::colormap::{self, Colormap};
 use super::font;
 use super::raster::RgbImage;
@@ -62,6 +64,16 @@ impl<'a> Splats<'a> {
         });
         self
     }
+}
+
+/// Points painted over the splats as flat discs of one colour, without a depth test against them (what
+/// sits inside the water shows through it), each set over the ones before it.
+#[derive(Clone, Copy, Debug)]
+pub struct Dots<'a> {
+    pub positions: &'a [Vec3A],
+    /// World radius of each dot (its screen radius is at least [`MIN_SCREEN_RADIUS`]).
+    pub radius: f32,
+    pub colour: [u8; 3],
 }
 
 /// How to render.
@@ -221,7 +233,23 @@ pub fn render(
     camera: &Camera,
     settings: &RenderSettings,
 ) -> Result<RgbImage, RenderError> {
+    render_with_dots(splats, &[], camera, settings)
+}
+
+/// [`render`], with `dots` painted over the splats (in order) before the colour bar.
+pub fn render_with_dots(
+    splats: &Splats,
+    dots: &[Dots],
+    camera: &Camera,
+    settings: &RenderSettings,
+) -> Result<RgbImage, RenderError> {
     validate(splats, settings)?;
+    if let Some(d) = dots
+        .iter()
+        .find(|d| !(d.radius.is_finite() && d.radius > 0.0))
+    {
+        return Err(RenderError::BadRadius(d.radius));
+    }
     let basis = camera.basis()?;
     let (w, h) = (settings.width as usize, settings.height as usize);
     let f = focal_pixels(camera, settings.height);
@@ -332,10 +360,58 @@ pub fn render(
             }
         });
 
+    for d in dots {
+        paint_dots(&mut img, d, camera, &basis, settings);
+    }
     if settings.colour_bar {
         draw_colour_bar(&mut img, settings);
     }
     Ok(img)
+}
+
+/// Paints each dot as a flat disc of screen radius `f · r / depth` (at least [`MIN_SCREEN_RADIUS`]): the
+/// pixels whose centres lie inside it, in input order.
+fn paint_dots(
+    img: &mut RgbImage,
+    dots: &Dots,
+    camera: &Camera,
+    basis: &Basis,
+    settings: &RenderSettings,
+) {
+    let (w, h) = (settings.width as f32, settings.height as f32);
+    let f = focal_pixels(camera, settings.height);
+    let eye = Vec3A::from(camera.position);
+    let (right, up, forward) = (
+        Vec3A::from(basis.right),
+        Vec3A::from(basis.up),
+        Vec3A::from(basis.forward),
+    );
+    for &p in dots.positions {
+        let v = p - eye;
+        let depth = v.dot(forward);
+        if depth.is_nan() || depth <= dots.radius {
+            continue;
+        }
+        let x = 0.5 * w + f * v.dot(right) / depth;
+        let y = 0.5 * h - f * v.dot(up) / depth;
+        let r = (f * dots.radius / depth).max(MIN_SCREEN_RADIUS);
+        if !(x + r >= 0.0 && x - r <= w && y + r >= 0.0 && y - r <= h) {
+            continue;
+        }
+        let x0 = (x - r - 0.5).ceil().max(0.0) as i64;
+        let x1 = ((x + r - 0.5).floor() as i64).min(settings.width as i64 - 1);
+        let y0 = (y - r - 0.5).ceil().max(0.0) as i64;
+        let y1 = ((y + r - 0.5).floor() as i64).min(settings.height as i64 - 1);
+        for py in y0..=y1 {
+            let dy = py as f32 + 0.5 - y;
+            for px in x0..=x1 {
+                let dx = px as f32 + 0.5 - x;
+                if dx * dx + dy * dy <= r * r {
+                    img.put(px, py, dots.colour);
+                }
+            }
+        }
+    }
 }
 
 /// A rectangle of pixels [x0, x1) × [y0, y1).
@@ -578,5 +654,58 @@ mod tests {
         let (_, y_up, _) = project(&camera(), 640, 360, Vec3::Y).unwrap();
         assert!(y_up < 180.0, "up is towards the top row");
         assert!(project(&camera(), 640, 360, Vec3::new(0.0, 0.0, 9.0)).is_none());
+    }
+
+    /// Dots are painted over a splat that is nearer the camera, later sets over earlier ones, at the
+    /// projected place and size; none leaves the image untouched, and a bad radius is refused.
+    #[test]
+    fn dots_paint_over_the_splats_in_order() {
+        let s = settings();
+        // One splat behind the dots' place, one beside it.
+        let splat = [Vec3A::new(0.0, 0.0, 1.0), Vec3A::new(-1.0, 0.0, 1.0)];
+        let splats = Splats::new(&splat, &[0.5, 0.5]);
+        let base = render(&splats, &camera(), &s).unwrap();
+        let none = render_with_dots(&splats, &[], &camera(), &s).unwrap();
+        assert_eq!(none, base);
+        let behind = [Vec3A::ZERO];
+        let (grey, white) = ([150, 175, 205], [245, 247, 250]);
+        let dots = [
+            Dots {
+                positions: &behind,
+                radius: 0.4,
+                colour: grey,
+            },
+            Dots {
+                positions: &[Vec3A::ZERO, Vec3A::new(1.0, 0.0, 0.0)],
+                radius: 0.2,
+                colour: white,
+            },
+        ];
+        let img = render_with_dots(&splats, &dots, &camera(), &s).unwrap();
+        let count = |c: [u8; 3]| img.data.chunks(3).filter(|p| *p == c).count();
+        let f = 60.0 / 20f64.to_radians().tan();
+        // The grey disc (r 0.4 at depth 5) with the white one (r 0.2) over its middle.
+        let area = |r: f64| std::f64::consts::PI * (f * r / 5.0).powi(2);
+        let g = count(grey) as f64;
+        assert!((g - (area(0.4) - area(0.2))).abs() < 0.1 * area(0.4), "{g}");
+        let w = count(white) as f64;
+        assert!((w - 2.0 * area(0.2)).abs() < 0.1 * area(0.2), "{w}");
+        assert_eq!(img.get(80, 60), white);
+        let (x, y, _) = project(&camera(), 160, 120, Vec3::X).unwrap();
+        assert_eq!(img.get(x as u32, y as u32), white);
+        // Away from the dots the image is the splat render's.
+        let (x, y, _) = project(&camera(), 160, 120, Vec3::new(-1.0, 0.0, 1.0)).unwrap();
+        let side = base.get(x as u32, y as u32);
+        assert_ne!(side, s.background);
+        assert_eq!(img.get(x as u32, y as u32), side);
+        let bad = [Dots {
+            positions: &behind,
+            radius: 0.0,
+            colour: white,
+        }];
+        assert_eq!(
+            render_with_dots(&splats, &bad, &camera(), &s),
+            Err(RenderError::BadRadius(0.0))
+        );
     }
 }

@@ -489,3 +489,133 @@ fn the_preview_stage_makes_pictures_a_sheet_and_plots() {
     let v = common::run(common::hysph().arg("verify").arg(&out));
     assert!(v.status.success(), "{}", String::from_utf8_lossy(&v.stdout));
 }
+
+/// Thresholds low enough that the tiny scene's collapse makes diffuse particles from frame 3 on (hundreds
+/// by frame 7).
+const WHITEWATER: [&str; 4] = [
+    "whitewater.seed=0",
+    "whitewater.kinetic_energy=[0.05, 1.0]",
+    "whitewater.trapped_air=[0.5, 4.0]",
+    "whitewater.wave_crest=[0.5, 4.0]",
+];
+
+/// `hysph preview` of the tiny scene into `out` with `sets`; returns its stdout.
+fn preview_tiny(out: &Path, sets: &[&str]) -> String {
+    let mut cmd = common::hysph();
+    cmd.arg("preview")
+        .arg(common::root().join("tests/golden/tiny.toml"))
+        .arg("--out")
+        .arg(out);
+    for s in sets {
+        cmd.arg("--set").arg(s);
+    }
+    let o = common::run(&mut cmd);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+/// With `[whitewater]`, `hysph preview` runs the whitewater stage first and draws the diffuse particles:
+/// the pictures differ from those without it only by dots of the whitewater colours, where the spray and
+/// foam project, and `whitewater_counts.png` is plotted; changing `[whitewater]` re-makes the preview.
+#[test]
+fn the_preview_draws_whitewater_and_plots_its_counts() {
+    use hysph::pipeline::preview::{BUBBLE_COLOUR, FOAM_COLOUR};
+    let tmp = tempfile::tempdir().unwrap();
+    let (plain, ww) = (tmp.path().join("plain"), tmp.path().join("ww"));
+    preview_tiny(&plain, &[]);
+    let said = preview_tiny(&ww, &WHITEWATER);
+    assert!(said.contains("whitewater: 7 frames"), "{said}");
+    let picture = |out: &Path, f: usize| {
+        RgbImage::read_png(&out.join(format!("tiny/preview/frame_{f:04}.png"))).unwrap()
+    };
+    // Frame 1 has no diffuse particles yet: the same picture.
+    let frame1 = hysph::io::diffuse::read(&ww.join("tiny/whitewater/whitewater_0001.ply")).unwrap();
+    assert!(frame1.is_empty());
+    assert_eq!(picture(&plain, 1), picture(&ww, 1));
+
+    let diffuse =
+        hysph::io::diffuse::read(&ww.join("tiny/whitewater/whitewater_0007.ply")).unwrap();
+    let (a, b) = (picture(&plain, 7), picture(&ww, 7));
+    keep(&ww.join("tiny/preview/frame_0007.png"));
+    // Where the spray and foam project (their bounding box on screen).
+    let text = std::fs::read_to_string(common::root().join("tests/golden/tiny.toml")).unwrap();
+    let cam = common::scene(&text, &WHITEWATER).scene.camera.unwrap();
+    let on_screen: Vec<(f32, f32)> = diffuse
+        .iter()
+        .filter(|d| d.kind != hysph::whitewater::Kind::Bubble)
+        .filter_map(|d| project(&cam, a.width, a.height, d.x))
+        .map(|(x, y, _)| (x, y))
+        .collect();
+    assert!(on_screen.len() > 100, "{} spray and foam", on_screen.len());
+    let (x0, x1) = on_screen
+        .iter()
+        .fold((f32::MAX, f32::MIN), |(l, h), p| (l.min(p.0), h.max(p.0)));
+    let (y0, y1) = on_screen
+        .iter()
+        .fold((f32::MAX, f32::MIN), |(l, h), p| (l.min(p.1), h.max(p.1)));
+    let white_in_box = |img: &RgbImage| {
+        let (x0, x1) = (x0.max(0.0) as u32, (x1 as u32).min(img.width - 1));
+        let (y0, y1) = (y0.max(0.0) as u32, (y1 as u32).min(img.height - 1));
+        (y0..=y1)
+            .flat_map(|y| (x0..=x1).map(move |x| (x, y)))
+            .filter(|&(x, y)| luma(img.get(x, y)) > 235.0)
+            .count()
+    };
+    let (before, after) = (white_in_box(&a), white_in_box(&b));
+    assert!(
+        after > before + 500,
+        "white pixels in the spray and foam's box: {before} without, {after} with"
+    );
+    // Nothing else changed: every pixel that differs is a dot's colour.
+    let mut changed = 0;
+    for (p, q) in a.data.chunks(3).zip(b.data.chunks(3)) {
+        if p != q {
+            changed += 1;
+            assert!(q == FOAM_COLOUR || q == BUBBLE_COLOUR, "{p:?} became {q:?}");
+        }
+    }
+    assert!(changed >= after - before, "{changed} pixels changed");
+
+    // The counts plot: a PNG both decoders read, with a line per kind.
+    let plot = ww.join("tiny/preview/whitewater_counts.png");
+    keep(&plot);
+    let (info, raw) = read_png_outside(&plot);
+    assert_eq!(info["width"], plots::PLOT_SIZE.0);
+    assert_eq!(info["height"], plots::PLOT_SIZE.1);
+    let img = RgbImage::read_png(&plot).unwrap();
+    assert_eq!(img.data, raw);
+    for k in 0..3 {
+        let n = img
+            .data
+            .chunks(3)
+            .filter(|p| *p == plots::series_colour(k))
+            .count();
+        assert!(n > 200, "series {k} has {n} pixels");
+    }
+    let m: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(ww.join("tiny/preview/manifest.json")).unwrap(),
+    )
+    .unwrap();
+    let whole: Vec<&str> = (m["frames"].as_array().unwrap().iter())
+        .filter(|e| e["frame"] == 0)
+        .map(|e| e["file"].as_str().unwrap())
+        .collect();
+    assert!(whole.contains(&"whitewater_counts.png"), "{whole:?}");
+    assert!(!plain.join("tiny/preview/whitewater_counts.png").exists());
+
+    // The same settings come from the cache; another seed re-makes the whitewater and the preview, not
+    // the simulation.
+    let again = preview_tiny(&ww, &WHITEWATER);
+    assert!(again.contains("(0 made, 7 from the cache)"), "{again}");
+    let mut reseeded = WHITEWATER.to_vec();
+    reseeded[0] = "whitewater.seed=1";
+    let changed = preview_tiny(&ww, &reseeded);
+    assert!(changed.contains("7 frames (7 from the cache)"), "{changed}");
+    assert!(
+        changed.contains("whitewater: 7 frames (0 from the cache)"),
+        "{changed}"
+    );
+    assert!(changed.contains("(7 made, 0 from the cache)"), "{changed}");
+    let v = common::run(common::hysph().arg("verify").arg(&ww));
+    assert!(v.status.success(), "{}", String::from_utf8_lossy(&v.stdout));
+}
