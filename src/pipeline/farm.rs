@@ -1,8 +1,10 @@
 //! `hysph farm slurm jobs.toml --out DIR`: sbatch scripts for a render farm. One simulation job per scene
 //! variant (requeueable: a preempted or killed job resumes from its last checkpoint when it runs again),
-//! one job array per per-frame stage (`surface_<name>.sbatch`, `vdb_<name>.sbatch`: each array task makes a
-//! chunk of frames with `--frames A-B`, all tasks sharing one cache folder), and `submit.sh`, which submits them and
-//! chains each scene's arrays behind its simulation with `afterok` dependencies.
+//! for a variant with `[whitewater]` one whitewater job (`whitewater_<name>.sbatch`, requeueable and
+//! resumable likewise) behind it, one job array per per-frame stage (`surface_<name>.sbatch`,
+//! `vdb_<name>.sbatch`: each array task makes a chunk of frames with `--frames A-B`, all tasks sharing one
+//! cache folder), and `submit.sh`, which submits them and chains each scene's whitewater job behind its
+//! simulation and its arrays behind both with `afterok` dependencies.
 
 use super::batch::Batch;
 use super::{layout, stage};
@@ -27,7 +29,8 @@ fn absolute(p: &Path) -> PathBuf {
     std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf())
 }
 
-/// Writes `sim_<name>.sbatch` per variant and `submit.sh` into `scripts`; returns the files written.
+/// Writes `sim_<name>.sbatch`, with whitewater `whitewater_<name>.sbatch`, and an array script per used
+/// per-frame stage for each variant, and `submit.sh`, into `scripts`; returns the files written.
 pub fn write_slurm(
     batch: &Batch,
     exe: &Path,
@@ -39,8 +42,8 @@ pub fn write_slurm(
     let logs = absolute(&scripts.join("logs"));
     let mut written = Vec::new();
     let mut submit = String::from(
-        "#!/bin/bash\n# Written by `hysph farm slurm`: submits every simulation, then chains each scene's per-frame\n\
-         # stages behind it (afterok). Re-running it resubmits; finished stages come from the cache.\nset -euo pipefail\ncd \"$(dirname \"$0\")\"\n",
+        "#!/bin/bash\n# Written by `hysph farm slurm`: submits every simulation, then chains each scene's whitewater\n\
+         # stage and per-frame stages behind it (afterok). Re-running it resubmits; finished stages come from the cache.\nset -euo pipefail\ncd \"$(dirname \"$0\")\"\n",
     );
     let per_task = opt.frames_per_task.max(1);
     for v in &batch.variants {
@@ -95,6 +98,24 @@ pub fn write_slurm(
             sim.name
         )?;
         writeln!(submit, "echo \"{name}: simulation job $sim\"")?;
+        // The whitewater stage is sequential: one job behind the simulation, and the arrays behind it too.
+        let mut after = "$sim".to_string();
+        if super::whitewater::used_by(&v.scene) {
+            let ww = stage::find(layout::WHITEWATER).expect("the table has the whitewater stage");
+            let mut job = String::new();
+            header(&mut job, ww.name, &format!("{}_{name}_%j", ww.name), "")?;
+            writeln!(job, "exec {}", command(ww.name))?;
+            let file = scripts.join(format!("{}_{name}.sbatch", ww.name));
+            crate::io::atomic::write_bytes(&file, job.as_bytes())?;
+            written.push(file);
+            writeln!(
+                submit,
+                "ww=$(sbatch --parsable --dependency=afterok:$sim {}_{name}.sbatch)",
+                ww.name
+            )?;
+            writeln!(submit, "echo \"{name}: whitewater job $ww (after $sim)\"")?;
+            after.push_str(":$ww");
+        }
 
         // Each per-frame stage as an array: task k takes frames (k−1)·n + 1 ..= min(k·n, total).
         let s = &v.scene.scene.simulation;
@@ -118,11 +139,12 @@ pub fn write_slurm(
             written.push(file);
             writeln!(
                 submit,
-                "arr=$(sbatch --parsable --dependency=afterok:$sim {stage}_{name}.sbatch)"
+                "arr=$(sbatch --parsable --dependency=afterok:{after} {stage}_{name}.sbatch)"
             )?;
+            let after = after.replace(':', " and ");
             writeln!(
                 submit,
-                "echo \"{name}: {stage} array job $arr ({tasks} tasks of {per_task} frames, after $sim)\""
+                "echo \"{name}: {stage} array job $arr ({tasks} tasks of {per_task} frames, after {after})\""
             )?;
         }
     }

@@ -133,3 +133,131 @@ fn farm_scripts_run_on_a_real_slurm() {
         .collect();
     assert_eq!(frames, [1, 2, 3]);
 }
+
+/// A variant with `[whitewater]` gets a requeueable whitewater job behind its simulation and its arrays
+/// behind both; a variant without it gets neither. On the real Slurm every stage completes in that order
+/// and the preview has the whitewater counts plot.
+#[test]
+fn farm_scripts_chain_whitewater_behind_the_simulation() {
+    let up = Command::new("sinfo").args(["-h", "-o", "%T"]).output();
+    let up = up.map(|o| {
+        let s = String::from_utf8_lossy(&o.stdout);
+        s.contains("idle") || s.contains("mixed")
+    });
+    assert!(
+        up.unwrap_or(false),
+        "no Slurm cluster answers; start one with `bash pipeline/slurm/local-cluster.sh` (root), as pipeline/test.sh does"
+    );
+    let tmp = tempfile::tempdir().unwrap();
+    let golden = common::root().join("tests/golden/tiny.toml");
+    let jobs = tmp.path().join("jobs.toml");
+    fs::write(
+        &jobs,
+        format!(
+            "out = \"cache\"\n\
+             [[job]]\nscene = \"{0}\"\nset = [\"simulation.end_time=0.1\"]\n\
+             [[job]]\nscene = \"{0}\"\nset = [\"simulation.end_time=0.1\", \"name=\\\"tiny_ww\\\"\", \"whitewater.seed=0\"]\n",
+            golden.display()
+        ),
+    )
+    .unwrap();
+    let o = run(hysph().args(["farm", "slurm"]).arg(&jobs).args([
+        "--cpus-per-task",
+        "1",
+        "--frames-per-task",
+        "2",
+    ]));
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let scripts = tmp.path().join("cache/slurm");
+    let job = fs::read_to_string(scripts.join("whitewater_tiny_ww.sbatch")).unwrap();
+    assert!(
+        job.contains("#SBATCH --requeue")
+            && job.contains("--log-format json whitewater ")
+            && job.contains("'whitewater.seed=0'")
+            && !job.contains("--array"),
+        "{job}"
+    );
+    assert!(!scripts.join("whitewater_tiny.sbatch").exists());
+    let script = fs::read_to_string(scripts.join("submit.sh")).unwrap();
+    let lines: Vec<&str> = script.lines().collect();
+    let at = |needle: &str| {
+        lines
+            .iter()
+            .position(|l| l.contains(needle))
+            .unwrap_or_else(|| panic!("no `{needle}` in {script}"))
+    };
+    let ww = at("ww=$(sbatch --parsable --dependency=afterok:$sim whitewater_tiny_ww.sbatch)");
+    assert!(at("sim=$(sbatch --parsable sim_tiny_ww.sbatch)") < ww);
+    for stage in ["surface", "vdb", "preview"] {
+        assert!(
+            at(&format!(
+                "--dependency=afterok:$sim:$ww {stage}_tiny_ww.sbatch"
+            )) > ww,
+            "{script}"
+        );
+        at(&format!("--dependency=afterok:$sim {stage}_tiny.sbatch"));
+    }
+
+    let submit = Command::new("bash")
+        .arg(scripts.join("submit.sh"))
+        .output()
+        .unwrap();
+    assert!(
+        submit.status.success(),
+        "{}",
+        String::from_utf8_lossy(&submit.stderr)
+    );
+    let said = String::from_utf8_lossy(&submit.stdout).into_owned();
+    assert_eq!(said.matches("whitewater job").count(), 1, "{said}");
+    let manifest =
+        |n: &str, stage: &str| tmp.path().join(format!("cache/{n}/{stage}/manifest.json"));
+    let mut manifests: Vec<_> = ["sim", "whitewater", "surface", "vdb", "preview"]
+        .iter()
+        .map(|s| manifest("tiny_ww", s))
+        .collect();
+    manifests.push(manifest("tiny", "preview"));
+    let start = Instant::now();
+    let read = |m: &std::path::Path| {
+        fs::read_to_string(m)
+            .ok()
+            .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+    };
+    while !manifests
+        .iter()
+        .all(|m| read(m).is_some_and(|v| v["complete"] == true))
+    {
+        assert!(
+            start.elapsed() < Duration::from_secs(180),
+            "jobs did not finish in 180 s; submit said {said}"
+        );
+        std::thread::sleep(Duration::from_millis(300));
+    }
+    assert!(!tmp.path().join("cache/tiny/whitewater").exists());
+    let preview = read(&manifest("tiny_ww", "preview")).unwrap();
+    assert!(
+        preview["frames"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|e| e["frame"] == 0 && e["file"] == "whitewater_counts.png"),
+        "{preview}"
+    );
+    // The whitewater job's log is JSON lines of its stage.
+    let log = fs::read_dir(scripts.join("logs"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .find(|p| {
+            let n = p.file_name().unwrap().to_string_lossy();
+            n.starts_with("whitewater_tiny_ww_") && n.ends_with(".log")
+        })
+        .expect("the whitewater job's log");
+    let text = fs::read_to_string(&log).unwrap();
+    assert!(!text.is_empty());
+    for line in text.lines() {
+        let v: serde_json::Value =
+            serde_json::from_str(line).unwrap_or_else(|_| panic!("not JSON: {line}"));
+        assert!(v["stage"].is_string(), "{line}");
+    }
+    let v = run(hysph().arg("verify").arg(tmp.path().join("cache")));
+    assert!(v.status.success(), "{}", String::from_utf8_lossy(&v.stdout));
+}
