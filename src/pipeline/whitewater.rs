@@ -198,7 +198,6 @@ pub fn run(
         let path = sim_dir.join(frame_name(frame));
         ply::read_particles(&path).with_context(|| format!("cannot read {}", path.display()))
     };
-    let mut peak = particles.len();
     let mut before = if done > 0 && done < frames {
         Some(read(done)?)
     } else {
@@ -241,7 +240,6 @@ pub fn run(
             manifest.frames.push(FileEntry::of(&dir, frame, &name)?);
         }
         let counts = whitewater::counts(&particles);
-        peak = peak.max(particles.len());
         let wall = t.elapsed().as_secs_f64();
         csv.push_str(&format!(
             "{frame},{time:.6},{},{},{},{},{},{},{},{:.1}\n",
@@ -269,6 +267,14 @@ pub fn run(
         });
         before = Some(after);
     }
+    // The most at once, over the rows kept from an earlier run too.
+    let peak = (csv.lines().skip(1))
+        .filter_map(|l| {
+            let v: Vec<&str> = l.split(',').collect();
+            (2..5).map(|k| v.get(k)?.parse::<usize>().ok()).sum::<Option<usize>>()
+        })
+        .max()
+        .unwrap_or(0);
     Ok(Summary {
         dir,
         frames,

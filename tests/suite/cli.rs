@@ -332,7 +332,15 @@ fn clean_takes_the_stage_names() {
         .arg("--out")
         .arg(&out));
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    for stage in ["import", "sim", "surface", "vdb", "preview"] {
+    for stage in [
+        "import",
+        "sim",
+        "whitewater",
+        "surface",
+        "vdb",
+        "preview",
+        "ocean",
+    ] {
         let o = run(hysph().arg("clean").arg(&out).args(["--stage", stage]));
         assert!(
             o.status.success(),
@@ -345,7 +353,7 @@ fn clean_takes_the_stage_names() {
     assert!(!o.status.success());
     assert!(
         String::from_utf8_lossy(&o.stderr)
-            .contains("unknown stage `simulate`; stages: import, sim, surface, vdb, preview"),
+            .contains("unknown stage `simulate`; stages: import, sim, whitewater, surface, vdb, preview, ocean"),
         "{}",
         String::from_utf8_lossy(&o.stderr)
     );
