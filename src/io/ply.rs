@@ -117,8 +117,61 @@ pub(super) fn read_any(
         .map_err(|e| invalid(path, format!("not a readable PLY file ({e})")))
 }
 
+/// A frame as [`write_particles`] writes it, read directly: binary little-endian, one `vertex` element of
+/// float properties only, starting with [`PARTICLE_PROPERTIES`]. `None` for any other layout (the general
+/// parser reads those).
+fn read_own_frame(bytes: &[u8]) -> Option<ParticleFrame> {
+    let end = b"end_header\n";
+    let header_end = bytes.windows(end.len()).position(|w| w == end)? + end.len();
+    let header = std::str::from_utf8(&bytes[..header_end]).ok()?;
+    let mut lines = header.lines();
+    if lines.next()? != "ply" || lines.next()? != "format binary_little_endian 1.0" {
+        return None;
+    }
+    let (mut count, mut names) = (None, Vec::new());
+    for line in lines {
+        let words: Vec<&str> = line.split_whitespace().collect();
+        match words.as_slice() {
+            ["comment", ..] | ["end_header"] => {}
+            ["element", "vertex", n] if count.is_none() => count = Some(n.parse::<usize>().ok()?),
+            ["property", "float", name] if count.is_some() => names.push(*name),
+            _ => return None,
+        }
+    }
+    if names.len() < PARTICLE_PROPERTIES.len()
+        || names[..PARTICLE_PROPERTIES.len()] != PARTICLE_PROPERTIES
+    {
+        return None;
+    }
+    let (count, per) = (count?, 4 * names.len());
+    let body = &bytes[header_end..];
+    if Some(body.len()) != count.checked_mul(per) {
+        return None;
+    }
+    let f = |c: &[u8], k: usize| f32::from_le_bytes(c[4 * k..4 * k + 4].try_into().unwrap());
+    let mut frame = ParticleFrame {
+        x: Vec::with_capacity(count),
+        v: Vec::with_capacity(count),
+        density: Vec::with_capacity(count),
+    };
+    for c in body.chunks_exact(per) {
+        frame.x.push(Vec3A::new(f(c, 0), f(c, 1), f(c, 2)));
+        frame.v.push(Vec3A::new(f(c, 3), f(c, 4), f(c, 5)));
+        frame.density.push(f(c, 6));
+    }
+    Some(frame)
+}
+
 /// Reads a particle frame written by [`write_particles`] (any PLY with float x y z vx vy vz density).
 pub fn read_particles(path: &Path) -> io::Result<ParticleFrame> {
+    if let Some(frame) = read_own_frame(&std::fs::read(path)?) {
+        return Ok(frame);
+    }
+    read_particles_generally(path)
+}
+
+/// [`read_particles`] through ply-rs-bw's general parser (ASCII, other property orders and types).
+fn read_particles_generally(path: &Path) -> io::Result<ParticleFrame> {
     use ply_rs_bw::ply::Property;
     let bad = |what: String| invalid(path, what);
     let ply = read_any(path)?;
@@ -144,4 +197,35 @@ pub fn read_particles(path: &Path) -> io::Result<ParticleFrame> {
         frame.density.push(values[6]);
     }
     Ok(frame)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The direct reader and the general parser read a written frame (with extra properties) alike.
+    #[test]
+    fn the_direct_reader_agrees_with_the_general_parser() {
+        let tmp = tempfile::tempdir().unwrap();
+        let path = tmp.path().join("f.ply");
+        let x: Vec<Vec3A> = (0..50)
+            .map(|i| Vec3A::new(i as f32, -0.5 * i as f32, 1e-3))
+            .collect();
+        let v: Vec<Vec3A> = x.iter().map(|p| *p * 0.25 + Vec3A::Y).collect();
+        let density: Vec<f32> = (0..50).map(|i| 1000.0 + i as f32).collect();
+        let omega: Vec<f32> = (0..50).map(|i| i as f32 * 0.1).collect();
+        write_particles(&path, &x, &v, &density, &[("vorticity", &omega)], "test").unwrap();
+        let direct = read_own_frame(&std::fs::read(&path).unwrap()).expect("our own layout");
+        let general = read_particles_generally(&path).unwrap();
+        assert_eq!(
+            (&direct.x, &direct.v, &direct.density),
+            (&general.x, &general.v, &general.density)
+        );
+        assert_eq!(direct.x, x);
+        // A truncated file is not read directly (and the general parser says why).
+        let bytes = std::fs::read(&path).unwrap();
+        assert!(read_own_frame(&bytes[..bytes.len() - 4]).is_none());
+        std::fs::write(&path, &bytes[..bytes.len() - 4]).unwrap();
+        assert!(read_particles(&path).is_err());
+    }
 }

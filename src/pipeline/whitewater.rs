@@ -271,7 +271,9 @@ pub fn run(
     let peak = (csv.lines().skip(1))
         .filter_map(|l| {
             let v: Vec<&str> = l.split(',').collect();
-            (2..5).map(|k| v.get(k)?.parse::<usize>().ok()).sum::<Option<usize>>()
+            (2..5)
+                .map(|k| v.get(k)?.parse::<usize>().ok())
+                .sum::<Option<usize>>()
         })
         .max()
         .unwrap_or(0);

@@ -22,7 +22,7 @@ pub fn map_by_cell<T: Send>(
         .filter(|&k| k == 0 || keyed[k - 1].0 != keyed[k].0)
         .collect();
     starts.push(keyed.len());
-    let mut done: Vec<(u32, T)> = starts
+    let done: Vec<(u32, T)> = starts
         .par_windows(2)
         .flat_map_iter(|w| {
             let group = &keyed[w[0]..w[1]];
@@ -34,8 +34,13 @@ pub fn map_by_cell<T: Send>(
                 .collect::<Vec<_>>()
         })
         .collect();
-    done.par_sort_unstable_by_key(|(i, _)| *i);
-    done.into_iter().map(|(_, t)| t).collect()
+    let mut out: Vec<Option<T>> = (0..points.len()).map(|_| None).collect();
+    for (i, t) in done {
+        out[i as usize] = Some(t);
+    }
+    out.into_iter()
+        .map(|t| t.expect("every point is in one group"))
+        .collect()
 }
 
 #[cfg(test)]

@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """An outside client for hysph's VDB files: reads a .vdb with pyopenvdb (Debian python3-openvdb, not our code)
 and prints JSON: per grid its name, class, value type, voxel size, world position of voxel (0, 0, 0),
-background, active voxel count, and the value and active state at the probed voxels.
+background, active voxel count, the sum of the active values (scalar grids), and the value and active state at the probed voxels.
 
 Usage: read_vdb.py FILE.vdb PROBES_JSON, where PROBES_JSON maps grid names to lists of [i, j, k]."""
 import json
@@ -12,6 +12,16 @@ import pyopenvdb as vdb
 
 def plain(v):
     return list(v) if isinstance(v, tuple) else v
+
+
+def active_sum(g):
+    """The sum of a scalar grid's active values (tiles counted by their voxels); None for vector grids."""
+    total = 0.0
+    for item in g.citerOnValues():
+        if isinstance(item.value, tuple):
+            return None
+        total += item.value * item.count
+    return total
 
 
 def main(path, probes):
@@ -31,6 +41,7 @@ def main(path, probes):
             "origin": list(g.transform.indexToWorld((0, 0, 0))),
             "background": plain(g.background),
             "active_voxels": g.activeVoxelCount(),
+            "active_sum": active_sum(g),
             "probes": values,
         })
     print(json.dumps(out))

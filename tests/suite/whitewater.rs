@@ -190,6 +190,106 @@ fn the_dam_break_makes_whitewater_at_its_impact_deterministically_and_resumably(
             .starts_with("whitewater@")));
 }
 
+/// Thresholds low enough that the tiny golden scene's collapse makes diffuse particles within a few frames.
+const TINY: [&str; 4] = [
+    "whitewater.seed=0",
+    "whitewater.kinetic_energy=[0.05, 1.0]",
+    "whitewater.trapped_air=[0.5, 4.0]",
+    "whitewater.wave_crest=[0.5, 4.0]",
+];
+
+/// The foam grid holds the foam particles: its active values sum to their number (each particle's
+/// trilinear weights sum to 1), read by pyopenvdb, and a foam particle's voxel is active.
+#[test]
+fn the_foam_grid_holds_the_foam_particles() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = root().join("tests/golden/tiny.toml");
+    let mut sets = TINY.to_vec();
+    sets.push("whitewater.foam_vdb=true");
+    whitewater(&scene, tmp.path(), "2", &sets);
+    let dir = tmp.path().join("tiny/whitewater");
+    let frames = counts(&dir).len();
+    let particles = diffuse::read(&dir.join(format!("whitewater_{frames:04}.ply"))).unwrap();
+    let foam: Vec<_> = particles.iter().filter(|d| d.kind == Kind::Foam).collect();
+    assert!(foam.len() > 50, "{} foam particles", foam.len());
+    let loaded = hysph::scene::load(&scene, &[]).unwrap();
+    let voxel = 2.0 * loaded.scene.simulation.particle_radius;
+    // The voxel whose centre is nearest to the first foam particle.
+    let ijk: Vec<i64> = [foam[0].x.x, foam[0].x.y, foam[0].x.z]
+        .iter()
+        .map(|c| (*c as f64 / voxel - 0.5).round() as i64)
+        .collect();
+    let out = std::process::Command::new("python3")
+        .arg(root().join("tests/helpers/read_vdb.py"))
+        .arg(dir.join(format!("foam_{frames:04}.vdb")))
+        .arg(serde_json::json!({ "foam": [ijk] }).to_string())
+        .output()
+        .expect("python3 with pyopenvdb (pipeline/setup.sh)");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let grid = &v["grids"][0];
+    assert_eq!(grid["name"], "foam");
+    assert!((grid["voxel_size"][0].as_f64().unwrap() - voxel).abs() < 1e-9);
+    let sum = grid["active_sum"].as_f64().unwrap();
+    assert!(
+        (sum - foam.len() as f64).abs() < 1e-3 * foam.len() as f64,
+        "the grid sums to {sum} for {} foam particles",
+        foam.len()
+    );
+    let probe = &grid["probes"][0];
+    assert!(
+        probe["active"].as_bool().unwrap() && probe["value"].as_f64().unwrap() > 0.0,
+        "{probe}"
+    );
+}
+
+/// A `hysph whitewater` killed with SIGKILL part-way resumes to the bytes of an uninterrupted run.
+#[test]
+fn a_killed_run_resumes_to_the_same_bytes() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = root().join("tests/golden/tiny.toml");
+    // 41 frames of 8 substeps: long enough to be killed part-way.
+    let mut sets = TINY.to_vec();
+    sets.extend(["simulation.end_time=2.0", "whitewater.substeps=8"]);
+    let (whole, killed) = (tmp.path().join("whole"), tmp.path().join("killed"));
+    whitewater(&scene, &whole, "2", &sets);
+    let dir = whole.join("tiny/whitewater");
+    let reference = files(&dir);
+    // The same simulation, then a whitewater run killed once a few frames are written.
+    common::bake(&scene, &killed, "2", &sets);
+    let kdir = killed.join("tiny/whitewater");
+    let mut cmd = hysph();
+    cmd.arg("whitewater").arg(&scene).arg("--out").arg(&killed);
+    for s in &sets {
+        cmd.args(["--set", s]);
+    }
+    let mut child = cmd
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let written = |n: usize| (1..=n).all(|f| kdir.join(format!("whitewater_{f:04}.ply")).exists());
+    let start = std::time::Instant::now();
+    while !written(3) && start.elapsed().as_secs() < 120 {
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let manifest: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(kdir.join("manifest.json")).unwrap()).unwrap();
+    assert_eq!(
+        manifest["complete"], false,
+        "the run finished before it was killed"
+    );
+    let err = whitewater(&scene, &killed, "1", &sets);
+    assert!(err.contains("resuming after frame"), "{err}");
+    assert!(reference == files(&kdir), "the resumed run differs");
+}
+
 #[test]
 fn bad_whitewater_settings_are_rejected_naming_the_key() {
     let scene = "[container]\nmin = [0.0, 0.0, 0.0]\nmax = [0.5, 0.5, 0.5]\n[[fluid]]\nmin = [0.0, 0.0, 0.0]\nmax = [0.5, 0.2, 0.5]\n[whitewater]\n";
