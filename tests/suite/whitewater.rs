@@ -219,7 +219,7 @@ fn the_foam_grid_holds_the_foam_particles() {
         .iter()
         .map(|c| (*c as f64 / voxel - 0.5).round() as i64)
         .collect();
-    let out = std::process::Command::new("python3")
+    let out = std::process::Command::new("/usr/bin/python3")
         .arg(root().join("tests/helpers/read_vdb.py"))
         .arg(dir.join(format!("foam_{frames:04}.vdb")))
         .arg(serde_json::json!({ "foam": [ijk] }).to_string())
