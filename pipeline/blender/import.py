@@ -14,8 +14,9 @@ with the same water material, whitened by its `foam` attribute (the foam shader 
 the relaxation band by `blend`; the whitewater (whitewater/whitewater_NNNN.ply, when the scene has a
 [whitewater]; left out with `--no-whitewater`) as one object `whitewater` streamed by the same handler, its
 points turned into spheres of half the particle radius by a Geometry Nodes modifier, spray and foam with the
-material `whitewater_foam`, bubbles with the dimmer `whitewater_bubbles`; floor and obstacles from
-the container and [[obstacle]] boxes; a camera from [camera] (or hysph's default framing of the container);
+material `whitewater_foam`, bubbles with the dimmer `whitewater_bubbles`; floor, obstacles and static
+boundaries from the container, the [[obstacle]] boxes, the [[boundaries]] meshes (placed as hysph places
+them) and the [[hemisphere]] domes; a camera from [camera] (or hysph's default framing of the container);
 a sun and a world colour; Cycles on the CPU. hysph's y-up coordinates are kept: everything hangs under one
 empty, `hysph_root`, turned +90° about x so that y points up in Blender's z-up world.
 """
@@ -29,7 +30,7 @@ import sys
 
 import bpy
 import numpy as np
-from mathutils import Matrix, Quaternion, Vector
+from mathutils import Euler, Matrix, Quaternion, Vector
 
 WATER_COLOUR = (0.8, 0.92, 1.0, 1.0)
 FOAM_COLOUR = (0.95, 0.97, 1.0, 1.0)  # aerated water: nearly white (the speed foam, whitecaps, whitewater)
@@ -598,8 +599,52 @@ def add_volume(scene, root, vdbs, cache, blend, density_scale):
     print(f"import.py: volume: {len(vdbs)} VDB files, grids {names}")
 
 
+def read_obj(path):
+    """Vertices and faces (0-based) of an OBJ file's `v` and `f` lines (`f a/b/c …` and negative indices too)."""
+    verts, faces = [], []
+    with open(path) as f:
+        for line in f:
+            parts = line.split()
+            if not parts:
+                continue
+            if parts[0] == "v":
+                verts.append(tuple(float(x) for x in parts[1:4]))
+            elif parts[0] == "f":
+                idx = [int(p.split("/")[0]) for p in parts[1:]]
+                faces.append(tuple(i - 1 if i > 0 else len(verts) + i for i in idx))
+    return verts, faces
+
+
+def placed(verts, boundary):
+    """A `[[boundaries]]` mesh's vertices placed as hysph places them: x ↦ R(scale ⊙ x) + translate, R the
+    rotation `rotate` (degrees about x, then y, then z; src/scene/bodies.rs `rotation`)."""
+    scale = boundary.get("scale", 1.0)
+    s = Vector(scale if isinstance(scale, list) else (scale, scale, scale))
+    r = Euler([math.radians(a) for a in boundary.get("rotate", (0.0, 0.0, 0.0))], "XYZ").to_matrix()
+    t = Vector(boundary.get("translate", (0.0, 0.0, 0.0)))
+    return [tuple(r @ Vector((v[0] * s.x, v[1] * s.y, v[2] * s.z)) + t) for v in verts]
+
+
+def dome(centre, radius, rings=24, segments=64):
+    """The upper half of a sphere (y up, flat side at the centre's height): a `[[hemisphere]]` boundary."""
+    c = Vector(centre)
+    verts = [tuple(c + Vector((0.0, radius, 0.0)))]
+    for i in range(1, rings + 1):
+        polar = 0.5 * math.pi * i / rings
+        for j in range(segments):
+            az = 2.0 * math.pi * j / segments
+            verts.append(tuple(c + radius * Vector((math.sin(polar) * math.cos(az), math.cos(polar),
+                                                     -math.sin(polar) * math.sin(az)))))
+    faces = [(0, 1 + j, 1 + (j + 1) % segments) for j in range(segments)]
+    for i in range(rings - 1):
+        a, b = 1 + i * segments, 1 + (i + 1) * segments
+        faces += [(a + j, b + j, b + (j + 1) % segments, a + (j + 1) % segments) for j in range(segments)]
+    return verts, faces
+
+
 def add_set(scene, root, resolved):
-    """The floor under the container and the obstacle boxes (static)."""
+    """The floor under the container, the obstacle boxes, the `[[boundaries]]` meshes and the
+    `[[hemisphere]]` domes (static)."""
     coll = new_collection(scene, "set")
     lo, hi = Vector(resolved["container"]["min"]), Vector(resolved["container"]["max"])
     size = hi - lo
@@ -621,6 +666,20 @@ def add_set(scene, root, resolved):
         mesh.from_pydata(corners, [], quads)
         mesh.materials.append(grey)
         new_object(f"obstacle_{i}", mesh, coll, root)
+    white = diffuse_material("boundary", (0.85, 0.83, 0.8, 1.0))
+    for i, b in enumerate(resolved.get("boundaries", [])):
+        verts, faces = read_obj(b["mesh"])
+        mesh = bpy.data.meshes.new(f"boundary_{i}")
+        mesh.from_pydata(placed(verts, b), [], faces)
+        mesh.materials.append(white)
+        new_object(f"boundary_{i}", mesh, coll, root)
+    rock = diffuse_material("rock", (0.22, 0.2, 0.18, 1.0))
+    for i, h in enumerate(resolved.get("hemisphere", [])):
+        mesh = bpy.data.meshes.new(f"hemisphere_{i}")
+        verts, faces = dome(h["center"], float(h["radius"]))
+        mesh.from_pydata(verts, [], faces)
+        mesh.materials.append(rock)
+        new_object(f"hemisphere_{i}", mesh, coll, root)
 
 
 def default_camera(lo, hi, aspect):
