@@ -7,7 +7,7 @@ The scene: the water surface (surface/surface_NNNN.ply) as one object `water` wh
 cache for the current frame by a frame-change handler kept in the .blend as the text block `hysph_water.py`
 (the .blend stays small; render.py runs it, the Blender UI runs it once scripts are trusted), or with
 `--water embed` every mesh stored in the .blend, one object per frame shown on its own frame by keyed
-visibility (no Python needed, but the file is ~10× the meshes' size: 3.5 GB for the 12K demo); the VDB
+visibility (no Python needed, but the file is ~10× the meshes' size: 3.5 GB for the 12K dam break); the VDB
 sequence (vdb/fluid_NNNN.vdb) as one Volume object rendering its `density` grid; the far-field ocean
 (ocean/ocean_NNNN.ply, when the scene has an [ocean]) as one object `ocean` streamed by the same handler,
 with the same water material, whitened by its `foam` attribute (the foam shader `hysph_foam`) and faded over

@@ -5,7 +5,7 @@
 Per frame: the water objects Cycles would render (name, vertex and face counts, a hash of the vertex
 positions, the point attributes `velocity` and `speed` summarised: type, mean velocity, largest speed and
 the first vertex's values), the far-field ocean objects likewise (with `foam`, `blend` and `fade`, and
-the names of their material's nodes), the whitewater's point clouds (material, point count, radius range,
+the names of their material's nodes), the static set's objects (material, world bounding box), the whitewater's point clouds (material, point count, radius range,
 the `type` values in each), the rigid bodies (world position, first vertex in world coordinates) and the volume file the
 sequence points at; plus the scene settings and the camera.
 """
@@ -81,6 +81,20 @@ def types(cloud):
     a.data.foreach_get("value", t)
     return sorted(int(v) for v in np.unique(t))
 
+
+# The static set (floor, obstacles, boundary meshes, domes): vertex and face counts, material and the
+# world-space bounding box.
+info["set"] = []
+for obj in bpy.data.collections["set"].objects if bpy.data.collections.get("set") else []:
+    world = np.array([list(obj.matrix_world @ v.co) for v in obj.data.vertices])
+    info["set"].append({
+        "name": obj.name,
+        "vertices": len(obj.data.vertices),
+        "faces": len(obj.data.polygons),
+        "material": obj.data.materials[0].name if obj.data.materials else None,
+        "world_min": world.min(axis=0).tolist(),
+        "world_max": world.max(axis=0).tolist(),
+    })
 
 water = bpy.data.collections.get("water")
 vol = bpy.data.objects.get("fluid_volume")

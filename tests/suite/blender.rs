@@ -526,6 +526,94 @@ fn the_ocean_reaches_blender_with_the_water_material() {
     }
 }
 
+/// The static boundaries reach Blender where the simulation has them: a `[[boundaries]]` mesh (the
+/// lighthouse, scaled per axis, turned about x and y and moved) as `boundary_0` with its OBJ's vertex count
+/// and the bounding box of hysph's own placement of it (y up → z up), and a `[[hemisphere]]` as the dome
+/// `hemisphere_0` from the centre's height up to its radius.
+#[test]
+fn boundary_meshes_and_domes_reach_blender_where_hysph_places_them() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = tmp.path().join("scene.toml");
+    let obj = root().join("assets/meshes/lighthouse.obj");
+    let text = fs::read_to_string(root().join("tests/golden/tiny.toml"))
+        .unwrap()
+        .replace("end_time = 0.3", "end_time = 0.1")
+        + &format!(
+            "[[boundaries]]\nmesh = {:?}\ntranslate = [0.35, 0.0, -0.1]\nrotate = [10.0, 30.0, 0.0]\n\
+             scale = [0.15, 0.3, 0.2]\n[[hemisphere]]\ncenter = [0.3, 0.0, 0.15]\nradius = 0.08\n",
+            obj.to_string_lossy()
+        );
+    fs::write(&scene, text).unwrap();
+    let out = tmp.path().join("out");
+    let o = run(hysph().arg("surface").arg(&scene).arg("--out").arg(&out));
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let cache = out.join("tiny");
+    let blend = cache.join("blend/scene.blend");
+    import_blend(&cache, &blend, &["--samples", "4"]);
+    let info = blend_info(&blend, &["1"]);
+    let set = info["set"].as_array().unwrap();
+    let object = |name: &str| {
+        set.iter()
+            .find(|o| o["name"] == name)
+            .unwrap_or_else(|| panic!("no {name} in {set:?}"))
+    };
+    let corner = |o: &Value, k: &str| -> Vec3 {
+        let a = o[k].as_array().unwrap();
+        let f = |i: usize| a[i].as_f64().unwrap() as f32;
+        Vec3::new(f(0), f(2), -f(1)) // Blender's (x, −z, y) back to hysph's (x, y, z)
+    };
+    let close = |got: Vec3, want: Vec3, what: &str| {
+        assert!(
+            (got - want).abs().max_element() < 1e-5,
+            "{what}: {got} vs {want}"
+        );
+    };
+
+    let mesh = hysph::geometry::obj::load(&obj).unwrap().mesh;
+    let placement = hysph::geometry::mesh::Placement {
+        scale: glam::DVec3::new(0.15, 0.3, 0.2),
+        rotate_deg: glam::DVec3::new(10.0, 30.0, 0.0),
+        translate: glam::DVec3::new(0.35, 0.0, -0.1),
+    };
+    let placed = mesh.placed(&placement);
+    let lo = placed
+        .vertices
+        .iter()
+        .fold(Vec3::MAX, |m, v| m.min((*v).into()));
+    let hi = placed
+        .vertices
+        .iter()
+        .fold(Vec3::MIN, |m, v| m.max((*v).into()));
+    let boundary = object("boundary_0");
+    assert_eq!(
+        boundary["vertices"].as_u64(),
+        Some(mesh.vertices.len() as u64)
+    );
+    assert_eq!(
+        boundary["faces"].as_u64(),
+        Some(mesh.triangles.len() as u64)
+    );
+    assert_eq!(boundary["material"], "boundary");
+    // Blender's y is hysph's −z, so hysph's smallest z comes from Blender's largest y and the other way round.
+    let (bmin, bmax) = (corner(boundary, "world_min"), corner(boundary, "world_max"));
+    close(Vec3::new(bmin.x, bmin.y, bmax.z), lo, "boundary_0 min");
+    close(Vec3::new(bmax.x, bmax.y, bmin.z), hi, "boundary_0 max");
+
+    let dome = object("hemisphere_0");
+    assert_eq!(dome["material"], "rock");
+    let (dmin, dmax) = (corner(dome, "world_min"), corner(dome, "world_max"));
+    close(
+        Vec3::new(dmin.x, dmin.y, dmax.z),
+        Vec3::new(0.22, 0.0, 0.07),
+        "dome min",
+    );
+    close(
+        Vec3::new(dmax.x, dmax.y, dmin.z),
+        Vec3::new(0.38, 0.08, 0.23),
+        "dome max",
+    );
+}
+
 /// The raw RGB rows of a PNG as the standard-library reader tests/helpers/read_png.py decodes them, with its
 /// JSON answer.
 fn read_png_outside(path: &Path) -> (Value, Vec<u8>) {
