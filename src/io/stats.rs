@@ -35,6 +35,24 @@ pub struct FrameFigures {
 }
 
 /// Appends one `frames.csv` row (with a trailing newline) to `out`.
+/// Appends to `out` the rows of the CSV file `path` (its header skipped) whose first column is a number
+/// ≤ `last`, up to the first that is not: what a resumed run keeps of an earlier run's table. A missing
+/// file keeps nothing.
+pub fn keep_rows(out: &mut String, path: &std::path::Path, last: u64) {
+    let Ok(old) = std::fs::read_to_string(path) else {
+        return;
+    };
+    for line in old.lines().skip(1) {
+        match line.split(',').next().and_then(|v| v.parse::<u64>().ok()) {
+            Some(k) if k <= last => {
+                out.push_str(line);
+                out.push('\n');
+            }
+            _ => break,
+        }
+    }
+}
+
 pub fn write_frame_row(out: &mut String, f: &FrameFigures) {
     let e = &f.energy;
     writeln!(

@@ -191,30 +191,9 @@ pub fn run(
             let ckpt = dir.join(checkpoint_name(done));
             let state = checkpoint::read(&ckpt)
                 .with_context(|| format!("cannot resume from {}", ckpt.display()))?;
-            // Keep the stats rows up to the checkpoint's step.
-            if let Ok(old) = std::fs::read_to_string(&stats_path) {
-                for line in old.lines().skip(1) {
-                    match line.split(',').next().and_then(|v| v.parse::<u64>().ok()) {
-                        Some(step) if step <= state.steps => {
-                            csv.push_str(line);
-                            csv.push('\n');
-                        }
-                        _ => break,
-                    }
-                }
-            }
-            // And the frame rows up to the checkpoint's frame.
-            if let Ok(old) = std::fs::read_to_string(&frames_path) {
-                for line in old.lines().skip(1) {
-                    match line.split(',').next().and_then(|v| v.parse::<usize>().ok()) {
-                        Some(f) if f <= done => {
-                            frames_csv.push_str(line);
-                            frames_csv.push('\n');
-                        }
-                        _ => break,
-                    }
-                }
-            }
+            // Keep the stats rows up to the checkpoint's step, and the frame rows up to its frame.
+            stats::keep_rows(&mut csv, &stats_path, state.steps);
+            stats::keep_rows(&mut frames_csv, &frames_path, done as u64);
             sim.restore(state);
             eprintln!(
                 "[{STAGE}] resuming after frame {done} from {}",

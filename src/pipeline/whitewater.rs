@@ -153,17 +153,7 @@ pub fn run(
 
     let counts_path = dir.join(layout::WHITEWATER_COUNTS);
     let mut csv = format!("{COUNTS_HEADER}\n");
-    if let Ok(old) = std::fs::read_to_string(&counts_path) {
-        for line in old.lines().skip(1) {
-            match line.split(',').next().and_then(|v| v.parse::<usize>().ok()) {
-                Some(f) if f <= done => {
-                    csv.push_str(line);
-                    csv.push('\n');
-                }
-                _ => break,
-            }
-        }
-    }
+    crate::io::stats::keep_rows(&mut csv, &counts_path, done as u64);
     let mut particles = if done > 0 {
         let last = dir.join(whitewater_name(done));
         diffuse::read(&last).with_context(|| format!("cannot resume from {}", last.display()))?

@@ -50,16 +50,9 @@ impl Grid {
         x: &[Vec3A],
         p: Vec3A,
         radius: f32,
-        mut f: impl FnMut(u32, Vec3A, f32),
+        f: impl FnMut(u32, Vec3A, f32),
     ) {
-        let r2 = radius * radius;
-        self.for_each_near(p, |j| {
-            let d = x[j as usize] - p;
-            let d2 = d.length_squared();
-            if d2 < r2 {
-                f(j, d, d2);
-            }
-        });
+        self.around(self.cell(p)).for_each_within(x, p, radius, f);
     }
 
     /// Calls `f(j)` for every particle j in the 27 cells around `p` (so every particle within one cell edge of

@@ -614,26 +614,6 @@ fn boundary_meshes_and_domes_reach_blender_where_hysph_places_them() {
     );
 }
 
-/// The raw RGB rows of a PNG as the standard-library reader tests/helpers/read_png.py decodes them, with its
-/// JSON answer.
-fn read_png_outside(path: &Path) -> (Value, Vec<u8>) {
-    let raw = path.with_extension("raw");
-    let out = Command::new("python3")
-        .arg(root().join("tests/helpers/read_png.py"))
-        .arg(path)
-        .arg(&raw)
-        .output()
-        .expect("python3 runs");
-    assert!(
-        out.status.success(),
-        "read_png.py could not read {}: {}",
-        path.display(),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let json = serde_json::from_slice(&out.stdout).expect("read_png.py prints JSON");
-    (json, fs::read(&raw).unwrap())
-}
-
 /// The mean grey level (0–255, the mean of R, G and B) of the pixels of `rgb` where `mask` is set.
 fn mean_grey(rgb: &[u8], mask: &[bool]) -> f64 {
     assert_eq!(rgb.len(), 3 * mask.len());
@@ -803,7 +783,7 @@ fn whitewater_brightens_the_impact_in_cycles() {
             &shot,
         ]);
         assert!(log.contains(&format!("render.py: frame {FRAME}")), "{log}");
-        let (json, rgb) = read_png_outside(&dir.join(format!("render_{FRAME:04}.png")));
+        let (json, rgb) = common::read_png_outside(&dir.join(format!("render_{FRAME:04}.png")));
         assert_eq!(
             (json["width"].as_u64(), json["height"].as_u64()),
             (Some(w as u64), Some(h as u64))

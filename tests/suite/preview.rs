@@ -11,7 +11,6 @@ use hysph::preview::render::{colour_bar_layout, project};
 use hysph::preview::{plots, render, Camera, Colormap, RenderSettings, RgbImage, Splats};
 use rand::{Rng, SeedableRng};
 use std::path::Path;
-use std::process::Command;
 
 const TANK_MIN: Vec3 = Vec3::new(-2.0, 0.0, -0.75);
 const TANK_MAX: Vec3 = Vec3::new(2.0, 3.0, 0.75);
@@ -52,24 +51,6 @@ fn camera() -> Camera {
 }
 
 /// Runs the standard-library Python PNG reader; returns its JSON and the raw RGB rows it decoded.
-fn read_png_outside(path: &Path) -> (serde_json::Value, Vec<u8>) {
-    let raw = path.with_extension("raw");
-    let out = Command::new("python3")
-        .arg(common::root().join("tests/helpers/read_png.py"))
-        .arg(path)
-        .arg(&raw)
-        .output()
-        .expect("python3 runs");
-    assert!(
-        out.status.success(),
-        "Python could not read {}: {}",
-        path.display(),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let json = serde_json::from_slice(&out.stdout).expect("reader prints JSON");
-    (json, std::fs::read(&raw).unwrap())
-}
-
 /// Decodes with the png crate directly; returns (width, height, colour type, RGB bytes).
 fn decode_with_png_crate(path: &Path) -> (u32, u32, png::ColorType, Vec<u8>) {
     let file = std::io::BufReader::new(std::fs::File::open(path).unwrap());
@@ -118,7 +99,7 @@ fn render_writes_a_png_both_decoders_read_with_water_and_a_colour_bar() {
     assert_eq!((w, h, colour), (480, 270, png::ColorType::Rgb));
     assert_eq!(bytes, img.data);
 
-    let (info, raw) = read_png_outside(&path);
+    let (info, raw) = common::read_png_outside(&path);
     assert_eq!(info["width"], 480);
     assert_eq!(info["height"], 270);
     assert_eq!(info["colour_type"], 2);
@@ -298,7 +279,7 @@ fn stats_plots_decode_and_show_their_series() {
             assert!(n > 200, "{}: series {k} has {n} pixels", path.display());
         }
     }
-    let (info, _) = read_png_outside(&written[0]);
+    let (info, _) = common::read_png_outside(&written[0]);
     assert_eq!(info["width"], plots::PLOT_SIZE.0);
 
     // With energy columns, energy.png too.
@@ -453,7 +434,7 @@ fn the_preview_stage_makes_pictures_a_sheet_and_plots() {
     let dir = out.join("tiny/preview");
     for frame in 1..=7 {
         let path = dir.join(format!("frame_{frame:04}.png"));
-        let (info, pixels) = read_png_outside(&path);
+        let (info, pixels) = common::read_png_outside(&path);
         assert_eq!(
             (info["width"].as_u64(), info["height"].as_u64()),
             (Some(960), Some(540))
@@ -579,7 +560,7 @@ fn the_preview_draws_whitewater_and_plots_its_counts() {
     // The counts plot: a PNG both decoders read, with a line per kind.
     let plot = ww.join("tiny/preview/whitewater_counts.png");
     keep(&plot);
-    let (info, raw) = read_png_outside(&plot);
+    let (info, raw) = common::read_png_outside(&plot);
     assert_eq!(info["width"], plots::PLOT_SIZE.0);
     assert_eq!(info["height"], plots::PLOT_SIZE.1);
     let img = RgbImage::read_png(&plot).unwrap();

@@ -5,39 +5,48 @@
 use crate::common;
 use common::{hysph, run};
 use std::fs;
+use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::{Duration, Instant};
 
-#[test]
-fn farm_scripts_run_on_a_real_slurm() {
+/// Asserts that a Slurm cluster answers (pipeline/test.sh and CI start one on localhost).
+fn assert_cluster_up() {
     let up = Command::new("sinfo").args(["-h", "-o", "%T"]).output();
     let up = up.map(|o| {
-        String::from_utf8_lossy(&o.stdout).contains("idle")
-            || String::from_utf8_lossy(&o.stdout).contains("mixed")
+        let s = String::from_utf8_lossy(&o.stdout);
+        s.contains("idle") || s.contains("mixed")
     });
     assert!(
         up.unwrap_or(false),
         "no Slurm cluster answers; start one with `bash pipeline/slurm/local-cluster.sh` (root), as pipeline/test.sh does"
     );
-    let tmp = tempfile::tempdir().unwrap();
-    let golden = common::root().join("tests/golden/tiny.toml");
-    let jobs = tmp.path().join("jobs.toml");
-    fs::write(
-        &jobs,
-        format!(
-            "out = \"cache\"\n[[job]]\nscene = \"{}\"\nset = [\"simulation.end_time=0.1\"]\n[job.vary]\n\"simulation.solver\" = [\"hysph\", \"dfsph\"]\n",
-            golden.display()
-        ),
-    )
-    .unwrap();
-    let o = run(hysph().args(["farm", "slurm"]).arg(&jobs).args([
+}
+
+/// Writes the jobs file `jobs` into `dir`, runs `hysph farm slurm` on it (1 CPU per task, 2 frames per
+/// array task) and returns the scripts folder.
+fn farm_scripts(dir: &Path, jobs: &str) -> PathBuf {
+    let file = dir.join("jobs.toml");
+    fs::write(&file, jobs).unwrap();
+    let o = run(hysph().args(["farm", "slurm"]).arg(&file).args([
         "--cpus-per-task",
         "1",
         "--frames-per-task",
         "2",
     ]));
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let scripts = tmp.path().join("cache/slurm");
+    dir.join("cache/slurm")
+}
+
+#[test]
+fn farm_scripts_run_on_a_real_slurm() {
+    assert_cluster_up();
+    let tmp = tempfile::tempdir().unwrap();
+    let golden = common::root().join("tests/golden/tiny.toml");
+    let jobs = format!(
+            "out = \"cache\"\n[[job]]\nscene = \"{}\"\nset = [\"simulation.end_time=0.1\"]\n[job.vary]\n\"simulation.solver\" = [\"hysph\", \"dfsph\"]\n",
+            golden.display()
+    );
+    let scripts = farm_scripts(tmp.path(), &jobs);
     let job = fs::read_to_string(scripts.join("sim_tiny-solver_dfsph.sbatch")).unwrap();
     assert!(
         job.contains("#SBATCH --requeue") && job.contains("'simulation.solver=\"dfsph\"'"),
@@ -139,36 +148,16 @@ fn farm_scripts_run_on_a_real_slurm() {
 /// and the preview has the whitewater counts plot.
 #[test]
 fn farm_scripts_chain_whitewater_behind_the_simulation() {
-    let up = Command::new("sinfo").args(["-h", "-o", "%T"]).output();
-    let up = up.map(|o| {
-        let s = String::from_utf8_lossy(&o.stdout);
-        s.contains("idle") || s.contains("mixed")
-    });
-    assert!(
-        up.unwrap_or(false),
-        "no Slurm cluster answers; start one with `bash pipeline/slurm/local-cluster.sh` (root), as pipeline/test.sh does"
-    );
+    assert_cluster_up();
     let tmp = tempfile::tempdir().unwrap();
     let golden = common::root().join("tests/golden/tiny.toml");
-    let jobs = tmp.path().join("jobs.toml");
-    fs::write(
-        &jobs,
-        format!(
+    let jobs = format!(
             "out = \"cache\"\n\
              [[job]]\nscene = \"{0}\"\nset = [\"simulation.end_time=0.1\"]\n\
              [[job]]\nscene = \"{0}\"\nset = [\"simulation.end_time=0.1\", \"name=\\\"tiny_ww\\\"\", \"whitewater.seed=0\"]\n",
             golden.display()
-        ),
-    )
-    .unwrap();
-    let o = run(hysph().args(["farm", "slurm"]).arg(&jobs).args([
-        "--cpus-per-task",
-        "1",
-        "--frames-per-task",
-        "2",
-    ]));
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let scripts = tmp.path().join("cache/slurm");
+    );
+    let scripts = farm_scripts(tmp.path(), &jobs);
     let job = fs::read_to_string(scripts.join("whitewater_tiny_ww.sbatch")).unwrap();
     assert!(
         job.contains("#SBATCH --requeue")

@@ -2,26 +2,14 @@
 //! its impact on the far wall; the stage gives the same bytes on 1 and 2 threads and after a resume; a
 //! changed `[whitewater]` re-makes only this stage; bad settings are rejected naming the key.
 
-use crate::common::{self, assert_rejected, hysph, root, run};
+use crate::common::{self, assert_rejected, hysph, root};
 use hysph::io::diffuse;
 use hysph::whitewater::Kind;
 use std::path::Path;
 
 /// `hysph whitewater SCENE --out OUT` on `threads` threads with `sets`; it must succeed. Returns stderr.
 fn whitewater(scene: &Path, out: &Path, threads: &str, sets: &[&str]) -> String {
-    let mut cmd = hysph();
-    cmd.arg("whitewater")
-        .arg(scene)
-        .arg("--out")
-        .arg(out)
-        .env("RAYON_NUM_THREADS", threads);
-    for s in sets {
-        cmd.args(["--set", s]);
-    }
-    let o = run(&mut cmd);
-    let err = String::from_utf8_lossy(&o.stderr).into_owned();
-    assert!(o.status.success(), "{err}");
-    err
+    common::run_stage("whitewater", scene, out, threads, sets)
 }
 
 /// The rows of `counts.csv` as numbers (the wall time column left out).

@@ -130,6 +130,26 @@ pub fn read_ply_outside(path: &Path) -> serde_json::Value {
     serde_json::from_slice(&out.stdout).expect("reader prints JSON")
 }
 
+/// The raw RGB rows of a PNG as the standard-library reader tests/helpers/read_png.py decodes them, with its
+/// JSON answer.
+pub fn read_png_outside(path: &Path) -> (serde_json::Value, Vec<u8>) {
+    let raw = path.with_extension("raw");
+    let out = Command::new("python3")
+        .arg(root().join("tests/helpers/read_png.py"))
+        .arg(path)
+        .arg(&raw)
+        .output()
+        .expect("python3 runs");
+    assert!(
+        out.status.success(),
+        "read_png.py could not read {}: {}",
+        path.display(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let json = serde_json::from_slice(&out.stdout).expect("read_png.py prints JSON");
+    (json, std::fs::read(&raw).unwrap())
+}
+
 /// The `.ply` files of a folder with their bytes, sorted by name.
 pub fn ply_files(dir: &Path) -> Vec<(String, Vec<u8>)> {
     let mut v: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
@@ -163,10 +183,11 @@ pub fn read_mesh_outside(path: &Path) -> serde_json::Value {
     serde_json::from_slice(&out.stdout).unwrap()
 }
 
-/// `hysph sim SCENE --out OUT` on `threads` threads with the overrides `sets`; it must succeed.
-pub fn bake(scene: &Path, out: &Path, threads: &str, sets: &[&str]) {
+/// `hysph STAGE SCENE --out OUT` on `threads` threads with the overrides `sets`; it must succeed. Returns
+/// its stderr.
+pub fn run_stage(stage: &str, scene: &Path, out: &Path, threads: &str, sets: &[&str]) -> String {
     let mut cmd = hysph();
-    cmd.arg("sim")
+    cmd.arg(stage)
         .arg(scene)
         .arg("--out")
         .arg(out)
@@ -175,7 +196,14 @@ pub fn bake(scene: &Path, out: &Path, threads: &str, sets: &[&str]) {
         cmd.args(["--set", s]);
     }
     let o = run(&mut cmd);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert!(o.status.success(), "{err}");
+    err
+}
+
+/// `hysph sim SCENE --out OUT` on `threads` threads with the overrides `sets`; it must succeed.
+pub fn bake(scene: &Path, out: &Path, threads: &str, sets: &[&str]) {
+    run_stage("sim", scene, out, threads, sets);
 }
 
 /// Every frame, body and checkpoint file of a bake (not stats.csv, which holds wall times), by name.
