@@ -82,6 +82,27 @@ pub fn foam_density(particles: &[Diffuse], voxel: f32) -> Vec<([i32; 3], f32)> {
     grid.into_iter().filter(|(_, w)| *w > 0.0).collect()
 }
 
+/// The rigid bodies' frames (wave makers included) in the simulation's `bodies_NNNN.json` of `frame`, by
+/// body index.
+fn body_frames(sim_dir: &Path, frame: usize) -> anyhow::Result<Vec<crate::sph::collision::Frame>> {
+    let path = sim_dir.join(layout::bodies_name(frame));
+    let poses: layout::BodiesFrame = serde_json::from_slice(
+        &std::fs::read(&path).with_context(|| format!("cannot read {}", path.display()))?,
+    )
+    .with_context(|| format!("{}: not a bodies file", path.display()))?;
+    Ok(poses
+        .bodies
+        .iter()
+        .map(|b| crate::sph::collision::Frame {
+            rotation: glam::Quat::from_array(b.rotation),
+            translation: Vec3A::from_array(b.translation),
+            centre_of_mass: Vec3A::from_array(b.centre_of_mass),
+            velocity: Vec3A::from_array(b.velocity),
+            angular_velocity: Vec3A::from_array(b.angular_velocity),
+        })
+        .collect())
+}
+
 /// Runs (or resumes) the whitewater stage of `scene` on its finished simulation in `out/<scene>/sim/`.
 pub fn run(
     scene: &LoadedScene,
@@ -170,19 +191,21 @@ pub fn run(
     }
 
     let r = s.particle_radius as f32;
-    let colliders = crate::scene::colliders::colliders(scene, None)?;
-    let solid = |p: Vec3A| colliders.in_static_solid(p);
-    let c = &scene.scene.container;
-    let domain = Domain {
-        radius: r,
-        support: (s.support_factor * s.particle_radius) as f32,
-        gravity: Vec3A::from_array(s.gravity.map(|g| g as f32)),
-        bounds: (
-            Vec3A::from_array(c.min.map(|v| v as f32)),
-            Vec3A::from_array(c.max.map(|v| v as f32)),
-        ),
-        solid: &solid,
+    let with_bodies = !scene.scene.rigid_bodies.is_empty() || !scene.scene.wave_maker.is_empty();
+    let rigid = match with_bodies {
+        true => Some(crate::scene::bodies::rigid_bodies(
+            scene,
+            &scene.sim_config()?,
+            Some(&root.join(layout::MESHES)),
+        )?),
+        false => None,
     };
+    let colliders = crate::scene::colliders::colliders(scene, rigid.as_ref())?;
+    let c = &scene.scene.container;
+    let bounds = (
+        Vec3A::from_array(c.min.map(|v| v as f32)),
+        Vec3A::from_array(c.max.map(|v| v as f32)),
+    );
     let start = Instant::now();
     let read = |frame: usize| {
         let path = sim_dir.join(frame_name(frame));
@@ -198,6 +221,19 @@ pub fn run(
         let after = read(frame)?;
         let mut report = Report::default();
         if let Some(b) = &before {
+            // The bodies where the frame being made has them.
+            let frames = match with_bodies {
+                true => body_frames(&sim_dir, frame)?,
+                false => Vec::new(),
+            };
+            let solid = |p: Vec3A| colliders.in_solid(&frames, p);
+            let domain = Domain {
+                radius: r,
+                support: (s.support_factor * s.particle_radius) as f32,
+                gravity: Vec3A::from_array(s.gravity.map(|g| g as f32)),
+                bounds,
+                solid: &solid,
+            };
             report = whitewater::advance_frame(
                 settings,
                 &domain,

@@ -193,6 +193,17 @@ impl Colliders {
             .any(|r| r.exit(p, 0.0, &|_| true).is_some())
     }
 
+    /// Whether `p` lies inside a static solid or inside a rigid body at its frame in `frames` (by body
+    /// index; bodies without a frame are left out).
+    pub fn in_solid(&self, frames: &[Frame], p: Vec3A) -> bool {
+        self.in_static_solid(p)
+            || self.bodies.iter().any(|(body, region)| {
+                frames
+                    .get(*body)
+                    .is_some_and(|f| region.exit(f.to_local(p), 0.0, &|_| true).is_some())
+            })
+    }
+
     /// Moves every fluid particle out of every solid and removes its velocity into the solid. Each
     /// particle is treated on its own, so the result does not depend on the thread count.
     /// `frames` are the bodies' frames now, by body index.

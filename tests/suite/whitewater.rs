@@ -278,6 +278,65 @@ fn a_killed_run_resumes_to_the_same_bytes() {
     assert!(reference == files(&kdir), "the resumed run differs");
 }
 
+/// A scripted paddle pushed through a pool at 1 m/s: the whitewater it makes never lies inside the paddle
+/// as the frame's `bodies_NNNN.json` places it (particles it sweeps over are removed as inside a solid).
+#[test]
+fn diffuse_particles_stay_out_of_a_moving_body() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = common::write_scene(
+        tmp.path(),
+        r#"
+name = "paddle"
+[simulation]
+particle_radius = 0.0125
+end_time = 0.6
+fps = 30.0
+[container]
+min = [0.0, 0.0, 0.0]
+max = [1.2, 0.6, 0.15]
+[[fluid]]
+min = [0.0, 0.0, 0.0]
+max = [1.2, 0.24, 0.15]
+[[rigid_bodies]]
+name = "paddle"
+box = { min = [0.06, 0.015, 0.0], max = [0.12, 0.45, 0.15] }
+kinematic = true
+velocity = [1.0, 0.0, 0.0]
+end = 0.6
+"#,
+    );
+    let out = tmp.path().join("out");
+    whitewater(&scene, &out, "2", &TINY);
+    let dir = out.join("paddle/whitewater");
+    let rows = counts(&dir);
+    let made: f64 = rows.iter().map(|r| r[5]).sum();
+    let left: f64 = rows.iter().map(|r| r[7]).sum();
+    assert!(made > 100.0, "the paddle made {made} diffuse particles");
+    assert!(left > 0.0, "none left the water or entered a solid");
+    // The paddle's box in its own frame: half extents about the centre.
+    let half = glam::Vec3A::new(0.03, 0.2175, 0.075);
+    for f in 2..=rows.len() {
+        let poses: serde_json::Value = serde_json::from_slice(
+            &std::fs::read(out.join(format!("paddle/sim/bodies_{f:04}.json"))).unwrap(),
+        )
+        .unwrap();
+        let t = &poses["bodies"][0]["translation"];
+        let centre = glam::Vec3A::new(
+            t[0].as_f64().unwrap() as f32,
+            t[1].as_f64().unwrap() as f32,
+            t[2].as_f64().unwrap() as f32,
+        );
+        for d in diffuse::read(&dir.join(format!("whitewater_{f:04}.ply"))).unwrap() {
+            let local = (glam::Vec3A::from(d.x) - centre).abs();
+            assert!(
+                local.cmpgt(half).any(),
+                "frame {f}: a diffuse particle at {} is inside the paddle at {centre}",
+                d.x
+            );
+        }
+    }
+}
+
 #[test]
 fn bad_whitewater_settings_are_rejected_naming_the_key() {
     let scene = "[container]\nmin = [0.0, 0.0, 0.0]\nmax = [0.5, 0.5, 0.5]\n[[fluid]]\nmin = [0.0, 0.0, 0.0]\nmax = [0.5, 0.2, 0.5]\n[whitewater]\n";
