@@ -247,16 +247,7 @@ pub fn run(
 }
 
 fn empty_manifest(stage: &dyn FrameStage, key: &str, total: usize) -> Manifest {
-    Manifest {
-        stage: stage.name().into(),
-        key: key.to_string(),
-        tool_version: env!("CARGO_PKG_VERSION").into(),
-        frames_total: total,
-        complete: false,
-        frames: Vec::new(),
-        checkpoints: Vec::new(),
-        bodies: Vec::new(),
-    }
+    Manifest::new(stage.name(), key, total)
 }
 
 /// Puts one frame's entries into the manifest on disk, under the lock: re-read, replace that frame's

@@ -119,14 +119,9 @@ pub fn ensure(scene: &LoadedScene, out: &Path) -> anyhow::Result<Imported> {
         .map(|(i, f)| FileEntry::of(&dir, i + 1, f))
         .collect::<std::io::Result<Vec<_>>>()?;
     let manifest = Manifest {
-        stage: STAGE.into(),
-        key: key.clone(),
-        tool_version: env!("CARGO_PKG_VERSION").into(),
-        frames_total: FILES.len(),
         complete: true,
         frames: files,
-        checkpoints: Vec::new(),
-        bodies: Vec::new(),
+        ..Manifest::new(STAGE, &key, FILES.len())
     };
     manifest.save(&dir)?;
     Ok(Imported {

@@ -86,6 +86,20 @@ impl FileEntry {
 }
 
 impl Manifest {
+    /// A manifest of `stage` made with `key` for `frames_total` frames, with nothing written yet.
+    pub fn new(stage: &str, key: &str, frames_total: usize) -> Manifest {
+        Manifest {
+            stage: stage.into(),
+            key: key.to_string(),
+            tool_version: env!("CARGO_PKG_VERSION").into(),
+            frames_total,
+            complete: false,
+            frames: Vec::new(),
+            checkpoints: Vec::new(),
+            bodies: Vec::new(),
+        }
+    }
+
     /// The manifest in `dir`, if there is a readable one.
     pub fn load(dir: &Path) -> Option<Manifest> {
         let text = std::fs::read_to_string(dir.join(FILE)).ok()?;

@@ -89,16 +89,7 @@ struct Resume {
 
 /// Decides what of an earlier run in `dir` can be kept.
 fn plan(dir: &Path, key: &str, frames: usize, with_bodies: bool) -> anyhow::Result<Resume> {
-    let fresh = || Manifest {
-        stage: STAGE.into(),
-        key: key.to_string(),
-        tool_version: env!("CARGO_PKG_VERSION").into(),
-        frames_total: frames,
-        complete: false,
-        frames: Vec::new(),
-        checkpoints: Vec::new(),
-        bodies: Vec::new(),
-    };
+    let fresh = || Manifest::new(STAGE, key, frames);
     if !dir.exists() {
         return Ok(Resume {
             manifest: fresh(),

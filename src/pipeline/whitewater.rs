@@ -135,16 +135,7 @@ pub fn run(
     );
     let dir = root.join(STAGE);
     let key = cache_key(scene);
-    let mut manifest = Manifest {
-        stage: STAGE.into(),
-        key: key.clone(),
-        tool_version: env!("CARGO_PKG_VERSION").into(),
-        frames_total: frames,
-        complete: false,
-        frames: Vec::new(),
-        checkpoints: Vec::new(),
-        bodies: Vec::new(),
-    };
+    let mut manifest = Manifest::new(STAGE, &key, frames);
     let with_vdb = settings.foam_vdb;
     let frame_files = |frame: usize| {
         let mut f = vec![whitewater_name(frame)];

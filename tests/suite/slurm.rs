@@ -37,6 +37,50 @@ fn farm_scripts(dir: &Path, jobs: &str) -> PathBuf {
     dir.join("cache/slurm")
 }
 
+/// Runs the scripts' `submit.sh` (it must succeed) and returns what it printed.
+fn submit(scripts: &Path) -> String {
+    let submit = Command::new("bash")
+        .arg(scripts.join("submit.sh"))
+        .output()
+        .unwrap();
+    assert!(
+        submit.status.success(),
+        "{}",
+        String::from_utf8_lossy(&submit.stderr)
+    );
+    String::from_utf8_lossy(&submit.stdout).into_owned()
+}
+
+/// The JSON of a manifest, if it can be read.
+fn read_manifest(m: &Path) -> Option<serde_json::Value> {
+    fs::read_to_string(m)
+        .ok()
+        .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+}
+
+/// Waits (at most 180 s) until every manifest says complete; on a timeout names what `submit.sh` said
+/// and the jobs' logs.
+fn wait_complete(manifests: &[PathBuf], scripts: &Path, said: &str) {
+    let start = Instant::now();
+    while !manifests
+        .iter()
+        .all(|m| read_manifest(m).is_some_and(|v| v["complete"] == true))
+    {
+        let logs: Vec<String> = fs::read_dir(scripts.join("logs"))
+            .map(|d| {
+                d.filter_map(|e| e.ok())
+                    .map(|e| fs::read_to_string(e.path()).unwrap_or_default())
+                    .collect()
+            })
+            .unwrap_or_default();
+        assert!(
+            start.elapsed() < Duration::from_secs(180),
+            "jobs did not finish in 180 s; submit said {said}; logs: {logs:?}"
+        );
+        std::thread::sleep(Duration::from_millis(300));
+    }
+}
+
 #[test]
 fn farm_scripts_run_on_a_real_slurm() {
     assert_cluster_up();
@@ -53,16 +97,7 @@ fn farm_scripts_run_on_a_real_slurm() {
         "{job}"
     );
 
-    let submit = Command::new("bash")
-        .arg(scripts.join("submit.sh"))
-        .output()
-        .unwrap();
-    assert!(
-        submit.status.success(),
-        "{}",
-        String::from_utf8_lossy(&submit.stderr)
-    );
-    let said = String::from_utf8_lossy(&submit.stdout).into_owned();
+    let said = submit(&scripts);
     assert_eq!(said.matches("simulation job").count(), 2, "{said}");
     // end_time 0.1 s at 20 fps: 3 frames, so 2 array tasks of 2 frames behind each simulation.
     for stage in ["surface", "vdb", "preview"] {
@@ -84,30 +119,7 @@ fn farm_scripts_run_on_a_real_slurm() {
             .map(|stage| tmp.path().join(format!("cache/{n}/{stage}/manifest.json")))
     });
     let manifests: Vec<_> = manifests.into_iter().flatten().collect();
-    let start = Instant::now();
-    loop {
-        let done = manifests.iter().all(|m| {
-            fs::read_to_string(m)
-                .ok()
-                .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
-                .is_some_and(|v| v["complete"] == true)
-        });
-        if done {
-            break;
-        }
-        let logs: Vec<String> = fs::read_dir(scripts.join("logs"))
-            .map(|d| {
-                d.filter_map(|e| e.ok())
-                    .map(|e| fs::read_to_string(e.path()).unwrap_or_default())
-                    .collect()
-            })
-            .unwrap_or_default();
-        assert!(
-            start.elapsed() < Duration::from_secs(180),
-            "jobs did not finish in 180 s; submit said {said}; logs: {logs:?}"
-        );
-        std::thread::sleep(Duration::from_millis(300));
-    }
+    wait_complete(&manifests, &scripts, &said);
     let v = run(hysph().arg("verify").arg(tmp.path().join("cache")));
     assert!(v.status.success(), "{}", String::from_utf8_lossy(&v.stdout));
     // The job logs (.log; stderr goes to .err) are the JSON lines of --log-format json, for every job.
@@ -187,16 +199,7 @@ fn farm_scripts_chain_whitewater_behind_the_simulation() {
         at(&format!("--dependency=afterok:$sim {stage}_tiny.sbatch"));
     }
 
-    let submit = Command::new("bash")
-        .arg(scripts.join("submit.sh"))
-        .output()
-        .unwrap();
-    assert!(
-        submit.status.success(),
-        "{}",
-        String::from_utf8_lossy(&submit.stderr)
-    );
-    let said = String::from_utf8_lossy(&submit.stdout).into_owned();
+    let said = submit(&scripts);
     assert_eq!(said.matches("whitewater job").count(), 1, "{said}");
     let manifest =
         |n: &str, stage: &str| tmp.path().join(format!("cache/{n}/{stage}/manifest.json"));
@@ -205,24 +208,9 @@ fn farm_scripts_chain_whitewater_behind_the_simulation() {
         .map(|s| manifest("tiny_ww", s))
         .collect();
     manifests.push(manifest("tiny", "preview"));
-    let start = Instant::now();
-    let read = |m: &std::path::Path| {
-        fs::read_to_string(m)
-            .ok()
-            .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
-    };
-    while !manifests
-        .iter()
-        .all(|m| read(m).is_some_and(|v| v["complete"] == true))
-    {
-        assert!(
-            start.elapsed() < Duration::from_secs(180),
-            "jobs did not finish in 180 s; submit said {said}"
-        );
-        std::thread::sleep(Duration::from_millis(300));
-    }
+    wait_complete(&manifests, &scripts, &said);
     assert!(!tmp.path().join("cache/tiny/whitewater").exists());
-    let preview = read(&manifest("tiny_ww", "preview")).unwrap();
+    let preview = read_manifest(&manifest("tiny_ww", "preview")).unwrap();
     assert!(
         preview["frames"]
             .as_array()
