@@ -77,8 +77,8 @@ pub enum BenchKind {
 /// The default scene of the solver bench (and the first of the reconstruction bench).
 const DAM_BREAK: &str = "assets/scenes/dam_break_59k.toml";
 
-/// The reconstruction bench's default frames: the dam break splashing at 0.6 s (issue 20's frame for
-/// connected components) and the still pool settled at 1.5 s (its flatness target).
+/// The reconstruction bench's default frames: the dam break splashing at 0.6 s (the frame of the
+/// connected-components measure, docs/surface.md) and the still pool settled at 1.5 s (its flatness target).
 const RECONSTRUCT: [(&str, f64); 2] = [(DAM_BREAK, 0.6), ("assets/scenes/still_pool.toml", 1.5)];
 
 /// Runs the bench asked for, with its default scenes where none is given.

@@ -1,6 +1,6 @@
 //! `hysph bench ocean`: the `ocean` stage's work per frame (the tile's surface, the far-field mesh, the
 //! PLY file), on the scene's `[ocean]` or a default sea (a 256² tile, the section's defaults), timed over
-//! consecutive frames; written as the `ocean` section of docs/benchmarks.md. The target (issue 21):
+//! consecutive frames; written as the `ocean` section of docs/benchmarks.md. The target (docs/waves.md):
 //! ≤ 0.1 s per frame for a 256² tile on 2 threads.
 
 use super::report::{self, Table};

@@ -419,7 +419,7 @@ pub fn measure(o: &Options) -> anyhow::Result<Report> {
     Ok(Report { text })
 }
 
-/// The seam between the near and the far field (issue 21's target: RMS ≤ 10 % of Hs). Along the inner
+/// The seam between the near and the far field (docs/waves.md's target: RMS ≤ 10 % of Hs). Along the inner
 /// edges of the bands that follow the `[ocean]` (the edges of scene::ocean::inner_region), at points
 /// every 2h, the SPH surface's elevation (the highest particle within 2r in x and z, plus r, about the
 /// level the point saw before the bands started: the settled water) is compared with the elevation of

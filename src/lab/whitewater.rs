@@ -1,6 +1,6 @@
 //! `hysph bench whitewater`: the whitewater stage's wall time per frame against the simulation's, both
 //! made in the same run (the simulation first, then the stage, into a fresh cache folder), on the 59K dam
-//! break by default; written as the `whitewater` section of docs/benchmarks.md. The target (issue 22):
+//! break by default; written as the `whitewater` section of docs/benchmarks.md. The target (docs/whitewater.md):
 //! the stage costs ≤ 25 % of the simulation's wall time per frame at 59K fluid particles with up to 200K
 //! diffuse particles.
 

@@ -1,4 +1,4 @@
-//! The spectral ocean (issue 21, item 1): wave spectra with directional spreading and the finite-depth
+//! The spectral ocean (docs/waves.md): wave spectra with directional spreading and the finite-depth
 //! dispersion (`spectrum`), Tessendorf's periodic FFT tile (`tile`) and the linear kinematics of the same
 //! waves at any point (`kinematics`), and the far-field mesh of a tile with a hole over the tank
 //! (`far_field`). Plain numbers in and out, no files; it may import only `geometry`

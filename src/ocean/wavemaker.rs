@@ -1,4 +1,4 @@
-//! Wave makers (issue 21, item 2): Biesel's first-order transfer functions from paddle stroke to wave
+//! Wave makers (docs/waves.md): Biesel's first-order transfer functions from paddle stroke to wave
 //! height, the paddle signal that makes a given linear sea, and that sea's target kinematics for
 //! relaxation zones. Plain numbers in and out.
 //!

@@ -1,4 +1,4 @@
-//! Energy and vorticity accounting (issue 4): linear kinetic energy ½ Σ m|v|², the micro-rotation's
+//! Energy and vorticity accounting (docs/turbulence.md): linear kinetic energy ½ Σ m|v|², the micro-rotation's
 //! kinetic energy ½ Σ m Θ |ω|² (the rotational part whose momentum Σ m Θ ω Eq. 22 balances), potential
 //! energy −Σ m g·x, enstrophy Σ m |∇×v|² and mean |ω|. Sums are deterministic ([`super::reduce`]).
 

@@ -1,4 +1,4 @@
-//! Quality measures of a reconstructed surface (issue 20), for the benches and tests: the flatness of a
+//! Quality measures of a reconstructed surface (docs/surface.md), for the benches and tests: the flatness of a
 //! still pool's top face and the mesh's volume against the particles'. Sums run in vertex or triangle
 //! order in double precision, so the figures are deterministic.
 

@@ -628,7 +628,7 @@ fn mean_grey(rgb: &[u8], mask: &[bool]) -> f64 {
     sum / n as f64
 }
 
-/// Whitewater in Cycles (issue 22): the 12K dam break with `[whitewater]` to t = 1 s, whose frame 31 is the
+/// Whitewater in Cycles (docs/blender.md): the 12K dam break with `[whitewater]` to t = 1 s, whose frame 31 is the
 /// run-up after the impact on the far wall (x = 2 m). import.py streams frames 30 and 31 as the object
 /// `whitewater`, whose Geometry Nodes make two point clouds of spheres of half the particle radius: bubbles
 /// with `whitewater_bubbles`, spray and foam with `whitewater_foam`, on each frame the counts of its PLY; `--no-whitewater`

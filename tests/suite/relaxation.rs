@@ -1,4 +1,4 @@
-//! Relaxation zones (issue 21, item 3; crate::sph::forces::relaxation): a band of still-water target
+//! Relaxation zones (docs/waves.md; crate::sph::forces::relaxation): a band of still-water target
 //! absorbs what reaches it, and a band with a wave target makes that wave at its inner edge.
 
 use crate::common;

@@ -168,7 +168,7 @@ end = 0.6
 }
 
 /// A kinematic paddle pushing water at 1 m/s (0.4 m in 0.4 s) and a box of twice the water's density
-/// dropped from 0.2 m above the surface into a tank: the two moving-body scenes of issue 19.
+/// dropped from 0.2 m above the surface into a tank: the two moving-body scenes of docs/rigid-bodies.md.
 fn moving_body_scene(which: &str) -> String {
     let (tank, fluid_top, body) = match which {
         "paddle" => (
@@ -196,7 +196,7 @@ fn moving_body_scene(which: &str) -> String {
 /// non-penetration step (sph::collision) moves no particle further than a quarter radius. It does act:
 /// under-dense water (the wake behind the paddle, the surface the box lands on) has no pressure to stop it
 /// while it is below ρ_0, and then enters a few hundredths of r (docs/validation.md gives the counts;
-/// `pushed_out == 0`, which issue 19 asked for, holds for neither solver).
+/// `pushed_out == 0`, the non-penetration target, holds for neither solver).
 #[test]
 fn moving_bodies_keep_the_water_out_up_to_grazing_contacts() {
     for which in ["paddle", "drop"] {

@@ -1,4 +1,4 @@
-//! Still water in a tank (issue 19, item 6): a 0.5 × 0.5 m pool, r = 0.01 m, the default inviscid
+//! Still water in a tank (docs/validation.md, "Still water does not start still"): a 0.5 × 0.5 m pool, r = 0.01 m, the default inviscid
 //! setting, started from the lattice at rest. The target — mean speed ≤ 0.2 cm/s and max ≤ 1 cm/s from
 //! 0.5 s on, 0.2 m and 1 m deep, hysph and dfsph — is not met and is kept as an ignored, failing test.
 //! Two properties that point at the cause pass: without gravity the lattice start is an equilibrium (it
@@ -118,7 +118,7 @@ fn still_water_moves_only_on_the_potential_energy_it_gives_up() {
     }
 }
 
-/// The target of issue 19, item 6, not met: from 0.5 s to 1.5 s the mean speed stays ≤ 0.2 cm/s and
+/// The still-water target of docs/validation.md, not met: from 0.5 s to 1.5 s the mean speed stays ≤ 0.2 cm/s and
 /// the max ≤ 1 cm/s, in the pool 0.2 m and 1 m deep, for hysph and dfsph (measured figures:
 /// docs/validation.md).
 #[test]

@@ -1,6 +1,6 @@
-//! The turbulence models (issue 4): the difference curl, the micropolar model's neutrality at ν_t = 0, and
+//! The turbulence models (docs/turbulence.md): the difference curl, the micropolar model's neutrality at ν_t = 0, and
 //! its energy, enstrophy and angular-momentum behaviour in a closed box without gravity and in the 12K dam
-//! break (issue 19).
+//! break (docs/validation.md).
 
 use crate::common;
 use glam::Vec3A;
@@ -208,7 +208,7 @@ fn dam_break_12k(sets: &[&str]) -> DamBreak {
     }
 }
 
-/// Issue 19's energy criterion on the default form: the total energy never rises more than 0.5 % above
+/// The energy criterion of docs/turbulence.md on the default form: the total energy never rises more than 0.5 % above
 /// its start (measured: it never rises above it). The paper's form, for contrast, rises 60 %.
 #[test]
 fn micropolar_dam_break_energy_never_rises() {

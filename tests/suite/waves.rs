@@ -1,4 +1,4 @@
-//! Wave makers and beaches (issue 21): the `[[wave_maker]]` and `[[beach]]` rules, a coarse flume whose
+//! Wave makers and beaches (docs/waves.md): the `[[wave_maker]]` and `[[beach]]` rules, a coarse flume whose
 //! piston follows its Biesel signal without drift, and a beach that keeps the water above its slope.
 
 use hysph::ocean::wavemaker;

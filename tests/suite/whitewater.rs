@@ -1,4 +1,4 @@
-//! The whitewater stage (issue 22): a resting pool makes nothing; the 12K dam break makes whitewater at
+//! The whitewater stage (docs/whitewater.md): a resting pool makes nothing; the 12K dam break makes whitewater at
 //! its impact on the far wall; the stage gives the same bytes on 1 and 2 threads and after a resume; a
 //! changed `[whitewater]` re-makes only this stage; bad settings are rejected naming the key.
 
