@@ -37,7 +37,63 @@ pub fn write_with(
     }
 }
 
+/// The file a temporary name stands for: `Some("frame_0001.ply")` for `frame_0001.ply.tmp-4242`, `None`
+/// for a name that is not a temporary.
+pub fn temporary_of(name: &str) -> Option<&str> {
+    let (target, pid) = name.rsplit_once(".tmp-")?;
+    (!pid.is_empty() && pid.bytes().all(|b| b.is_ascii_digit())).then_some(target)
+}
+
+/// Removes from `dir` the temporaries a killed writer left (`<name>.tmp-<pid>`) of the files `of` accepts
+/// by name; returns how many. A folder that does not exist has none.
+pub fn remove_temporaries(dir: &Path, of: impl Fn(&str) -> bool) -> io::Result<usize> {
+    let entries = match fs::read_dir(dir) {
+        Ok(e) => e,
+        Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(0),
+        Err(e) => return Err(e),
+    };
+    let mut removed = 0;
+    for e in entries {
+        let p = e?.path();
+        let name = p.file_name().unwrap_or_default().to_string_lossy();
+        if temporary_of(&name).is_some_and(&of) {
+            fs::remove_file(&p)?;
+            removed += 1;
+        }
+    }
+    Ok(removed)
+}
+
 /// Writes `bytes` to `path` atomically.
 pub fn write_bytes(path: &Path, bytes: &[u8]) -> io::Result<()> {
     write_with(path, |w| w.write_all(bytes))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn temporaries_are_named_and_removed_by_their_target() {
+        assert_eq!(
+            temporary_of("frame_0001.ply.tmp-4242"),
+            Some("frame_0001.ply")
+        );
+        assert_eq!(temporary_of("frame_0001.ply"), None);
+        assert_eq!(temporary_of("a.tmp-"), None);
+        assert_eq!(temporary_of("a.tmp-12x"), None);
+        let dir = tempfile::tempdir().unwrap();
+        let d = dir.path();
+        for n in ["a.ply.tmp-1", "b.ply.tmp-22", "b.ply", "c.csv.tmp-3"] {
+            fs::write(d.join(n), b"x").unwrap();
+        }
+        assert_eq!(remove_temporaries(d, |t| t.ends_with(".ply")).unwrap(), 2);
+        let mut left: Vec<_> = fs::read_dir(d)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().into_string().unwrap())
+            .collect();
+        left.sort();
+        assert_eq!(left, ["b.ply", "c.csv.tmp-3"]);
+        assert_eq!(remove_temporaries(&d.join("none"), |_| true).unwrap(), 0);
+    }
 }

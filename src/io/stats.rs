@@ -1,5 +1,6 @@
-//! `stats.csv`: one row per time step (t, Δt, density and divergence errors, iterations, max speed, wall
-//! time of each phase). Errors are percentages of max(ρ_i/ρ_0 − 1, 0) over the fluid particles (compression
+//! `stats.csv`: one row per time step (t, Δt, density and divergence errors, iterations, max speed,
+//! energies); the same bytes on every run. The wall time of each phase goes to a timings table of its own
+//! ([`TIMINGS_HEADER`], `OUT/<scene>/timings/sim.csv`), outside the cache, since it differs on every run. Errors are percentages of max(ρ_i/ρ_0 − 1, 0) over the fluid particles (compression
 //! only, as SPlisHSPlasH counts it). `avg_density_error_pct` and `max_density_error_pct` are measured on
 //! the actual densities at the start of the step, i.e. what the previous step's solve left (the first row:
 //! the initial state), the same quantity for every solver. `solver_avg_density_error_pct` and
@@ -16,8 +17,7 @@ use std::fmt::Write;
 pub const HEADER: &str =
     "step,time,dt,avg_density_error_pct,max_density_error_pct,solver_avg_density_error_pct,\
 solver_max_density_error_pct,density_iterations,divergence_iterations,divergence_error_pct,max_speed,neighbour_pairs,\
-pushed_out,pushed_out_depth,ms_neighbours,ms_density_alpha,ms_divergence,ms_forces,ms_pressure,ms_step,\
-kinetic_energy,rotational_energy,potential_energy,total_energy,mean_omega";
+pushed_out,pushed_out_depth,kinetic_energy,rotational_energy,potential_energy,total_energy,mean_omega";
 
 pub const FRAMES_HEADER: &str = "frame,time,kinetic_energy,rotational_energy,potential_energy,\
 total_energy,enstrophy,mean_vorticity,mean_omega";
@@ -34,14 +34,17 @@ pub struct FrameFigures {
     pub mean_vorticity: f64,
 }
 
-/// Appends one `frames.csv` row (with a trailing newline) to `out`.
 /// Appends to `out` the rows of the CSV file `path` (its header skipped) whose first column is a number
 /// ≤ `last`, up to the first that is not: what a resumed run keeps of an earlier run's table. A missing
 /// file keeps nothing.
 pub fn keep_rows(out: &mut String, path: &std::path::Path, last: u64) {
-    let Ok(old) = std::fs::read_to_string(path) else {
-        return;
-    };
+    if let Ok(old) = std::fs::read_to_string(path) {
+        keep_rows_of(out, &old, last);
+    }
+}
+
+/// [`keep_rows`] of a table's text.
+pub fn keep_rows_of(out: &mut String, old: &str, last: u64) {
     for line in old.lines().skip(1) {
         match line.split(',').next().and_then(|v| v.parse::<u64>().ok()) {
             Some(k) if k <= last => {
@@ -53,6 +56,7 @@ pub fn keep_rows(out: &mut String, path: &std::path::Path, last: u64) {
     }
 }
 
+/// Appends one `frames.csv` row (with a trailing newline) to `out`.
 pub fn write_frame_row(out: &mut String, f: &FrameFigures) {
     let e = &f.energy;
     writeln!(
@@ -71,13 +75,34 @@ pub fn write_frame_row(out: &mut String, f: &FrameFigures) {
     .expect("writing to a String");
 }
 
-/// Appends one row (with a trailing newline) to `out`.
-pub fn write_row(out: &mut String, s: &StepStats) {
+/// The header of a step's wall times (ms) per phase, and their sum.
+pub const TIMINGS_HEADER: &str =
+    "step,time,ms_neighbours,ms_density_alpha,ms_divergence,ms_forces,ms_pressure,ms_step";
+
+/// Appends one row of the timings table (with a trailing newline) to `out`.
+pub fn write_timing_row(out: &mut String, s: &StepStats) {
     let total =
         s.ms_neighbours + s.ms_density_alpha + s.ms_divergence + s.ms_forces + s.ms_pressure;
     writeln!(
         out,
-        "{},{:.9},{:.9},{:.6},{:.6},{:.6},{:.6},{},{},{:.6},{:.6},{},{},{:.3e},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e}",
+        "{},{:.9},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3}",
+        s.step,
+        s.time,
+        s.ms_neighbours,
+        s.ms_density_alpha,
+        s.ms_divergence,
+        s.ms_forces,
+        s.ms_pressure,
+        total
+    )
+    .expect("writing to a String");
+}
+
+/// Appends one row (with a trailing newline) to `out`.
+pub fn write_row(out: &mut String, s: &StepStats) {
+    writeln!(
+        out,
+        "{},{:.9},{:.9},{:.6},{:.6},{:.6},{:.6},{},{},{:.6},{:.6},{},{},{:.3e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e}",
         s.step,
         s.time,
         s.dt,
@@ -92,12 +117,6 @@ pub fn write_row(out: &mut String, s: &StepStats) {
         s.neighbours,
         s.pushed_out,
         s.pushed_out_depth,
-        s.ms_neighbours,
-        s.ms_density_alpha,
-        s.ms_divergence,
-        s.ms_forces,
-        s.ms_pressure,
-        total,
         s.energy.kinetic,
         s.energy.rotational,
         s.energy.potential,

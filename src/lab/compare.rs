@@ -187,10 +187,14 @@ pub fn run(
     Ok((figs, lines))
 }
 
-/// Reads a finished variant's `frames.csv` and `stats.csv`.
+/// Reads a finished variant's `frames.csv`, `stats.csv` and step timings (the sim folder `dir`).
 fn figures(dir: &Path, title: &str) -> anyhow::Result<Figures> {
     let frames = plots::Table::read(&dir.join(layout::FRAMES_CSV))?;
     let stats = plots::Table::read(&dir.join(layout::STATS))?;
+    let scene_dir = dir
+        .parent()
+        .context("a stage folder is inside its scene folder")?;
+    let timings = plots::Table::read(&layout::timings_path(scene_dir, layout::SIM))?;
     let series = SERIES
         .iter()
         .map(|(key, _, _)| frames.points("time", key))
@@ -200,7 +204,7 @@ fn figures(dir: &Path, title: &str) -> anyhow::Result<Figures> {
     let col = |t: &plots::Table, c: &str| -> anyhow::Result<Vec<f64>> {
         Ok(t.points("time", c)?.into_iter().map(|p| p.1).collect())
     };
-    let ms = col(&stats, "ms_step")?;
+    let ms = col(&timings, "ms_step")?;
     let rotational = col(&frames, "rotational_energy")?;
     let speed = col(&stats, "max_speed")?;
     let particles = crate::io::ply::read_particles(&dir.join(layout::frame_name(1)))?

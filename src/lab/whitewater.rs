@@ -17,8 +17,8 @@ pub struct Figures {
     pub frames: usize,
     /// The most diffuse particles in a frame.
     pub peak: usize,
-    /// Σ over frames 2.. of the simulation's step times (stats.csv `ms_step`) and of the stage's
-    /// (counts.csv `wall_ms`), s.
+    /// Σ over frames 2.. of the simulation's step times (timings/sim.csv `ms_step`) and of the stage's
+    /// (timings/whitewater.csv `wall_ms`), s.
     pub sim_s: f64,
     pub whitewater_s: f64,
     /// The stage's time over the simulation's, frame by frame, over the frames holding at least
@@ -83,7 +83,7 @@ pub fn measure(file: &Path, out: &Path, sets: &[String]) -> anyhow::Result<Figur
     })?;
     let fps = loaded.scene.simulation.fps;
     let frames = summary.frames;
-    let stats = std::fs::read_to_string(root.join(layout::SIM).join(layout::STATS))?;
+    let stats = std::fs::read_to_string(layout::timings_path(&root, layout::SIM))?;
     let sim_ms = per_frame(
         &stats,
         column(&stats, "time")?,
@@ -95,13 +95,18 @@ pub fn measure(file: &Path, out: &Path, sets: &[String]) -> anyhow::Result<Figur
         root.join(layout::WHITEWATER)
             .join(layout::WHITEWATER_COUNTS),
     )?;
-    let ww_col = column(&counts, "wall_ms")?;
+    let walls = std::fs::read_to_string(layout::timings_path(&root, layout::WHITEWATER))?;
+    let ww_col = column(&walls, "wall_ms")?;
     let (mut ww_ms, mut held) = (vec![0.0; frames + 1], vec![0usize; frames + 1]);
     for line in counts.lines().skip(1) {
         let v: Vec<&str> = line.split(',').collect();
         let f: usize = v[0].parse()?;
-        ww_ms[f] = v[ww_col].parse()?;
         held[f] = (2..5).map(|k| v[k].parse::<usize>().unwrap_or(0)).sum();
+    }
+    for line in walls.lines().skip(1) {
+        let v: Vec<&str> = line.split(',').collect();
+        let f: usize = v[0].parse()?;
+        ww_ms[f] = v[ww_col].parse()?;
     }
     let ratios: Vec<(usize, f64)> = (2..=frames)
         .filter(|&f| sim_ms[f] > 0.0)
@@ -159,8 +164,8 @@ pub fn bench(file: &Path, out: &Path, report_path: &Path, sets: &[String]) -> an
             "## Whitewater stage against the simulation, {}\n\n\
              Machine: {} cores, {} worker threads, load average {} at the end. The simulation and then the\n\
              whitewater stage, into a fresh cache, in one process; per frame, the stage's wall time\n\
-             (counts.csv `wall_ms`: reading the frame, the substeps, writing the PLY) over the simulation's\n\
-             step times of that frame (stats.csv `ms_step`, without frame writing). Target: ≤ 25 % per frame\n\
+             (timings/whitewater.csv `wall_ms`: reading the frame, the substeps, writing the PLY) over the simulation's\n\
+             step times of that frame (timings/sim.csv `ms_step`, without frame writing). Target: ≤ 25 % per frame\n\
              at 59K fluid particles with up to 200K diffuse particles.\n\n",
             f.scene, machine.cores, machine.threads, machine.load
         );

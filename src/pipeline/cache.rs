@@ -111,7 +111,7 @@ pub fn verify(root: &Path) -> anyhow::Result<()> {
         for stage in &STAGES {
             let dir = d.join(stage.name);
             if let Some(m) = Manifest::load(&dir) {
-                files += m.frames.len() + m.checkpoints.len() + m.bodies.len();
+                files += m.file_count();
                 for b in m.verify(&dir) {
                     println!("BAD {}: {}", b.path.display(), b.problem);
                     bad += 1;

@@ -9,6 +9,7 @@
 
 use super::layout;
 use super::manifest::{FileEntry, Manifest};
+use crate::io::atomic;
 use crate::scene::LoadedScene;
 use anyhow::Context;
 use std::fs::File;
@@ -203,7 +204,7 @@ pub fn run(
                 Some(bad) => anyhow::bail!("{}: {}", bad.path.display(), bad.problem),
                 None => anyhow::bail!("{} has no frame {frame}", upstream.display()),
             }
-            remove_temporaries(&dir, &files)?;
+            atomic::remove_temporaries(&dir, |t| files.iter().any(|f| f == t))?;
             stage.make(scene, &input, frame, &dir)?;
             let entries = files
                 .iter()
@@ -220,21 +221,30 @@ pub fn run(
             wall_seconds: start.elapsed().as_secs_f64(),
         });
     }
-    // The whole-run files, by whichever process sees the last frame arrive (or finds them missing).
-    let m = Manifest::load(&dir).unwrap_or_else(|| empty_manifest(stage, &key, total));
-    let summary_good = m.frames.iter().any(|e| e.frame == 0)
-        && m.frames
-            .iter()
-            .filter(|e| e.frame == 0)
-            .all(|e| e.check(&dir).is_none());
-    if m.complete && (made > 0 || !summary_good) {
-        let files = stage.finish(scene, upstream, &dir)?;
-        if !files.is_empty() {
-            let entries = files
+    // The whole-run files, by whichever process sees the last frame arrive (or finds them missing), one
+    // process at a time (under the lock).
+    {
+        let _lock = ManifestLock::take(&scene_dir, stage.name())?;
+        let m = Manifest::load(&dir).unwrap_or_else(|| empty_manifest(stage, &key, total));
+        let summary_good = m.frames.iter().any(|e| e.frame == 0)
+            && m.frames
                 .iter()
-                .map(|f| FileEntry::of(&dir, 0, f))
-                .collect::<std::io::Result<Vec<_>>>()?;
-            merge(&scene_dir, stage, &dir, 0, entries)?;
+                .filter(|e| e.frame == 0)
+                .all(|e| e.check(&dir).is_none());
+        if m.complete && (made > 0 || !summary_good) {
+            // A killed finish's temporaries: every one that is not of a frame's files (which other
+            // processes may be writing now).
+            let of_a_frame =
+                |t: &str| (1..=total).any(|f| stage.files(scene, f).iter().any(|x| x == t));
+            atomic::remove_temporaries(&dir, |t| !of_a_frame(t))?;
+            let files = stage.finish(scene, upstream, &dir)?;
+            if !files.is_empty() {
+                let entries = files
+                    .iter()
+                    .map(|f| FileEntry::of(&dir, 0, f))
+                    .collect::<std::io::Result<Vec<_>>>()?;
+                merge_locked(&dir, 0, entries)?;
+            }
         }
     }
     Ok(StageSummary {
@@ -260,6 +270,11 @@ fn merge(
     entries: Vec<FileEntry>,
 ) -> anyhow::Result<()> {
     let _lock = ManifestLock::take(scene_dir, stage.name())?;
+    merge_locked(dir, frame, entries)
+}
+
+/// [`merge`] by a caller that holds the lock.
+fn merge_locked(dir: &Path, frame: usize, entries: Vec<FileEntry>) -> anyhow::Result<()> {
     let mut m = Manifest::load(dir)
         .with_context(|| format!("the manifest in {} vanished during the run", dir.display()))?;
     m.frames.retain(|e| e.frame != frame);
@@ -276,18 +291,6 @@ fn merge(
     m.complete = frames.len() == m.frames_total;
     m.save(dir)
         .with_context(|| format!("cannot write the manifest in {}", dir.display()))
-}
-
-/// Removes temporaries a killed run left for these files (`<file>.tmp-<pid>`).
-fn remove_temporaries(dir: &Path, files: &[String]) -> std::io::Result<()> {
-    for e in std::fs::read_dir(dir)? {
-        let p = e?.path();
-        let name = p.file_name().unwrap_or_default().to_string_lossy();
-        if files.iter().any(|f| name.starts_with(&format!("{f}.tmp-"))) {
-            std::fs::remove_file(&p)?;
-        }
-    }
-    Ok(())
 }
 
 #[cfg(test)]

@@ -1,6 +1,6 @@
 //! The cache's file layout, in one place: `OUT/<scene>/` holds `scene.resolved.toml`, one folder per stage
 //! (named as the stage: `import`, `sim`, `whitewater`, `surface`, `vdb`, `preview`, `ocean`), the sampled mesh boundaries
-//! (`meshes/`), the per-frame stages' lock files (`.<stage>.lock`) and the folders set aside when a stage's
+//! (`meshes/`), the runs' wall times (`timings/`, not a cache), the per-frame stages' lock files (`.<stage>.lock`) and the folders set aside when a stage's
 //! key changed (`<stage>@<first 8 hex of the old key>/`). Every frame file name is made here.
 
 use anyhow::Context;
@@ -27,6 +27,9 @@ pub const WHITEWATER_COUNTS: &str = "counts.csv";
 pub const RESOLVED_SCENE: &str = "scene.resolved.toml";
 /// The folder beside the stages' that keeps sampled mesh boundaries (it goes with the import stage).
 pub const MESHES: &str = "meshes";
+/// The folder beside the stages' with the wall times of the runs (`timings/sim.csv` per step,
+/// `timings/whitewater.csv` per frame): a record of the runs, not a cache, since it differs on every run.
+pub const TIMINGS: &str = "timings";
 /// The import stage's fluid particles (positions and velocities, [`crate::io::particles`]).
 pub const FLUID_PARTICLES: &str = "fluid.bin";
 /// The import stage's boundary particles (positions and volumes, [`crate::io::particles`]).
@@ -52,6 +55,16 @@ pub fn scene_dir(out: &Path, scene: &str) -> PathBuf {
 /// `OUT/<scene>/<stage>/`.
 pub fn stage_dir(out: &Path, scene: &str, stage: &str) -> PathBuf {
     scene_dir(out, scene).join(stage)
+}
+
+/// A stage's table in `timings/`: `<stage>.csv`.
+pub fn timings_name(stage: &str) -> String {
+    format!("{stage}.csv")
+}
+
+/// `OUT/<scene>/timings/<stage>.csv`.
+pub fn timings_path(scene_dir: &Path, stage: &str) -> PathBuf {
+    scene_dir.join(TIMINGS).join(timings_name(stage))
 }
 
 /// Number of frames from t = 0 to `end_time` inclusive at `fps`: frame F is at t = (F − 1)/fps.

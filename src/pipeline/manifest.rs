@@ -1,6 +1,7 @@
 //! Stage manifests (`<stage>/manifest.json`, `docs/architecture.md`): the stage's cache key and, per output
 //! file, its name, size and BLAKE3 hash, so a cached file is verified before it is trusted. Written
-//! atomically after the files it lists.
+//! atomically after the files it lists. Every file of a stage folder is listed: frame files, checkpoints,
+//! body poses and the tables the stage appends to (`stats.csv`, `frames.csv`, `counts.csv`).
 
 use crate::io::atomic;
 use serde::{Deserialize, Serialize};
@@ -36,6 +37,12 @@ pub struct Manifest {
     /// with rigid bodies have them.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub bodies: Vec<FileEntry>,
+    /// The tables the stage appends a row to per step or frame (`stats.csv`, `frames.csv`, `counts.csv`),
+    /// as they were when the manifest was saved: `bytes` and `blake3` cover the file's first `bytes`
+    /// bytes. A run killed after writing a table and before saving the manifest leaves rows past them,
+    /// which a resume drops ([`FileEntry::table_prefix`]).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub tables: Vec<FileEntry>,
 }
 
 pub const FILE: &str = "manifest.json";
@@ -85,6 +92,41 @@ impl FileEntry {
     }
 }
 
+impl FileEntry {
+    /// The table `file` as the manifest recorded it: its first `bytes` bytes, if they hash right.
+    pub fn table_prefix(&self, dir: &Path) -> Option<String> {
+        let bytes = std::fs::read(dir.join(&self.file)).ok()?;
+        let prefix = bytes.get(..self.bytes as usize)?;
+        (blake3::hash(prefix).to_hex().as_str() == self.blake3)
+            .then(|| String::from_utf8(prefix.to_vec()).ok())
+            .flatten()
+    }
+
+    /// None if the table on disk holds what the manifest recorded (and, for a `complete` stage, nothing
+    /// more), else what is wrong.
+    pub fn check_table(&self, dir: &Path, complete: bool) -> Option<BadFile> {
+        let path = dir.join(&self.file);
+        let problem = match std::fs::read(&path) {
+            Err(e) => format!("cannot be read: {e}"),
+            Ok(b) if (b.len() as u64) < self.bytes => {
+                format!(
+                    "has {} bytes, the manifest says {} (truncated)",
+                    b.len(),
+                    self.bytes
+                )
+            }
+            Ok(b) if complete && b.len() as u64 != self.bytes => {
+                format!("has {} bytes, the manifest says {}", b.len(), self.bytes)
+            }
+            Ok(_) if self.table_prefix(dir).is_none() => {
+                "content hash differs from the manifest (corrupted)".to_string()
+            }
+            Ok(_) => return None,
+        };
+        Some(BadFile { path, problem })
+    }
+}
+
 impl Manifest {
     /// A manifest of `stage` made with `key` for `frames_total` frames, with nothing written yet.
     pub fn new(stage: &str, key: &str, frames_total: usize) -> Manifest {
@@ -97,7 +139,33 @@ impl Manifest {
             frames: Vec::new(),
             checkpoints: Vec::new(),
             bodies: Vec::new(),
+            tables: Vec::new(),
         }
+    }
+
+    /// The entry of table `name`, if the manifest has one.
+    pub fn table(&self, name: &str) -> Option<&FileEntry> {
+        self.tables.iter().find(|e| e.file == name)
+    }
+
+    /// Records table `name` in `dir` as it is on disk now (replacing its earlier entry).
+    pub fn record_table(&mut self, dir: &Path, name: &str) -> io::Result<()> {
+        let entry = FileEntry::of(dir, 0, name)?;
+        match self.tables.iter_mut().find(|e| e.file == name) {
+            Some(e) => *e = entry,
+            None => self.tables.push(entry),
+        }
+        Ok(())
+    }
+
+    /// The text of table `name` as this manifest recorded it (see [`FileEntry::table_prefix`]).
+    pub fn table_text(&self, dir: &Path, name: &str) -> Option<String> {
+        self.table(name)?.table_prefix(dir)
+    }
+
+    /// How many files the manifest lists.
+    pub fn file_count(&self) -> usize {
+        self.frames.len() + self.checkpoints.len() + self.bodies.len() + self.tables.len()
     }
 
     /// The manifest in `dir`, if there is a readable one.
@@ -118,6 +186,7 @@ impl Manifest {
             .chain(&self.checkpoints)
             .chain(&self.bodies)
             .filter_map(|e| e.check(dir))
+            .chain((self.tables.iter()).filter_map(|e| e.check_table(dir, self.complete)))
             .collect()
     }
 }
@@ -147,6 +216,7 @@ mod tests {
             frames,
             checkpoints: vec![],
             bodies: vec![],
+            tables: vec![],
         };
         m.save(d).unwrap();
         assert_eq!(Manifest::load(d).unwrap(), m);
@@ -160,6 +230,36 @@ mod tests {
         assert!(bad[0].path.ends_with("b.ply") && bad[0].problem.contains("corrupted"));
         assert!(bad[1].path.ends_with("c.ply") && bad[1].problem.contains("10 bytes"));
         std::fs::remove_file(d.join("a.ply")).unwrap();
+        assert!(m.verify(d)[0].problem.contains("cannot be read"));
+    }
+}
+
+#[cfg(test)]
+mod table_tests {
+    use super::*;
+
+    /// A table grown past its entry (a killed run's extra rows) still verifies in a partial stage and
+    /// gives back the recorded text; a flipped byte in the recorded part, a cut or extra rows in a
+    /// complete stage are named.
+    #[test]
+    fn tables_verify_their_recorded_prefix() {
+        let dir = tempfile::tempdir().unwrap();
+        let d = dir.path();
+        std::fs::write(d.join("t.csv"), "k,v\n1,2\n").unwrap();
+        let mut m = Manifest::new("sim", "k", 2);
+        m.record_table(d, "t.csv").unwrap();
+        std::fs::write(d.join("t.csv"), "k,v\n1,2\n2,3\n").unwrap();
+        assert!(m.verify(d).is_empty());
+        assert_eq!(m.table_text(d, "t.csv").unwrap(), "k,v\n1,2\n");
+        m.complete = true;
+        assert!(m.verify(d)[0].problem.contains("the manifest says 8"));
+        m.complete = false;
+        std::fs::write(d.join("t.csv"), "k,v\n1,3\n2,3\n").unwrap();
+        assert!(m.verify(d)[0].problem.contains("corrupted"));
+        assert!(m.table_text(d, "t.csv").is_none());
+        std::fs::write(d.join("t.csv"), "k,v\n1").unwrap();
+        assert!(m.verify(d)[0].problem.contains("truncated"));
+        std::fs::remove_file(d.join("t.csv")).unwrap();
         assert!(m.verify(d)[0].problem.contains("cannot be read"));
     }
 }

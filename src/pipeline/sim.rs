@@ -85,16 +85,22 @@ struct Resume {
     manifest: Manifest,
     /// Last frame already done (0: none).
     frame: usize,
+    /// `stats.csv` and `frames.csv` as the manifest recorded them (empty from scratch).
+    tables: [String; 2],
 }
+
+/// The tables the stage appends to, in the order of [`Resume::tables`].
+const TABLES: [&str; 2] = [layout::STATS, layout::FRAMES_CSV];
 
 /// Decides what of an earlier run in `dir` can be kept.
 fn plan(dir: &Path, key: &str, frames: usize, with_bodies: bool) -> anyhow::Result<Resume> {
-    let fresh = || Manifest::new(STAGE, key, frames);
+    let fresh = || Resume {
+        manifest: Manifest::new(STAGE, key, frames),
+        frame: 0,
+        tables: Default::default(),
+    };
     if !dir.exists() {
-        return Ok(Resume {
-            manifest: fresh(),
-            frame: 0,
-        });
+        return Ok(fresh());
     }
     match Manifest::load(dir) {
         Some(m) if m.key == key => {
@@ -111,10 +117,27 @@ fn plan(dir: &Path, key: &str, frames: usize, with_bodies: bool) -> anyhow::Resu
                 .enumerate()
                 .take_while(|(i, e)| e.frame == i + 1 && e.check(dir).is_none() && body_ok(*i))
                 .count();
-            if m.complete && good == frames {
+            // The tables' rows up to the manifest's save; without them (damaged) only a run from the
+            // start can make them again.
+            let Some(tables) = TABLES
+                .iter()
+                .map(|t| m.table_text(dir, t))
+                .collect::<Option<Vec<String>>>()
+            else {
+                eprintln!(
+                    "[{STAGE}] {}: a table does not match the manifest; simulating from the start",
+                    dir.display()
+                );
+                return Ok(fresh());
+            };
+            let tables: [String; 2] = tables.try_into().expect("two tables");
+            // Cached: every frame, body pose and table as recorded (checkpoints only serve a resume).
+            let tables_whole = (m.tables.iter()).all(|t| t.check_table(dir, true).is_none());
+            if m.complete && good == frames && tables_whole {
                 return Ok(Resume {
                     frame: frames,
                     manifest: m,
+                    tables,
                 });
             }
             let ckpt = m
@@ -129,7 +152,11 @@ fn plan(dir: &Path, key: &str, frames: usize, with_bodies: bool) -> anyhow::Resu
             manifest.frames.truncate(frame);
             manifest.bodies.truncate(frame);
             manifest.checkpoints.retain(|c| c.frame <= frame);
-            Ok(Resume { manifest, frame })
+            Ok(Resume {
+                manifest,
+                frame,
+                tables,
+            })
         }
         other => {
             match other {
@@ -137,10 +164,7 @@ fn plan(dir: &Path, key: &str, frames: usize, with_bodies: bool) -> anyhow::Resu
                 // Not a cache we know (no readable manifest): nothing in it can be trusted.
                 None => std::fs::remove_dir_all(dir)?,
             }
-            Ok(Resume {
-                manifest: fresh(),
-                frame: 0,
-            })
+            Ok(fresh())
         }
     }
 }
@@ -160,10 +184,14 @@ pub fn run(
     let Resume {
         mut manifest,
         frame: done,
+        tables,
     } = plan(&dir, &key, frames, with_bodies)?;
-    std::fs::create_dir_all(dir.join(layout::CHECKPOINTS))
-        .with_context(|| format!("cannot create the output folder {}", dir.display()))?;
-    remove_temporaries(&dir)?;
+    let timings_path = layout::timings_path(&root, STAGE);
+    for d in [dir.join(layout::CHECKPOINTS), root.join(layout::TIMINGS)] {
+        std::fs::create_dir_all(&d)
+            .with_context(|| format!("cannot create the output folder {}", d.display()))?;
+    }
+    remove_temporaries(&root)?;
     super::import::write_resolved_scene(scene, out)?;
 
     let start = Instant::now();
@@ -177,14 +205,16 @@ pub fn run(
     let frames_path = dir.join(layout::FRAMES_CSV);
     let mut frames_csv = String::from(stats::FRAMES_HEADER);
     frames_csv.push('\n');
+    let mut timings = format!("{}\n", stats::TIMINGS_HEADER);
     if done > 0 {
         if done < frames {
             let ckpt = dir.join(checkpoint_name(done));
             let state = checkpoint::read(&ckpt)
                 .with_context(|| format!("cannot resume from {}", ckpt.display()))?;
             // Keep the stats rows up to the checkpoint's step, and the frame rows up to its frame.
-            stats::keep_rows(&mut csv, &stats_path, state.steps);
-            stats::keep_rows(&mut frames_csv, &frames_path, done as u64);
+            stats::keep_rows_of(&mut csv, &tables[0], state.steps);
+            stats::keep_rows_of(&mut frames_csv, &tables[1], done as u64);
+            stats::keep_rows(&mut timings, &timings_path, state.steps);
             sim.restore(state);
             eprintln!(
                 "[{STAGE}] resuming after frame {done} from {}",
@@ -208,6 +238,7 @@ pub fn run(
                 Err(e) => return Err(stopped(e, &stats_path, &csv, frame - 1)),
             };
             stats::write_row(&mut csv, &st);
+            stats::write_timing_row(&mut timings, &st);
             all.push(st);
         }
         sim.time = target;
@@ -233,6 +264,11 @@ pub fn run(
             .with_context(|| format!("cannot write {}", stats_path.display()))?;
         atomic::write_bytes(&frames_path, frames_csv.as_bytes())
             .with_context(|| format!("cannot write {}", frames_path.display()))?;
+        atomic::write_bytes(&timings_path, timings.as_bytes())
+            .with_context(|| format!("cannot write {}", timings_path.display()))?;
+        for t in TABLES {
+            manifest.record_table(&dir, t)?;
+        }
         manifest
             .save(&dir)
             .with_context(|| format!("cannot write the manifest in {}", dir.display()))?;
@@ -255,17 +291,19 @@ pub fn run(
     })
 }
 
-/// Removes the temporary files a killed run may have left (atomic::write_with's `*.tmp-<pid>`).
-fn remove_temporaries(dir: &Path) -> std::io::Result<()> {
-    for d in [dir.to_path_buf(), dir.join(layout::CHECKPOINTS)] {
-        for e in std::fs::read_dir(&d)? {
-            let p = e?.path();
-            if p.file_name()
-                .is_some_and(|n| n.to_string_lossy().contains(".tmp-"))
-            {
-                std::fs::remove_file(&p)?;
-            }
-        }
+/// Removes the temporary files a killed run may have left (atomic::write_with's `*.tmp-<pid>`) in the
+/// scene folder `root`: the resolved scene's, and every one in the simulation's folders, the sampled
+/// meshes and the timings (this stage is their one writer).
+fn remove_temporaries(root: &Path) -> std::io::Result<()> {
+    atomic::remove_temporaries(root, |t| t == layout::RESOLVED_SCENE)?;
+    let sim = root.join(STAGE);
+    for d in [
+        sim.join(layout::CHECKPOINTS),
+        sim,
+        root.join(layout::MESHES),
+        root.join(layout::TIMINGS),
+    ] {
+        atomic::remove_temporaries(&d, |_| true)?;
     }
     Ok(())
 }

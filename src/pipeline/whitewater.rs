@@ -1,7 +1,7 @@
 //! The whitewater stage: `OUT/<scene>/whitewater/whitewater_NNNN.ply` (the diffuse particles of frame F,
 //! [`crate::io::diffuse`]), `counts.csv` (per frame: spray, foam and bubbles, and what was made and
 //! removed), optionally `foam_NNNN.vdb` (a fog grid `foam`: foam particles per voxel of edge 2r), and
-//! `manifest.json`. It runs for scenes with a `[whitewater]` section, on the finished simulation
+//! `manifest.json`; its wall time per frame goes to `OUT/<scene>/timings/whitewater.csv` (not a cache). It runs for scenes with a `[whitewater]` section, on the finished simulation
 //! ([`crate::whitewater::advance_frame`] between each two saved frames).
 //!
 //! Sequential and resumable: frame F needs frame F − 1's particles, which its PLY holds exactly, so
@@ -24,8 +24,11 @@ use std::time::Instant;
 const STAGE: &str = layout::WHITEWATER;
 
 /// The header of `counts.csv`.
-pub const COUNTS_HEADER: &str =
-    "frame,time,spray,foam,bubbles,generated,expired,left,capped,wall_ms";
+pub const COUNTS_HEADER: &str = "frame,time,spray,foam,bubbles,generated,expired,left,capped";
+
+/// The header of `timings/whitewater.csv`: the wall time of each frame (reading the frame, the
+/// substeps, writing the files).
+pub const TIMINGS_HEADER: &str = "frame,time,wall_ms";
 
 /// Whether `scene` has a `[whitewater]` section.
 pub fn used_by(scene: &LoadedScene) -> bool {
@@ -145,8 +148,12 @@ pub fn run(
         f
     };
     let mut done = 0;
+    let counts_path = dir.join(layout::WHITEWATER_COUNTS);
+    let mut csv = format!("{COUNTS_HEADER}\n");
     match Manifest::load(&dir) {
         Some(m) if m.key == key => {
+            // counts.csv as the manifest recorded it; without it (damaged) the run starts over.
+            let counts = m.table_text(&dir, layout::WHITEWATER_COUNTS);
             // The longest run of frames from 1 with all their files hashing right.
             let good = |f: usize| {
                 frame_files(f).iter().all(|name| {
@@ -154,18 +161,27 @@ pub fn run(
                         .any(|e| e.frame == f && e.file == *name && e.check(&dir).is_none())
                 })
             };
-            done = (1..=frames).take_while(|&f| good(f)).count();
-            manifest.frames = m.frames.into_iter().filter(|e| e.frame <= done).collect();
+            if let Some(counts) = counts {
+                done = (1..=frames).take_while(|&f| good(f)).count();
+                crate::io::stats::keep_rows_of(&mut csv, &counts, done as u64);
+                manifest.frames = m.frames.into_iter().filter(|e| e.frame <= done).collect();
+            }
         }
         Some(m) => layout::set_aside(&dir, &m.key)?,
         None if dir.exists() => std::fs::remove_dir_all(&dir)?,
         None => {}
     }
-    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
-
-    let counts_path = dir.join(layout::WHITEWATER_COUNTS);
-    let mut csv = format!("{COUNTS_HEADER}\n");
-    crate::io::stats::keep_rows(&mut csv, &counts_path, done as u64);
+    let timings_path = layout::timings_path(&root, STAGE);
+    for d in [&dir, &root.join(layout::TIMINGS)] {
+        std::fs::create_dir_all(d).with_context(|| format!("cannot create {}", d.display()))?;
+    }
+    // What a killed run left half-written (this stage is its folder's one writer).
+    atomic::remove_temporaries(&dir, |_| true)?;
+    atomic::remove_temporaries(&root.join(layout::TIMINGS), |t| {
+        t == layout::timings_name(STAGE)
+    })?;
+    let mut timings = format!("{TIMINGS_HEADER}\n");
+    crate::io::stats::keep_rows(&mut timings, &timings_path, done as u64);
     let mut particles = if done > 0 {
         let last = dir.join(whitewater_name(done));
         diffuse::read(&last).with_context(|| format!("cannot resume from {}", last.display()))?
@@ -259,7 +275,7 @@ pub fn run(
         let counts = whitewater::counts(&particles);
         let wall = t.elapsed().as_secs_f64();
         csv.push_str(&format!(
-            "{frame},{time:.6},{},{},{},{},{},{},{},{:.1}\n",
+            "{frame},{time:.6},{},{},{},{},{},{},{}\n",
             counts[0],
             counts[1],
             counts[2],
@@ -267,10 +283,13 @@ pub fn run(
             report.expired,
             report.left,
             report.capped,
-            wall * 1e3
         ));
         atomic::write_bytes(&counts_path, csv.as_bytes())
             .with_context(|| format!("cannot write {}", counts_path.display()))?;
+        manifest.record_table(&dir, layout::WHITEWATER_COUNTS)?;
+        timings.push_str(&format!("{frame},{time:.6},{:.1}\n", wall * 1e3));
+        atomic::write_bytes(&timings_path, timings.as_bytes())
+            .with_context(|| format!("cannot write {}", timings_path.display()))?;
         manifest.complete = frame == frames;
         manifest
             .save(&dir)

@@ -12,6 +12,7 @@ mod boundary;
 mod cli;
 mod dam_break;
 mod export;
+mod faults;
 mod golden;
 mod hydrostatic;
 mod meshes;

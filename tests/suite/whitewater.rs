@@ -24,12 +24,9 @@ fn counts(dir: &Path) -> Vec<Vec<f64>> {
         .collect()
 }
 
-/// Every file of the whitewater folder but counts.csv (wall times), by name.
+/// Every file of the whitewater folder, by name.
 fn files(dir: &Path) -> Vec<(String, Vec<u8>)> {
     common::bake_files(dir)
-        .into_iter()
-        .filter(|(n, _)| n != "counts.csv")
-        .collect()
 }
 
 #[test]
@@ -139,7 +136,7 @@ fn the_dam_break_makes_whitewater_at_its_impact_deterministically_and_resumably(
         "the copied simulation was not reused: {err}"
     );
     let a = files(&dir);
-    assert_eq!(a.len(), frames + 1, "frames and the manifest");
+    assert_eq!(a.len(), frames + 2, "frames, counts.csv and the manifest");
     assert!(
         a == files(&two.join("dam_break_12k/whitewater")),
         "1 and 2 threads differ"

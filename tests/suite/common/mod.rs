@@ -206,12 +206,12 @@ pub fn bake(scene: &Path, out: &Path, threads: &str, sets: &[&str]) {
     run_stage("sim", scene, out, threads, sets);
 }
 
-/// Every frame, body and checkpoint file of a bake (not stats.csv, which holds wall times), by name.
+/// Every file of a stage folder (frames, bodies, tables, manifest; not its subfolders), by name.
 pub fn bake_files(dir: &Path) -> Vec<(String, Vec<u8>)> {
     let mut out: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
         .unwrap()
         .map(|e| e.unwrap().path())
-        .filter(|p| p.is_file() && p.file_name().unwrap() != "stats.csv")
+        .filter(|p| p.is_file())
         .map(|p| {
             let name = p.file_name().unwrap().to_string_lossy().into_owned();
             (name, std::fs::read(&p).unwrap())
@@ -237,7 +237,11 @@ pub fn assert_bodies_bake_deterministic_and_resumable(
     let dir = one.join(name).join("sim");
     let a = bake_files(&dir);
     let b = bake_files(&two.join(name).join("sim"));
-    assert_eq!(a.len(), 13 + 13 + 2, "frames, bodies, frames.csv, manifest");
+    assert_eq!(
+        a.len(),
+        13 + 13 + 3,
+        "frames, bodies, stats.csv, frames.csv, manifest"
+    );
     for ((na, fa), (nb, fb)) in a.iter().zip(&b) {
         assert_eq!(na, nb);
         assert!(fa == fb, "{na} differs between 1 and 2 threads");
