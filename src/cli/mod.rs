@@ -45,6 +45,16 @@ pub struct CacheArgs {
     pub out: PathBuf,
 }
 
+impl CacheArgs {
+    /// The scene with its overrides, validated, and its meshes read (and checked closed where they must
+    /// be), so a bad scene or mesh is rejected before any stage writes into the cache.
+    pub fn load(&self) -> Result<LoadedScene, scene::SceneError> {
+        let loaded = self.scene.load()?;
+        loaded.check_meshes()?;
+        Ok(loaded)
+    }
+}
+
 /// A scene, its cache root and a frame range: the arguments of every per-frame stage.
 #[derive(clap::Args)]
 pub struct FramesArgs {

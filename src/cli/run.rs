@@ -5,7 +5,7 @@ use crate::pipeline::progress::LogFormat;
 
 /// Runs import, sim, surface, vdb and preview in order into `OUT/<scene name>/`.
 pub fn run(a: &CacheArgs, log: LogFormat) -> anyhow::Result<()> {
-    let loaded = a.scene.load()?;
+    let loaded = a.load()?;
     print_warnings(&loaded);
     crate::pipeline::run::all(&loaded, &a.out, log)
 }

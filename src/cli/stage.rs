@@ -9,7 +9,7 @@ use crate::pipeline::{import, layout};
 /// `hysph import`: the scene's particles at t = 0 (made, or taken from the cache), and the resolved scene
 /// beside them.
 pub fn import(a: &CacheArgs) -> anyhow::Result<()> {
-    let loaded = a.scene.load()?;
+    let loaded = a.load()?;
     let i = import::ensure(&loaded, &a.out)?;
     import::write_resolved_scene(&loaded, &a.out)?;
     println!(
@@ -24,19 +24,19 @@ pub fn import(a: &CacheArgs) -> anyhow::Result<()> {
 
 /// `hysph sim`: the simulation stage, made or resumed until complete.
 pub fn sim(a: &CacheArgs, log: LogFormat) -> anyhow::Result<()> {
-    let loaded = a.scene.load()?;
+    let loaded = a.load()?;
     print_warnings(&loaded);
     crate::pipeline::run::simulation(&loaded, &a.out, log)
 }
 
 /// `hysph whitewater`: spray, foam and bubbles from the simulation, which it runs or resumes first.
 pub fn whitewater(a: &CacheArgs, log: LogFormat) -> anyhow::Result<()> {
-    let loaded = a.scene.load()?;
+    let loaded = a.load()?;
     crate::pipeline::run::whitewater(&loaded, &a.out, log)
 }
 
 /// `hysph surface|vdb|preview|ocean`: `stage` on the frames asked for, after the simulation.
 pub fn frames(stage: &dyn FrameStage, a: &FramesArgs, log: LogFormat) -> anyhow::Result<()> {
-    let loaded = a.cache.scene.load()?;
+    let loaded = a.cache.load()?;
     crate::pipeline::run::after_simulation(stage, &loaded, &a.cache.out, a.frames, log)
 }

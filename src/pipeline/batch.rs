@@ -125,6 +125,10 @@ pub fn load(path: &Path, out: Option<&Path>) -> anyhow::Result<Batch> {
             }
             let scene =
                 scene::load(&file, &sets).map_err(|e| anyhow::anyhow!("{name}: job[{j}]: {e}"))?;
+            // Its meshes too, so a bad one stops the batch before any variant runs.
+            scene
+                .check_meshes()
+                .map_err(|e| anyhow::anyhow!("{name}: job[{j}]: {e}"))?;
             variants.push(Variant {
                 scene,
                 file: file.clone(),

@@ -189,6 +189,11 @@ impl FrameStage for Preview {
             .step_by(step)
             .map(|f| (f, dir.join(picture_name(f))))
             .collect();
+        // The plots first: a damaged stats.csv (which no manifest lists) then stops the stage before it
+        // writes any whole-run file.
+        let stats = upstream.join(layout::STATS);
+        let plots = preview::plots::plot_stats(&stats, dir)
+            .with_context(|| format!("cannot plot {}", stats.display()))?;
         preview::contact_sheet::write_contact_sheet(
             &dir.join(layout::CONTACT_SHEET),
             &frames,
@@ -196,7 +201,7 @@ impl FrameStage for Preview {
         )
         .context("cannot write the contact sheet")?;
         let mut files = vec![layout::CONTACT_SHEET.to_string()];
-        for p in preview::plots::plot_stats(&upstream.join(layout::STATS), dir)? {
+        for p in plots {
             files.push(
                 p.file_name()
                     .expect("plots have names")

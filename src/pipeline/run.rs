@@ -133,6 +133,9 @@ pub fn after_simulation(
             ""
         }
     );
+    // A range past the scene's last frame is refused before the simulation runs (and writes anything).
+    let s = &loaded.scene.simulation;
+    FrameRange::within(frames, layout::frame_count(s.end_time, s.fps))?;
     // The preview draws the diffuse particles, so their stage comes first (it runs the simulation).
     if stage.name() == layout::PREVIEW && super::whitewater::used_by(loaded) {
         whitewater(loaded, out, log)?;
