@@ -16,7 +16,7 @@ use std::process::ExitCode;
 )]
 struct Cli {
     /// Worker threads (default: RAYON_NUM_THREADS or all cores). Results are identical on any count.
-    #[arg(long, global = true)]
+    #[arg(long, global = true, value_parser = thread_count)]
     threads: Option<usize>,
     /// Progress output: a bar (or a line per frame off a terminal), or one JSON object per frame on stdout.
     #[arg(long, global = true, value_enum, default_value = "text")]
@@ -90,6 +90,16 @@ enum Command {
     /// Wave probes on a run's frames (OUT/<scene>): elevation time series, zero-down-crossing H and T,
     /// spectral Hs and Tp, Goda–Suzuki reflection, the still water before the paddle.
     Waves(cli::waves::WavesArgs),
+}
+
+/// A `--threads` value: a whole number ≥ 1 (0 would leave the count to the thread pool's default).
+fn thread_count(text: &str) -> Result<usize, String> {
+    text.parse::<usize>()
+        .ok()
+        .filter(|&n| n >= 1)
+        .ok_or_else(|| {
+            format!("`{text}` is not a thread count: give a whole number ≥ 1, or leave --threads out for all cores")
+        })
 }
 
 fn main() -> ExitCode {

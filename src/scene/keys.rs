@@ -93,6 +93,60 @@ pub(super) fn locate(source: &str, path: &[Seg]) -> Option<Range<usize>> {
     best
 }
 
+/// The key path of the value that holds byte `offset` of the document (`simulation.end_time`,
+/// `fluid[0].min`, `simulation.gravity[1]`), so an error the TOML reader reports at a value (a wrong type, an
+/// unknown variant) names its key; `None` where the offset is on a key or a table header, or the text does
+/// not parse.
+pub(super) fn path_at(source: &str, offset: usize) -> Option<String> {
+    use toml_edit::{Item, TableLike, Value};
+    fn table(t: &dyn TableLike, offset: usize, path: &mut Vec<Seg>) -> bool {
+        t.iter().any(|(k, item)| {
+            path.push(Seg::Key(k.to_string()));
+            let found = match item {
+                Item::Value(v) => value(v, offset, path),
+                Item::Table(t) => table(t, offset, path),
+                Item::ArrayOfTables(a) => a.iter().enumerate().any(|(i, t)| {
+                    path.push(Seg::Index(i));
+                    let found = table(t, offset, path);
+                    if !found {
+                        path.pop();
+                    }
+                    found
+                }),
+                Item::None => false,
+            };
+            if !found {
+                path.pop();
+            }
+            found
+        })
+    }
+    fn value(v: &Value, offset: usize, path: &mut Vec<Seg>) -> bool {
+        if !v.span().is_some_and(|s| s.contains(&offset)) {
+            return false;
+        }
+        match v {
+            Value::Array(a) => {
+                for (i, e) in a.iter().enumerate() {
+                    path.push(Seg::Index(i));
+                    if value(e, offset, path) {
+                        return true;
+                    }
+                    path.pop();
+                }
+            }
+            Value::InlineTable(t) => {
+                table(t, offset, path);
+            }
+            _ => {}
+        }
+        true
+    }
+    let doc = toml_edit::ImDocument::parse(source).ok()?;
+    let mut path = Vec::new();
+    table(doc.as_table(), offset, &mut path).then(|| KeyPath(path).to_string())
+}
+
 /// An error at byte span `span` of `source` (the text of `file`), or about the file as a whole.
 pub(super) fn error_in(
     file: &str,
@@ -140,6 +194,21 @@ mod tests {
         );
         assert!(parse_path("").is_none());
         assert!(parse_path("a[x]").is_none());
+    }
+
+    #[test]
+    fn the_key_of_a_value() {
+        let doc = "[simulation]\nend_time = \"soon\"\n[[fluid]]\nmin = [1, 2, 3]\n\
+                   box = { min = [0.0, 0.0, 0.0] }\n";
+        let at = |needle: &str| path_at(doc, doc.find(needle).unwrap());
+        assert_eq!(at("\"soon").as_deref(), Some("simulation.end_time"));
+        assert_eq!(at("[1, 2").as_deref(), Some("fluid[0].min"));
+        assert_eq!(at("2, 3").as_deref(), Some("fluid[0].min[1]"));
+        assert_eq!(at("{ min").as_deref(), Some("fluid[0].box"));
+        assert_eq!(at("[0.0, 0.0, 0.0] }").as_deref(), Some("fluid[0].box.min"));
+        assert_eq!(at("end_time"), None, "on a key");
+        assert_eq!(at("[simulation]"), None, "on a header");
+        assert_eq!(path_at("[a\n", 1), None, "not TOML");
     }
 
     #[test]

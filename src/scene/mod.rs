@@ -52,23 +52,35 @@ pub fn parse(
     file: &Path,
     sets: &[String],
 ) -> Result<LoadedScene, SceneError> {
-    let at = |span, message| keys::error_in(fname, source, span, message);
+    // A reader error at a value (a wrong type, an unknown variant) is headed by the value's key.
+    let at = |span: Option<std::ops::Range<usize>>, message: String| {
+        let key = span.as_ref().and_then(|s| keys::path_at(source, s.start));
+        let message = match key {
+            Some(key) => format!("{key}: {message}"),
+            None => message,
+        };
+        keys::error_in(fname, source, span, message)
+    };
     // The file alone first, so schema errors point at its lines.
     let mut scene: Scene =
         toml::from_str(source).map_err(|e| at(e.span(), e.message().to_string()))?;
     let mut overridden = Vec::new();
     if !sets.is_empty() {
-        let mut table: toml::Table =
+        let file_table: toml::Table =
             toml::from_str(source).map_err(|e| at(e.span(), e.message().to_string()))?;
+        let mut table = file_table.clone();
         for arg in sets {
             let path = overrides::apply_set(&mut table, arg)?;
             overridden.push((path, arg.clone()));
         }
         scene = toml::Value::Table(table)
             .try_into()
-            .map_err(|e: toml::de::Error| SceneError::Set {
-                arg: sets.join(" "),
-                message: e.message().to_string(),
+            .map_err(|e: toml::de::Error| {
+                // Name the override the reader fails on, not all of them.
+                let message = e.message().to_string();
+                let arg = overrides::culprit(&file_table, sets, &message)
+                    .unwrap_or_else(|| sets.join(" "));
+                SceneError::Set { arg, message }
             })?;
     }
     let name = match &scene.name {

@@ -4,6 +4,7 @@
 
 use super::error::SceneError;
 use super::keys::{parse_path, Seg};
+use super::schema::Scene;
 
 /// Applies one `KEY=VALUE` to the parsed document; VALUE is TOML (`0.5`, `[0, -9.81, 0]`, `true`) or, if it
 /// does not parse as TOML, a plain string (`dfsph`). Returns the key path.
@@ -61,4 +62,19 @@ pub(super) fn apply_set(table: &mut toml::Table, arg: &str) -> Result<String, Sc
         }
     }
     Err(err("empty key".into()))
+}
+
+/// The first of `sets` after which the document `table` fails to read as a [`Scene`] with the reader's
+/// `message` (that of all the overrides together): the override a type error comes from, when several are
+/// given.
+pub(super) fn culprit(table: &toml::Table, sets: &[String], message: &str) -> Option<String> {
+    let mut t = table.clone();
+    sets.iter()
+        .find(|arg| {
+            apply_set(&mut t, arg).is_ok()
+                && toml::Value::Table(t.clone())
+                    .try_into::<Scene>()
+                    .is_err_and(|e| e.message() == message)
+        })
+        .cloned()
 }

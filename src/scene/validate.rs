@@ -40,6 +40,21 @@ fn in_container(c: &BoxSpec, min: &[f64; 3], max: &[f64; 3]) -> bool {
     (0..3).all(|a| min[a] >= c.min[a] && max[a] <= c.max[a])
 }
 
+/// The corner of `[min, max]` that leaves the container `c` (`min` or `max`), for the key of the error, and
+/// what is allowed: the container's corners.
+fn outside(c: &BoxSpec, min: &[f64; 3], what: &str) -> (&'static str, String) {
+    let corner = if (0..3).all(|a| min[a] >= c.min[a]) {
+        "max"
+    } else {
+        "min"
+    };
+    let message = format!(
+        "the {what} must lie inside the container, min = {:?}, max = {:?}",
+        c.min, c.max
+    );
+    (corner, message)
+}
+
 /// Every rule the schema cannot express; returns (key path, what is allowed), first problem first.
 pub(super) fn validate(s: &Scene, name: &str) -> Vec<(String, String)> {
     let mut out = Checks(Vec::new());
@@ -404,10 +419,11 @@ fn fluid(out: &mut Checks, s: &Scene) {
             format!("fluid[{i}].max"),
             "fluid min and max must be finite with min < max on every axis",
         );
+        let (corner, message) = outside(&s.container, &b.min, "fluid block");
         out.check(
             in_container(&s.container, &b.min, &b.max),
-            format!("fluid[{i}].min"),
-            "the fluid block must lie inside the container",
+            format!("fluid[{i}].{corner}"),
+            &message,
         );
         if box_ok(&b) && pos(sim.particle_radius) {
             out.check(
@@ -449,10 +465,11 @@ fn obstacles(out: &mut Checks, s: &Scene) {
             format!("obstacle[{i}].max"),
             "obstacle min and max must be finite with min < max on every axis",
         );
+        let (corner, message) = outside(&s.container, &o.min, "obstacle");
         out.check(
             in_container(&s.container, &o.min, &o.max),
-            format!("obstacle[{i}].min"),
-            "the obstacle must lie inside the container",
+            format!("obstacle[{i}].{corner}"),
+            &message,
         );
     }
 }
