@@ -772,6 +772,8 @@ const FRAME_3: &str = "tiny/sim/frame_0003.ply";
 const CHECKPOINT_2: &str = "tiny/sim/checkpoints/checkpoint_0002.bin";
 const SIM_MANIFEST: &str = "tiny/sim/manifest.json";
 const STATS: &str = "tiny/sim/stats.csv";
+/// The wall times of the simulation's steps: not a cache, new on every run.
+const TIMINGS: &str = "tiny/timings/sim.csv";
 
 fn not_json(out: &Path) {
     std::fs::write(out.join(SIM_MANIFEST), "not json {\n").unwrap();
@@ -815,7 +817,7 @@ fn damaged_caches_are_named_or_repaired_as_documented() {
             damage: Some(flip_frame_3),
             args: vec!["verify", "{out}"],
             exit: 1,
-            stderr: s(&["1 bad of 6 cached files under"]),
+            stderr: s(&["1 bad of 8 cached files under"]),
             stdout: s(&["BAD ", FRAME_3, "content hash differs from the manifest"]),
             written: Written::Unchanged,
             ..Kind::default()
@@ -825,7 +827,7 @@ fn damaged_caches_are_named_or_repaired_as_documented() {
             damage: Some(truncate_checkpoint),
             args: vec!["verify", "{out}"],
             exit: 1,
-            stderr: s(&["1 bad of 6 cached files under"]),
+            stderr: s(&["1 bad of 8 cached files under"]),
             stdout: s(&[CHECKPOINT_2, "has 100 bytes, the manifest says"]),
             written: Written::Unchanged,
             ..Kind::default()
@@ -847,7 +849,7 @@ fn damaged_caches_are_named_or_repaired_as_documented() {
             stdout: s(&["3 frames (0 from the cache)"]),
             written: Written::Repaired {
                 restored: &[SIM_MANIFEST],
-                volatile: &[STATS],
+                volatile: &[TIMINGS],
                 added: &[],
             },
             ..Kind::default()
@@ -861,7 +863,7 @@ fn damaged_caches_are_named_or_repaired_as_documented() {
             stdout: s(&["3 frames (2 from the cache)", "surface: frames 1-3 (3 made"]),
             written: Written::Repaired {
                 restored: &[FRAME_3],
-                volatile: &[STATS],
+                volatile: &[TIMINGS],
                 added: &[
                     "tiny/.surface.lock",
                     "tiny/surface/manifest.json",
@@ -883,7 +885,7 @@ fn damaged_caches_are_named_or_repaired_as_documented() {
             stdout: s(&["3 frames (0 from the cache)"]),
             written: Written::Repaired {
                 restored: &[CHECKPOINT_2, FRAME_3],
-                volatile: &[STATS],
+                volatile: &[TIMINGS],
                 added: &[],
             },
             ..Kind::default()
@@ -898,20 +900,34 @@ fn damaged_caches_are_named_or_repaired_as_documented() {
             ..Kind::default()
         },
         Kind {
+            what: "`hysph verify`: a damaged stats.csv",
+            damage: Some(|out: &Path| std::fs::write(out.join(STATS), "garbage,,,\n").unwrap()),
+            args: vec!["verify", "{out}"],
+            exit: 1,
+            stderr: s(&["1 bad of 8 cached files under"]),
+            stdout: s(&["BAD ", STATS, "(truncated)"]),
+            written: Written::Unchanged,
+            ..Kind::default()
+        },
+        Kind {
             what: "`hysph preview`: a damaged stats.csv",
             damage: Some(|out: &Path| std::fs::write(out.join(STATS), "garbage,,,\n").unwrap()),
             args: vec!["preview", "{baked}", "--out", "{out}"],
-            exit: 1,
-            stderr: s(&["cannot plot ", STATS, "no column \"time\""]),
+            exit: 0,
+            stderr: s(&["a table does not match the manifest; simulating from the start"]),
             written: Written::Repaired {
-                restored: &[],
-                volatile: &[],
+                restored: &[STATS],
+                volatile: &[TIMINGS],
                 added: &[
                     "tiny/.preview.lock",
                     "tiny/preview/manifest.json",
                     "tiny/preview/frame_0001.png",
                     "tiny/preview/frame_0002.png",
                     "tiny/preview/frame_0003.png",
+                    "tiny/preview/contact_sheet.png",
+                    "tiny/preview/density_error.png",
+                    "tiny/preview/energy.png",
+                    "tiny/preview/iterations.png",
                 ],
             },
             ..Kind::default()
