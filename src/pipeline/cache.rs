@@ -118,7 +118,7 @@ pub fn verify(root: &Path) -> anyhow::Result<()> {
                 }
             } else if dir.exists() {
                 println!(
-                    "BAD {}: no readable {}",
+                    "BAD {}: no readable {} (not JSON, or its checksum does not match its contents)",
                     dir.display(),
                     super::manifest::FILE
                 );

@@ -43,6 +43,10 @@ pub struct Manifest {
     /// which a resume drops ([`FileEntry::table_prefix`]).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub tables: Vec<FileEntry>,
+    /// BLAKE3 of the manifest's own JSON with this field empty, so a changed byte anywhere in the
+    /// manifest (its key, a hash, a size) is caught too: a manifest that does not match is not read.
+    #[serde(default)]
+    pub checksum: String,
 }
 
 pub const FILE: &str = "manifest.json";
@@ -140,6 +144,7 @@ impl Manifest {
             checkpoints: Vec::new(),
             bodies: Vec::new(),
             tables: Vec::new(),
+            checksum: String::new(),
         }
     }
 
@@ -168,15 +173,29 @@ impl Manifest {
         self.frames.len() + self.checkpoints.len() + self.bodies.len() + self.tables.len()
     }
 
-    /// The manifest in `dir`, if there is a readable one.
+    /// The manifest in `dir`, if there is a readable one whose checksum matches.
     pub fn load(dir: &Path) -> Option<Manifest> {
         let text = std::fs::read_to_string(dir.join(FILE)).ok()?;
-        serde_json::from_str(&text).ok()
+        let m: Manifest = serde_json::from_str(&text).ok()?;
+        (m.sealed() == text).then_some(m)
+    }
+
+    /// The manifest's JSON with its checksum filled in.
+    fn sealed(&self) -> String {
+        let open = Manifest {
+            checksum: String::new(),
+            ..self.clone()
+        };
+        let text = serde_json::to_string_pretty(&open).expect("manifest serialises");
+        let sealed = Manifest {
+            checksum: blake3::hash(text.as_bytes()).to_hex().to_string(),
+            ..open
+        };
+        serde_json::to_string_pretty(&sealed).expect("manifest serialises")
     }
 
     pub fn save(&self, dir: &Path) -> io::Result<()> {
-        let text = serde_json::to_string_pretty(self).expect("manifest serialises");
-        atomic::write_bytes(&dir.join(FILE), text.as_bytes())
+        atomic::write_bytes(&dir.join(FILE), self.sealed().as_bytes())
     }
 
     /// Every listed file that does not match.
@@ -217,9 +236,27 @@ mod tests {
             checkpoints: vec![],
             bodies: vec![],
             tables: vec![],
+            checksum: String::new(),
         };
         m.save(d).unwrap();
-        assert_eq!(Manifest::load(d).unwrap(), m);
+        let loaded = Manifest::load(d).unwrap();
+        assert_eq!(loaded.checksum.len(), 64);
+        assert_eq!(
+            Manifest {
+                checksum: String::new(),
+                ..loaded
+            },
+            m
+        );
+        // Any changed byte of the manifest itself makes it unreadable: here one of its key.
+        let text = std::fs::read_to_string(d.join(FILE)).unwrap();
+        std::fs::write(
+            d.join(FILE),
+            text.replace("\"key\": \"k\"", "\"key\": \"j\""),
+        )
+        .unwrap();
+        assert!(Manifest::load(d).is_none());
+        m.save(d).unwrap();
         assert!(m.verify(d).is_empty());
         let mut b = std::fs::read(d.join("b.ply")).unwrap();
         b[50] ^= 1;

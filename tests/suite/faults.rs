@@ -227,3 +227,93 @@ fn ocean_killed_anywhere_resumes_to_the_same_bytes() {
 fn preview_killed_anywhere_resumes_to_the_same_bytes() {
     killed_anywhere_resumes_to_the_same_bytes("preview", 6);
 }
+
+/// Every file of each stage's folder (import, sim, whitewater, surface, vdb, ocean, preview) is listed in
+/// its manifest; `hysph verify` names any one of them with a byte flipped (at a seeded position), and the
+/// first frame file of each stage cut short or missing. A flipped byte of a manifest makes it unreadable.
+#[test]
+fn verify_names_every_flipped_byte_cut_and_missing_file() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out");
+    copy(&base().2, &out);
+    let scene_dir = out.join("faults");
+    let verify = || {
+        let o = common::run(hysph().arg("verify").arg(&out));
+        (
+            o.status.success(),
+            String::from_utf8_lossy(&o.stdout).into_owned(),
+        )
+    };
+    assert!(verify().0, "{}", verify().1);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+    let mut checked = 0;
+    for stage in [
+        "import",
+        "sim",
+        "whitewater",
+        "surface",
+        "vdb",
+        "ocean",
+        "preview",
+    ] {
+        let dir = scene_dir.join(stage);
+        let manifest: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(dir.join("manifest.json")).unwrap()).unwrap();
+        let listed: Vec<String> = ["frames", "checkpoints", "bodies", "tables"]
+            .iter()
+            .filter_map(|k| manifest[k].as_array())
+            .flatten()
+            .map(|e| e["file"].as_str().unwrap().to_string())
+            .collect();
+        let on_disk: Vec<String> = files(&out, stage)
+            .into_keys()
+            .filter_map(|k| k.strip_prefix(&format!("{stage}/")).map(str::to_string))
+            .collect();
+        for f in &on_disk {
+            assert!(
+                f == "manifest.json" || listed.contains(f),
+                "{stage}/{f} is in the folder but not in its manifest"
+            );
+        }
+        for f in &on_disk {
+            let path = dir.join(f);
+            let bytes = std::fs::read(&path).unwrap();
+            let at = rng.gen_range(0..bytes.len());
+            let mut flipped = bytes.clone();
+            flipped[at] ^= 1 << rng.gen_range(0..8);
+            std::fs::write(&path, &flipped).unwrap();
+            let (ok, said) = verify();
+            let named = match f.as_str() {
+                "manifest.json" => {
+                    said.contains(&format!("{}: no readable manifest.json", dir.display()))
+                }
+                _ => said.contains(&format!("{}: ", path.display())),
+            };
+            assert!(!ok && named, "{stage}/{f} with byte {at} flipped: {said}");
+            std::fs::write(&path, &bytes).unwrap();
+            checked += 1;
+        }
+        let first = listed.iter().find(|f| !f.contains("checkpoints/")).unwrap();
+        let path = dir.join(first);
+        let bytes = std::fs::read(&path).unwrap();
+        std::fs::write(&path, &bytes[..bytes.len() - 1]).unwrap();
+        let (ok, said) = verify();
+        assert!(
+            !ok && said.contains(&format!(
+                "{}: has {} bytes",
+                path.display(),
+                bytes.len() - 1
+            )),
+            "{stage}/{first} cut by a byte: {said}"
+        );
+        std::fs::remove_file(&path).unwrap();
+        let (ok, said) = verify();
+        assert!(
+            !ok && said.contains(&format!("{}: cannot be read", path.display())),
+            "{stage}/{first} missing: {said}"
+        );
+        std::fs::write(&path, &bytes).unwrap();
+    }
+    assert!(verify().0, "{}", verify().1);
+    assert!(checked > 300, "{checked} files flipped");
+}
