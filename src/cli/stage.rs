@@ -10,6 +10,11 @@ use crate::pipeline::{import, layout};
 /// beside them.
 pub fn import(a: &CacheArgs) -> anyhow::Result<()> {
     let loaded = a.load()?;
+    // The simulation's lock covers its import and the resolved scene.
+    let _lock = crate::pipeline::lock::StageLock::take(
+        &layout::scene_dir(&a.out, &loaded.name),
+        layout::SIM,
+    )?;
     let i = import::ensure(&loaded, &a.out)?;
     import::write_resolved_scene(&loaded, &a.out)?;
     println!(

@@ -8,11 +8,11 @@
 //! entries. A frame whose entries hash right is never made again; a bad or missing one is re-made.
 
 use super::layout;
+use super::lock::StageLock;
 use super::manifest::{FileEntry, Manifest};
 use crate::io::atomic;
 use crate::scene::LoadedScene;
 use anyhow::Context;
-use std::fs::File;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -106,30 +106,6 @@ pub fn cache_key(stage: &dyn FrameStage, scene: &LoadedScene, upstream_key: &str
     blake3::hash(text.as_bytes()).to_hex().to_string()
 }
 
-/// An exclusive lock on a stage's manifest, held until dropped.
-struct ManifestLock(File);
-
-impl ManifestLock {
-    fn take(scene_dir: &Path, stage: &str) -> anyhow::Result<Self> {
-        let path = scene_dir.join(layout::lock_name(stage));
-        let f = File::options()
-            .create(true)
-            .truncate(false)
-            .write(true)
-            .open(&path)
-            .with_context(|| format!("cannot open the lock file {}", path.display()))?;
-        f.lock()
-            .with_context(|| format!("cannot lock {}", path.display()))?;
-        Ok(Self(f))
-    }
-}
-
-impl Drop for ManifestLock {
-    fn drop(&mut self) {
-        let _ = self.0.unlock();
-    }
-}
-
 /// Progress of one frame, for the caller to print.
 pub struct FrameDone {
     pub frame: usize,
@@ -168,7 +144,7 @@ pub fn run(
     let dir = scene_dir.join(stage.name());
     let key = cache_key(stage, scene, upstream_key);
     {
-        let _lock = ManifestLock::take(&scene_dir, stage.name())?;
+        let _lock = StageLock::take(&scene_dir, stage.name())?;
         match Manifest::load(&dir) {
             Some(m) if m.key == key => {}
             other => {
@@ -224,7 +200,7 @@ pub fn run(
     // The whole-run files, by whichever process sees the last frame arrive (or finds them missing), one
     // process at a time (under the lock).
     {
-        let _lock = ManifestLock::take(&scene_dir, stage.name())?;
+        let _lock = StageLock::take(&scene_dir, stage.name())?;
         let m = Manifest::load(&dir).unwrap_or_else(|| empty_manifest(stage, &key, total));
         let summary_good = m.frames.iter().any(|e| e.frame == 0)
             && m.frames
@@ -269,7 +245,7 @@ fn merge(
     frame: usize,
     entries: Vec<FileEntry>,
 ) -> anyhow::Result<()> {
-    let _lock = ManifestLock::take(scene_dir, stage.name())?;
+    let _lock = StageLock::take(scene_dir, stage.name())?;
     merge_locked(dir, frame, entries)
 }
 

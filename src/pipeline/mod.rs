@@ -3,7 +3,7 @@
 //! order of [`stage::STAGES`]: [`import`] (particles at t = 0), [`sim`] (frames, stats, checkpoints;
 //! resumable), and the per-frame stages ([`frames`]) [`surface`] (meshes), [`vdb`] (OpenVDB volumes),
 //! [`preview`] (pictures) and [`ocean`] (the far-field sea, for scenes with an `[ocean]`). [`layout`]
-//! names every folder and file. `hysph run` runs them in order, each first
+//! names every folder and file; [`lock`] keeps one writer per stage. `hysph run` runs them in order, each first
 //! making sure its upstream is valid; [`cache`] is `status`, `verify` and `clean`; [`batch`] runs many scenes
 //! locally and [`farm`] writes Slurm scripts for them; [`progress`] reports frames to people and farms.
 
@@ -13,6 +13,7 @@ pub mod farm;
 pub mod frames;
 pub mod import;
 pub mod layout;
+pub mod lock;
 pub mod manifest;
 pub mod ocean;
 pub mod preview;

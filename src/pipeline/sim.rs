@@ -181,6 +181,8 @@ pub fn run(
     let frames = frame_count(s.end_time, s.fps);
     let key = cache_key(scene);
     let with_bodies = !scene.scene.rigid_bodies.is_empty() || !scene.scene.wave_maker.is_empty();
+    // One simulating process per scene folder: the others wait, then find the frames cached.
+    let _lock = super::lock::StageLock::take(&root, STAGE)?;
     let Resume {
         mut manifest,
         frame: done,
@@ -293,7 +295,7 @@ pub fn run(
 
 /// Removes the temporary files a killed run may have left (atomic::write_with's `*.tmp-<pid>`) in the
 /// scene folder `root`: the resolved scene's, and every one in the simulation's folders, the sampled
-/// meshes and the timings (this stage is their one writer).
+/// meshes and the timings (their one writer holds the stage's lock).
 fn remove_temporaries(root: &Path) -> std::io::Result<()> {
     atomic::remove_temporaries(root, |t| t == layout::RESOLVED_SCENE)?;
     let sim = root.join(STAGE);

@@ -137,6 +137,8 @@ pub fn run(
         sim.frames.len()
     );
     let dir = root.join(STAGE);
+    // One process at a time makes this stage: the others wait, then find its frames cached.
+    let _lock = super::lock::StageLock::take(&root, STAGE)?;
     let key = cache_key(scene);
     let mut manifest = Manifest::new(STAGE, &key, frames);
     let with_vdb = settings.foam_vdb;
@@ -175,7 +177,7 @@ pub fn run(
     for d in [&dir, &root.join(layout::TIMINGS)] {
         std::fs::create_dir_all(d).with_context(|| format!("cannot create {}", d.display()))?;
     }
-    // What a killed run left half-written (this stage is its folder's one writer).
+    // What a killed run left half-written (this process holds the stage's lock).
     atomic::remove_temporaries(&dir, |_| true)?;
     atomic::remove_temporaries(&root.join(layout::TIMINGS), |t| {
         t == layout::timings_name(STAGE)

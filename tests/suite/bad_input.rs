@@ -713,8 +713,7 @@ fn bad_arguments_are_rejected_before_anything_runs() {
             exit: 1,
             stderr: s(&[
                 "cannot create the output folder",
-                "out/tiny/sim",
-                "Not a directory",
+                "out/tiny: Not a directory",
             ]),
             written: Written::Unchanged,
             ..Kind::default()

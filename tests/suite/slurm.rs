@@ -25,13 +25,18 @@ fn assert_cluster_up() {
 /// Writes the jobs file `jobs` into `dir`, runs `hysph farm slurm` on it (1 CPU per task, 2 frames per
 /// array task) and returns the scripts folder.
 fn farm_scripts(dir: &Path, jobs: &str) -> PathBuf {
+    farm_scripts_with(dir, jobs, 2)
+}
+
+/// [`farm_scripts`] with `per_task` frames per array task.
+fn farm_scripts_with(dir: &Path, jobs: &str, per_task: usize) -> PathBuf {
     let file = dir.join("jobs.toml");
     fs::write(&file, jobs).unwrap();
     let o = run(hysph().args(["farm", "slurm"]).arg(&file).args([
         "--cpus-per-task",
         "1",
         "--frames-per-task",
-        "2",
+        &per_task.to_string(),
     ]));
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     dir.join("cache/slurm")
@@ -234,6 +239,128 @@ fn farm_scripts_chain_whitewater_behind_the_simulation() {
         let v: serde_json::Value =
             serde_json::from_str(line).unwrap_or_else(|_| panic!("not JSON: {line}"));
         assert!(v["stage"].is_string(), "{line}");
+    }
+    let v = run(hysph().arg("verify").arg(tmp.path().join("cache")));
+    assert!(v.status.success(), "{}", String::from_utf8_lossy(&v.stdout));
+}
+
+/// An array task cancelled mid-frame (`scancel`, as a preemption or an operator does) and put back with
+/// `scontrol requeue` runs again and leaves the surface stage byte-identical to an uninterrupted local
+/// run, with no temporary left behind.
+#[test]
+fn a_cancelled_and_requeued_array_task_resumes_to_the_same_bytes() {
+    assert_cluster_up();
+    let tmp = tempfile::tempdir().unwrap();
+    let golden = common::root().join("tests/golden/tiny.toml");
+    // 31 frames of fine surfaces (about 25 ms each here), 16 per task.
+    let sets = ["simulation.end_time=1.5", "surface.cube_size=0.25"];
+    let jobs = format!(
+        "out = \"cache\"\n[[job]]\nscene = \"{}\"\nset = {sets:?}\n",
+        golden.display()
+    );
+    let scripts = farm_scripts_with(tmp.path(), &jobs, 16);
+    let said = submit(&scripts);
+    let array: String = said
+        .lines()
+        .find_map(|l| l.split("surface array job ").nth(1))
+        .and_then(|rest| rest.split_whitespace().next())
+        .unwrap_or_else(|| panic!("no surface array job in {said}"))
+        .to_string();
+    let task = format!("{array}_1");
+    let manifest = tmp.path().join("cache/tiny/surface/manifest.json");
+    // Task 1 (frames 1-16) is cancelled once it has made a frame and before it has made them all.
+    let made = || {
+        read_manifest(&manifest).map_or(0, |v| {
+            v["frames"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .filter(|e| (1..=16).contains(&e["frame"].as_u64().unwrap()))
+                .count()
+        })
+    };
+    let start = Instant::now();
+    while made() == 0 {
+        assert!(
+            start.elapsed() < Duration::from_secs(180),
+            "task 1 never made a frame; {said}"
+        );
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    let o = Command::new("scancel").arg(&task).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let cut = made();
+    assert!(
+        cut < 16,
+        "task 1 finished ({cut} frames) before it was cancelled"
+    );
+    // Wait until Slurm has ended the task, then requeue it and let it start at once.
+    let state = || {
+        let o = Command::new("squeue")
+            .args(["-h", "-t", "all", "-o", "%T", "-j", &task])
+            .output()
+            .unwrap();
+        String::from_utf8_lossy(&o.stdout).trim().to_string()
+    };
+    while !state().contains("CANCELLED") {
+        assert!(
+            start.elapsed() < Duration::from_secs(180),
+            "task 1: {}",
+            state()
+        );
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    let o = Command::new("scontrol")
+        .args(["requeue", &task])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = Command::new("scontrol")
+        .args(["update", &format!("JobId={task}"), "StartTime=now"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    wait_complete(&[manifest.clone()], &scripts, &said);
+    let restarts = Command::new("scontrol")
+        .args(["show", "job", &task])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&restarts.stdout);
+    assert!(
+        text.contains("Restarts=1"),
+        "task 1 did not run again: {text}"
+    );
+
+    // The same stage made in one go, locally.
+    let local = tmp.path().join("local");
+    common::run_stage("surface", &golden, &local, "1", &sets);
+    let files = |d: &Path| {
+        let mut v: Vec<(String, Vec<u8>)> = fs::read_dir(d)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .map(|p| {
+                (
+                    p.file_name().unwrap().to_string_lossy().into_owned(),
+                    fs::read(&p).unwrap(),
+                )
+            })
+            .collect();
+        v.sort();
+        v
+    };
+    let farmed = files(&tmp.path().join("cache/tiny/surface"));
+    let expected = files(&local.join("tiny/surface"));
+    let names = |v: &[(String, Vec<u8>)]| v.iter().map(|(n, _)| n.clone()).collect::<Vec<_>>();
+    assert_eq!(
+        names(&farmed),
+        names(&expected),
+        "cancelled after {cut} frames"
+    );
+    for ((n, a), (_, b)) in farmed.iter().zip(&expected) {
+        assert!(
+            a == b,
+            "{n} differs from the uninterrupted run (cancelled after {cut} frames)"
+        );
     }
     let v = run(hysph().arg("verify").arg(tmp.path().join("cache")));
     assert!(v.status.success(), "{}", String::from_utf8_lossy(&v.stdout));
