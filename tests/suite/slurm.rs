@@ -320,7 +320,7 @@ fn a_cancelled_and_requeued_array_task_resumes_to_the_same_bytes() {
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    wait_complete(&[manifest.clone()], &scripts, &said);
+    wait_complete(std::slice::from_ref(&manifest), &scripts, &said);
     let restarts = Command::new("scontrol")
         .args(["show", "job", &task])
         .output()
