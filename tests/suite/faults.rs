@@ -315,5 +315,6 @@ fn verify_names_every_flipped_byte_cut_and_missing_file() {
         std::fs::write(&path, &bytes).unwrap();
     }
     assert!(verify().0, "{}", verify().1);
+    eprintln!("verify named each of {checked} files with a byte flipped");
     assert!(checked > 300, "{checked} files flipped");
 }
