@@ -150,8 +150,7 @@ pub fn run(
             other => {
                 match other {
                     Some(old) => layout::set_aside(&dir, &old.key)?,
-                    None if dir.exists() => std::fs::remove_dir_all(&dir)?,
-                    None => {}
+                    None => layout::clear_unreadable(&dir)?,
                 }
                 std::fs::create_dir_all(&dir)
                     .with_context(|| format!("cannot create {}", dir.display()))?;

@@ -88,8 +88,8 @@ pub fn ensure(scene: &LoadedScene, out: &Path) -> anyhow::Result<Imported> {
             }
         }
         layout::set_aside(&dir, &m.key)?;
-    } else if dir.exists() {
-        std::fs::remove_dir_all(&dir)?;
+    } else {
+        layout::clear_unreadable(&dir)?;
     }
     std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let (prepared, reports) = scene.prepare_in(Some(&root.join(layout::MESHES)))?;

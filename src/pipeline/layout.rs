@@ -148,18 +148,40 @@ pub fn is_aside_of(name: &str, stage: &str) -> bool {
 /// Moves a stage folder made with another key to [`aside_name`] beside it (replacing an older one of that
 /// name), so a changed parameter never throws away a cache; `hysph clean` removes it.
 pub fn set_aside(dir: &Path, old_key: &str) -> anyhow::Result<()> {
+    move_aside(dir, old_key, "the scene changed")
+}
+
+/// The name a damaged stage folder is kept under: `<stage>@damaged`.
+pub const DAMAGED: &str = "damaged";
+
+/// Clears the way for a fresh run in the stage folder `dir`, which has no manifest this tool can read.
+/// With a `manifest.json` that does not parse or does not match its checksum, the folder is kept aside as
+/// `<stage>@damaged` (for the user to look at; `hysph clean` removes it); without one (a run killed before
+/// it saved its first manifest) nothing in it was recorded, and it is removed. No folder: nothing to do.
+pub fn clear_unreadable(dir: &Path) -> anyhow::Result<()> {
+    if dir.join(super::manifest::FILE).exists() {
+        move_aside(dir, DAMAGED, "its manifest is damaged")
+    } else if dir.exists() {
+        std::fs::remove_dir_all(dir).with_context(|| format!("cannot remove {}", dir.display()))
+    } else {
+        Ok(())
+    }
+}
+
+/// Renames `dir` to `<stage>@<first 8 characters of tag>` beside it, saying `why`.
+fn move_aside(dir: &Path, tag: &str, why: &str) -> anyhow::Result<()> {
     let stage = dir
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
-    let aside = dir.with_file_name(aside_name(&stage, old_key));
+    let aside = dir.with_file_name(aside_name(&stage, tag));
     if aside.exists() {
         std::fs::remove_dir_all(&aside)?;
     }
     std::fs::rename(dir, &aside)
         .with_context(|| format!("cannot move the old cache to {}", aside.display()))?;
     eprintln!(
-        "[{stage}] the scene changed: previous cache kept in {}",
+        "[{stage}] {why}: previous cache kept in {}",
         aside.display()
     );
     Ok(())
@@ -182,5 +204,7 @@ mod tests {
         assert_eq!(aside_name(SIM, "0123456789abcdef"), "sim@01234567");
         assert!(is_aside_of("sim@01234567", SIM));
         assert!(!is_aside_of("simx@0", SIM) && !is_aside_of(SIM, SIM));
+        assert_eq!(aside_name(SIM, DAMAGED), "sim@damaged");
+        assert!(is_aside_of("sim@damaged", SIM));
     }
 }

@@ -162,7 +162,7 @@ fn plan(dir: &Path, key: &str, frames: usize, with_bodies: bool) -> anyhow::Resu
             match other {
                 Some(old) => layout::set_aside(dir, &old.key)?,
                 // Not a cache we know (no readable manifest): nothing in it can be trusted.
-                None => std::fs::remove_dir_all(dir)?,
+                None => layout::clear_unreadable(dir)?,
             }
             Ok(fresh())
         }

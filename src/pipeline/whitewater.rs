@@ -170,8 +170,7 @@ pub fn run(
             }
         }
         Some(m) => layout::set_aside(&dir, &m.key)?,
-        None if dir.exists() => std::fs::remove_dir_all(&dir)?,
-        None => {}
+        None => layout::clear_unreadable(&dir)?,
     }
     let timings_path = layout::timings_path(&root, STAGE);
     for d in [&dir, &root.join(layout::TIMINGS)] {

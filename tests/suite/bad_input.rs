@@ -846,10 +846,22 @@ fn damaged_caches_are_named_or_repaired_as_documented() {
             args: baked_sim(),
             exit: 0,
             stdout: s(&["3 frames (0 from the cache)"]),
+            stderr: s(&[
+                "its manifest is damaged: previous cache kept in",
+                "tiny/sim@damaged",
+            ]),
             written: Written::Repaired {
                 restored: &[SIM_MANIFEST],
                 volatile: &[TIMINGS],
-                added: &[],
+                added: &[
+                    "tiny/sim@damaged/frame_0001.ply",
+                    "tiny/sim@damaged/frame_0002.ply",
+                    "tiny/sim@damaged/frame_0003.ply",
+                    "tiny/sim@damaged/checkpoints/checkpoint_0002.bin",
+                    "tiny/sim@damaged/stats.csv",
+                    "tiny/sim@damaged/frames.csv",
+                    "tiny/sim@damaged/manifest.json",
+                ],
             },
             ..Kind::default()
         },
