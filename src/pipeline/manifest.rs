@@ -163,9 +163,14 @@ impl Manifest {
         Ok(())
     }
 
-    /// The text of table `name` as this manifest recorded it (see [`FileEntry::table_prefix`]).
+    /// The text of table `name` as this manifest recorded it (see [`FileEntry::table_prefix`]); in a
+    /// complete stage the file must hold nothing more.
     pub fn table_text(&self, dir: &Path, name: &str) -> Option<String> {
-        self.table(name)?.table_prefix(dir)
+        let e = self.table(name)?;
+        match self.complete && e.check_table(dir, true).is_some() {
+            true => None,
+            false => e.table_prefix(dir),
+        }
     }
 
     /// How many files the manifest lists.

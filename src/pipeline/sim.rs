@@ -132,8 +132,7 @@ fn plan(dir: &Path, key: &str, frames: usize, with_bodies: bool) -> anyhow::Resu
             };
             let tables: [String; 2] = tables.try_into().expect("two tables");
             // Cached: every frame, body pose and table as recorded (checkpoints only serve a resume).
-            let tables_whole = (m.tables.iter()).all(|t| t.check_table(dir, true).is_none());
-            if m.complete && good == frames && tables_whole {
+            if m.complete && good == frames {
                 return Ok(Resume {
                     frame: frames,
                     manifest: m,
@@ -294,16 +293,19 @@ pub fn run(
 }
 
 /// Removes the temporary files a killed run may have left (atomic::write_with's `*.tmp-<pid>`) in the
-/// scene folder `root`: the resolved scene's, and every one in the simulation's folders, the sampled
-/// meshes and the timings (their one writer holds the stage's lock).
+/// scene folder `root`: the resolved scene's, its timings table's, and every one in the simulation's
+/// folders and the sampled meshes (their one writer holds the stage's lock; other stages' files, such as
+/// the whitewater stage's timings, are theirs to clear).
 fn remove_temporaries(root: &Path) -> std::io::Result<()> {
     atomic::remove_temporaries(root, |t| t == layout::RESOLVED_SCENE)?;
+    atomic::remove_temporaries(&root.join(layout::TIMINGS), |t| {
+        t == layout::timings_name(STAGE)
+    })?;
     let sim = root.join(STAGE);
     for d in [
         sim.join(layout::CHECKPOINTS),
         sim,
         root.join(layout::MESHES),
-        root.join(layout::TIMINGS),
     ] {
         atomic::remove_temporaries(&d, |_| true)?;
     }

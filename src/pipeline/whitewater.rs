@@ -1,7 +1,8 @@
 //! The whitewater stage: `OUT/<scene>/whitewater/whitewater_NNNN.ply` (the diffuse particles of frame F,
 //! [`crate::io::diffuse`]), `counts.csv` (per frame: spray, foam and bubbles, and what was made and
 //! removed), optionally `foam_NNNN.vdb` (a fog grid `foam`: foam particles per voxel of edge 2r), and
-//! `manifest.json`; its wall time per frame goes to `OUT/<scene>/timings/whitewater.csv` (not a cache). It runs for scenes with a `[whitewater]` section, on the finished simulation
+//! `manifest.json`; its wall time per frame goes to `OUT/<scene>/timings/whitewater.csv` (not a cache).
+//! It runs for scenes with a `[whitewater]` section, on the finished simulation
 //! ([`crate::whitewater::advance_frame`] between each two saved frames).
 //!
 //! Sequential and resumable: frame F needs frame F − 1's particles, which its PLY holds exactly, so
