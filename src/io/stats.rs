@@ -1,7 +1,8 @@
 //! `stats.csv`: one row per time step (t, Δt, density and divergence errors, iterations, max speed,
 //! energies); the same bytes on every run. The wall time of each phase goes to a timings table of its own
-//! ([`TIMINGS_HEADER`], `OUT/<scene>/timings/sim.csv`), outside the cache, since it differs on every run. Errors are percentages of max(ρ_i/ρ_0 − 1, 0) over the fluid particles (compression
-//! only, as SPlisHSPlasH counts it). `avg_density_error_pct` and `max_density_error_pct` are measured on
+//! ([`TIMINGS_HEADER`], `OUT/<scene>/timings/sim.csv`), outside the cache, since it differs on every run.
+//! Errors are percentages of max(ρ_i/ρ_0 − 1, 0) over the fluid particles (compression only, as
+//! SPlisHSPlasH counts it). `avg_density_error_pct` and `max_density_error_pct` are measured on
 //! the actual densities at the start of the step, i.e. what the previous step's solve left (the first row:
 //! the initial state), the same quantity for every solver. `solver_avg_density_error_pct` and
 //! `solver_max_density_error_pct` are the solver's own estimate its stop rule tests

@@ -1,7 +1,9 @@
 //! The cache's file layout, in one place: `OUT/<scene>/` holds `scene.resolved.toml`, one folder per stage
-//! (named as the stage: `import`, `sim`, `whitewater`, `surface`, `vdb`, `preview`, `ocean`), the sampled mesh boundaries
-//! (`meshes/`), the runs' wall times (`timings/`, not a cache), the stages' lock files (`.<stage>.lock`, [`super::lock`]) and the folders set aside when a stage's
-//! key changed (`<stage>@<first 8 hex of the old key>/`). Every frame file name is made here.
+//! (named as the stage: `import`, `sim`, `whitewater`, `surface`, `vdb`, `preview`, `ocean`), the sampled
+//! mesh boundaries (`meshes/`), the runs' wall times (`timings/`, not a cache), the stages' lock files
+//! (`.<stage>.lock`, [`super::lock`]) and the folders set aside when a stage's key changed
+//! (`<stage>@<first 8 hex of the old key>/`) or its manifest was damaged (`<stage>@damaged/`). Every frame
+//! file name is made here.
 
 use anyhow::Context;
 use std::path::{Path, PathBuf};

@@ -40,7 +40,7 @@ pub struct Manifest {
     /// The tables the stage appends a row to per step or frame (`stats.csv`, `frames.csv`, `counts.csv`),
     /// as they were when the manifest was saved: `bytes` and `blake3` cover the file's first `bytes`
     /// bytes. A run killed after writing a table and before saving the manifest leaves rows past them,
-    /// which a resume drops ([`FileEntry::table_prefix`]).
+    /// which a resume drops ([`Manifest::table_text`]).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub tables: Vec<FileEntry>,
     /// BLAKE3 of the manifest's own JSON with this field empty, so a changed byte anywhere in the
@@ -94,16 +94,23 @@ impl FileEntry {
         };
         Some(BadFile { path, problem })
     }
-}
 
-impl FileEntry {
-    /// The table `file` as the manifest recorded it: its first `bytes` bytes, if they hash right.
-    pub fn table_prefix(&self, dir: &Path) -> Option<String> {
-        let bytes = std::fs::read(dir.join(&self.file)).ok()?;
-        let prefix = bytes.get(..self.bytes as usize)?;
-        (blake3::hash(prefix).to_hex().as_str() == self.blake3)
-            .then(|| String::from_utf8(prefix.to_vec()).ok())
-            .flatten()
+    /// None if the bytes `b` of a table hold what the entry recorded as their first `bytes` bytes (and,
+    /// for a `complete` stage, nothing more), else what is wrong.
+    fn table_problem(&self, b: &[u8], complete: bool) -> Option<String> {
+        let len = b.len() as u64;
+        if len < self.bytes {
+            Some(format!(
+                "has {len} bytes, the manifest says {} (truncated)",
+                self.bytes
+            ))
+        } else if complete && len != self.bytes {
+            Some(format!("has {len} bytes, the manifest says {}", self.bytes))
+        } else if blake3::hash(&b[..self.bytes as usize]).to_hex().as_str() != self.blake3 {
+            Some("content hash differs from the manifest (corrupted)".to_string())
+        } else {
+            None
+        }
     }
 
     /// None if the table on disk holds what the manifest recorded (and, for a `complete` stage, nothing
@@ -111,22 +118,9 @@ impl FileEntry {
     pub fn check_table(&self, dir: &Path, complete: bool) -> Option<BadFile> {
         let path = dir.join(&self.file);
         let problem = match std::fs::read(&path) {
-            Err(e) => format!("cannot be read: {e}"),
-            Ok(b) if (b.len() as u64) < self.bytes => {
-                format!(
-                    "has {} bytes, the manifest says {} (truncated)",
-                    b.len(),
-                    self.bytes
-                )
-            }
-            Ok(b) if complete && b.len() as u64 != self.bytes => {
-                format!("has {} bytes, the manifest says {}", b.len(), self.bytes)
-            }
-            Ok(_) if self.table_prefix(dir).is_none() => {
-                "content hash differs from the manifest (corrupted)".to_string()
-            }
-            Ok(_) => return None,
-        };
+            Err(e) => Some(format!("cannot be read: {e}")),
+            Ok(b) => self.table_problem(&b, complete),
+        }?;
         Some(BadFile { path, problem })
     }
 }
@@ -163,14 +157,16 @@ impl Manifest {
         Ok(())
     }
 
-    /// The text of table `name` as this manifest recorded it (see [`FileEntry::table_prefix`]); in a
-    /// complete stage the file must hold nothing more.
+    /// The text of table `name` as this manifest recorded it: the file's first `bytes` bytes, if they
+    /// hash right (in a complete stage the file must hold nothing more).
     pub fn table_text(&self, dir: &Path, name: &str) -> Option<String> {
         let e = self.table(name)?;
-        match self.complete && e.check_table(dir, true).is_some() {
-            true => None,
-            false => e.table_prefix(dir),
+        let mut b = std::fs::read(dir.join(&e.file)).ok()?;
+        if e.table_problem(&b, self.complete).is_some() {
+            return None;
         }
+        b.truncate(e.bytes as usize);
+        String::from_utf8(b).ok()
     }
 
     /// How many files the manifest lists.
@@ -274,11 +270,6 @@ mod tests {
         std::fs::remove_file(d.join("a.ply")).unwrap();
         assert!(m.verify(d)[0].problem.contains("cannot be read"));
     }
-}
-
-#[cfg(test)]
-mod table_tests {
-    use super::*;
 
     /// A table grown past its entry (a killed run's extra rows) still verifies in a partial stage and
     /// gives back the recorded text; a flipped byte in the recorded part, a cut or extra rows in a
