@@ -22,6 +22,7 @@ pub fn cache_key(scene: &LoadedScene) -> String {
     struct Sampling<'a> {
         particle_radius: f64,
         support_factor: f64,
+        wall_spacing: f64,
         container: &'a crate::scene::BoxSpec,
         fluid: &'a [crate::scene::FluidBlock],
         obstacle: &'a [crate::scene::BoxSpec],
@@ -35,10 +36,13 @@ pub fn cache_key(scene: &LoadedScene) -> String {
         wave_maker: &'a [crate::scene::schema::WaveMakerSpec],
         #[serde(skip_serializing_if = "<[_]>::is_empty")]
         beach: &'a [crate::scene::schema::BeachSpec],
+        #[serde(skip_serializing_if = "<[_]>::is_empty")]
+        hemisphere: &'a [crate::scene::schema::HemisphereSpec],
     }
     let sampling = Sampling {
         particle_radius: s.simulation.particle_radius,
         support_factor: s.simulation.support_factor,
+        wall_spacing: s.simulation.wall_spacing,
         container: &s.container,
         fluid: &s.fluid,
         obstacle: &s.obstacle,
@@ -46,6 +50,7 @@ pub fn cache_key(scene: &LoadedScene) -> String {
         rigid_bodies: &s.rigid_bodies,
         wave_maker: &s.wave_maker,
         beach: &s.beach,
+        hemisphere: &s.hemisphere,
     };
     let text = format!(
         "hysph {} stage {STAGE}\n{}",

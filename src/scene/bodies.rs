@@ -14,12 +14,13 @@
 use super::error::SceneError;
 use super::geometry::{self, SceneMesh};
 use super::loaded::LoadedScene;
-use super::sampling::{boundary_layers, box_shell};
+use super::sampling::{box_shell, wall_layout};
 use super::schema::{BoxSpec, PaddleKind, Scene, Side, WaveSpec};
 use crate::geometry::Mesh;
 use crate::ocean::{wavemaker, Kinematics};
 use crate::rigid::{BodySpec, Motion, Paddle, RigidBodies, Shape, StaticShape};
 use crate::sph::boundary;
+use crate::sph::boundary::WallLayout;
 use crate::sph::kernel::CubicSpline;
 use crate::sph::simulation::fluid_volume;
 use crate::sph::SimConfig;
@@ -123,15 +124,25 @@ struct Sampled {
     solid_volume: f64,
 }
 
-/// A box body's shell of boundary particles r inside its faces, in the body frame (the box's centre).
-fn box_body(c: &BoxSpec, r: f64, layers: i64, config: &SimConfig) -> Sampled {
+/// A box body's shell of boundary particles on the wall layout `w`, its first layer r − o inside its faces
+/// (on the fluid lattice, r inside), in the body frame (the box's centre).
+fn box_body(c: &BoxSpec, r: f64, w: &WallLayout, config: &SimConfig) -> Sampled {
     let d = 2.0 * r;
+    let inset = r - w.offset as f64;
     let half = (v3(c.max) - v3(c.min)) * 0.5;
     let local = BoxSpec {
-        min: [-half.x as f64 + r, -half.y as f64 + r, -half.z as f64 + r],
-        max: [half.x as f64 - r, half.y as f64 - r, half.z as f64 - r],
+        min: [
+            -half.x as f64 + inset,
+            -half.y as f64 + inset,
+            -half.z as f64 + inset,
+        ],
+        max: [
+            half.x as f64 - inset,
+            half.y as f64 - inset,
+            half.z as f64 - inset,
+        ],
     };
-    let (particles, cell) = box_shell(&local, d, layers, false);
+    let (particles, cell) = box_shell(&local, w.spacing as f64, w.layers, false);
     let volume = boundary::volumes(fluid_volume(config), d as f32, &vec![cell; particles.len()]);
     let size = 2.0 * half;
     Sampled {
@@ -258,12 +269,12 @@ pub fn rigid_bodies(
     let scene = &ls.scene;
     let r = scene.simulation.particle_radius;
     let d = 2.0 * r;
-    let layers = boundary_layers(scene);
+    let walls = wall_layout(scene);
     let kernel = CubicSpline::new(config.support);
     let mut specs = Vec::new();
     for (k, b) in scene.rigid_bodies.iter().enumerate() {
         let sampled = match &b.cuboid {
-            Some(c) => box_body(c, r, layers, config),
+            Some(c) => box_body(c, r, &walls, config),
             None => {
                 let m: SceneMesh = ls.body_mesh(k)?;
                 let (samples, _) = geometry::local_samples(&m, d, &kernel, cache).map_err(|e| {
@@ -317,7 +328,7 @@ pub fn rigid_bodies(
     }
     for k in 0..scene.wave_maker.len() {
         let w = &scene.wave_maker[k];
-        let sampled = box_body(&w.cuboid, r, layers, config);
+        let sampled = box_body(&w.cuboid, r, &walls, config);
         let script = paddle(scene, k).ok_or_else(|| {
             ls.error_at(
                 &format!("wave_maker[{k}].wave.type"),

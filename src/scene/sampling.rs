@@ -7,6 +7,8 @@ use super::error::SceneError;
 use super::geometry::SceneMesh;
 use super::loaded::LoadedScene;
 use super::schema::{BeachSpec, BoxSpec, HemisphereSpec, Scene};
+use crate::sph::boundary::WallLayout;
+use crate::sph::kernel::CubicSpline;
 use glam::{Vec3, Vec3A};
 use parry3d::query::PointQuery;
 use parry3d::shape::TriMesh;
@@ -256,25 +258,26 @@ fn in_hemisphere(h: &HemisphereSpec, p: [f64; 3], margin: f64) -> bool {
     p[1] > h.center[1] - margin && r2 < (h.radius + margin).powi(2)
 }
 
-/// A hemisphere's boundary particles: `layers` concentric half shells at radii R, R − d, … (inside the
-/// solid), each covered by rings of constant polar angle at spacing ≈ d along both angles, plus the pole.
-/// The flat base stands on the floor, whose particles close it. Returns the points and the cell volume d³
-/// each stands for.
-pub fn hemisphere_shell(h: &HemisphereSpec, d: f64, layers: i64) -> (Vec<Vec3A>, f32) {
+/// A hemisphere's boundary particles on the wall layout `w`: `w.layers` concentric half shells at radii
+/// R + o, R + o − s, … (the first `w.offset` out of the solid, then inside it), each covered by rings of
+/// constant polar angle at spacing ≈ s along both angles, plus the pole. The flat base stands on the floor,
+/// whose particles close it. Returns the points and the cell volume s³ each stands for.
+pub fn hemisphere_shell(h: &HemisphereSpec, w: &WallLayout) -> (Vec<Vec3A>, f32) {
+    let (s, o) = (w.spacing as f64, w.offset as f64);
     let mut out = Vec::new();
-    for k in 0..layers {
-        let r = h.radius - k as f64 * d;
-        if r < 0.5 * d {
+    for k in 0..w.layers {
+        let r = h.radius + o - k as f64 * s;
+        if r < 0.5 * s {
             out.push(vec3(h.center));
             break;
         }
-        // Polar angle θ from the pole (0) to the equator (π/2), rings ≈ d apart along the arc.
-        let rings = ((0.5 * std::f64::consts::PI * r / d).round() as i64).max(1);
+        // Polar angle θ from the pole (0) to the equator (π/2), rings ≈ s apart along the arc.
+        let rings = ((0.5 * std::f64::consts::PI * r / s).round() as i64).max(1);
         out.push(vec3([h.center[0], h.center[1] + r, h.center[2]]));
         for q in 1..=rings {
             let theta = 0.5 * std::f64::consts::PI * q as f64 / rings as f64;
             let ring_r = r * theta.sin();
-            let count = ((2.0 * std::f64::consts::PI * ring_r / d).round() as i64).max(1);
+            let count = ((2.0 * std::f64::consts::PI * ring_r / s).round() as i64).max(1);
             for m in 0..count {
                 let phi =
                     2.0 * std::f64::consts::PI * (m as f64 + 0.5 * (q % 2) as f64) / count as f64;
@@ -286,7 +289,7 @@ pub fn hemisphere_shell(h: &HemisphereSpec, d: f64, layers: i64) -> (Vec<Vec3A>,
             }
         }
     }
-    (out, (d * d * d) as f32)
+    (out, (s * s * s) as f32)
 }
 
 /// A `[[beach]]` in its own coordinates: u along the rising axis (u = sign · coordinate, so the beach
@@ -361,10 +364,12 @@ impl Beach {
         vec3(p)
     }
 
-    /// Boundary particles: `layers` layers at spacing d on the slope (d apart along it, then along its
-    /// inward normal) and on the shelf at `top`, across the container at its wall-to-wall spacing, left
-    /// out within d/2 of the floor's or the rising wall's own particles. Cell volume d³.
-    pub fn shell(&self, scene: &Scene, d: f64, layers: i64) -> (Vec<Vec3A>, f32) {
+    /// Boundary particles on the wall layout `w`: `w.layers` layers s apart on the slope (s apart along it;
+    /// the first `w.offset` out of the solid, then along its inward normal) and on the shelf at `top`,
+    /// across the container at its wall-to-wall spacing, left out within s/2 of the floor's or the rising
+    /// wall's own particles. Cell volume s³.
+    pub fn shell(&self, scene: &Scene, w: &WallLayout) -> (Vec<Vec3A>, f32) {
+        let (d, o) = (w.spacing as f64, w.offset as f64);
         let c = &scene.container;
         let across = 2 - self.axis;
         let len = c.max[across] - c.min[across];
@@ -374,19 +379,19 @@ impl Beach {
             let h = (1.0 + self.slope * self.slope).sqrt();
             (1.0 / h, self.slope / h)
         };
-        let keep = |u: f64, y: f64| y > self.floor + 0.5 * d && u < self.wall - 0.5 * d;
+        let keep = |u: f64, y: f64| y > self.floor + o + 0.5 * d && u < self.wall - o - 0.5 * d;
         let mut plane = Vec::new();
         let length = (self.crest - self.toe) / cos;
         let count = (length / d).floor() as i64;
-        for l in 0..layers {
-            let off = l as f64 * d;
+        for l in 0..w.layers {
+            let off = l as f64 * d - o;
             for j in 0..=count {
                 let s = j as f64 * d;
                 let (u, y) = (
                     self.toe + s * cos + off * sin,
                     self.floor + s * sin - off * cos,
                 );
-                if keep(u, y) && y <= self.top - 0.5 * d {
+                if keep(u, y) && y <= self.top - off - 0.5 * d {
                     plane.push((u, y));
                 }
             }
@@ -447,30 +452,42 @@ impl Beach {
     }
 }
 
-/// Boundary layers: enough lattice layers to fill a kernel support behind a wall, ⌈h / 2r⌉.
-pub fn boundary_layers(scene: &Scene) -> i64 {
-    (scene.simulation.support_factor / 2.0).ceil() as i64
+/// The layout of the scene's lattice-sampled walls: spacing `simulation.wall_spacing` · 2r, the first
+/// layer's offset and the layers ([`WallLayout::new`]).
+pub fn wall_layout(scene: &Scene) -> WallLayout {
+    let sim = &scene.simulation;
+    let d = 2.0 * sim.particle_radius;
+    let kernel = CubicSpline::new((sim.support_factor * sim.particle_radius) as f32);
+    WallLayout::new(&kernel, d as f32, (sim.wall_spacing * d) as f32)
 }
 
-/// Boundary particles of the container and every box obstacle, with the lattice-cell volume each stands
-/// for.
+/// `b` grown by `by` on every side (shrunk for `by` < 0).
+pub fn grown(b: &BoxSpec, by: f64) -> BoxSpec {
+    BoxSpec {
+        min: b.min.map(|v| v - by),
+        max: b.max.map(|v| v + by),
+    }
+}
+
+/// Boundary particles of the container, every box obstacle, hemisphere and beach on the wall layout, with
+/// the cell volume each stands for.
 pub fn boundary_particles(scene: &Scene) -> (Vec<Vec3A>, Vec<f32>) {
-    let d = 2.0 * scene.simulation.particle_radius;
-    let layers = boundary_layers(scene);
-    let (mut x, cell) = box_shell(&scene.container, d, layers, true);
+    let w = wall_layout(scene);
+    let (s, o) = (w.spacing as f64, w.offset as f64);
+    let (mut x, cell) = box_shell(&grown(&scene.container, -o), s, w.layers, true);
     let mut volume = vec![cell; x.len()];
-    for o in &scene.obstacle {
-        let (ox, cell) = box_shell(o, d, layers, false);
+    for b in &scene.obstacle {
+        let (ox, cell) = box_shell(&grown(b, o), s, w.layers, false);
         volume.extend(std::iter::repeat_n(cell, ox.len()));
         x.extend(ox);
     }
     for h in &scene.hemisphere {
-        let (hx, cell) = hemisphere_shell(h, d, layers);
+        let (hx, cell) = hemisphere_shell(h, &w);
         volume.extend(std::iter::repeat_n(cell, hx.len()));
         x.extend(hx);
     }
     for b in &scene.beach {
-        let (bx, cell) = Beach::new(scene, b).shell(scene, d, layers);
+        let (bx, cell) = Beach::new(scene, b).shell(scene, &w);
         volume.extend(std::iter::repeat_n(cell, bx.len()));
         x.extend(bx);
     }
@@ -513,7 +530,12 @@ mod tests {
             radius: 0.5,
         };
         let d = 0.05;
-        let (pts, cell) = hemisphere_shell(&h, d, 2);
+        let w = WallLayout {
+            spacing: d as f32,
+            offset: 0.0,
+            layers: 2,
+        };
+        let (pts, cell) = hemisphere_shell(&h, &w);
         assert!((cell - 1.25e-4).abs() < 1e-9);
         // Points lie on the two shells, above the base.
         for p in &pts {

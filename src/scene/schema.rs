@@ -68,6 +68,11 @@ pub struct SimulationSettings {
     pub particle_radius: f64,
     /// Kernel support h in multiples of r.
     pub support_factor: f64,
+    /// Spacing of the boundary samples of walls, floors, box obstacles, beaches, hemispheres and box bodies,
+    /// as a fraction of the fluid spacing 2r: 1 (default) puts them on the fluid lattice; 0.5 samples them
+    /// finer than, and off, the fluid's lattice, so its first layer cannot lock into the hollows between
+    /// wall particles (docs/solvers.md, "Boundaries").
+    pub wall_spacing: f64,
     /// ρ_0, kg/m³.
     pub rest_density: f64,
     /// m/s².
@@ -127,6 +132,7 @@ impl Default for SimulationSettings {
             solver: SolverKind::Hysph,
             particle_radius: 0.025,
             support_factor: 4.0,
+            wall_spacing: 1.0,
             rest_density: 1000.0,
             gravity: [0.0, -9.81, 0.0],
             viscosity: 0.0,

@@ -258,6 +258,12 @@ fn simulation(out: &mut Checks, sim: &SimulationSettings) {
         "must be between 2 and 8 (kernel support in particle radii; 4 is standard)",
     );
     out.check(
+        sim.wall_spacing.is_finite() && (0.25..=1.0).contains(&sim.wall_spacing),
+        "simulation.wall_spacing".into(),
+        "must be between 0.25 and 1 (the walls' sample spacing over the fluid spacing 2r; 1, the default, \
+         is the fluid lattice)",
+    );
+    out.check(
         pos(sim.rest_density),
         "simulation.rest_density".into(),
         "must be a finite number > 0 (kg/m³)",
@@ -471,6 +477,25 @@ fn obstacles(out: &mut Checks, s: &Scene) {
             format!("obstacle[{i}].{corner}"),
             &message,
         );
+        // Water keeps one spacing 2r from each face; a box thinner than h − 4r lets the kernel of a
+        // particle on one side reach the water on the other, and one thinner than 2r is below the
+        // resolution the walls' samples and the water's lattice resolve.
+        let sim = &s.simulation;
+        let d = 2.0 * sim.particle_radius;
+        let least = d.max((sim.support_factor - 4.0) * sim.particle_radius);
+        if let Some(a) = (0..3).find(|&a| box_ok(o) && o.max[a] - o.min[a] < least - 1e-12) {
+            out.check(
+                false,
+                format!("obstacle[{i}].max"),
+                &format!(
+                    "the box is {:.4} m thick along {}, thinner than {least:.4} m (one particle spacing \
+                     2r, and the kernel support h less 4r); make it at least that thick or lower \
+                     simulation.particle_radius",
+                    o.max[a] - o.min[a],
+                    ["x", "y", "z"][a]
+                ),
+            );
+        }
     }
 }
 

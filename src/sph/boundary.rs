@@ -62,6 +62,84 @@ pub fn volumes(v: f32, spacing: f32, cell: &[f32]) -> Vec<f32> {
     cell.iter().map(|c| c * scale).collect()
 }
 
+/// How walls sampled on lattices are laid out at wall spacing s (a fraction of the fluid spacing d = 2r):
+/// the first layer `offset` from the plane where the fluid lattice's own wall layer would be (towards the
+/// fluid), then `layers` layers s apart into the solid, each sample standing for its cell s³.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WallLayout {
+    pub spacing: f32,
+    pub offset: f32,
+    pub layers: i64,
+}
+
+impl WallLayout {
+    /// The layout for fluid spacing `spacing` and wall spacing `wall` (m). At wall = spacing it is the fluid
+    /// lattice continued (offset 0, ⌈h/d⌉ layers). Finer walls have no hollows the fluid lattice fits into
+    /// (a wall on the fluid's own lattice holds its first layer in them), and their offset is chosen so
+    /// that a fluid lattice particle one spacing from a flat wall is at ρ_0 ([`wall_offset`]). The layers
+    /// reach a kernel support below a particle that came within d/2 of the lattice wall plane.
+    pub fn new(kernel: &CubicSpline, spacing: f32, wall: f32) -> Self {
+        let (d, s, h) = (spacing as f64, wall as f64, kernel.support() as f64);
+        let offset = if (s - d).abs() <= 1e-6 * d {
+            0.0
+        } else {
+            wall_offset(kernel, spacing, wall)
+        };
+        let layers = ((offset as f64 + h - 0.5 * d) / s - 1e-6)
+            .ceil()
+            .max((h / d - 1e-6).ceil()) as i64;
+        Self {
+            spacing: wall,
+            offset,
+            layers,
+        }
+    }
+}
+
+/// Σ_k W over an infinite square grid of spacing `s` in a plane at distance `y` from the particle.
+fn plane_sum(kernel: &CubicSpline, y: f64, s: f64) -> f64 {
+    let reach = (kernel.support() as f64 / s).ceil() as i32 + 1;
+    let mut sum = 0.0;
+    for i in -reach..=reach {
+        for k in -reach..=reach {
+            let (a, b) = (i as f64 * s, k as f64 * s);
+            sum += kernel.w((a * a + b * b + y * y).sqrt() as f32) as f64;
+        }
+    }
+    sum
+}
+
+/// The first layer's offset o of a wall at spacing s (towards the fluid from the lattice wall plane) that
+/// puts a fluid lattice particle one spacing d from the plane at ρ_0 over a flat wall:
+/// V Σ_{j≥0} Σ_plane(jd) W + V s³/d³ Σ_l Σ_plane(d − o + ls) W = 1, with V = [`lattice_volume`]; bisection
+/// (the wall's share grows as it comes closer). ≈ 0.185 d at s = d/2 for the cubic spline at h = 4r.
+pub fn wall_offset(kernel: &CubicSpline, spacing: f32, wall: f32) -> f32 {
+    let (d, s, h) = (spacing as f64, wall as f64, kernel.support() as f64);
+    let v = lattice_volume(kernel, spacing) as f64;
+    let fluid: f64 = (0..)
+        .map(|j| j as f64 * d)
+        .take_while(|&y| y < h)
+        .map(|y| plane_sum(kernel, y, d))
+        .sum();
+    let density = |o: f64| {
+        let wall: f64 = (0..)
+            .map(|l| d - o + l as f64 * s)
+            .take_while(|&y| y < h)
+            .map(|y| plane_sum(kernel, y, s))
+            .sum();
+        v * fluid + v * (s / d).powi(3) * wall
+    };
+    let (mut lo, mut hi) = (-0.5 * d, 0.5 * d);
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        match density(mid) > 1.0 {
+            true => hi = mid,
+            false => lo = mid,
+        }
+    }
+    (0.5 * (lo + hi)) as f32
+}
+
 /// Akinci et al. 2012's volumes of one irregularly sampled boundary: V_b = 1 / Σ_k W_bk over the samples
 /// k of the same boundary within the support, b itself included (ψ_b = ρ_0 V_b). Sums run over each
 /// particle's neighbours in list order: the same on any thread count.
@@ -110,5 +188,44 @@ mod tests {
             vb[0] > inner,
             "a corner has fewer neighbours, so more volume"
         );
+    }
+    /// The lattice wall is the fluid lattice continued; a wall at half spacing sits ≈ 0.185 d towards the
+    /// fluid (so its samples are not on the fluid's lattice) with 4 layers, and puts the first fluid layer
+    /// at ρ_0.
+    #[test]
+    fn wall_layouts_put_the_first_layer_at_rest_density() {
+        let d = 0.02f32;
+        let kernel = CubicSpline::new(2.0 * d);
+        let lattice = WallLayout::new(&kernel, d, d);
+        assert_eq!((lattice.offset, lattice.layers), (0.0, 2));
+        let fine = WallLayout::new(&kernel, d, 0.5 * d);
+        assert_eq!(fine.layers, 4);
+        assert!(
+            (fine.offset / d - 0.185).abs() < 0.005,
+            "{}",
+            fine.offset / d
+        );
+        // A fluid lattice particle at d from the plane, brute force over a finite wall and half-lattice.
+        let v = lattice_volume(&kernel, d) as f64;
+        let mut rho = 0.0f64;
+        let p = Vec3A::new(0.0, d, 0.0);
+        for i in -6..=6 {
+            for k in -6..=6 {
+                for j in 1..6 {
+                    let q = Vec3A::new(i as f32 * d, j as f32 * d, k as f32 * d);
+                    rho += v * kernel.w((p - q).length()) as f64;
+                }
+            }
+        }
+        let s = fine.spacing;
+        for i in -12..=12 {
+            for k in -12..=12 {
+                for l in 0..fine.layers {
+                    let q = Vec3A::new(i as f32 * s, fine.offset - l as f32 * s, k as f32 * s);
+                    rho += v * (s as f64 / d as f64).powi(3) * kernel.w((p - q).length()) as f64;
+                }
+            }
+        }
+        assert!((rho - 1.0).abs() < 1e-4, "ρ/ρ_0 = {rho}");
     }
 }

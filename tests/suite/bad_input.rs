@@ -365,6 +365,29 @@ fn bad_scene_files_are_rejected_naming_file_line_and_key() {
             ..Kind::default()
         },
         Kind {
+            what: "wall spacing out of its range",
+            files: vec![edited("fps = 20.0", "fps = 20.0\nwall_spacing = 0.1")],
+            args: sim(),
+            exit: 1,
+            stderr: s(&[
+                "scene.toml:8:1:",
+                "simulation.wall_spacing",
+                "between 0.25 and 1",
+            ]),
+            ..Kind::default()
+        },
+        Kind {
+            what: "obstacle thinner than a particle spacing",
+            files: vec![edited(
+                "max = [0.15, 0.15, 0.05]",
+                "max = [0.12, 0.15, 0.05]",
+            )],
+            args: sim(),
+            exit: 1,
+            stderr: s(&["obstacle[0].max", "0.0200 m thick along x", "at least"]),
+            ..Kind::default()
+        },
+        Kind {
             what: "fluid block outside the container",
             files: vec![edited("max = [-0.15, 0.3, 0.2]", "max = [0.7, 0.3, 0.2]")],
             args: sim(),
