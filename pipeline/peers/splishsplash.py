@@ -5,22 +5,25 @@ as one JSON object.
 Usage: splishsplash.py SPEC.json WORKDIR
        splishsplash.py --check       (exit status 0 and the version if pysplishsplash imports)
 
-SPEC is written by hysph (src/peer.rs, `PeerSpec`): particle radius, gravity, end time, CFL factor and step
-bounds, tolerances and iteration bounds, viscosity, the container box, fluid boxes, obstacle boxes and static
-OBJ meshes with their placement. This
+SPEC is written by hysph (src/lab/peer.rs, `PeerSpec`): particle radius, gravity, end time, CFL factor and step
+bounds, tolerances and iteration bounds, viscosity, the container box, fluid boxes with their initial velocity,
+obstacle boxes and static OBJ meshes with their placement, and optionally a frame interval. This
 script only maps it onto SPlisHSPlasH's scene format (DFSPH, its volume-map boundaries of Bender et al. 2019,
 the "Standard" viscosity), runs the simulator without its GUI and reads the figures SPlisHSPlasH prints at
 exit (its own step timer, step count, iterations). After each step it also reads SPlisHSPlasH's density field
 (the densities at that step's start, where its volume maps count the boundaries) and, every NEIGHBOUR_EVERY
 steps, its fluid neighbour counts, for the same density-error measure as hysph's: the mean over fluid particles
 of max(rho/rho0 - 1, 0), averaged over steps 2..N (the results of its solves 1..N-1). Needs the PyPI package
-pysplishsplash (pipeline/peers/setup.sh).
+pysplishsplash (pipeline/peers/setup.sh). With a frame interval, the first step at or after each frame time
+k * interval writes WORKDIR/frames/frame_NNNN.bin: its time (f64) then x, y, z (f32) per fluid particle,
+little-endian (src/lab/peer.rs, `read_frames`).
 """
 
 import json
 import os
 import re
 import resource
+import shutil
 import subprocess
 import sys
 
@@ -112,8 +115,9 @@ def scene_json(spec, unit_box):
         "Materials": [material],
         "RigidBodies": bodies,
         "FluidBlocks": [
-            {"denseMode": 0, "start": lo, "end": hi, "translation": [0, 0, 0], "scale": [1, 1, 1]}
-            for lo, hi in spec["fluid_blocks"]
+            {"denseMode": 0, "start": b["min"], "end": b["max"], "translation": [0, 0, 0], "scale": [1, 1, 1],
+             "initialVelocity": b["velocity"]}
+            for b in spec["fluid_blocks"]
         ],
     }
 
@@ -140,8 +144,11 @@ class Measures:
     """The actual density error and the fluid neighbour count, read after each step (outside SPlisHSPlasH's
     step timer)."""
 
-    def __init__(self, sph):
+    def __init__(self, sph, frames_dir=None, frame_interval=None):
         self.sph = sph
+        self.frames_dir = frames_dir
+        self.frame_interval = frame_interval
+        self.frame = 0
         self.steps = 0
         self.error_sum = 0.0
         self.error_steps = 0
@@ -163,11 +170,27 @@ class Measures:
             rho = np.asarray(fm.getFieldBuffer("density"))[:n].astype(np.float64)
             self.error_sum += float(np.maximum(rho / fm.getDensity0() - 1.0, 0.0).mean())
             self.error_steps += 1
+        if self.frame_interval:
+            self.write_frame(fm, n, np)
         if self.steps % NEIGHBOUR_EVERY == 1:
             # Fluid neighbours of each fluid particle (point set 0; volume-map boundaries have no particles).
             total = sum(sim.numberOfNeighbors(0, 0, i) for i in range(n))
             self.neighbour_sum += total / max(n, 1)
             self.neighbour_samples += 1
+
+    def write_frame(self, fm, n, np):
+        """The fluid's positions, when this step reached the next frame time (as micropolar.py samples)."""
+        t = self.sph.TimeManager.getCurrent().getTime()
+        if t + 1e-9 < self.frame * self.frame_interval:
+            return
+        x = np.asarray(fm.getFieldBuffer("position"), dtype=np.float64)[:n]
+        path = os.path.join(self.frames_dir, "frame_%04d.bin" % self.frame)
+        with open(path + ".tmp", "wb") as f:
+            f.write(np.float64(t).astype("<f8").tobytes())
+            f.write(x.astype("<f4").tobytes())
+        os.replace(path + ".tmp", path)
+        while self.frame * self.frame_interval <= t + 1e-9:
+            self.frame += 1
 
     def report(self):
         if self.error_steps:
@@ -178,9 +201,9 @@ class Measures:
             print("HYSPH_PEER particle_volume %.9e" % self.volume, flush=True)
 
 
-def run_child(scene_path, work):
+def run_child(scene_path, work, frame_interval):
     """In this process: run the scene, then print the measures and the peak memory (SPlisHSPlasH prints its
-    particle count and timers itself)."""
+    particle count and timers itself); with a frame interval (> 0), write the frames."""
     import pysplishsplash as sph
 
     base = sph.Exec.SimulatorBase()
@@ -189,7 +212,8 @@ def run_child(scene_path, work):
     # once and the run crashes). With --no-gui it opens no window.
     gui = sph.GUI.Simulator_GUI_imgui(base)
     base.setGui(gui)
-    measures = Measures(sph)
+    frames_dir = os.path.join(work, "frames")
+    measures = Measures(sph, frames_dir, frame_interval if frame_interval > 0 else None)
     base.setTimeStepCB(measures.after_step)
     base.run()
     measures.report()
@@ -221,8 +245,8 @@ def main():
 
         print("SPlisHSPlasH", md.version("pysplishsplash"))
         return
-    if len(sys.argv) == 4 and sys.argv[1] == "--child":
-        run_child(sys.argv[2], sys.argv[3])
+    if len(sys.argv) == 5 and sys.argv[1] == "--child":
+        run_child(sys.argv[2], sys.argv[3], float(sys.argv[4]))
         return
     if len(sys.argv) != 3:
         raise SystemExit(__doc__)
@@ -234,10 +258,15 @@ def main():
     scene_path = os.path.join(work, "scene.json")
     with open(scene_path, "w") as f:
         json.dump(scene_json(spec, unit_box_obj(work)), f, indent=1)
+    # No frames of an earlier run are left to be read as this one's.
+    frames_dir = os.path.join(work, "frames")
+    shutil.rmtree(frames_dir, ignore_errors=True)
+    os.makedirs(frames_dir)
     env = preload_env()
     env["OMP_NUM_THREADS"] = str(spec["threads"])
+    interval = spec.get("frame_interval") or 0.0
     proc = subprocess.run(
-        [sys.executable, os.path.abspath(__file__), "--child", scene_path, work],
+        [sys.executable, os.path.abspath(__file__), "--child", scene_path, work, repr(interval)],
         env=env,
         stdout=subprocess.PIPE,
         stderr=subprocess.STDOUT,

@@ -36,11 +36,23 @@ pub struct PeerSpec {
     pub viscosity: f64,
     /// (min, max) of the container.
     pub container: [[f64; 3]; 2],
-    pub fluid_blocks: Vec<[[f64; 3]; 2]>,
+    pub fluid_blocks: Vec<PeerFluidBlock>,
     pub obstacles: Vec<[[f64; 3]; 2]>,
     /// The static mesh boundaries.
     pub meshes: Vec<PeerMesh>,
     pub threads: usize,
+    /// Write the fluid's positions every this many simulated seconds (1/fps) into the work folder
+    /// ([`read_frames`]); None: no frames.
+    pub frame_interval: Option<f64>,
+}
+
+/// A fluid box and the velocity its particles start with (SPlisHSPlasH's FluidBlocks `start`, `end`,
+/// `initialVelocity`).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PeerFluidBlock {
+    pub min: [f64; 3],
+    pub max: [f64; 3],
+    pub velocity: [f64; 3],
 }
 
 /// A static mesh boundary placed as SPlisHSPlasH places a rigid body: x ↦ R(scale ⊙ x) + translation, R a
@@ -56,8 +68,8 @@ pub struct PeerMesh {
 }
 
 impl PeerSpec {
-    /// The spec of `scene`, or why SPlisHSPlasH cannot run the same work: boxes (container, fluid blocks at
-    /// rest, obstacles) and static mesh boundaries only, the cubic kernel of support 4r, no turbulence model
+    /// The spec of `scene`, or why SPlisHSPlasH cannot run the same work: boxes (container, fluid blocks
+    /// with their initial velocity, obstacles) and static mesh boundaries only, the cubic kernel of support 4r, no turbulence model
     /// or XSPH.
     pub fn of(scene: &Scene, threads: usize) -> anyhow::Result<Self> {
         let s = &scene.simulation;
@@ -93,15 +105,18 @@ impl PeerSpec {
                     if b.mesh.is_none()
                         && b.translate.is_none()
                         && b.rotate.is_none()
-                        && b.scale.is_none()
-                        && b.velocity == [0.0; 3] =>
+                        && b.scale.is_none() =>
                 {
-                    fluid_blocks.push([min, max])
+                    fluid_blocks.push(PeerFluidBlock {
+                        min,
+                        max,
+                        velocity: b.velocity,
+                    })
                 }
                 _ => {
                     return Err(unsupported(
                         &format!("fluid[{k}]"),
-                        "a box (min, max) at rest, without mesh or placement",
+                        "a box (min, max), without mesh or placement",
                     ))
                 }
             }
@@ -125,6 +140,7 @@ impl PeerSpec {
             obstacles: scene.obstacle.iter().map(|o| [o.min, o.max]).collect(),
             meshes: scene.boundaries.iter().map(PeerMesh::of).collect(),
             threads,
+            frame_interval: None,
         })
     }
 }
@@ -233,6 +249,90 @@ pub fn run(
     serde_json::from_slice(&out.stdout).context("SPlisHSPlasH figures")
 }
 
+/// A peer run whose scene and installation are checked, before any of the bench's own runs, so a bench
+/// that cannot compare stops at once.
+pub struct PeerRun {
+    /// What it runs (a bench may still set `frame_interval`).
+    pub spec: PeerSpec,
+    python: PathBuf,
+    script: PathBuf,
+    work: PathBuf,
+}
+
+impl PeerRun {
+    /// `scene` with `sets` until `end_time`, its files in `work`, on this process's worker count.
+    pub fn prepare(
+        scene: &Path,
+        sets: &[String],
+        end_time: f64,
+        work: &Path,
+    ) -> anyhow::Result<Self> {
+        let mut all = sets.to_vec();
+        all.push(format!("simulation.end_time={end_time}"));
+        let loaded = crate::scene::load(scene, &all)?;
+        let spec = PeerSpec::of(&loaded.scene, rayon::current_num_threads())
+            .with_context(|| format!("--peer with {}", scene.display()))?;
+        let python = python();
+        let script = prepare(&python, work)?;
+        Ok(Self {
+            spec,
+            python,
+            script,
+            work: work.to_path_buf(),
+        })
+    }
+
+    /// Runs it ([`run`]).
+    pub fn run(&self) -> anyhow::Result<PeerFigures> {
+        eprintln!(
+            "[bench] the scene in SPlisHSPlasH for {} s …",
+            self.spec.end_time
+        );
+        run(&self.python, &self.script, &self.spec, &self.work)
+    }
+
+    /// The frames it wrote ([`read_frames`]).
+    pub fn frames(&self, each: impl FnMut(f64, &[glam::Vec3A])) -> anyhow::Result<usize> {
+        read_frames(&self.work, each)
+    }
+}
+
+/// The folder of a run's frames, inside its work folder.
+const FRAMES: &str = "frames";
+
+/// Calls `each(t, positions)` for the frames the script wrote into `work` (with
+/// [`PeerSpec::frame_interval`]), in order: `frames/frame_NNNN.bin`, each the simulated time t (f64) then
+/// x, y, z (f32) per fluid particle, little-endian. The first step at or after each frame time k/fps
+/// writes it (SPlisHSPlasH's steps do not end on frame times), with its own t. Returns the count.
+pub fn read_frames(
+    work: &Path,
+    mut each: impl FnMut(f64, &[glam::Vec3A]),
+) -> anyhow::Result<usize> {
+    let dir = work.join(FRAMES);
+    let mut names: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .with_context(|| format!("reading {}", dir.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|e| e == "bin"))
+        .collect();
+    names.sort();
+    for path in &names {
+        let bytes = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
+        ensure!(
+            bytes.len() >= 8 && (bytes.len() - 8) % 12 == 0,
+            "{}: not a time and xyz triples",
+            path.display()
+        );
+        let t = f64::from_le_bytes(bytes[..8].try_into().expect("8 bytes"));
+        let f = |b: &[u8]| f32::from_le_bytes(b.try_into().expect("4 bytes"));
+        let x: Vec<glam::Vec3A> = bytes[8..]
+            .chunks_exact(12)
+            .map(|c| glam::Vec3A::new(f(&c[0..4]), f(&c[4..8]), f(&c[8..12])))
+            .collect();
+        each(t, &x);
+    }
+    Ok(names.len())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -261,11 +361,46 @@ mod tests {
         assert_eq!(spec.container, [[-2.0, 0.0, -0.75], [2.0, 3.0, 0.75]]);
         assert_eq!(
             spec.fluid_blocks,
-            vec![[[-1.95, 0.05, -0.5], [-0.95, 1.05, 0.5]]]
+            vec![PeerFluidBlock {
+                min: [-1.95, 0.05, -0.5],
+                max: [-0.95, 1.05, 0.5],
+                velocity: [0.0; 3]
+            }]
         );
         assert_eq!(spec.obstacles, vec![[[0.0, 0.0, -0.75], [0.1, 0.5, 0.75]]]);
         assert!(spec.meshes.is_empty());
         assert_eq!(spec.threads, 2);
+    }
+
+    #[test]
+    fn a_moving_fluid_block_keeps_its_velocity() {
+        let s = scene(
+            "[simulation]\ntime_step = \"cfl\"\n\
+             [container]\nmin = [0, 0, 0]\nmax = [1, 0.6, 0.3]\n\
+             [[fluid]]\nmin = [0, 0, 0]\nmax = [1, 0.3, 0.3]\nvelocity = [0.2, 0, 0]\n",
+        );
+        let spec = PeerSpec::of(&s, 1).expect("a moving box");
+        assert_eq!(spec.fluid_blocks[0].velocity, [0.2, 0.0, 0.0]);
+        assert_eq!(spec.frame_interval, None);
+    }
+
+    #[test]
+    fn frames_are_read_in_order() {
+        let tmp = tempfile::tempdir().unwrap();
+        let dir = tmp.path().join(FRAMES);
+        std::fs::create_dir_all(&dir).unwrap();
+        for (k, t) in [(1, 0.04f64), (0, 0.0011)] {
+            let mut b = t.to_le_bytes().to_vec();
+            for v in [1.0f32, 2.0, 3.0, 4.0, 5.0, 6.0] {
+                b.extend(v.to_le_bytes());
+            }
+            std::fs::write(dir.join(format!("frame_{k:04}.bin")), b).unwrap();
+        }
+        let mut seen = Vec::new();
+        let n = read_frames(tmp.path(), |t, x| seen.push((t, x.to_vec()))).unwrap();
+        assert_eq!(n, 2);
+        assert_eq!(seen[0].0, 0.0011);
+        assert_eq!(seen[1].1[1], glam::Vec3A::new(4.0, 5.0, 6.0));
     }
 
     #[test]
@@ -298,7 +433,7 @@ mod tests {
         for (sim, extra, key) in [
             (
                 "",
-                "[[fluid]]\nmin = [-0.5, 0.1, -0.5]\nmax = [0, 0.6, 0]\nvelocity = [1, 0, 0]\n",
+                "[[fluid]]\nmin = [-0.5, 0.1, -0.5]\nmax = [0, 0.6, 0]\nrotate = [0, 30, 0]\n",
                 "fluid[0]",
             ),
             (

@@ -122,6 +122,37 @@ pub fn write_bench_section(report: &Path, name: &str, body: &str) -> anyhow::Res
     Ok(())
 }
 
+/// A section's name: `base`, then `+KEY=VALUE` for each override, so a run with overrides gets a section of
+/// its own.
+pub fn section_name(base: &str, sets: &[String]) -> String {
+    let mut section = base.to_string();
+    for s in sets {
+        section.push('+');
+        section.push_str(s);
+    }
+    section
+}
+
+/// The commit the working tree is at (`git rev-parse --short HEAD`, "+changes" when `git status` lists
+/// any), or "unknown" outside a repository.
+pub fn commit() -> String {
+    let git = |args: &[&str]| {
+        std::process::Command::new("git")
+            .args(args)
+            .output()
+            .ok()
+            .filter(|o| o.status.success())
+            .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
+    };
+    match git(&["rev-parse", "--short", "HEAD"]) {
+        Some(c) => match git(&["status", "--porcelain", "--untracked-files=no"]) {
+            Some(s) if !s.is_empty() => format!("{c}+changes"),
+            _ => c,
+        },
+        None => "unknown".into(),
+    }
+}
+
 /// `-` as the report path: print the figures, write no report.
 pub fn wanted(report: &Path) -> bool {
     report != Path::new("-")

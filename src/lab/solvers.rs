@@ -58,15 +58,47 @@ fn reset_peak_memory() {
 /// Runs `scene` (no frame output) until its end time and gathers the figures.
 pub fn run_solver(
     scene: &LoadedScene,
+    progress: impl FnMut(&StepStats),
+) -> anyhow::Result<SolverFigures> {
+    run_solver_sampled(scene, progress, None, |_| {})
+}
+
+/// [`run_solver`] that also calls `sample` at t = 0 and at every frame time k/fps up to the end time, the
+/// steps ending on them as the sim stage's do (the sampling's time is in the wall time).
+pub fn run_solver_frames(
+    scene: &LoadedScene,
+    progress: impl FnMut(&StepStats),
+    sample: impl FnMut(&Simulation),
+) -> anyhow::Result<SolverFigures> {
+    run_solver_sampled(scene, progress, Some(scene.scene.simulation.fps), sample)
+}
+
+fn run_solver_sampled(
+    scene: &LoadedScene,
     mut progress: impl FnMut(&StepStats),
+    fps: Option<f64>,
+    mut sample: impl FnMut(&Simulation),
 ) -> anyhow::Result<SolverFigures> {
     reset_peak_memory();
     let start = Instant::now();
     let mut sim: Simulation = scene.build()?;
     let end = scene.scene.simulation.end_time;
     let mut stats = Vec::new();
-    while end - sim.time > 1e-9 {
-        let st = sim.step(end - sim.time)?;
+    // The next frame time (k/fps); the end time when there are no frames.
+    let mut frame = 0u32;
+    let mut next = fps.map_or(end, |_| 0.0);
+    loop {
+        if let Some(fps) = fps {
+            if sim.time >= next - 1e-9 {
+                sample(&sim);
+                frame += 1;
+                next = f64::from(frame) / fps;
+            }
+        }
+        if end - sim.time <= 1e-9 {
+            break;
+        }
+        let st = sim.step(next.min(end) - sim.time)?;
         progress(&st);
         stats.push(st);
     }
@@ -310,34 +342,10 @@ impl Bench<'_> {
     /// One solver's run in this process (what each child of the bench does); prints its figures as JSON
     /// for the parent.
     pub fn child(&self) -> anyhow::Result<()> {
-        anyhow::ensure!(self.solvers.len() == 1, "--child runs exactly one solver");
-        let solver = &self.solvers[0];
-        let end_time = self.end_time;
-        let mut all = self.sets.to_vec();
-        // `hysph+micropolar`: a solver with a turbulence model.
-        let (name, model) = match solver.split_once('+') {
-            Some((s, m)) => (s, Some(m)),
-            None => (solver.as_str(), None),
-        };
-        all.push(format!("simulation.solver={name}"));
-        if let Some(m) = model {
-            all.push(format!("simulation.turbulence={m}"));
-        }
-        all.push(format!("simulation.end_time={end_time}"));
-        let loaded = scene::load(self.scene, &all)?;
-        eprintln!("[bench] {} with {solver} for {end_time} s …", loaded.name);
-        let mut next = 0.1;
-        let f = run_solver(&loaded, |st| {
-            if st.time >= next {
-                eprintln!("[bench]   t = {:.2} s, {} steps", st.time, st.step);
-                next += 0.1;
-            }
-        })
-        .with_context(|| format!("bench run with {solver}"))?;
-        let f = SolverFigures {
-            solver: solver.clone(),
-            ..f
-        };
+        let (loaded, solver) = child_scene(self.scene, self.end_time, self.solvers, self.sets)?;
+        let f = run_solver(&loaded, child_progress())
+            .with_context(|| format!("bench run with {solver}"))?;
+        let f = SolverFigures { solver, ..f };
         println!("{}", serde_json::to_string(&f)?);
         Ok(())
     }
@@ -348,27 +356,11 @@ impl Bench<'_> {
     /// "-").
     pub fn run(&self, report: &Path, peer_work: Option<&Path>) -> anyhow::Result<()> {
         let (scene, end_time) = (self.scene, self.end_time);
-        // The bench's time step is the CFL step alone, SPlisHSPlasH's default (cflMethod 1), which the
-        // issue's figures use; `--set simulation.time_step=cfl_iterations` benches the scenes' default
-        // instead.
-        let sets = &[
-            vec!["simulation.time_step=cfl".to_string()],
-            self.sets.to_vec(),
-        ]
-        .concat();
+        let sets = &bench_sets(self.sets);
         // The peer's scene and installation are checked before any run, so a bench that cannot compare
         // stops at once.
         let peer = match peer_work {
-            Some(work) => {
-                let mut all = sets.to_vec();
-                all.push(format!("simulation.end_time={end_time}"));
-                let loaded = scene::load(scene, &all)?;
-                let spec = peer::PeerSpec::of(&loaded.scene, rayon::current_num_threads())
-                    .with_context(|| format!("--peer with {}", scene.display()))?;
-                let python = peer::python();
-                let script = peer::prepare(&python, work)?;
-                Some((spec, python, script, work))
-            }
+            Some(work) => Some(peer::PeerRun::prepare(scene, sets, end_time, work)?),
             None => None,
         };
         let exe = std::env::current_exe()?;
@@ -379,19 +371,13 @@ impl Bench<'_> {
         // A failed peer run still leaves our rows written (the bench then fails with its error).
         let mut peer_error = None;
         let peer_figs = match peer {
-            Some((spec, python, script, work)) => {
-                eprintln!(
-                    "[bench] {} in SPlisHSPlasH for {end_time} s …",
-                    scene.display()
-                );
-                match peer::run(&python, &script, &spec, work) {
-                    Ok(f) => Some(f),
-                    Err(e) => {
-                        peer_error = Some(e);
-                        None
-                    }
+            Some(p) => match p.run() {
+                Ok(f) => Some(f),
+                Err(e) => {
+                    peer_error = Some(e);
+                    None
                 }
-            }
+            },
             None => None,
         };
         let mut lines = figure_lines(&figs);
@@ -411,39 +397,24 @@ impl Bench<'_> {
         }
     }
 
-    /// One solver in a child process (`exe bench --child`) with the overrides `sets`, on this process's
-    /// worker count; its figures.
+    /// One solver in a child process (`exe bench solvers --child`) with the overrides `sets`.
     fn child_run(
         &self,
         exe: &Path,
         solver: &str,
         sets: &[String],
     ) -> anyhow::Result<SolverFigures> {
-        let mut cmd = std::process::Command::new(exe);
-        // The child runs on this process's worker count (`--threads` or RAYON_NUM_THREADS), not its own
-        // default.
-        cmd.args(["bench", "--child", "--scene"])
-            .arg(self.scene)
-            .args([
-                "--end-time",
-                &self.end_time.to_string(),
-                "--solvers",
-                solver,
-                "--threads",
-                &rayon::current_num_threads().to_string(),
-            ]);
-        for s in sets {
-            cmd.args(["--set", s]);
-        }
-        let out = cmd.stderr(std::process::Stdio::inherit()).output()?;
-        anyhow::ensure!(out.status.success(), "bench run with {solver} failed");
-        let f: SolverFigures = serde_json::from_slice(&out.stdout).context("bench child output")?;
-        anyhow::ensure!(
-            f.threads == rayon::current_num_threads(),
-            "bench run with {solver} ran on {} worker threads, not {}",
-            f.threads,
-            rayon::current_num_threads()
-        );
+        let child = Child {
+            exe,
+            bench: "solvers",
+            scene: self.scene,
+            end_time: self.end_time,
+            solver,
+            sets,
+            args: &[],
+        };
+        let f: SolverFigures = child.run()?;
+        check_threads(&f)?;
         Ok(f)
     }
 
@@ -487,16 +458,110 @@ impl Bench<'_> {
     /// another scene, or the same with overrides, gets a section of its own.
     fn section_name(&self) -> String {
         let stem = self.scene.file_stem().unwrap_or_default().to_string_lossy();
-        let mut section = match stem.as_ref() {
+        let base = match stem.as_ref() {
             "dam_break_59k" => "solvers".to_string(),
             s => format!("solvers-{s}"),
         };
-        for s in self.sets {
-            section.push('+');
-            section.push_str(s);
-        }
-        section
+        report::section_name(&base, self.sets)
     }
+}
+
+/// The overrides every bench run takes before the user's: the CFL step alone, SPlisHSPlasH's default
+/// (cflMethod 1), which the figures use; `--set simulation.time_step=cfl_iterations` benches the
+/// scenes' default instead.
+pub fn bench_sets(sets: &[String]) -> Vec<String> {
+    [vec!["simulation.time_step=cfl".to_string()], sets.to_vec()].concat()
+}
+
+/// What a bench child runs: `scene` with the one solver of `solvers` (`SOLVER+MODEL` adds a turbulence
+/// model, e.g. `hysph+micropolar`) until `end_time`, with `sets`; and that solver's name.
+pub fn child_scene(
+    scene: &Path,
+    end_time: f64,
+    solvers: &[String],
+    sets: &[String],
+) -> anyhow::Result<(LoadedScene, String)> {
+    anyhow::ensure!(solvers.len() == 1, "--child runs exactly one solver");
+    let solver = &solvers[0];
+    let mut all = sets.to_vec();
+    let (name, model) = match solver.split_once('+') {
+        Some((s, m)) => (s, Some(m)),
+        None => (solver.as_str(), None),
+    };
+    all.push(format!("simulation.solver={name}"));
+    if let Some(m) = model {
+        all.push(format!("simulation.turbulence={m}"));
+    }
+    all.push(format!("simulation.end_time={end_time}"));
+    let loaded = scene::load(scene, &all)?;
+    eprintln!("[bench] {} with {solver} for {end_time} s …", loaded.name);
+    Ok((loaded, solver.clone()))
+}
+
+/// A bench child's progress on stderr, a line every 0.1 simulated s.
+pub fn child_progress() -> impl FnMut(&StepStats) {
+    let mut next = 0.1;
+    move |st| {
+        if st.time >= next {
+            eprintln!("[bench]   t = {:.2} s, {} steps", st.time, st.step);
+            next += 0.1;
+        }
+    }
+}
+
+/// One bench run in a child process: `exe bench BENCH --child` on `scene` with one solver, on this
+/// process's worker count (`--threads` or RAYON_NUM_THREADS, not the child's own default), its stderr
+/// passed through and its stdout one JSON value.
+pub struct Child<'a> {
+    pub exe: &'a Path,
+    /// The bench's name on the command line (`solvers`, `waves`).
+    pub bench: &'a str,
+    pub scene: &'a Path,
+    pub end_time: f64,
+    pub solver: &'a str,
+    pub sets: &'a [String],
+    /// More arguments of the bench.
+    pub args: &'a [String],
+}
+
+impl Child<'_> {
+    /// Runs the child and reads its JSON.
+    pub fn run<T: serde::de::DeserializeOwned>(&self) -> anyhow::Result<T> {
+        let mut cmd = std::process::Command::new(self.exe);
+        cmd.args(["bench", self.bench, "--child", "--scene"])
+            .arg(self.scene)
+            .args([
+                "--end-time",
+                &self.end_time.to_string(),
+                "--solvers",
+                self.solver,
+                "--threads",
+                &rayon::current_num_threads().to_string(),
+            ])
+            .args(self.args);
+        for s in self.sets {
+            cmd.args(["--set", s]);
+        }
+        let out = cmd.stderr(std::process::Stdio::inherit()).output()?;
+        anyhow::ensure!(
+            out.status.success(),
+            "bench run with {} failed",
+            self.solver
+        );
+        serde_json::from_slice(&out.stdout).context("bench child output")
+    }
+}
+
+/// A child's figures were made on this process's worker count.
+pub fn check_threads(f: &SolverFigures) -> anyhow::Result<()> {
+    anyhow::ensure!(
+        f.threads == rayon::current_num_threads(),
+        "bench run with {} ran on {} worker threads, not {}",
+        f.solver,
+        f.threads,
+        rayon::current_num_threads()
+    );
+    Ok(())
 }
 
 #[cfg(test)]
