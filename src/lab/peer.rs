@@ -55,6 +55,27 @@ pub struct PeerFluidBlock {
     pub velocity: [f64; 3],
 }
 
+impl PeerFluidBlock {
+    /// The block in which SPlisHSPlasH's regular sampling (denseMode 0: round(len/d) − 1 particles per
+    /// axis at start + d (i + 1)) makes our lattice of the box `min`..`max` (scene::sampling: n =
+    /// `lattice_count` particles centred in the box): n + 1 spacings about the same centre. Where len/d is
+    /// a whole number that is the box itself; where it is not, SPlisHSPlasH's own rounding would put a
+    /// layer r from a wall.
+    pub fn lattice(min: [f64; 3], max: [f64; 3], d: f64, velocity: [f64; 3]) -> Self {
+        let (mut lo, mut hi) = (min, max);
+        for a in 0..3 {
+            let n = crate::scene::sampling::lattice_count(max[a] - min[a], d) as f64;
+            let (centre, half) = (0.5 * (min[a] + max[a]), 0.5 * (n + 1.0) * d);
+            (lo[a], hi[a]) = (centre - half, centre + half);
+        }
+        Self {
+            min: lo,
+            max: hi,
+            velocity,
+        }
+    }
+}
+
 /// A static mesh boundary placed as SPlisHSPlasH places a rigid body: x ↦ R(scale ⊙ x) + translation, R a
 /// rotation by `rotation_angle` (radians) about `rotation_axis`.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -107,11 +128,12 @@ impl PeerSpec {
                         && b.rotate.is_none()
                         && b.scale.is_none() =>
                 {
-                    fluid_blocks.push(PeerFluidBlock {
+                    fluid_blocks.push(PeerFluidBlock::lattice(
                         min,
                         max,
-                        velocity: b.velocity,
-                    })
+                        2.0 * s.particle_radius,
+                        b.velocity,
+                    ))
                 }
                 _ => {
                     return Err(unsupported(
@@ -359,14 +381,13 @@ mod tests {
         assert_eq!((spec.min_iterations, spec.max_iterations), (2, 100));
         assert_eq!(spec.viscosity, 0.01);
         assert_eq!(spec.container, [[-2.0, 0.0, -0.75], [2.0, 3.0, 0.75]]);
-        assert_eq!(
-            spec.fluid_blocks,
-            vec![PeerFluidBlock {
-                min: [-1.95, 0.05, -0.5],
-                max: [-0.95, 1.05, 0.5],
-                velocity: [0.0; 3]
-            }]
-        );
+        // 1 m at 2r = 0.025 m is a whole number of spacings: the block is the box.
+        let b = &spec.fluid_blocks[0];
+        let (min, max) = ([-1.95, 0.05, -0.5], [-0.95, 1.05, 0.5]);
+        for a in 0..3 {
+            assert!((b.min[a] - min[a]).abs() < 1e-12 && (b.max[a] - max[a]).abs() < 1e-12);
+        }
+        assert_eq!(b.velocity, [0.0; 3]);
         assert_eq!(spec.obstacles, vec![[[0.0, 0.0, -0.75], [0.1, 0.5, 0.75]]]);
         assert!(spec.meshes.is_empty());
         assert_eq!(spec.threads, 2);
@@ -380,8 +401,26 @@ mod tests {
              [[fluid]]\nmin = [0, 0, 0]\nmax = [1, 0.3, 0.3]\nvelocity = [0.2, 0, 0]\n",
         );
         let spec = PeerSpec::of(&s, 1).expect("a moving box");
-        assert_eq!(spec.fluid_blocks[0].velocity, [0.2, 0.0, 0.0]);
+        let b = &spec.fluid_blocks[0];
+        assert_eq!(b.velocity, [0.2, 0.0, 0.0]);
         assert_eq!(spec.frame_interval, None);
+        // At r = 0.025 m, 0.3 m is 6 spacings: our 5 layers at 0.05 … 0.25, SPlisHSPlasH's round(6) − 1
+        // at start + 0.05 (i + 1) from start = 0: the same.
+        assert!(
+            b.min[1].abs() < 1e-12 && (b.max[1] - 0.3).abs() < 1e-12,
+            "{b:?}"
+        );
+        // At 2r = 0.04 m, 0.3 m is 7.5 spacings: our 6 layers 0.05 … 0.25; SPlisHSPlasH fills 0.01 … 0.29
+        // with round(7) − 1 = 6 at 0.05 … 0.25.
+        let b = PeerFluidBlock::lattice([0.0; 3], [1.0, 0.3, 0.3], 0.04, [0.0; 3]);
+        assert!(
+            (b.min[1] - 0.01).abs() < 1e-12 && (b.max[1] - 0.29).abs() < 1e-12,
+            "{b:?}"
+        );
+        assert!(
+            b.min[0].abs() < 1e-12 && (b.max[0] - 1.0).abs() < 1e-12,
+            "{b:?}"
+        );
     }
 
     #[test]

@@ -16,7 +16,9 @@ pub struct Basin {
     pub length: f64,
     /// The width of a surface column, m (2r: one particle spacing).
     pub column: f64,
-    /// The still depth h: the fluid blocks' highest top above the container's floor, m.
+    /// The still depth h above the container's floor, m: the highest fluid box's top layer of particles
+    /// plus r (scene::sampling's lattice; the water's edge is r above its last particle, as
+    /// [`super::waves`] has it).
     pub depth: f64,
 }
 
@@ -24,10 +26,16 @@ impl Basin {
     /// The basin of `scene`'s container and fluid blocks.
     pub fn of(scene: &Scene) -> Self {
         let (lo, hi) = (scene.container.min, scene.container.max);
+        let d = 2.0 * scene.simulation.particle_radius;
+        // n layers centred in the box: the top one at centre + (n − 1) d/2, its edge r = d/2 above it.
         let top = scene
             .fluid
             .iter()
-            .filter_map(|b| b.max.map(|m| m[1]))
+            .filter_map(|b| b.as_box())
+            .map(|b| {
+                let n = crate::scene::sampling::lattice_count(b.max[1] - b.min[1], d) as f64;
+                0.5 * (b.min[1] + b.max[1]) + 0.5 * n * d
+            })
             .fold(lo[1], f64::max);
         Basin {
             x0: lo[0],
@@ -382,10 +390,13 @@ mod tests {
         .unwrap();
         let b = Basin::of(&scene);
         assert_eq!((b.x0, b.length, b.column), (0.0, 1.0, 0.02));
-        assert!((b.depth - 0.3).abs() < 1e-12);
-        // ω² = g k tanh(k h), k = π/L: T = 1.3189 s.
+        // 14 layers at 0.02 … 0.28 m, the surface r above the top one.
+        assert!((b.depth - 0.29).abs() < 1e-12, "{}", b.depth);
+        // ω² = g k tanh(k h), k = π/L.
+        let expected = 2.0 * PI / (9.81 * PI * (PI * 0.29f64).tanh()).sqrt();
+        assert!((b.linear_period() - expected).abs() < 1e-12);
         assert!(
-            (b.linear_period() - 1.31894).abs() < 1e-5,
+            (b.linear_period() - 1.3323).abs() < 1e-4,
             "{}",
             b.linear_period()
         );
