@@ -23,6 +23,7 @@ mod preview;
 mod relaxation;
 mod resume;
 mod rigid;
+mod sloshing;
 mod slurm;
 mod still_water;
 mod surface;
