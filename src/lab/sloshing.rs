@@ -160,9 +160,9 @@ fn solve3(mut m: [[f64; 3]; 3], mut r: [f64; 3]) -> Option<[f64; 3]> {
         m.swap(col, p);
         r.swap(col, p);
         for row in col + 1..3 {
-            let f = m[row][col] / m[col][col];
-            for k in col..3 {
-                m[row][k] -= f * m[col][k];
+            let (pivot, f) = (m[col], m[row][col] / m[col][col]);
+            for (v, p) in m[row].iter_mut().zip(pivot).skip(col) {
+                *v -= f * p;
             }
             r[row] -= f * r[col];
         }

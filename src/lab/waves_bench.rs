@@ -236,15 +236,17 @@ impl Bench<'_> {
         .concat();
         let loaded = scene::load(self.sloshing, &with_end)?;
         let basin = Basin::of(&loaded.scene);
-        let fps = loaded.scene.simulation.fps;
-        let flume = match self.flume {
+        // The flume's scene and the peer are checked before any run, so a bench that cannot run them
+        // stops at once.
+        let mut flume = match self.flume {
             Some(f) => {
                 let l = scene::load(f, &sets)?;
-                Some((
-                    f,
-                    FlumeProbes::of(&l.scene, self.probes)?,
-                    l.scene.simulation.end_time,
-                ))
+                Some(Flume {
+                    scene: f.to_path_buf(),
+                    probes: FlumeProbes::of(&l.scene, self.probes)?,
+                    end_time: l.scene.simulation.end_time,
+                    rows: Vec::new(),
+                })
             }
             None => None,
         };
@@ -253,26 +255,34 @@ impl Bench<'_> {
             None => None,
         };
         if let Some(p) = &mut peer {
-            p.spec.frame_interval = Some(1.0 / fps);
+            p.spec.frame_interval = Some(1.0 / loaded.scene.simulation.fps);
         }
         let exe = std::env::current_exe()?;
-        let guess = basin.linear_period();
-        let mut rows = Vec::new();
-        for solver in self.solvers {
+        let child = |scene: &Path, end_time: f64, solver: &str, args: &[String]| {
             let run: SampledRun = Child {
                 exe: &exe,
                 bench: "waves",
-                scene: self.sloshing,
-                end_time: self.end_time,
+                scene,
+                end_time,
                 solver,
                 sets: &sets,
-                args: &[],
+                args,
             }
             .run()?;
             solvers::check_threads(&run.figures)?;
+            anyhow::Ok(run)
+        };
+        let guess = basin.linear_period();
+        let mut measured = Measured {
+            basin,
+            sloshing: Vec::new(),
+            flume: None,
+        };
+        for solver in self.solvers {
+            let run = child(self.sloshing, self.end_time, solver, &[])?;
             let f = &run.figures;
             let record = mode_record(&run.samples);
-            rows.push(SloshingRow {
+            measured.sloshing.push(SloshingRow {
                 name: f.solver.clone(),
                 particles: f.particles,
                 steps: f.steps,
@@ -282,44 +292,27 @@ impl Bench<'_> {
                 record,
             });
         }
-        let mut flume_rows = Vec::new();
-        if let Some((scene, probes, end)) = &flume {
-            let args = [
-                "--probe".to_string(),
-                probes
-                    .x
-                    .iter()
-                    .map(|x| x.to_string())
-                    .collect::<Vec<_>>()
-                    .join(","),
-            ];
+        if let Some(fl) = &mut flume {
+            let probes: Vec<String> = fl.probes.x.iter().map(|x| x.to_string()).collect();
+            let args = ["--probe".to_string(), probes.join(",")];
             for solver in self.flume_solvers {
-                let run: SampledRun = Child {
-                    exe: &exe,
-                    bench: "waves",
-                    scene,
-                    end_time: *end,
-                    solver,
-                    sets: &sets,
-                    args: &args,
-                }
-                .run()?;
-                solvers::check_threads(&run.figures)?;
-                flume_rows.push(FlumeRow {
-                    probes: flume_figures(&run.samples, probes, FLUME_FROM),
+                let run = child(&fl.scene, fl.end_time, solver, &args)?;
+                fl.rows.push(FlumeRow {
+                    probes: flume_figures(&run.samples, &fl.probes, FLUME_FROM),
                     figures: run.figures,
                 });
             }
         }
+        measured.flume = flume;
         // A failed peer run still leaves our rows written (the bench then fails with its error).
         let mut peer_error = None;
         if let Some(p) = &peer {
-            match peer_row(p, &basin, self.window, guess) {
-                Ok(row) => rows.push(row),
+            match peer_row(p, &measured.basin, self.window, guess) {
+                Ok(row) => measured.sloshing.push(row),
                 Err(e) => peer_error = Some(e),
             }
         }
-        let lines = figure_lines(&rows, guess, flume.as_ref().map(|f| &f.1), &flume_rows);
+        let lines = figure_lines(&measured);
         for l in &lines {
             println!("{l}");
         }
@@ -328,14 +321,11 @@ impl Bench<'_> {
             let image = plot_name(self.sets);
             let dir = report.parent().unwrap_or(Path::new("")).join("images");
             std::fs::create_dir_all(&dir)?;
-            plot(&dir.join(&image), &rows)?;
+            plot(&dir.join(&image), &measured.sloshing)?;
             let md = self.section(
                 &report::Machine::now(),
                 &report::commit(),
-                &basin,
-                &rows,
-                flume.as_ref().map(|f| (f.0, &f.1, f.2)),
-                &flume_rows,
+                &measured,
                 &format!("images/{image}"),
                 &lines,
             );
@@ -347,17 +337,13 @@ impl Bench<'_> {
         }
     }
 
-    /// The report section: the command, machine and commit, the sloshing table and plot, the flume table,
-    /// the figure lines.
-    #[allow(clippy::too_many_arguments)]
+    /// The report section: the command, machine and commit, the sloshing table and the plot `image`, the
+    /// flume table, the figure lines.
     fn section(
         &self,
         machine: &report::Machine,
         commit: &str,
-        basin: &Basin,
-        rows: &[SloshingRow],
-        flume: Option<(&Path, &FlumeProbes, f64)>,
-        flume_rows: &[FlumeRow],
+        m: &Measured,
         image: &str,
         lines: &[String],
     ) -> String {
@@ -379,6 +365,7 @@ impl Bench<'_> {
                 shown.join(" ")
             ));
         }
+        let b = &m.basin;
         md.push_str(&format!(
             "### Sloshing: {} for {} s\n\n\
              a(t) = (2/L) Σ_c (h_c − h̄) cos(π x_c/L) Δx per frame (columns 2r wide, L = {} m, still depth \
@@ -386,33 +373,54 @@ impl Bench<'_> {
              Linear theory: T = 2π/√(g k tanh(k h)), k = π/L: {:.4} s.\n\n",
             self.sloshing.display(),
             self.end_time,
-            basin.length,
-            basin.depth,
+            b.length,
+            b.depth,
             self.window[0],
             self.window[1],
-            basin.linear_period()
+            b.linear_period()
         ));
-        md.push_str(&sloshing_table(rows, basin.linear_period()));
+        md.push_str(&sloshing_table(&m.sloshing, b.linear_period()));
         md.push_str(&format!("\n![a(t) per solver]({image})\n"));
-        if let Some((scene, probes, end)) = flume {
+        if let Some(f) = &m.flume {
+            let p = &f.probes;
             md.push_str(&format!(
-                "\n### Zone flume: {} for {end} s\n\n\
+                "\n### Zone flume: {} for {} s\n\n\
                  Zero-down-crossing mean H and T from t ≥ {FLUME_FROM} s, η about the level each probe saw \
                  before {} s; target H = {} m, T = {} s (linear dispersion: L = {:.3} m); band inner edge x = \
                  {} m, band width {} m.\n\n",
-                scene.display(),
-                probes.start,
-                probes.height,
-                probes.period,
-                probes.length,
-                probes.edge,
-                probes.width
+                f.scene.display(),
+                f.end_time,
+                p.start,
+                p.height,
+                p.period,
+                p.length,
+                p.edge,
+                p.width
             ));
-            md.push_str(&flume_table(flume_rows, probes));
+            md.push_str(&flume_table(&f.rows, p));
         }
         md.push_str(&report::figure_block(lines));
         md
     }
+}
+
+/// What the bench measured.
+#[derive(Clone, Debug)]
+pub struct Measured {
+    pub basin: Basin,
+    /// A row per solver, then the peer's.
+    pub sloshing: Vec<SloshingRow>,
+    /// None: the flume was left out.
+    pub flume: Option<Flume>,
+}
+
+/// The flume part: its scene, probes, end time and a row per solver.
+#[derive(Clone, Debug)]
+pub struct Flume {
+    pub scene: PathBuf,
+    pub probes: FlumeProbes,
+    pub end_time: f64,
+    pub rows: Vec<FlumeRow>,
 }
 
 /// The peer's row: its run, its frames' mode record and fit.
@@ -515,13 +523,10 @@ fn flume_table(rows: &[FlumeRow], probes: &FlumeProbes) -> String {
 }
 
 /// The plain-text figure lines the bench prints and the report quotes.
-fn figure_lines(
-    rows: &[SloshingRow],
-    linear: f64,
-    probes: Option<&FlumeProbes>,
-    flume: &[FlumeRow],
-) -> Vec<String> {
-    let mut lines: Vec<String> = rows
+fn figure_lines(m: &Measured) -> Vec<String> {
+    let linear = m.basin.linear_period();
+    let mut lines: Vec<String> = m
+        .sloshing
         .iter()
         .map(|r| {
             let head = format!(
@@ -544,8 +549,9 @@ fn figure_lines(
             }
         })
         .collect();
-    if let Some(pr) = probes {
-        for r in flume {
+    if let Some(f) = &m.flume {
+        let pr = &f.probes;
+        for r in &f.rows {
             let probes: Vec<String> = r
                 .probes
                 .iter()
@@ -654,6 +660,122 @@ mod tests {
         assert!((c.mean_period - 1.0).abs() < 0.01);
         // A dry frame in the window: no figures.
         assert!(f[1].crossings.is_none());
+    }
+
+    fn figures(solver: &str) -> SolverFigures {
+        SolverFigures {
+            solver: solver.into(),
+            particles: 864,
+            boundary_particles: 4000,
+            threads: 2,
+            steps: 600,
+            simulated_seconds: 3.0,
+            wall_seconds: 2.25,
+            avg_dt_ms: 5.0,
+            avg_density_iterations: 2.0,
+            avg_divergence_iterations: 1.0,
+            avg_density_error_pct: 0.0077,
+            solver_density_error_pct: 0.005,
+            avg_divergence_error_pct: 0.01,
+            avg_neighbours: 30.0,
+            avg_fluid_neighbours: 25.0,
+            ms_per_step: 3.0,
+            s_per_simulated_second: 0.75,
+            peak_memory_mb: 20.0,
+            phase_ms: [1.0; 5],
+        }
+    }
+
+    /// The section has the command, the commit, both tables with a row per solver and probe, and the plot.
+    #[test]
+    fn the_report_section_has_both_parts() {
+        let basin = Basin {
+            x0: 0.0,
+            length: 1.0,
+            column: 0.04,
+            depth: 0.27,
+        };
+        let record: Vec<(f64, f64)> = (0..76)
+            .map(|k| {
+                let t = k as f64 / 25.0;
+                (t, 0.03 * (-0.4 * t).exp() * (4.5 * t).cos())
+            })
+            .collect();
+        let row = |name: &str, fit| SloshingRow {
+            name: name.into(),
+            particles: 864,
+            steps: 600,
+            wall_seconds: 2.25,
+            density_error_pct: 0.0077,
+            record: record.clone(),
+            fit,
+        };
+        let fit = sloshing::fit_damped_cosine(&record, WINDOW, 1.4);
+        let crossings = zero_down_crossing(
+            &(0..100).map(|k| k as f64 * 0.04).collect::<Vec<_>>(),
+            &(0..100)
+                .map(|k| 0.08 * (k as f64 * 0.04 / 1.4 * 2.0 * std::f64::consts::PI).sin())
+                .collect::<Vec<_>>(),
+        );
+        let probes =
+            FlumeProbes::of(&scene::load(Path::new(FLUME), &[]).unwrap().scene, &[]).unwrap();
+        let m = Measured {
+            basin,
+            sloshing: vec![row("hysph", fit), row("wcsph", None)],
+            flume: Some(Flume {
+                scene: FLUME.into(),
+                end_time: 9.0,
+                rows: vec![FlumeRow {
+                    figures: figures("hysph"),
+                    probes: probes
+                        .x
+                        .iter()
+                        .map(|&x| ProbeFigures {
+                            x,
+                            crossings: crossings.clone(),
+                        })
+                        .collect(),
+                }],
+                probes,
+            }),
+        };
+        let sets = ["simulation.particle_radius=0.02".to_string()];
+        let bench = Bench {
+            sloshing: Path::new(SLOSHING),
+            flume: Some(Path::new(FLUME)),
+            end_time: 3.0,
+            window: WINDOW,
+            solvers: &[],
+            flume_solvers: &[],
+            probes: &[],
+            sets: &sets,
+            command: "hysph bench waves".into(),
+        };
+        let machine = report::Machine {
+            cores: 2,
+            threads: 2,
+            load: "1.00".into(),
+        };
+        let lines = figure_lines(&m);
+        let md = bench.section(&machine, "abc1234", &m, "images/x.png", &lines);
+        for needle in [
+            "`hysph bench waves` at commit abc1234",
+            "Overrides for every run: `--set simulation.particle_radius=0.02`.",
+            "| hysph | 864 | 600 | 2.2 | 0.0077 | ",
+            "| wcsph | 864 | 600 | 2.2 | 0.0077 | no fit |",
+            "![a(t) per solver](images/x.png)",
+            "### Zone flume: assets/scenes/zone_flume.toml for 9 s",
+            "| hysph | 600 | 2.2 | 5.12 | 1.00 | ",
+            "sloshing wcsph: 864 particles, 600 steps, 2.2 s wall, avg density error 0.0077 %; no fit",
+        ] {
+            assert!(md.contains(needle), "{needle:?} not in\n{md}");
+        }
+        assert_eq!(lines.len(), 3);
+        assert!(
+            lines[2].starts_with("flume hysph: 600 steps"),
+            "{}",
+            lines[2]
+        );
     }
 
     #[test]
