@@ -85,7 +85,8 @@ enum Command {
     /// (each in a child process; --scene assets/scenes/dam_break_59k_lighthouses.toml for the paper's
     /// Figure 1d); `reconstruct` measures our surface reconstruction (per method) against the splashsurf
     /// CLI on a splashing dam-break frame and a still pool; `sampling` times the Poisson-disk sampling of a scene's mesh boundaries (default: the
-    /// two-lighthouse dam break).
+    /// two-lighthouse dam break); `waves` measures how each solver damps the sloshing box's first mode and
+    /// the zone flume's waves.
     Bench(cli::bench::BenchArgs),
     /// Wave probes on a run's frames (OUT/<scene>): elevation time series, zero-down-crossing H and T,
     /// spectral Hs and Tp, Goda–Suzuki reflection, the still water before the paddle.

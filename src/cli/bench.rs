@@ -37,7 +37,7 @@ pub struct BenchArgs {
     #[arg(long)]
     pub no_flume: bool,
     /// waves: the window of the sloshing fit, FROM,TO in s.
-    #[arg(long, value_delimiter = ',', num_args = 2, default_values_t = waves_bench::WINDOW)]
+    #[arg(long, value_delimiter = ',', default_values_t = waves_bench::WINDOW)]
     pub window: Vec<f64>,
     /// waves: the zone flume's probes along x, m (default: the band's inner edge, 0.5 and 1 band width
     /// on).
