@@ -490,7 +490,7 @@ fn flume_table(rows: &[FlumeRow], probes: &FlumeProbes) -> String {
         "steps",
         "wall s",
         "probe x (m)",
-        "from the edge (L)",
+        "from the edge (band widths)",
         "waves",
         "H (m)",
         "H / target",
