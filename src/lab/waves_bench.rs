@@ -368,8 +368,8 @@ impl Bench<'_> {
         let b = &m.basin;
         md.push_str(&format!(
             "### Sloshing: {} for {} s\n\n\
-             a(t) = (2/L) Σ_c (h_c − h̄) cos(π x_c/L) Δx per frame (columns 2r wide, L = {} m, still depth \
-             {} m); fitted a(t) = A e^(−γt) cos(ωt + φ) + c over {}–{} s (A at the window's start). \
+             a(t) = (2/L) Σ_c (h_c − h̄) cos(π x_c/L) Δx per frame (columns 2r wide, L = {:.3} m, still depth \
+             {:.3} m); fitted a(t) = A e^(−γt) cos(ωt + φ) + c over {}–{} s (A at the window's start). \
              Linear theory: T = 2π/√(g k tanh(k h)), k = π/L: {:.4} s.\n\n",
             self.sloshing.display(),
             self.end_time,

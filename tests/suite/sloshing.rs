@@ -6,15 +6,21 @@ use crate::common;
 use hysph::lab::sloshing::{fit_damped_cosine, Basin};
 use hysph::lab::waves_bench::{mode_record, sampled_run, WINDOW};
 
-/// The largest decay per period the coarse box may show.
-// TODO(lead): bound from the target
-const BOUND: f64 = 0.15;
+/// The target at r = 0.01 m: SPlisHSPlasH's decay per period on the same box (docs/waves.md).
+const TARGET: f64 = 0.091;
+
+/// The largest decay per period the coarse box may show: the target's decay rate γ doubled, as the box at
+/// r = 0.02 m has half the spacings per wave (SPH's numerical loss grows as the resolution falls; the
+/// issue's measurements give γ roughly ∝ r^0.5–1, so doubling is the lenient end):
+/// 1 − (1 − 0.091)² = 0.174.
+const BOUND: f64 = 1.0 - (1.0 - TARGET) * (1.0 - TARGET);
 
 /// At r = 0.02 m (864 particles) for 3 s with the scene's solver (hysph) and settings, the first mode
-/// loses less than `BOUND` of its amplitude per period; its figures go to stderr. Ignored while `BOUND` is
-/// a placeholder: measured 0.442 per period (T = 1.392 s against linear theory's 1.362 s).
+/// loses less than `BOUND` of its amplitude per period; its figures go to stderr. Fails today, so it is
+/// ignored: measured 0.442 per period with the lattice walls (T = 1.392 s against linear theory's
+/// 1.362 s); HYSPH's damping is not fixed yet (docs/waves.md, "Measuring the damping").
 #[test]
-#[ignore = "TODO(lead): BOUND is a placeholder (measured decay 0.44 per period); run with --ignored"]
+#[ignore = "fails: hysph loses 0.44 per period on the coarse box (bound 0.174); run with --ignored"]
 fn the_coarse_sloshing_box_keeps_its_wave() {
     let sets = [
         "simulation.particle_radius=0.02".to_string(),
