@@ -10,6 +10,7 @@ use super::manifest::{FileEntry, Manifest};
 use crate::io::particles;
 use crate::scene::{LoadedScene, Prepared};
 use anyhow::Context;
+use std::io::IsTerminal;
 use std::path::Path;
 
 /// Kept for the CLI until it moves to `src/cli` (the name is [`layout::IMPORT`]).
@@ -38,6 +39,14 @@ pub fn cache_key(scene: &LoadedScene) -> String {
         beach: &'a [crate::scene::schema::BeachSpec],
         #[serde(skip_serializing_if = "<[_]>::is_empty")]
         hemisphere: &'a [crate::scene::schema::HemisphereSpec],
+        /// A settled start is the solver's own resting state: every solver setting but the output's timing.
+        #[serde(skip_serializing_if = "Option::is_none")]
+        settle: Option<Settled<'a>>,
+    }
+    #[derive(serde::Serialize)]
+    struct Settled<'a> {
+        settle: &'a crate::scene::SettleSettings,
+        simulation: crate::scene::SimulationSettings,
     }
     let sampling = Sampling {
         particle_radius: s.simulation.particle_radius,
@@ -51,6 +60,15 @@ pub fn cache_key(scene: &LoadedScene) -> String {
         wave_maker: &s.wave_maker,
         beach: &s.beach,
         hemisphere: &s.hemisphere,
+        settle: scene.settles().then(|| Settled {
+            settle: &s.settle,
+            simulation: crate::scene::SimulationSettings {
+                end_time: 0.0,
+                fps: 0.0,
+                checkpoint_every: 0,
+                ..s.simulation.clone()
+            },
+        }),
     };
     let text = format!(
         "hysph {} stage {STAGE}\n{}",
@@ -96,7 +114,6 @@ pub fn ensure(scene: &LoadedScene, out: &Path) -> anyhow::Result<Imported> {
     } else {
         layout::clear_unreadable(&dir)?;
     }
-    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let (prepared, reports) = scene.prepare_in(Some(&root.join(layout::MESHES)))?;
     for r in &reports {
         let file = r.file.file_name().unwrap_or_default().to_string_lossy();
@@ -116,6 +133,11 @@ pub fn ensure(scene: &LoadedScene, out: &Path) -> anyhow::Result<Imported> {
             );
         }
     }
+    let prepared = match scene.settles() {
+        true => settle(scene, prepared, &root.join(layout::MESHES))?,
+        false => prepared,
+    };
+    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
     particles::write(&fluid, &boundary, prepared.files())
         .with_context(|| format!("cannot write the particles in {}", dir.display()))?;
     let files = FILES
@@ -136,6 +158,45 @@ pub fn ensure(scene: &LoadedScene, out: &Path) -> anyhow::Result<Imported> {
     })
 }
 
+/// The settled start ([`LoadedScene::settle`]) with a progress bar over its time limit on a terminal, and
+/// its figures on stderr.
+fn settle(scene: &LoadedScene, prepared: Prepared, meshes: &Path) -> anyhow::Result<Prepared> {
+    let limit = scene.scene.settle.time_limit;
+    let bar = match std::io::stderr().is_terminal() {
+        true => indicatif::ProgressBar::new((1e3 * limit).round() as u64),
+        false => indicatif::ProgressBar::hidden(),
+    };
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("[settle] {bar:30} {msg}")
+            .expect("a valid template"),
+    );
+    let wall = std::time::Instant::now();
+    let result = scene.settle(prepared, Some(meshes), &mut |p| {
+        bar.set_position((1e3 * p.time).round() as u64);
+        if let Some(sink) = p.sink_speed {
+            bar.set_message(format!(
+                "t = {:.3} s, sinking {:.3} mm/s",
+                p.time,
+                1e3 * sink
+            ));
+        }
+    });
+    bar.finish_and_clear();
+    let (settled, r) = result?;
+    eprintln!(
+        "[{STAGE}] settled in {:.3} s simulated ({} steps, {:.1} s wall): the water sinks {:.4} mm/s, \
+         a step from rest moves it at most {:.2} cm/s; {:.4} J given up; {} temporary wall particles",
+        r.time,
+        r.steps,
+        wall.elapsed().as_secs_f64(),
+        1e3 * r.sink_speed,
+        1e2 * r.residual_speed,
+        r.energy_released,
+        r.holding_particles
+    );
+    Ok(settled)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -152,7 +213,20 @@ mod tests {
     #[test]
     fn key_follows_sampling_inputs() {
         let plain = key("", &[]);
-        assert_eq!(plain, key("", &["simulation.solver=dfsph".into()]));
+        // A settled start is the solver's: the solver is in the key only when the scene settles.
+        assert_ne!(plain, key("", &["simulation.solver=dfsph".into()]));
+        let unsettled = key("", &["settle.enabled=false".into()]);
+        assert_eq!(
+            unsettled,
+            key(
+                "",
+                &[
+                    "settle.enabled=false".into(),
+                    "simulation.solver=dfsph".into()
+                ]
+            )
+        );
+        assert_eq!(plain, key("", &["simulation.end_time=7".into()]));
         let body = "[[rigid_bodies]]\nbox = { min = [0.6, 0.1, 0.1], max = [0.8, 0.3, 0.3] }\ndensity = 500.0\n";
         assert_ne!(plain, key(body, &[]));
     }

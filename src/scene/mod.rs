@@ -6,7 +6,8 @@
 //! their target seas), [`config`] (the solver's
 //! `SimConfig`, by `TryFrom`); then the builders [`geometry`] (meshes) → [`sampling`] (particles) →
 //! [`bodies`], [`colliders`], each taking what it needs as arguments; then [`build`] (the scene at t = 0)
-//! on top of them; and `ocean` (the `[ocean]` section into the spectral ocean's types, and its rules), `validate` (each section checks itself) and `overrides` (`--set`), which this
+//! on top of them, and [`settle`] (the import stage's settled start, which builds a simulation the same way);
+//! and `ocean` (the `[ocean]` section into the spectral ocean's types, and its rules), `validate` (each section checks itself) and `overrides` (`--set`), which this
 //! file's [`load`] uses. No file uses this one: it declares the files and re-exports their types.
 
 pub mod bodies;
@@ -22,6 +23,7 @@ mod overrides;
 pub mod prepared;
 pub mod sampling;
 pub mod schema;
+pub mod settle;
 mod validate;
 pub mod waves;
 
@@ -30,7 +32,7 @@ pub use loaded::LoadedScene;
 pub use prepared::Prepared;
 pub use schema::{
     BoxSpec, ExportSettings, FluidBlock, HemisphereSpec, MeshBoundary, Scale, Scene,
-    SimulationSettings, VdbCompression,
+    SettleSettings, SimulationSettings, VdbCompression,
 };
 
 use std::path::Path;

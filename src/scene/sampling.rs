@@ -494,6 +494,32 @@ pub fn boundary_particles(scene: &Scene) -> (Vec<Vec3A>, Vec<f32>) {
     (x, volume)
 }
 
+/// The settle's temporary walls (docs/validation.md, "The settled start"): for every fluid box, its shell on
+/// the wall layout (as the container's, outward), without the parts on or beyond the container's walls
+/// (they hold the water already) and without its top (the free surface). A dam break's column stands in
+/// them while it settles; a block that fills the tank gets none. Returns the points and their cell volumes.
+pub fn holding_walls(scene: &Scene) -> (Vec<Vec3A>, Vec<f32>) {
+    let w = wall_layout(scene);
+    let (s, o) = (w.spacing as f64, w.offset as f64);
+    let c = &scene.container;
+    let (mut x, mut volume) = (Vec::new(), Vec::new());
+    for b in scene.fluid.iter().filter_map(|f| f.as_box()) {
+        let (shell, cell) = box_shell(&grown(&b, -o), s, w.layers, true);
+        let keep = |p: &Vec3A| {
+            let p = [p.x as f64, p.y as f64, p.z as f64];
+            let inside_tank =
+                (0..3).all(|a| p[a] > c.min[a] + 0.5 * s && p[a] < c.max[a] - 0.5 * s);
+            let over_block = [0, 2].iter().all(|&a| p[a] > b.min[a] && p[a] < b.max[a]);
+            inside_tank && p[1] < b.max[1] + 0.5 * s && !(over_block && p[1] > b.max[1] - s)
+        };
+        for p in shell.into_iter().filter(keep) {
+            x.push(p);
+            volume.push(cell);
+        }
+    }
+    (x, volume)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

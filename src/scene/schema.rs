@@ -12,6 +12,9 @@ pub struct Scene {
     pub name: Option<String>,
     #[serde(default)]
     pub simulation: SimulationSettings,
+    /// The import stage's settle: the particles relaxed to rest before t = 0 ([`SettleSettings`]).
+    #[serde(default)]
+    pub settle: SettleSettings,
     /// The closed tank: boundary particles on all six faces.
     pub container: BoxSpec,
     /// Water blocks, filled with particles on a lattice of spacing 2r.
@@ -166,6 +169,29 @@ impl Default for SimulationSettings {
             hysph_projection: crate::sph::pressure::hysph::Projection::Paper,
             speed_of_sound: 40.0,
             tait_gamma: 7.0,
+        }
+    }
+}
+
+/// `[settle]`: the import stage lets the lattice start come to rest under gravity before t = 0, with the
+/// scene's own solver and kinetic damping (docs/validation.md, "The settled start").
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct SettleSettings {
+    /// Settle the particles in the import stage (default true).
+    pub enabled: bool,
+    /// Done when the water's centre of mass sinks slower than this over the last 0.1 s, m/s.
+    pub tolerance: f64,
+    /// Simulated seconds the settle may take before it stops with an error.
+    pub time_limit: f64,
+}
+
+impl Default for SettleSettings {
+    fn default() -> Self {
+        Self {
+            enabled: true,
+            tolerance: 1e-4,
+            time_limit: 5.0,
         }
     }
 }

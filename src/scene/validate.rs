@@ -64,6 +64,7 @@ pub(super) fn validate(s: &Scene, name: &str) -> Vec<(String, String)> {
     preview(&mut out, &s.preview);
     export(&mut out, &s.export);
     simulation(&mut out, &s.simulation);
+    settle(&mut out, &s.settle);
     container(&mut out, &s.container);
     fluid(&mut out, s);
     boundaries(&mut out, &s.boundaries);
@@ -242,6 +243,20 @@ fn export(out: &mut Checks, e: &ExportSettings) {
         e.min_density.is_finite() && (0.0..1.0).contains(&e.min_density),
         "export.min_density".into(),
         "must be in [0, 1) (water volume fraction)",
+    );
+}
+
+/// `[settle]`: a tolerance in (0, 0.1] m/s and a time limit in (0, 60] simulated seconds.
+fn settle(out: &mut Checks, st: &super::schema::SettleSettings) {
+    out.check(
+        st.tolerance.is_finite() && st.tolerance > 0.0 && st.tolerance <= 0.1,
+        "settle.tolerance".into(),
+        "must be in (0, 0.1] (m/s: the centre of mass's sinking speed at rest)",
+    );
+    out.check(
+        st.time_limit.is_finite() && st.time_limit > 0.0 && st.time_limit <= 60.0,
+        "settle.time_limit".into(),
+        "must be in (0, 60] (simulated seconds)",
     );
 }
 

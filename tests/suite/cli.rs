@@ -52,7 +52,11 @@ fn frames_read_back_by_plyfile_and_land_on_frame_times() {
     sim(&scene, &out, "2", "hysph");
     let sim = out.join("small/sim");
     let loaded = common::scene(SMALL, &[]);
-    let initial = loaded.build().unwrap();
+    let (settled, _) = loaded
+        .settle(loaded.prepare().unwrap(), None, &mut |_| {})
+        .unwrap();
+    let mut initial = loaded.build_from(settled).unwrap();
+    let density = initial.current_density();
 
     let first = common::read_ply_outside(&sim.join("frame_0001.ply"));
     assert_eq!(first["format"], "format binary_little_endian 1.0");
@@ -64,15 +68,17 @@ fn frames_read_back_by_plyfile_and_land_on_frame_times() {
         "all float32: {props:?}"
     );
     assert_eq!(first["count"], 729);
-    // Frame 1 is t = 0: the sampled lattice at rest, in scene order, at about rest density.
+    // Frame 1 is t = 0: the settled particles at rest, in scene order, with the densities the solver
+    // computes there (at most 1 % above ρ_0).
     let rows: Vec<Vec<f64>> = serde_json::from_value(first["rows"].clone()).unwrap();
-    for (row, x) in rows.iter().zip(&initial.fluid.x) {
+    for ((row, x), rho) in rows.iter().zip(&initial.fluid.x).zip(&density) {
         assert_eq!(
             [row[0] as f32, row[1] as f32, row[2] as f32],
             [x.x, x.y, x.z]
         );
         assert_eq!(&row[3..6], &[0.0, 0.0, 0.0]);
-        assert!(row[6] > 500.0 && row[6] < 1010.0, "density {}", row[6]);
+        assert_eq!(row[6] as f32, *rho);
+        assert!(row[6] < 1010.0, "density {}", row[6]);
     }
     let last = common::read_ply_outside(&sim.join("frame_0007.ply"));
     let rows: Vec<Vec<f64>> = serde_json::from_value(last["rows"].clone()).unwrap();

@@ -23,6 +23,7 @@ mod preview;
 mod relaxation;
 mod resume;
 mod rigid;
+mod settle;
 mod sloshing;
 mod slurm;
 mod still_water;

@@ -190,12 +190,13 @@ fn only_the_stages_a_change_touches_run_again() {
             .count()
     };
 
-    // A simulation parameter: the import stays, the simulation is made again.
+    // A simulation parameter the settled start does not depend on (the frame rate): the import stays,
+    // the simulation is made again.
     std::thread::sleep(Duration::from_millis(20));
     let o = simulate(
         &scene,
         &out,
-        &["simulation.end_time=0.3", "simulation.gravity=[0, -5, 0]"],
+        &["simulation.end_time=0.3", "simulation.fps=20"],
     );
     assert!(String::from_utf8_lossy(&o.stdout).contains("(0 from the cache)"));
     assert_eq!(mtime(&fluid), imported, "the import stage ran again");

@@ -41,12 +41,24 @@ struct Run {
     top_layer_fall: f64,
 }
 
-/// Runs the pool `depth` m deep with `solver` and the overrides `sets` to `end` s.
+/// [`run_from`] the lattice.
 fn run(solver: &str, depth: f64, sets: &[&str], end: f64) -> Run {
+    run_from(solver, depth, sets, end, false)
+}
+
+/// Runs the pool `depth` m deep with `solver` and the overrides `sets` to `end` s, from the lattice or,
+/// `settled`, from the import stage's settled start (tests/suite/settle.rs).
+fn run_from(solver: &str, depth: f64, sets: &[&str], end: f64, settled: bool) -> Run {
     let mut all = vec![format!("simulation.solver={solver}")];
     all.extend(sets.iter().map(|s| s.to_string()));
     let all: Vec<&str> = all.iter().map(|s| s.as_str()).collect();
-    let mut sim = common::scene(&pool(depth), &all).build().unwrap();
+    let ls = common::scene(&pool(depth), &all);
+    let p = ls.prepare().unwrap();
+    let p = match settled {
+        true => ls.settle(p, None, &mut |_| {}).unwrap().0,
+        false => p,
+    };
+    let mut sim = ls.build_from(p).unwrap();
     let start = sim.energies();
     let start_y: Vec<f32> = sim.fluid.x.iter().map(|p| p.y).collect();
     let top = start_y.iter().copied().fold(f32::MIN, f32::max);
@@ -118,16 +130,16 @@ fn still_water_moves_only_on_the_potential_energy_it_gives_up() {
     }
 }
 
-/// The still-water target of docs/validation.md, not met: from 0.5 s to 1.5 s the mean speed stays ≤ 0.2 cm/s and
-/// the max ≤ 1 cm/s, in the pool 0.2 m and 1 m deep, for hysph and dfsph (measured figures:
-/// docs/validation.md).
+/// The still-water target of docs/validation.md, not met: from the settled start, from 0.5 s to 1.5 s the
+/// mean speed stays ≤ 0.2 cm/s and the max ≤ 1 cm/s, in the pool 0.2 m and 1 m deep, for hysph and dfsph
+/// (measured figures: docs/validation.md).
 #[test]
-#[ignore = "known gap: the free surface sinks and the inviscid pool keeps moving (docs/validation.md)"]
+#[ignore = "known gap: the solvers set the settled pool moving again (docs/validation.md)"]
 fn a_still_pool_stays_still() {
     let mut failed = Vec::new();
     for depth in [0.2, 1.0] {
         for solver in ["hysph", "dfsph"] {
-            let r = run(solver, depth, &[], 1.5);
+            let r = run_from(solver, depth, &[], 1.5, true);
             let after = |k: usize| r.stats[k].time >= 0.5 - 1e-9;
             let mean = (0..r.stats.len())
                 .filter(|&k| after(k))

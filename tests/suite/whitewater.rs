@@ -59,6 +59,12 @@ fn far_side(dir: &Path, frame: usize) -> (usize, usize) {
     (far.len(), new)
 }
 
+/// The water's front at frame `f`: its largest x, m.
+fn front_x(sim: &Path, f: usize) -> f32 {
+    let p = hysph::io::ply::read_particles(&sim.join(format!("frame_{f:04}.ply"))).unwrap();
+    p.x.iter().map(|x| x.x).fold(f32::MIN, f32::max)
+}
+
 /// The impact on the far wall: the first frame whose fluid reaches x ≥ 1.9 m.
 fn impact_frame(sim: &Path) -> usize {
     (1..)
@@ -81,16 +87,25 @@ fn the_dam_break_makes_whitewater_at_its_impact_deterministically_and_resumably(
     let rows = counts(&dir);
     assert_eq!(rows.len(), frames);
 
-    // Whitewater appears on the far side with the impact, not before, and its making there peaks
-    // within 0.3 s of it.
+    // Before the impact, whitewater reaches the far side only with the surge that carries it: none there
+    // before the water is, and none ahead of the water's front. Its making there peaks within 0.3 s of
+    // the impact.
     let impact = impact_frame(&sim);
     let t_impact = (impact - 1) as f64 / 30.0;
     assert!((0.6..=0.85).contains(&t_impact), "impact at {t_impact} s");
-    for f in 1..impact - 3 {
+    for f in 1..impact {
+        let front = front_x(&sim, f);
+        let p = diffuse::read(&dir.join(format!("whitewater_{f:04}.ply"))).unwrap();
+        let far: Vec<f32> = p.iter().map(|d| d.x.x).filter(|&x| x > 1.0).collect();
+        assert!(
+            far.is_empty() || front > 1.0,
+            "whitewater on the far side at frame {f}, before the water (front at x = {front} m)"
+        );
+        // By more than a spacing (2r = 0.042 m).
+        let ahead = far.iter().filter(|&&x| x > front + 0.042).count();
         assert_eq!(
-            far_side(&dir, f).0,
-            0,
-            "whitewater on the far side at frame {f}, before the impact"
+            ahead, 0,
+            "{ahead} diffuse particles ahead of the front (x = {front} m) at frame {f}"
         );
     }
     let made: Vec<usize> = (1..=frames).map(|f| far_side(&dir, f).1).collect();
