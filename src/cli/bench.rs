@@ -27,8 +27,8 @@ pub struct BenchArgs {
     #[arg(long, default_value = "out/bench")]
     pub out: PathBuf,
     /// Solvers to compare, in order; `SOLVER+MODEL` adds a turbulence model (e.g. hysph+micropolar),
-    /// `hysph/PROJECTION` sets HYSPH's `hysph_projection` (e.g. hysph/start)
-    /// [default: dfsph,hysph,hysph+vorticity_confinement,hysph+micropolar; waves: hysph,hysph/start,dfsph,wcsph].
+    /// `hysph/PROJECTION` sets HYSPH's `hysph_projection` (e.g. hysph/paper)
+    /// [default: dfsph,hysph,hysph+vorticity_confinement,hysph+micropolar; waves: hysph,hysph/paper,dfsph,wcsph].
     #[arg(long, value_delimiter = ',')]
     pub solvers: Vec<String>,
     /// waves: the solvers of the zone flume.
@@ -101,7 +101,7 @@ const SOLVERS: [&str; 4] = [
 ];
 
 /// The waves bench's default solvers.
-const WAVE_SOLVERS: [&str; 4] = ["hysph", "hysph/start", "dfsph", "wcsph"];
+const WAVE_SOLVERS: [&str; 4] = ["hysph", "hysph/paper", "dfsph", "wcsph"];
 
 /// The default scene of the solver bench (and the first of the reconstruction bench).
 const DAM_BREAK: &str = "assets/scenes/dam_break_59k.toml";

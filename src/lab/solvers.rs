@@ -468,7 +468,7 @@ pub fn bench_sets(sets: &[String]) -> Vec<String> {
 }
 
 /// What a bench child runs: `scene` with the one solver of `solvers` (`SOLVER+MODEL` adds a turbulence
-/// model, e.g. `hysph+micropolar`; `hysph/PROJECTION` sets `hysph_projection`, e.g. `hysph/start`) until
+/// model, e.g. `hysph+micropolar`; `hysph/PROJECTION` sets `hysph_projection`, e.g. `hysph/paper`) until
 /// `end_time`, with `sets`; and that solver's name.
 pub fn child_scene(
     scene: &Path,
@@ -603,14 +603,15 @@ mod tests {
         let scene = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
             .join("assets/scenes/sloshing_box.toml");
         let (loaded, name) =
-            child_scene(&scene, 0.1, &["hysph/start+micropolar".into()], &[]).unwrap();
+            child_scene(&scene, 0.1, &["hysph/paper+micropolar".into()], &[]).unwrap();
         let s = &loaded.scene.simulation;
-        assert_eq!(name, "hysph/start+micropolar");
+        assert_eq!(name, "hysph/paper+micropolar");
         assert_eq!(s.solver, crate::sph::pressure::SolverKind::Hysph);
-        assert_eq!(s.hysph_projection, Projection::Start);
+        assert_eq!(s.hysph_projection, Projection::Paper);
         assert_eq!(s.turbulence, crate::sph::forces::TurbulenceKind::Micropolar);
+        // Without a projection the scene's (the default) stays.
         let (loaded, _) = child_scene(&scene, 0.1, &["dfsph".into()], &[]).unwrap();
-        assert_eq!(loaded.scene.simulation.hysph_projection, Projection::Paper);
+        assert_eq!(loaded.scene.simulation.hysph_projection, Projection::Start);
         assert!(child_scene(&scene, 0.1, &["hysph/sideways".into()], &[]).is_err());
     }
 

@@ -123,10 +123,9 @@ pub struct SimulationSettings {
     /// neighbour sums. Default 4 (at 59K every 2 steps cost 1.4 ms a step more; every 4 and every 16
     /// cost the same).
     pub sort_interval: u32,
-    /// HYSPH only: where the density correction takes its kernel gradients: "paper" (default: at the
-    /// predicted positions, as the paper and position-based fluids) or "start" (at the step's start, as
-    /// SHAKE; it damps waves far less but does not yet hold still water as well; docs/solvers.md,
-    /// "HYSPH's projection").
+    /// HYSPH only: where the density correction takes its kernel gradients: "start" (default: at the step's
+    /// start, as SHAKE; it damps waves far less) or "paper" (at the predicted positions, as the paper and
+    /// position-based fluids; docs/solvers.md, "HYSPH's projection").
     pub hysph_projection: crate::sph::pressure::hysph::Projection,
     /// WCSPH only: numerical speed of sound c, m/s.
     pub speed_of_sound: f64,
@@ -166,7 +165,7 @@ impl Default for SimulationSettings {
             divergence_max_iterations: 100,
             warm_start: true,
             sort_interval: 4,
-            hysph_projection: crate::sph::pressure::hysph::Projection::Paper,
+            hysph_projection: crate::sph::pressure::hysph::Projection::Start,
             speed_of_sound: 40.0,
             tait_gamma: 7.0,
         }

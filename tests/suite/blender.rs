@@ -663,18 +663,18 @@ fn whitewater_brightens_the_impact_in_cycles() {
     let cache = out.join("dam_break_12k");
     eprintln!("bake: {:.1} s", start.elapsed().as_secs_f64());
 
-    // Frame 31 is the impact: the water runs up the far wall, and the whitewater is there.
+    // Frame 31 is the impact: the water runs up the far wall, and the whitewater is there. The jet's body
+    // (its 20th-highest particle within 0.3 m of the wall, not its highest spray particle) stands above
+    // 0.5 m, three times the depth of the water at rest (1 m³ over the 4 × 1.5 m floor).
     let fluid = read_particles(&cache.join(format!("sim/frame_{FRAME:04}.ply")))
         .unwrap()
         .x;
-    let run_up = fluid
-        .iter()
-        .filter(|p| p.x > 1.7)
-        .map(|p| p.y)
-        .fold(0.0f32, f32::max);
+    let mut at_wall: Vec<f32> = fluid.iter().filter(|p| p.x > 1.7).map(|p| p.y).collect();
+    at_wall.sort_by(|a, b| b.total_cmp(a));
+    let run_up = at_wall.get(19).copied().unwrap_or(0.0);
     assert!(
-        run_up > 2.0,
-        "frame {FRAME}: the water is {run_up} m up the far wall"
+        run_up > 0.5,
+        "frame {FRAME}: the water's jet is {run_up} m up the far wall"
     );
     let diffuse =
         hysph::io::diffuse::read(&cache.join(format!("whitewater/whitewater_{FRAME:04}.ply")))

@@ -60,7 +60,7 @@ fn water_level(sim: &Simulation, body_x: f32) -> f64 {
 #[test]
 fn a_box_of_half_the_water_density_floats_half_submerged() {
     let scene = common::scene(&tank(500.0), &[]);
-    let mut sim = scene.build().unwrap();
+    let mut sim = common::settled(&scene);
     run_to(&mut sim, 3.0);
     // Averaged over the last second (the box still bobs a little).
     let mut fractions = Vec::new();

@@ -52,12 +52,10 @@ fn coarse_box(sets: &[&str]) -> (f64, f64) {
 }
 
 /// At r = 0.02 m with the scene's solver (hysph) and default settings, the first mode loses less than
-/// `BOUND` of its amplitude per period. Fails today, so it is ignored: measured 0.456 per period with the
-/// default (lattice walls, the paper's projection; T = 1.388 s against linear theory's 1.362 s); at the
-/// CFL step 0.436, with `hysph_projection = "start"` 0.274, and 0.292 with `wall_spacing = 0.5` as well
-/// (`hysph bench waves`, fitted over 0.6–3 s; docs/waves.md, "Measured: what damps the sloshing wave").
+/// `BOUND` of its amplitude per period. Measured: 0.305 per period with the default (the start projection,
+/// lattice walls; T = 1.423 s against linear theory's 1.362 s). It failed with the paper's projection as
+/// the default (0.456), which was then the default.
 #[test]
-#[ignore = "fails: hysph loses 0.46 per period on the coarse box (bound 0.308); run with --ignored"]
 fn the_coarse_sloshing_box_keeps_its_wave() {
     let (decay, _) = coarse_box(&[]);
     assert!(

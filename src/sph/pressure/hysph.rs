@@ -62,11 +62,11 @@ pub enum Projection {
     /// At the start-of-step positions x, as SHAKE (Ryckaert et al. 1977) takes a constraint's
     /// gradient at the start of the step; the constraint is still evaluated at x* (the nonlinear
     /// densities). The velocity update v = v* + ΣΔx/Δt is then a pressure impulse along ∇W at x, as in
-    /// DFSPH, and the projection does not damp waves (docs/solvers.md).
+    /// DFSPH, and the projection damps waves far less (docs/solvers.md). The default.
+    #[default]
     Start,
     /// At the predicted positions x*, as the paper (and position-based fluids) write it: an implicit
     /// Euler step of the constraint force, which damps the sloshing box's first mode 1.6× as fast.
-    #[default]
     Paper,
 }
 
