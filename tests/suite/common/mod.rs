@@ -297,8 +297,6 @@ pub fn assert_rejected(command: &str, text: Option<&str>, sets: &[&str], needles
 /// The scene's simulation at t = 0 from its settled start, as the import stage makes it (`[settle]`).
 pub fn settled(ls: &LoadedScene) -> hysph::sph::Simulation {
     let p = ls.prepare().expect("the scene samples");
-    let (p, _) = ls
-        .settle(p, None, &mut |_| {})
-        .expect("the scene settles");
+    let (p, _) = ls.settle(p, None, &mut |_| {}).expect("the scene settles");
     ls.build_from(p).expect("the scene builds")
 }
