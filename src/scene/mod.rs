@@ -21,6 +21,7 @@ pub mod loaded;
 pub mod ocean;
 mod overrides;
 pub mod prepared;
+pub mod resolution;
 pub mod sampling;
 pub mod schema;
 pub mod settle;

@@ -877,6 +877,7 @@ impl LoadedScene {
                 s.transfer_coefficient
             ));
         }
+        w.extend(self.resolution_warnings());
         w
     }
 }

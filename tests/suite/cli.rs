@@ -487,3 +487,22 @@ fn a_value_beyond_f32_names_its_key() {
     let ls = parse(&fine, "t.toml", Path::new("t.toml"), &[]).unwrap();
     assert_eq!(SimConfig::try_from(&ls).unwrap().rest_density, 1000.0);
 }
+
+/// `hysph check` warns (and does not refuse) when a scene's wave is too coarse to cross its tank losing
+/// less than 5 % of its height: the zone flume, 5 spacings per wave height (docs/waves.md, "Resolution").
+#[test]
+fn a_coarse_wave_is_warned_about_not_refused() {
+    let scene = common::root().join("assets/scenes/zone_flume.toml");
+    let o = run(hysph().arg("check").arg(&scene));
+    assert!(o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    for needle in [
+        "warning:",
+        "relaxation_zone[0].target",
+        "5.0 particle spacings high",
+        "per wavelength",
+        "docs/waves.md",
+    ] {
+        assert!(err.contains(needle), "{needle:?} in {err}");
+    }
+}
