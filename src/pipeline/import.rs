@@ -39,7 +39,8 @@ pub fn cache_key(scene: &LoadedScene) -> String {
         beach: &'a [crate::scene::schema::BeachSpec],
         #[serde(skip_serializing_if = "<[_]>::is_empty")]
         hemisphere: &'a [crate::scene::schema::HemisphereSpec],
-        /// A settled start is the solver's own resting state: every solver setting but the output's timing.
+        /// A settled start is the solver's own resting state: every solver setting but the output's timing
+        /// and HYSPH's projection (the settle takes its own).
         #[serde(skip_serializing_if = "Option::is_none")]
         settle: Option<Settled<'a>>,
     }
@@ -66,6 +67,7 @@ pub fn cache_key(scene: &LoadedScene) -> String {
                 end_time: 0.0,
                 fps: 0.0,
                 checkpoint_every: 0,
+                hysph_projection: crate::scene::settle::SETTLE_PROJECTION,
                 ..s.simulation.clone()
             },
         }),

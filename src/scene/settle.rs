@@ -5,8 +5,8 @@
 //! stops where its potential energy is least. It is done when the centre of mass sinks slower than
 //! `settle.tolerance` over the last [`WINDOW`] seconds.
 //!
-//! While it settles, relaxation zones and turbulence models are off, rigid bodies and wave makers are held
-//! at their scene poses (they start moving at t = 0 from there), and every fluid box stands in temporary
+//! While it settles, relaxation zones and turbulence models are off, HYSPH takes the paper's projection
+//! ([`SETTLE_PROJECTION`]), rigid bodies and wave makers are held at their scene poses (they start moving at t = 0 from there), and every fluid box stands in temporary
 //! walls on its faces inside the tank ([`sampling::holding_walls`]), so a dam break's column is a column
 //! at rest at t = 0. The velocities the scene gives its blocks are set again afterwards.
 
@@ -21,6 +21,7 @@ use crate::sph::boundary;
 use crate::sph::coupling::{BodyPose, Contact, Frame, MovingSolids, Samples, Wrench};
 use crate::sph::forces::Turbulence;
 use crate::sph::particles::Boundary;
+use crate::sph::pressure::hysph::Projection;
 use crate::sph::simulation::fluid_volume;
 use crate::sph::Simulation;
 use glam::Vec3A;
@@ -29,6 +30,12 @@ use std::path::Path;
 
 /// The window over which the centre of mass's sinking speed is measured, s.
 pub const WINDOW: f64 = 0.1;
+
+/// HYSPH settles with the paper's projection whatever the scene runs with: both projections hold the same
+/// density constraint, so they rest in the same states, and the paper's, which damps, gets there sooner
+/// (the 59K dam break's column: 0.41 s simulated and 20 s against 0.54 s and 34 s with the start
+/// projection).
+pub const SETTLE_PROJECTION: Projection = Projection::Paper;
 
 /// What a settle did.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -105,6 +112,7 @@ impl LoadedScene {
         let settings = &self.scene.settle;
         let mut config = self.sim_config()?;
         config.turbulence = Turbulence::default();
+        config.hysph_projection = SETTLE_PROJECTION;
         let d = 2.0 * config.particle_radius;
         let (wall_x, cell) = sampling::holding_walls(&self.scene);
         let mut walls = Boundary {

@@ -36,8 +36,8 @@ fn mean_speed_at(ls: &LoadedScene, settled: bool, end: f64) -> f64 {
 }
 
 /// Settled, the pool moves at 0.5 s at most half as fast as from the lattice, for hysph and dfsph
-/// (measured with the start projection, the default: hysph 3.25 against 11.36 cm/s; dfsph 2.86 against
-/// 11.40 cm/s; with the paper's projection hysph 2.55 against 7.56). The target of
+/// (measured with the start projection, the default: hysph 2.72 against 11.36 cm/s; dfsph 2.86 against
+/// 11.40 cm/s; with the paper's projection as the default hysph 2.55 against 7.56). The target of
 /// 0.2 cm/s is not met: the solvers themselves set the settled water moving again (docs/validation.md).
 #[test]
 fn a_settled_pool_moves_at_most_half_as_fast_as_the_lattice_start() {

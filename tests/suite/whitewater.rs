@@ -108,11 +108,12 @@ fn the_dam_break_makes_whitewater_at_its_impact_deterministically_and_resumably(
             "{ahead} diffuse particles ahead of the front (x = {front} m) at frame {f}"
         );
     }
+    // The burst's time: the first frame that makes 90 % of the most any frame makes there. The making
+    // plateaus for several frames after the impact (943, 1034, 1006, 1044 at 1.0–1.1 s in one run), so
+    // the single largest frame moves by frames with any change of the start, its onset does not.
     let made: Vec<usize> = (1..=frames).map(|f| far_side(&dir, f).1).collect();
-    let peak = (0..frames)
-        .max_by_key(|&i| (made[i], std::cmp::Reverse(i)))
-        .unwrap()
-        + 1;
+    let most = made.iter().copied().max().unwrap();
+    let peak = made.iter().position(|&m| 10 * m >= 9 * most).unwrap() + 1;
     let t_peak = (peak - 1) as f64 / 30.0;
     assert!(made[peak - 1] > 0);
     assert!(
