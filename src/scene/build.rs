@@ -9,12 +9,55 @@ use super::geometry::{self, SampleReport};
 use super::loaded::LoadedScene;
 use super::prepared::Prepared;
 use super::sampling::{self, Solid};
+use crate::rigid::RigidBodies;
 use crate::sph::boundary;
+use crate::sph::coupling::{BodyPose, Contact, Frame, MovingSolids, Samples, Wrench};
 use crate::sph::kernel::CubicSpline;
 use crate::sph::particles::Boundary;
 use crate::sph::simulation::fluid_volume;
-use crate::sph::Simulation;
+use crate::sph::{SimConfig, Simulation};
+use glam::Vec3A;
 use std::path::Path;
+
+/// How the bodies of a simulation [`LoadedScene::assemble`] builds move.
+pub(super) enum Bodies {
+    /// Two-way coupled and scripted, as the scene says.
+    Free,
+    /// Held at their scene poses: placed, never stepped, taking no reaction (the settle).
+    Held,
+}
+
+/// Rigid bodies and wave makers held at their scene poses.
+struct Held(RigidBodies);
+
+impl MovingSolids for Held {
+    fn len(&self) -> usize {
+        self.0.len()
+    }
+    fn samples(&self, k: usize) -> Samples<'_> {
+        self.0.samples(k)
+    }
+    fn place(&self, x: &mut [Vec3A], v: &mut [Vec3A]) {
+        self.0.place(x, v)
+    }
+    fn centres(&self) -> Vec<Vec3A> {
+        self.0.centres()
+    }
+    fn frames(&self) -> Vec<Frame> {
+        self.0.frames()
+    }
+    fn take_contacts(&mut self, _: &[Contact], _: f32) {}
+    fn step(&mut self, _: &[Wrench], _: f32, _: f64) {}
+    fn save(&self) -> Vec<u8> {
+        self.0.save()
+    }
+    fn restore(&mut self, bytes: &[u8]) -> Result<(), String> {
+        self.0.restore(bytes)
+    }
+    fn poses(&self) -> Vec<BodyPose> {
+        self.0.poses()
+    }
+}
 
 impl LoadedScene {
     /// Reads every mesh of the scene, so a bad one is reported before anything runs.
@@ -121,14 +164,30 @@ impl LoadedScene {
     ) -> Result<Simulation, SceneError> {
         let mut config = self.sim_config()?;
         config.zones = super::waves::zones(self)?;
+        self.assemble(config, p, mesh_cache, Bodies::Free)
+    }
+
+    /// The simulation of `config` and the particles `p`, with the scene's colliders and its rigid bodies
+    /// and wave makers, moving or `Bodies::Held` at their scene poses; mesh bodies' samples come from (and
+    /// go to) `mesh_cache`.
+    pub(super) fn assemble(
+        &self,
+        config: SimConfig,
+        p: Prepared,
+        mesh_cache: Option<&Path>,
+        bodies: Bodies,
+    ) -> Result<Simulation, SceneError> {
         let rigid = match self.scene.rigid_bodies.is_empty() && self.scene.wave_maker.is_empty() {
             true => None,
             false => Some(bodies::rigid_bodies(self, &config, mesh_cache)?),
         };
+        let colliders = colliders::colliders(self, rigid.as_ref())?;
         let mut sim = Simulation::new(config, p.fluid_x, p.fluid_v, p.boundary);
-        sim.set_colliders(colliders::colliders(self, rigid.as_ref())?);
-        if let Some(rigid) = rigid {
-            sim.add_bodies(rigid);
+        sim.set_colliders(colliders);
+        match (rigid, bodies) {
+            (None, _) => {}
+            (Some(rigid), Bodies::Free) => sim.add_bodies(rigid),
+            (Some(rigid), Bodies::Held) => sim.add_bodies(Held(rigid)),
         }
         Ok(sim)
     }

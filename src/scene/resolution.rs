@@ -21,18 +21,22 @@ pub const MEASURED: [(f64, f64); 2] = [(5.0, 0.337), (10.0, 0.095)];
 /// The loss per wavelength at `spacings` per wave height: the power law through [`MEASURED`]
 /// (loss = a n^−p), extrapolated beyond the two measured resolutions.
 pub fn loss_per_wavelength(spacings: f64) -> f64 {
+    let [(n0, l0), _] = MEASURED;
+    (l0 * (spacings / n0).powf(-exponent())).min(1.0)
+}
+
+/// The power law's exponent p: the fall of the loss between the two measured resolutions.
+fn exponent() -> f64 {
     let [(n0, l0), (n1, l1)] = MEASURED;
-    let p = (l0 / l1).ln() / (n1 / n0).ln();
-    (l0 * (spacings / n0).powf(-p)).min(1.0)
+    (l0 / l1).ln() / (n1 / n0).ln()
 }
 
 /// The spacings per wave height at which a wave loses at most `loss` of its height over `wavelengths`
 /// wavelengths, by [`loss_per_wavelength`].
 pub fn spacings_for(loss: f64, wavelengths: f64) -> f64 {
-    let [(n0, l0), (n1, l1)] = MEASURED;
-    let p = (l0 / l1).ln() / (n1 / n0).ln();
+    let [(n0, l0), _] = MEASURED;
     let per_wavelength = 1.0 - (1.0 - loss).powf(1.0 / wavelengths.max(1e-9));
-    n0 * (l0 / per_wavelength).powf(1.0 / p)
+    n0 * (l0 / per_wavelength).powf(1.0 / exponent())
 }
 
 /// A wave a scene makes: the key that makes it, its height (Hs for irregular seas), period (Tp), the

@@ -10,20 +10,16 @@
 //! walls on its faces inside the tank ([`sampling::holding_walls`]), so a dam break's column is a column
 //! at rest at t = 0. The velocities the scene gives its blocks are set again afterwards.
 
-use super::bodies;
-use super::colliders;
+use super::build::Bodies;
 use super::error::SceneError;
 use super::loaded::LoadedScene;
 use super::prepared::Prepared;
 use super::sampling;
-use crate::rigid::RigidBodies;
 use crate::sph::boundary;
-use crate::sph::coupling::{BodyPose, Contact, Frame, MovingSolids, Samples, Wrench};
 use crate::sph::forces::Turbulence;
 use crate::sph::particles::Boundary;
 use crate::sph::pressure::hysph::Projection;
 use crate::sph::simulation::fluid_volume;
-use crate::sph::Simulation;
 use glam::Vec3A;
 use std::collections::VecDeque;
 use std::path::Path;
@@ -62,38 +58,6 @@ pub struct SettleProgress {
     pub sink_speed: Option<f64>,
 }
 
-/// Rigid bodies and wave makers held at their scene poses: placed, never stepped.
-struct Held(RigidBodies);
-
-impl MovingSolids for Held {
-    fn len(&self) -> usize {
-        self.0.len()
-    }
-    fn samples(&self, k: usize) -> Samples<'_> {
-        self.0.samples(k)
-    }
-    fn place(&self, x: &mut [Vec3A], v: &mut [Vec3A]) {
-        self.0.place(x, v)
-    }
-    fn centres(&self) -> Vec<Vec3A> {
-        self.0.centres()
-    }
-    fn frames(&self) -> Vec<Frame> {
-        self.0.frames()
-    }
-    fn take_contacts(&mut self, _: &[Contact], _: f32) {}
-    fn step(&mut self, _: &[Wrench], _: f32, _: f64) {}
-    fn save(&self) -> Vec<u8> {
-        self.0.save()
-    }
-    fn restore(&mut self, bytes: &[u8]) -> Result<(), String> {
-        self.0.restore(bytes)
-    }
-    fn poses(&self) -> Vec<BodyPose> {
-        self.0.poses()
-    }
-}
-
 impl LoadedScene {
     /// Whether the import stage settles this scene: `settle.enabled`, gravity, and water to settle.
     pub fn settles(&self) -> bool {
@@ -124,21 +88,13 @@ impl LoadedScene {
             .volume
             .extend(boundary::volumes(fluid_volume(&config), d, &cell));
         walls.x.extend_from_slice(&wall_x);
-        let rigid = match self.scene.rigid_bodies.is_empty() && self.scene.wave_maker.is_empty() {
-            true => None,
-            false => Some(bodies::rigid_bodies(self, &config, mesh_cache)?),
+        let n = p.fluid_x.len();
+        let start = Prepared {
+            fluid_x: p.fluid_x,
+            fluid_v: vec![Vec3A::ZERO; n],
+            boundary: walls,
         };
-        let colliders = colliders::colliders(self, rigid.as_ref())?;
-        let mut sim = Simulation::new(
-            config,
-            p.fluid_x.clone(),
-            vec![Vec3A::ZERO; p.fluid_x.len()],
-            walls,
-        );
-        sim.set_colliders(colliders);
-        if let Some(rigid) = rigid {
-            sim.add_bodies(Held(rigid));
-        }
+        let mut sim = self.assemble(config, start, mesh_cache, Bodies::Held)?;
 
         let weight = sim.particle_mass() as f64
             * sim.fluid.len() as f64

@@ -52,10 +52,7 @@ fn frames_read_back_by_plyfile_and_land_on_frame_times() {
     sim(&scene, &out, "2", "hysph");
     let sim = out.join("small/sim");
     let loaded = common::scene(SMALL, &[]);
-    let (settled, _) = loaded
-        .settle(loaded.prepare().unwrap(), None, &mut |_| {})
-        .unwrap();
-    let mut initial = loaded.build_from(settled).unwrap();
+    let mut initial = common::settled(&loaded);
     let density = initial.current_density();
 
     let first = common::read_ply_outside(&sim.join("frame_0001.ply"));

@@ -22,12 +22,10 @@ max = [0.5, 0.2, 0.5]
 
 /// The mean particle speed after `end` s from the scene's lattice or from its settled start, m/s.
 fn mean_speed_at(ls: &LoadedScene, settled: bool, end: f64) -> f64 {
-    let p = ls.prepare().unwrap();
-    let p = match settled {
-        true => ls.settle(p, None, &mut |_| {}).unwrap().0,
-        false => p,
+    let mut sim = match settled {
+        true => common::settled(ls),
+        false => ls.build().unwrap(),
     };
-    let mut sim = ls.build_from(p).unwrap();
     while end - sim.time > 1e-9 {
         sim.step(end - sim.time).expect("the pool stays stable");
     }

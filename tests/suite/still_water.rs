@@ -53,12 +53,10 @@ fn run_from(solver: &str, depth: f64, sets: &[&str], end: f64, settled: bool) ->
     all.extend(sets.iter().map(|s| s.to_string()));
     let all: Vec<&str> = all.iter().map(|s| s.as_str()).collect();
     let ls = common::scene(&pool(depth), &all);
-    let p = ls.prepare().unwrap();
-    let p = match settled {
-        true => ls.settle(p, None, &mut |_| {}).unwrap().0,
-        false => p,
+    let mut sim = match settled {
+        true => common::settled(&ls),
+        false => ls.build().unwrap(),
     };
-    let mut sim = ls.build_from(p).unwrap();
     let start = sim.energies();
     let start_y: Vec<f32> = sim.fluid.x.iter().map(|p| p.y).collect();
     let top = start_y.iter().copied().fold(f32::MIN, f32::max);
