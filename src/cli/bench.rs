@@ -80,8 +80,8 @@ pub enum BenchKind {
     Surface,
     /// The Poisson-disk sampling of a scene's mesh boundaries.
     Sampling,
-    /// The `ocean` stage per frame (tile surface, far-field mesh, PLY) on a scene's [ocean] (default: a
-    /// 256² tile of the section's defaults around a 4 × 2 m tank).
+    /// The `ocean` stage per frame (the cascades' surfaces, displacement maps or the far-field mesh) on a
+    /// scene's [ocean] (default: the section's defaults, eight 128² cascades, around a 4 × 2 m tank).
     Ocean,
     /// The `whitewater` stage's time per frame against the simulation's, both made in one run (default:
     /// the 59K dam break, 4 s).

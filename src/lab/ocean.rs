@@ -1,16 +1,17 @@
-//! `hysph bench ocean`: the `ocean` stage's work per frame (the tile's surface, the far-field mesh, the
-//! PLY file), on the scene's `[ocean]` or a default sea (a 256² tile, the section's defaults), timed over
-//! consecutive frames; written as the `ocean` section of docs/benchmarks.md. The target (docs/waves.md):
-//! ≤ 0.1 s per frame for a 256² tile on 2 threads.
+//! `hysph bench ocean`: the `ocean` stage's work per frame (the cascades' surfaces, the far-field mesh
+//! when the scene writes one, the files), on the scene's `[ocean]` or a default sea (the section's
+//! defaults: eight 128² cascades, displacement maps), timed over consecutive frames; written as the
+//! `ocean` section of docs/benchmarks.md. The targets (docs/waves.md): ≤ 0.1 s per frame on 2 threads,
+//! ≤ 1 MB of files per frame.
 
 use super::report::{self, Table};
-use crate::pipeline::ocean::{make_frame, tile_of, FrameTimes};
+use crate::pipeline::ocean::{frame_files, make_frame, sea_of, FrameTimes};
 use crate::scene::{self, LoadedScene};
 use std::path::Path;
 use std::time::Instant;
 
 /// The default scene: a 4 × 1 × 2 m tank with a relaxation band on −x, in the `[ocean]` defaults' sea
-/// (JONSWAP Hs = 0.1 m, Tp = 1.2 s, a 20 m tile of 256², one tile).
+/// (JONSWAP Hs = 0.1 m, Tp = 1.2 s, eight cascades of 128², the largest 40 peak wavelengths).
 pub const DEFAULT_SCENE: &str = r#"
 name = "ocean_bench"
 [simulation]
@@ -37,13 +38,18 @@ level = 0.5
 pub struct OceanFigures {
     pub scene: String,
     pub resolution: u32,
+    pub cascades: u32,
+    /// The largest cascade's side, m.
     pub tile_size: f64,
+    /// "exr", "ply" or "both".
+    pub output: String,
     pub extent: f64,
     pub frames: usize,
     pub vertices: usize,
     pub triangles: usize,
+    /// Frame 1's files, bytes.
     pub file_bytes: u64,
-    /// Tile::new, once per run, ms.
+    /// Sea::new, once per run, ms.
     pub tile_ms: f64,
     /// Means per frame, ms.
     pub surface_ms: f64,
@@ -54,7 +60,7 @@ pub struct OceanFigures {
     /// uncontended cost).
     pub best_ms: f64,
     pub worst_ms: f64,
-    /// Frame 1's file on a 1-thread pool is the same bytes.
+    /// Frame 1's files on a 1-thread pool are the same bytes.
     pub deterministic: bool,
 }
 
@@ -64,20 +70,29 @@ pub fn measure(loaded: &LoadedScene, frames: usize, dir: &Path) -> anyhow::Resul
         .ok_or_else(|| anyhow::anyhow!("{}: no [ocean] section", loaded.file.display()))?;
     std::fs::create_dir_all(dir)?;
     let t = Instant::now();
-    let tile = tile_of(o);
+    let sea = sea_of(o);
     let tile_ms = t.elapsed().as_secs_f64() * 1e3;
     let mut times: Vec<FrameTimes> = Vec::new();
     for frame in 1..=frames {
-        times.push(make_frame(loaded, &tile, frame, &dir.join(name(frame)))?);
+        times.push(make_frame(loaded, &sea, frame, dir)?);
     }
-    let first = std::fs::read(dir.join(name(1)))?;
-    let single = dir.join("single_thread.ply");
+    let single = dir.join("single_thread");
+    std::fs::create_dir_all(&single)?;
     rayon::ThreadPoolBuilder::new()
         .num_threads(1)
         .build()?
-        .install(|| make_frame(loaded, &tile, 1, &single))?;
-    let deterministic = std::fs::read(&single)? == first;
-    let f = crate::pipeline::ocean::frame_mesh_counts(&first);
+        .install(|| make_frame(loaded, &sea, 1, &single))?;
+    let files = frame_files(o, 1);
+    let same = |f: &String| -> anyhow::Result<bool> {
+        Ok(std::fs::read(dir.join(f))? == std::fs::read(single.join(f))?)
+    };
+    let deterministic = files.iter().map(same).collect::<anyhow::Result<Vec<_>>>()?;
+    let deterministic = deterministic.iter().all(|&d| d);
+    let mesh = crate::pipeline::layout::ocean_name(1);
+    let f = match o.output.ply() {
+        true => crate::pipeline::ocean::frame_mesh_counts(&std::fs::read(dir.join(mesh))?),
+        false => (0, 0),
+    };
     let mean = |part: fn(&FrameTimes) -> f64| {
         times.iter().map(part).sum::<f64>() / times.len() as f64 * 1e3
     };
@@ -85,12 +100,14 @@ pub fn measure(loaded: &LoadedScene, frames: usize, dir: &Path) -> anyhow::Resul
     Ok(OceanFigures {
         scene: loaded.file.display().to_string(),
         resolution: o.resolution,
-        tile_size: o.tile_size,
+        cascades: o.cascades,
+        tile_size: crate::scene::ocean::tile_size(o),
+        output: format!("{:?}", o.output).to_lowercase(),
         extent: crate::scene::ocean::mesh_extent(o),
         frames,
         vertices: f.0,
         triangles: f.1,
-        file_bytes: first.len() as u64,
+        file_bytes: times[0].bytes,
         tile_ms,
         surface_ms: mean(|t| t.surface),
         mesh_ms: mean(|t| t.mesh),
@@ -102,18 +119,17 @@ pub fn measure(loaded: &LoadedScene, frames: usize, dir: &Path) -> anyhow::Resul
     })
 }
 
-fn name(frame: usize) -> String {
-    crate::pipeline::layout::ocean_name(frame)
-}
-
 /// The figure line.
 pub fn ocean_line(f: &OceanFigures) -> String {
     format!(
-        "ocean {}² tile, L = {} m, extent {} m: {} vertices, {} triangles, {} bytes; tile {:.1} ms once; \
-         per frame (mean of {}) surface {:.1} ms + mesh {:.1} ms + PLY {:.1} ms = {:.1} ms (best {:.1} ms, \
-         worst {:.1} ms; target ≤ 100 ms), deterministic {}",
+        "ocean {} cascades of {}², L0 = {:.2} m, output {} (extent {} m: {} vertices, {} triangles): {} \
+         bytes per frame (target ≤ 1 MB); sea {:.1} ms once; per frame (mean of {}) surfaces {:.1} ms + \
+         mesh {:.1} ms + files {:.1} ms = {:.1} ms (best {:.1} ms, worst {:.1} ms; target ≤ 100 ms), \
+         deterministic {}",
+        f.cascades,
         f.resolution,
         f.tile_size,
+        f.output,
         f.extent,
         f.vertices,
         f.triangles,
@@ -163,34 +179,41 @@ pub fn bench(
 /// The report section: the machine, a table of the parts, the figure line.
 fn section(machine: &report::Machine, f: &OceanFigures, line: &str) -> String {
     let mut md = format!(
-        "## Ocean stage: the far-field mesh per frame, {}\n\n\
-         Machine: {} cores, {} worker threads, load average {}. Per frame: `Tile::surface` (eight fields in four FFTs),\n\
-         the far-field mesh (`ocean::far_field`) and its binary PLY, frames 1–{} at the scene's fps; the\n\
-         tile is made once per run. Target: ≤ 100 ms per frame for a 256² tile on 2 threads. Wall times:\n\
-         on a loaded machine (load average above the cores) the mean is the load's as much as the code's.\n\n",
+        "## Ocean stage: the far field per frame, {}\n\n\
+         Machine: {} cores, {} worker threads, load average {}. Per frame: `Tile::surface` of every cascade\n\
+         (eight fields in four FFTs each), the far-field mesh (`ocean::far_field`) when the scene writes one,\n\
+         and the files (displacement maps, the PLY), frames 1–{} at the scene's fps; the sea is made once per\n\
+         run. Targets: ≤ 100 ms and ≤ 1 MB per frame on 2 threads. Wall times: on a loaded machine (load\n\
+         average above the cores) the mean is the load's as much as the code's.\n\n",
         f.scene, machine.cores, machine.threads, machine.load, f.frames
     );
     let mut table = Table::new(&[
+        "cascades",
         "N",
-        "L m",
+        "L0 m",
+        "output",
         "extent m",
         "vertices",
         "surface ms",
         "mesh ms",
-        "PLY ms",
+        "files ms",
+        "bytes",
         "frame ms",
         "best ms",
         "worst ms",
         "deterministic",
     ]);
     table.row(&[
+        f.cascades.to_string(),
         f.resolution.to_string(),
-        f.tile_size.to_string(),
+        format!("{:.2}", f.tile_size),
+        f.output.clone(),
         f.extent.to_string(),
         f.vertices.to_string(),
         format!("{:.1}", f.surface_ms),
         format!("{:.1}", f.mesh_ms),
         format!("{:.1}", f.write_ms),
+        f.file_bytes.to_string(),
         format!("{:.1}", f.frame_ms),
         format!("{:.1}", f.best_ms),
         format!("{:.1}", f.worst_ms),

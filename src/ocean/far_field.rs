@@ -1,17 +1,20 @@
-//! The far-field mesh: a tile's surface at one time, repeated over a square around the tank, displaced
+//! The far-field mesh: the sea's cascades summed at one time over a square around the tank, displaced
 //! (x + Dx, level + η, z + Dz), with a hole over the tank's inner region.
 //!
-//! Vertices sit on the tile's lattice in world coordinates: lattice point (i, j) (any integers) is at
-//! (i L/N, j L/N) and takes the tile's fields at (i mod N, j mod N), so the mesh is the periodic tile and
-//! agrees with [`super::Kinematics`] of the same tile at every lattice point. A cell (i, j)–(i + 1, j + 1)
+//! Vertices sit on the finest cascade's lattice in world coordinates: lattice point (i, j) (any integers)
+//! is at (i Δ, j Δ), Δ = L/N of that cascade, and takes the sum of every cascade's fields there (on a
+//! tile's own lattice its values, (i mod N, j mod N); elsewhere bilinear in its grid). With one cascade
+//! the mesh is the periodic tile and agrees with [`super::Kinematics`] of the same tile at every lattice
+//! point. A cell (i, j)–(i + 1, j + 1)
 //! is two triangles, both facing +y; a cell with a corner strictly inside the hole is left out, so no
 //! triangle reaches into the inner region, and vertices no triangle uses are dropped.
 //!
-//! Per vertex: the tile's normal, `foam` (1 where the Jacobian J < threshold, else 0; Tessendorf 2001
+//! Per vertex: the summed slope's normal, `foam` (1 where the Jacobian J < threshold, else 0; Tessendorf 2001
 //! §4.6) and `blend`, from the undisplaced (x, z): 0 at the hole's edge rising linearly across each
 //! relaxation band to 1 at the walls and beyond, blend = min(1, max(o_x/w_x, o_z/w_z)), o the distance
 //! outside the hole along the axis and w the band's width on that side (a side with no band: 1 at once).
 
+use super::cascade::sample;
 use super::tile::Surface;
 use crate::geometry::Mesh;
 use glam::Vec3A;
@@ -79,11 +82,15 @@ pub fn blend(x: f64, z: f64, hole: &Rect, walls: &Rect) -> f64 {
     bx.max(bz).min(1.0)
 }
 
-/// The far-field mesh of `surface` over `layout`; foam where J < `foam_threshold`. Rows in parallel,
-/// each written in lattice order: the same bytes on any thread count.
-pub fn far_field(surface: &Surface, layout: &Layout, foam_threshold: f64) -> FarField {
-    let n = surface.n as i64;
-    let dx = surface.size / surface.n as f64;
+/// The far-field mesh of the sea whose cascades' fields are `surfaces` over `layout`, on the lattice of
+/// the finest cascade's spacing, each vertex the cascades' sum there ([`sample`]); foam where
+/// J < `foam_threshold`. Rows in parallel, each written in lattice order: the same bytes on any thread
+/// count.
+pub fn far_field(surfaces: &[Surface], layout: &Layout, foam_threshold: f64) -> FarField {
+    let dx = surfaces
+        .iter()
+        .map(|s| s.size / s.n as f64)
+        .fold(f64::INFINITY, f64::min);
     let half = layout.extent / 2.0;
     let first = [
         ((layout.centre[0] - half) / dx).round() as i64,
@@ -134,17 +141,17 @@ pub fn far_field(surface: &Surface, layout: &Layout, foam_threshold: f64) -> Far
         .map(|&v| {
             let (a, b) = (v % count, v / count);
             let lattice = [first[0] + a as i64, first[1] + b as i64];
-            let s = (lattice[1].rem_euclid(n) * n + lattice[0].rem_euclid(n)) as usize;
             let (x, z) = world(a, b);
-            let d = surface.displacement[s];
+            let p = sample(surfaces, x, z);
+            let d = p.displacement;
             let position = Vec3A::new(
                 (x + d[0]) as f32,
-                (layout.level + surface.elevation[s]) as f32,
+                (layout.level + p.elevation) as f32,
                 (z + d[1]) as f32,
             );
-            let nm = surface.normal[s];
+            let nm = p.normal();
             let normal = Vec3A::new(nm[0] as f32, nm[1] as f32, nm[2] as f32);
-            let foam = if surface.jacobian[s] < foam_threshold {
+            let foam = if p.jacobian() < foam_threshold {
                 1.0
             } else {
                 0.0
@@ -188,6 +195,10 @@ mod tests {
             depth: 10.0,
             choppiness: 1.0,
             seed: 3,
+            band: crate::ocean::tile::WHOLE_SPECTRUM,
+            shared_with: Vec::new(),
+            rotation: 0.0,
+            cascade: 0,
         };
         Tile::new(&s, params).unwrap().surface(1.5)
     }
@@ -215,7 +226,7 @@ mod tests {
         let (n, size) = (32, 16.0);
         let s = surface(n, size);
         let l = layout();
-        let f = far_field(&s, &l, 0.9);
+        let f = far_field(std::slice::from_ref(&s), &l, 0.9);
         let dx = size / n as f64;
         assert_eq!(f.mesh.vertices.len(), f.lattice.len());
         for (k, ij) in f.lattice.iter().enumerate() {
@@ -271,7 +282,7 @@ mod tests {
                 .num_threads(threads)
                 .build()
                 .unwrap()
-                .install(|| far_field(&s, &l, 0.9))
+                .install(|| far_field(std::slice::from_ref(&s), &l, 0.9))
         };
         let (a, b) = (run(1), run(2));
         assert_eq!(a.mesh.vertices, b.mesh.vertices);

@@ -59,10 +59,11 @@ impl Kinematics {
     /// Every wave of the tile (its nonzero h0), in the tile's index order: at the grid points and any
     /// time the components' elevation is the tile's.
     pub fn from_tile(tile: &Tile) -> Kinematics {
+        let k = tile.world_wave_vectors();
         let components = tile
             .amplitudes()
             .iter()
-            .zip(tile.wave_vectors())
+            .zip(&k)
             .zip(tile.frequencies())
             .filter(|((h, _), _)| h.norm_sqr() > 0.0)
             .map(|((h, &k), &omega)| Component {
@@ -154,6 +155,10 @@ mod tests {
                 depth,
                 choppiness: 1.0,
                 seed: 11,
+                band: crate::ocean::tile::WHOLE_SPECTRUM,
+                shared_with: Vec::new(),
+                rotation: 0.0,
+                cascade: 0,
             },
         )
         .unwrap()
@@ -202,6 +207,10 @@ mod tests {
             depth: f64::INFINITY,
             choppiness: 1.0,
             seed: 0,
+            band: crate::ocean::tile::WHOLE_SPECTRUM,
+            shared_with: Vec::new(),
+            rotation: 0.0,
+            cascade: 0,
         };
         let full = Kinematics::from_tile(&Tile::new(&s, params).unwrap());
         let kept = full.strongest(256);

@@ -38,7 +38,22 @@ pub struct TileParams {
     pub choppiness: f64,
     /// The scene seed.
     pub seed: u64,
+    /// The wavenumbers this tile holds, [k_lo, k_hi) in rad/m ([`super::cascade`]); [`WHOLE_SPECTRUM`]
+    /// for a tile that holds every wave its grid can.
+    pub band: [f64; 2],
+    /// The bands of the other tiles of the same sea: where n of them hold |k| too, this tile holds
+    /// 1/(n + 1) of the spectrum's variance there ([`super::cascade`]); empty for a lone tile.
+    pub shared_with: Vec<[f64; 2]>,
+    /// α, the grid's turn in the x–z plane (rad, from +x towards +z): the tile's own axes point along
+    /// (cos α, sin α) and (−sin α, cos α) in the world ([`Surface`] holds its fields on those axes).
+    pub rotation: f64,
+    /// Which cascade of a sea this tile is (0 for a lone tile): it picks the amplitudes' stream, so the
+    /// cascades of one seed draw independent numbers.
+    pub cascade: u32,
 }
+
+/// The band of a tile that holds the whole spectrum.
+pub const WHOLE_SPECTRUM: [f64; 2] = [0.0, f64::INFINITY];
 
 /// A tile's parameters that cannot make a tile.
 #[derive(Debug, thiserror::Error, PartialEq)]
@@ -66,6 +81,9 @@ pub struct Tile {
 pub struct Surface {
     pub n: usize,
     pub size: f64,
+    /// The tile's turn α ([`TileParams::rotation`]): grid point (i, j) is at i L/N (cos α, sin α) +
+    /// j L/N (−sin α, cos α), and the vectors below are on those axes.
+    pub rotation: f64,
     /// η, the elevation (m): η(x) = Σ h(k, t) e^{ik·x}.
     pub elevation: Vec<f64>,
     /// D, the horizontal displacement (x, z) of the grid point (m): D = λ Σ i k/|k| h(k, t) e^{ik·x}.
@@ -76,6 +94,11 @@ pub struct Surface {
     /// The unit normal (x, y, z) from the slope of η: (−∂η/∂x, 1, −∂η/∂z)/|…| (Tessendorf eq. 44; the
     /// undisplaced grid's slope).
     pub normal: Vec<[f64; 3]>,
+    /// The slope (∂η/∂x, ∂η/∂z).
+    pub slope: Vec<[f64; 2]>,
+    /// The displacement's derivatives (∂Dx/∂x, ∂Dz/∂z, ∂Dx/∂z = ∂Dz/∂x): summed over cascades they give
+    /// the sea's Jacobian ([`jacobian`]).
+    pub strain: Vec<[f64; 3]>,
     /// J, the Jacobian of the displaced grid (Tessendorf eq. 45):
     /// J = (1 + ∂Dx/∂x)(1 + ∂Dz/∂z) − ∂Dx/∂z ∂Dz/∂x; J < 1 where the grid is compressed, J < 0 where it
     /// folds over (breaking crests).
@@ -93,6 +116,34 @@ impl Surface {
         let m0 = self.elevation.iter().map(|e| e * e).sum::<f64>() / self.elevation.len() as f64;
         4.0 * m0.sqrt()
     }
+}
+
+/// A vector on a tile's axes, turned by α, in world x–z: (c v_x − s v_z, s v_x + c v_z).
+pub fn to_world(rotation: f64, v: [f64; 2]) -> [f64; 2] {
+    let (s, c) = rotation.sin_cos();
+    [c * v[0] - s * v[1], s * v[0] + c * v[1]]
+}
+
+/// A world point (x, z) on the axes of a tile turned by α: (x c + z s, −x s + z c).
+pub fn to_tile(rotation: f64, p: [f64; 2]) -> [f64; 2] {
+    let (s, c) = rotation.sin_cos();
+    [p[0] * c + p[1] * s, -p[0] * s + p[1] * c]
+}
+
+/// The strain (∂Dx/∂x, ∂Dz/∂z, ∂Dx/∂z) on a tile's axes, in world x–z: R S Rᵀ for R the turn by α.
+pub fn strain_to_world(rotation: f64, e: [f64; 3]) -> [f64; 3] {
+    let (s, c) = rotation.sin_cos();
+    let [xx, zz, xz] = e;
+    [
+        c * c * xx - 2.0 * c * s * xz + s * s * zz,
+        s * s * xx + 2.0 * c * s * xz + c * c * zz,
+        c * s * (xx - zz) + (c * c - s * s) * xz,
+    ]
+}
+
+/// J = (1 + ∂Dx/∂x)(1 + ∂Dz/∂z) − (∂Dx/∂z)² (Tessendorf eq. 45) of the strain (∂Dx/∂x, ∂Dz/∂z, ∂Dx/∂z).
+pub fn jacobian(strain: &[f64; 3]) -> f64 {
+    (1.0 + strain[0]) * (1.0 + strain[1]) - strain[2] * strain[2]
 }
 
 /// Standard normal pair by the Box–Muller transform of two uniforms in (0, 1].
@@ -114,9 +165,49 @@ fn transpose(data: &[Complex64], out: &mut [Complex64], n: usize) {
     }
 }
 
+/// Grid point (i, j)'s wave vector k = (2π/L)(m, n) and its F(k) = S(|k|, θ)/|k| (0 for the Nyquist
+/// row and column, k = 0 and wave vectors outside the tile's band), divided among the tiles whose bands
+/// hold |k| ([`TileParams::shared_with`]).
+fn mode(spectrum: &Spectrum, params: &TileParams, i: usize, j: usize) -> ([f64; 2], f64) {
+    let n = params.n;
+    let dk = 2.0 * PI / params.size;
+    let wave = |i: usize| {
+        if i < n / 2 {
+            i as f64
+        } else {
+            i as f64 - n as f64
+        }
+    };
+    let kv = [wave(i) * dk, wave(j) * dk];
+    let km = kv[0].hypot(kv[1]);
+    let outside = km < params.band[0] || km >= params.band[1];
+    let empty = i == n / 2 || j == n / 2 || km == 0.0 || outside;
+    let f = if empty {
+        0.0
+    } else {
+        let holders = 1
+            + (params.shared_with.iter())
+                .filter(|b| km >= b[0] && km < b[1])
+                .count();
+        let theta = kv[1].atan2(kv[0]) + params.rotation;
+        spectrum.directional_density(km, theta, params.depth) / km / holders as f64
+    };
+    (kv, f)
+}
+
+/// The variance a tile of `params` holds in expectation, Σ_k F(k) Δk² over its grid (Tessendorf eq. 42's
+/// E|h(k, t)|² summed): the part of the spectrum's m0 its grid and band can carry.
+pub fn expected_m0(spectrum: &Spectrum, params: &TileParams) -> f64 {
+    let dk = 2.0 * PI / params.size;
+    (0..params.n * params.n)
+        .map(|p| mode(spectrum, params, p % params.n, p / params.n).1 * dk * dk)
+        .sum()
+}
+
 impl Tile {
     /// Draws h0 for every grid k: one normal pair per grid point in index order (the empty Nyquist and
-    /// k = 0 points too), so the numbers a point gets depend on the seed and N only.
+    /// k = 0 points and those outside the band too), so the numbers a point gets depend on the seed, the
+    /// cascade and N only.
     pub fn new(spectrum: &Spectrum, params: TileParams) -> Result<Tile, TileError> {
         let n = params.n;
         if n < 4 || !n.is_multiple_of(2) {
@@ -129,15 +220,8 @@ impl Tile {
             return Err(TileError::BadDepth(params.depth));
         }
         let mut rng = ChaCha8Rng::seed_from_u64(params.seed);
-        rng.set_stream(AMPLITUDE_STREAM);
+        rng.set_stream(AMPLITUDE_STREAM + u64::from(params.cascade));
         let dk = 2.0 * PI / params.size;
-        let wave = |i: usize| {
-            if i < n / 2 {
-                i as f64
-            } else {
-                i as f64 - n as f64
-            }
-        };
         let (mut h0, mut k, mut omega) = (
             Vec::with_capacity(n * n),
             Vec::with_capacity(n * n),
@@ -146,18 +230,11 @@ impl Tile {
         for j in 0..n {
             for i in 0..n {
                 let (xr, xi) = normal_pair(&mut rng);
-                let kv = [wave(i) * dk, wave(j) * dk];
-                let km = kv[0].hypot(kv[1]);
-                let empty = i == n / 2 || j == n / 2 || km == 0.0;
-                let f = if empty {
-                    0.0
-                } else {
-                    spectrum.directional_density(km, kv[1].atan2(kv[0]), params.depth) / km
-                };
+                let (kv, f) = mode(spectrum, &params, i, j);
                 let scale = (f * dk * dk / 2.0).sqrt() / 2f64.sqrt();
                 h0.push(Complex64::new(xr * scale, xi * scale));
                 k.push(kv);
-                omega.push(dispersion(km, params.depth).0);
+                omega.push(dispersion(kv[0].hypot(kv[1]), params.depth).0);
             }
         }
         let fft = FftPlanner::new().plan_fft_inverse(n);
@@ -175,9 +252,17 @@ impl Tile {
         &self.h0
     }
 
-    /// The wave vectors k (rad/m), index j N + i.
+    /// The wave vectors k (rad/m) on the tile's own axes, index j N + i.
     pub fn wave_vectors(&self) -> &[[f64; 2]] {
         &self.k
+    }
+
+    /// The wave vectors in world x–z ([`TileParams::rotation`] applied), index j N + i.
+    pub fn world_wave_vectors(&self) -> Vec<[f64; 2]> {
+        self.k
+            .iter()
+            .map(|&k| to_world(self.params.rotation, k))
+            .collect()
     }
 
     /// ω(|k|) (rad/s), index j N + i.
@@ -274,15 +359,17 @@ impl Tile {
                 [-sx[p] / len, 1.0 / len, -sz[p] / len]
             })
             .collect();
-        let jacobian = (0..count)
-            .map(|p| (1.0 + jxx[p]) * (1.0 + jzz[p]) - jxz[p] * jxz[p])
-            .collect();
+        let strain: Vec<[f64; 3]> = (0..count).map(|p| [jxx[p], jzz[p], jxz[p]]).collect();
+        let jacobian = strain.iter().map(jacobian).collect();
         Surface {
             n: self.params.n,
             size: self.params.size,
+            rotation: self.params.rotation,
             elevation,
             displacement,
             normal,
+            slope: (0..count).map(|p| [sx[p], sz[p]]).collect(),
+            strain,
             jacobian,
         }
     }
@@ -304,6 +391,10 @@ mod tests {
             depth: 50.0,
             choppiness: 1.0,
             seed,
+            band: WHOLE_SPECTRUM,
+            shared_with: Vec::new(),
+            rotation: 0.0,
+            cascade: 0,
         }
     }
 

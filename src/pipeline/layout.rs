@@ -126,6 +126,14 @@ pub fn ocean_name(frame: usize) -> String {
     format!("ocean_{frame:04}.ply")
 }
 
+/// `ocean_c2_0001.exr` for cascade 2 and F = 1: that cascade's displacement map at t = (F − 1)/fps.
+pub fn ocean_map_name(cascade: usize, frame: usize) -> String {
+    format!("ocean_c{cascade}_{frame:04}.exr")
+}
+
+/// The ocean stage's description of its displacement maps (cascade sides, grid, where the tank is).
+pub const OCEAN_CASCADES: &str = "cascades.json";
+
 /// `frame_0001.png` for F = 1.
 pub fn picture_name(frame: usize) -> String {
     format!("frame_{frame:04}.png")
@@ -200,6 +208,7 @@ mod tests {
         assert_eq!(volume_name(1), "fluid_0001.vdb");
         assert_eq!(picture_name(1), "frame_0001.png");
         assert_eq!(ocean_name(7), "ocean_0007.ply");
+        assert_eq!(ocean_map_name(3, 7), "ocean_c3_0007.exr");
         assert_eq!(bodies_name(3), "bodies_0003.json");
         assert_eq!(body_mesh_name("box", 2), "body_box_0002.ply");
         assert_eq!(checkpoint_name(5), "checkpoints/checkpoint_0005.bin");

@@ -4,10 +4,14 @@
 
 use super::schema::{BoxSpec, OceanSettings, RelaxationZoneSpec, Scene, Side, SpectrumKind};
 pub use crate::ocean::far_field::Rect;
-use crate::ocean::{Kinematics, Spectrum, Spreading, Tile, TileParams};
+use crate::ocean::{Kinematics, Sea, SeaParams, Spectrum, Spreading};
 
 /// Largest N (a tile of 4096² holds 8 fields of 16 M values).
 pub const MAX_RESOLUTION: u32 = 4096;
+/// The largest cascade's side for `tile_size = 0`, in peak wavelengths.
+pub const PEAK_WAVELENGTHS: f64 = 20.0;
+/// Most cascades a sea may have.
+pub const MAX_CASCADES: u32 = 16;
 /// Largest far-field mesh, in grid points.
 pub const MAX_MESH_POINTS: f64 = 16.0e6;
 
@@ -30,26 +34,62 @@ pub fn depth(o: &OceanSettings) -> f64 {
     }
 }
 
-/// The tile's parameters: N = `resolution`, L = `tile_size`, d, λ = `choppiness`, the seed.
-pub fn tile_params(o: &OceanSettings) -> TileParams {
-    TileParams {
+/// L_0, the largest cascade's side: `tile_size`, or for 0 [`PEAK_WAVELENGTHS`] peak wavelengths at the section's depth
+/// ([`crate::ocean::cascade::peak_wavenumber`]), so the longest waves of the sea are resolved in direction.
+pub fn tile_size(o: &OceanSettings) -> f64 {
+    if o.tile_size > 0.0 {
+        return o.tile_size;
+    }
+    let kp = crate::ocean::cascade::peak_wavenumber(&spectrum(o), depth(o));
+    PEAK_WAVELENGTHS * 2.0 * std::f64::consts::PI / kp
+}
+
+/// The sea's parameters: C = `cascades`, L_0 = [`tile_size`], N = `resolution`, d, λ = `choppiness`, the
+/// seed.
+pub fn sea_params(o: &OceanSettings) -> SeaParams {
+    SeaParams {
+        cascades: o.cascades as usize,
+        size: tile_size(o),
         n: o.resolution as usize,
-        size: o.tile_size,
         depth: depth(o),
         choppiness: o.choppiness,
         seed: o.seed,
     }
 }
 
-/// The tile of a validated section (its grid origin at x = z = 0 of the scene).
-pub fn tile(o: &OceanSettings) -> Tile {
-    Tile::new(&spectrum(o), tile_params(o)).expect("a validated [ocean] makes a tile")
+/// The sea of a validated section (every grid's origin at x = z = 0 of the scene).
+pub fn sea(o: &OceanSettings) -> Sea {
+    Sea::new(&spectrum(o), &sea_params(o)).expect("a validated [ocean] makes a sea")
 }
 
-/// The sea's `components` strongest waves of the tile ([`Kinematics::strongest`]): at the tile's grid
-/// points their elevation is the far-field mesh's, less the weak waves left out.
+/// The sea's `components` strongest waves over all cascades ([`Kinematics::strongest`]): at each
+/// tile's grid points their elevation is that tile's, less the weak waves left out.
 pub fn kinematics(o: &OceanSettings) -> Kinematics {
-    Kinematics::from_tile(&tile(o)).strongest(o.components as usize)
+    sea(o).kinematics().strongest(o.components as usize)
+}
+
+/// The grid spacing of the far-field mesh: the smallest cascade's L/N (m).
+pub fn mesh_spacing(o: &OceanSettings) -> f64 {
+    let sizes = crate::ocean::cascade::sizes(tile_size(o), o.cascades as usize);
+    sizes.last().copied().unwrap_or(tile_size(o)) / f64::from(o.resolution)
+}
+
+/// A warning when the cascades' grids hold an Hs more than 2 % off the spectrum's
+/// ([`crate::ocean::cascade::expected_hs`]): waves longer than the largest tile or shorter than the
+/// smallest's reach are left out.
+pub fn hs_warning(o: &OceanSettings) -> Option<String> {
+    let s = spectrum(o);
+    let held = crate::ocean::cascade::expected_hs(&s, &sea_params(o));
+    let off = held / s.hs() - 1.0;
+    (off.abs() > 0.02).then(|| {
+        format!(
+            "ocean: the cascades' grids hold Hs = {held:.4} m of the spectrum's {:.4} m ({:+.1} %); \
+             raise ocean.resolution or ocean.cascades, or set ocean.tile_size so the tiles span the \
+             spectrum",
+            s.hs(),
+            100.0 * off
+        )
+    })
 }
 
 /// The x–z footprint of a box.
@@ -88,10 +128,10 @@ pub fn inner_region(scene: &Scene) -> Rect {
     r
 }
 
-/// The side of the square the far-field mesh covers (`extent`, or one tile for 0).
+/// The side of the square the far-field mesh covers (`extent`, or the largest tile for 0).
 pub fn mesh_extent(o: &OceanSettings) -> f64 {
     if o.extent == 0.0 {
-        o.tile_size
+        tile_size(o)
     } else {
         o.extent
     }
@@ -171,9 +211,15 @@ pub fn problems(scene: &Scene) -> Vec<(String, String)> {
         ),
     );
     check(
-        pos(o.tile_size),
+        nonneg(o.tile_size),
         "tile_size",
-        "must be a finite number > 0 (m)".into(),
+        "must be a finite number ≥ 0 (the largest cascade's side, m; 0 = 40 peak wavelengths)"
+            .into(),
+    );
+    check(
+        (1..=MAX_CASCADES).contains(&o.cascades),
+        "cascades",
+        format!("must be from 1 to {MAX_CASCADES} (tiles summed to the sea)"),
     );
     let c = &scene.container;
     let (cx, cz) = (c.max[0] - c.min[0], c.max[2] - c.min[2]);
@@ -182,8 +228,8 @@ pub fn problems(scene: &Scene) -> Vec<(String, String)> {
             o.tile_size >= cx && o.tile_size >= cz,
             "tile_size",
             format!(
-                "{} m is smaller than the SPH domain: the tile must be at least the container's x and \
-                 z size ({cx} m × {cz} m)",
+                "{} m is smaller than the SPH domain: the largest tile must be at least the \
+                 container's x and z size ({cx} m × {cz} m)",
                 o.tile_size
             ),
         );
@@ -209,14 +255,20 @@ pub fn problems(scene: &Scene) -> Vec<(String, String)> {
             ),
         );
     }
-    if nonneg(o.extent) && pos(o.tile_size) && o.resolution > 0 {
-        let side = mesh_extent(o) / (o.tile_size / f64::from(o.resolution)) + 1.0;
+    let sea_ok =
+        nonneg(o.tile_size) && o.resolution > 0 && (1..=MAX_CASCADES).contains(&o.cascades);
+    let spectrum_ok = match o.spectrum {
+        SpectrumKind::Phillips => pos(o.wind_speed) && pos(o.amplitude),
+        _ => pos(o.hs) && pos(o.tp) && o.gamma.is_finite() && o.gamma >= 1.0,
+    };
+    if o.output.ply() && nonneg(o.extent) && sea_ok && spectrum_ok && nonneg(o.depth) {
+        let side = mesh_extent(o) / mesh_spacing(o) + 1.0;
         check(
             side * side <= MAX_MESH_POINTS,
             "extent",
             format!(
                 "the far-field mesh would have {:.0} grid points; at most {MAX_MESH_POINTS:.0} (make \
-                 extent or resolution smaller, or tile_size larger)",
+                 extent, resolution or cascades smaller, tile_size larger, or write output = \"exr\")",
                 side * side
             ),
         );
@@ -288,7 +340,18 @@ mod tests {
             ["ocean.spreading"]
         );
         assert_eq!(keys(&scene("[ocean]\nextent = 3\n")), ["ocean.extent"]);
-        assert_eq!(keys(&scene("[ocean]\nextent = 1e5\n")), ["ocean.extent"]);
+        assert_eq!(
+            keys(&scene("[ocean]\nextent = 1e5\noutput = \"ply\"\n")),
+            ["ocean.extent"]
+        );
+        assert_eq!(keys(&scene("[ocean]\ncascades = 0\n")), ["ocean.cascades"]);
+        assert_eq!(keys(&scene("[ocean]\ncascades = 17\n")), ["ocean.cascades"]);
+        assert_eq!(
+            keys(&scene("[ocean]\ntile_size = -1\n")),
+            ["ocean.tile_size"]
+        );
+        // A mesh of 1e5 m only matters when the stage writes meshes.
+        assert!(keys(&scene("[ocean]\nextent = 1e5\noutput = \"exr\"\n")).is_empty());
         assert_eq!(
             keys(&scene("[ocean]\ncomponents = 0\n")),
             ["ocean.components"]
@@ -306,14 +369,14 @@ mod tests {
         let sp = spectrum(o);
         assert!((sp.spreading.direction - std::f64::consts::FRAC_PI_2).abs() < 1e-15);
         assert!((sp.hs() - 0.1).abs() < 1e-6);
-        assert_eq!(tile_params(o).depth, f64::INFINITY);
+        assert_eq!(sea_params(o).depth, f64::INFINITY);
         assert_eq!(kinematics(o).components.len(), 7);
         assert_eq!(kinematics(o).depth, f64::INFINITY);
         let deep = OceanSettings {
             depth: 12.0,
             ..o.clone()
         };
-        assert_eq!(tile_params(&deep).depth, 12.0);
+        assert_eq!(sea_params(&deep).depth, 12.0);
     }
 
     #[test]

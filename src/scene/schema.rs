@@ -553,6 +553,28 @@ pub struct BeachSpec {
     pub top: Option<f64>,
 }
 
+/// What the `ocean` stage writes.
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum OceanOutput {
+    #[default]
+    Exr,
+    Ply,
+    Both,
+}
+
+impl OceanOutput {
+    /// Whether the stage writes the displacement maps.
+    pub fn exr(self) -> bool {
+        self != OceanOutput::Ply
+    }
+
+    /// Whether the stage writes the far-field mesh.
+    pub fn ply(self) -> bool {
+        self != OceanOutput::Exr
+    }
+}
+
 /// The spectrum of the `[ocean]`.
 #[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
@@ -562,8 +584,9 @@ pub enum SpectrumKind {
     Phillips,
 }
 
-/// The `[ocean]` section: a periodic Tessendorf tile of the spectrum, repeated to `extent` around the
-/// tank, written by the `ocean` stage as a mesh per frame with a hole over the tank.
+/// The `[ocean]` section: the spectrum as a sum of Tessendorf tiles (cascades), written by the `ocean`
+/// stage as displacement maps per cascade and frame, or as a mesh over `extent` around the tank with a
+/// hole over it.
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct OceanSettings {
@@ -584,10 +607,16 @@ pub struct OceanSettings {
     pub level: f64,
     /// Water depth d, m (0: infinite).
     pub depth: f64,
-    /// Tile side L, m.
+    /// The largest cascade's side L_0, m (0: 40 peak wavelengths at the depth).
     pub tile_size: f64,
-    /// Grid points per tile side N (a power of two, 16–4096).
+    /// Grid points per side N of every cascade (a power of two, 16–4096).
     pub resolution: u32,
+    /// How many tiles of incommensurate sides sum to the sea, each holding an equal share of its
+    /// variance (1: one tile, which repeats with its side).
+    pub cascades: u32,
+    /// What the `ocean` stage writes per frame: "exr" (each cascade's displacement as an OpenEXR map, for
+    /// render-time displacement), "ply" (a mesh over `extent`) or "both".
+    pub output: OceanOutput,
     /// λ on the horizontal displacement (0: none).
     pub choppiness: f64,
     pub seed: u64,
@@ -612,8 +641,10 @@ impl Default for OceanSettings {
             spreading: 10.0,
             level: 0.0,
             depth: 0.0,
-            tile_size: 20.0,
-            resolution: 256,
+            tile_size: 0.0,
+            resolution: 128,
+            cascades: 8,
+            output: OceanOutput::Exr,
             choppiness: 1.0,
             seed: 0,
             extent: 0.0,

@@ -878,6 +878,9 @@ impl LoadedScene {
             ));
         }
         w.extend(self.resolution_warnings());
+        if let Some(o) = &self.scene.ocean {
+            w.extend(super::ocean::hs_warning(o).map(|m| format!("{}: {m}", self.file.display())));
+        }
         w
     }
 }

@@ -90,7 +90,7 @@ fn the_ocean_has_its_hole_and_the_tiles_elevation() {
     let tmp = tempfile::tempdir().unwrap();
     let text = SCENE.replace(
         "extent = 4.0\nlevel = 0.3\n",
-        "extent = 4.0\nlevel = 0.3\nchoppiness = 0.0\n",
+        "extent = 4.0\nlevel = 0.3\nchoppiness = 0.0\ncascades = 1\n",
     );
     let scene = write_scene(tmp.path(), &text);
     let out = tmp.path().join("out");
@@ -98,7 +98,8 @@ fn the_ocean_has_its_hole_and_the_tiles_elevation() {
     let loaded = hysph::scene::load(&scene, &[]).unwrap();
     let o = loaded.scene.ocean.clone().unwrap();
     assert_eq!(o.choppiness, 0.0);
-    let tile = hysph::scene::ocean::tile(&o);
+    let sea = hysph::scene::ocean::sea(&o);
+    let tile = &sea.tiles[0];
     let inner = Rect {
         min: [-0.5, -0.25],
         max: [0.3, 0.25],
@@ -179,6 +180,16 @@ fn ocean_files_are_the_same_on_1_and_2_threads() {
     assert_eq!(a.len(), 4);
     assert!(a == b, "ocean bytes differ between 1 and 2 threads");
     assert!(a[0].1 != a[3].1, "frames 1 and 4 are the same sea");
+    for f in ["cascades.json", "ocean_c0_0001.exr", "ocean_c7_0004.exr"] {
+        let (x, y) = (
+            fs::read(one.join("oc/ocean").join(f)),
+            fs::read(two.join("oc/ocean").join(f)),
+        );
+        assert!(
+            x.unwrap() == y.unwrap(),
+            "{f} differs between 1 and 2 threads"
+        );
+    }
     let again = hysph_ok(&["ocean"], &scene, &two, "2");
     assert!(again.contains("0 made, 4 from the cache"), "{again}");
     let status = status(&two);
@@ -235,7 +246,8 @@ fn bad_ocean_values_name_their_key() {
     );
 }
 
-/// `hysph bench ocean` writes its section of the report with the figure line (a 64² tile, 3 frames).
+/// `hysph bench ocean` writes its section of the report with the figure line (eight 64² cascades, 3
+/// frames).
 #[test]
 fn the_ocean_bench_writes_its_section() {
     let tmp = tempfile::tempdir().unwrap();
@@ -256,7 +268,8 @@ fn the_ocean_bench_writes_its_section() {
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(
-        stdout.contains("ocean 64² tile, L = 20 m") && stdout.contains("deterministic true"),
+        stdout.contains("ocean 8 cascades of 64², L0 = 44.97 m, output exr")
+            && stdout.contains("deterministic true"),
         "{stdout}"
     );
     let md = fs::read_to_string(&report).unwrap();
@@ -264,7 +277,7 @@ fn the_ocean_bench_writes_its_section() {
         md.contains("<!-- bench:ocean -->") && md.contains("<!-- /bench:ocean -->"),
         "{md}"
     );
-    assert!(md.contains("| 64 | 20 | 20 | "), "{md}");
+    assert!(md.contains("| 8 | 64 | 44.97 | exr | "), "{md}");
     assert!(
         !tmp.path().join("out/ocean_bench").exists(),
         "scratch files left"
@@ -289,4 +302,175 @@ fn the_ocean_enters_the_simulation_key_only_when_a_zone_follows_it() {
         )
     };
     assert_ne!(key(&follow(SCENE), "sim"), key(&follow(&taller), "sim"));
+}
+
+/// The correlation of the sea's elevation with itself shifted by `shift` (m) along x or z, over a
+/// 160 m square at 0.4 m spacing, from the cascades' surfaces at one time.
+fn shifted_correlation(surfaces: &[hysph::ocean::Surface], shift: [f64; 2]) -> f64 {
+    use hysph::ocean::cascade::sample;
+    let (mut ab, mut aa, mut bb) = (0.0, 0.0, 0.0);
+    for j in 0..400 {
+        for i in 0..400 {
+            let (x, z) = (i as f64 * 0.4 + 0.123, j as f64 * 0.4 + 0.321);
+            let a = sample(surfaces, x, z).elevation;
+            let b = sample(surfaces, x + shift[0], z + shift[1]).elevation;
+            ab += a * b;
+            aa += a * a;
+            bb += b * b;
+        }
+    }
+    ab / (aa * bb).sqrt()
+}
+
+/// No tiling: the lighthouse shot's sea (its `[ocean]`, eight cascades) correlates with itself shifted
+/// by any one cascade's side, along x or z, at under 0.2; a lone tile (one cascade) does at 1, its
+/// period. The cascades hold the spectrum's Hs within 2 % (in expectation, and as drawn over the square).
+#[test]
+fn the_shot_sea_does_not_repeat() {
+    let loaded = hysph::scene::load(
+        &common::root().join("assets/scenes/lighthouse_waves.toml"),
+        &[],
+    )
+    .unwrap();
+    let o = loaded.scene.ocean.clone().unwrap();
+    let sea = hysph::scene::ocean::sea(&o);
+    for t in &sea.tiles {
+        eprintln!(
+            "tile L {:.2} N {} band {:?} turn {:.1}",
+            t.params.size,
+            t.params.n,
+            t.params.band,
+            t.params.rotation.to_degrees()
+        );
+    }
+    let surfaces = sea.surfaces(3.0);
+    let mut worst: f64 = 0.0;
+    for t in &sea.tiles {
+        let l = t.params.size;
+        let turned = |v| hysph::ocean::tile::to_world(t.params.rotation, v);
+        for shift in [turned([l, 0.0]), turned([0.0, l])] {
+            let c = shifted_correlation(&surfaces, shift);
+            eprintln!("cascade L = {l:.3} m, shift {shift:?}: correlation {c:.3}");
+            worst = worst.max(c.abs());
+        }
+    }
+    let lone = hysph::scene::ocean::sea(&hysph::scene::schema::OceanSettings {
+        cascades: 1,
+        ..o.clone()
+    });
+    let l = lone.tiles[0].params.size;
+    let c1 = shifted_correlation(&lone.surfaces(3.0), [l, 0.0]);
+    eprintln!(
+        "one tile of L = {l:.3} m: correlation {c1:.4} at its period; cascades' worst {worst:.3}"
+    );
+    assert!(c1 > 0.999, "a lone tile repeats: {c1}");
+    // The waves the relaxation bands follow, the `components` strongest of all cascades, hold most of
+    // the sea the far field shows.
+    let (all, kept) = (sea.kinematics(), hysph::scene::ocean::kinematics(&o));
+    eprintln!(
+        "the bands' {} waves: Hs {:.4} of {:.4}",
+        kept.components.len(),
+        kept.hs(),
+        all.hs()
+    );
+    assert!(kept.hs() > 0.88 * all.hs());
+    assert!(
+        worst < 0.2,
+        "the cascades' sea correlates at {worst} with a shifted copy"
+    );
+}
+
+/// The displacement maps as an outside reader sees them (tests/helpers/read_exr.py, the OpenEXR package):
+/// one N × N half-float RGBA map per cascade and frame; at grid points G is the cascade's elevation and
+/// R, B its displacement turned to world x and z, A the displacement's divergence, within half precision;
+/// `cascades.json` names every cascade's side, grid and turn as the sea has them; and the eight maps of a
+/// frame of the lighthouse shot hold at most 1 MB.
+#[test]
+fn the_displacement_maps_are_readable_and_hold_the_cascades() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = write_scene(tmp.path(), SCENE);
+    let out = tmp.path().join("out");
+    hysph_ok(&["ocean"], &scene, &out, "2");
+    let loaded = hysph::scene::load(&scene, &[]).unwrap();
+    let o = loaded.scene.ocean.clone().unwrap();
+    let sea = hysph::scene::ocean::sea(&o);
+    assert_eq!(sea.tiles.len(), 8);
+    let dir = out.join("oc/ocean");
+    let json: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(dir.join("cascades.json")).unwrap()).unwrap();
+    assert_eq!(json["frames"], 4);
+    assert_eq!(json["level"], 0.3);
+    assert_eq!(json["file"], "ocean_c{cascade}_{frame:04}.exr");
+    let frame = 3;
+    let t = (frame - 1) as f64 / 30.0;
+    let surfaces = sea.surfaces(t);
+    let points = ["0,0", "1,0", "5,17", "31,31", "12,3"];
+    for (c, (tile, s)) in sea.tiles.iter().zip(&surfaces).enumerate() {
+        let entry = &json["cascades"][c];
+        assert_eq!(entry["size"].as_f64().unwrap(), tile.params.size);
+        assert_eq!(entry["n"].as_u64().unwrap() as usize, tile.params.n);
+        let turn = entry["rotation"].as_f64().unwrap();
+        assert!((turn - tile.params.rotation.to_degrees()).abs() < 1e-9);
+        let path = dir.join(format!("ocean_c{c}_{frame:04}.exr"));
+        let py = common::run(
+            std::process::Command::new("python3")
+                .arg(common::root().join("tests/helpers/read_exr.py"))
+                .arg(&path)
+                .args(points),
+        );
+        assert!(
+            py.status.success(),
+            "{}",
+            String::from_utf8_lossy(&py.stderr)
+        );
+        let read: serde_json::Value = serde_json::from_slice(&py.stdout).unwrap();
+        assert_eq!(
+            (read["width"].as_u64(), read["height"].as_u64()),
+            (Some(32), Some(32))
+        );
+        assert_eq!(read["channels"], serde_json::json!(["RGBA"]));
+        assert_eq!(read["dtype"], "float16");
+        for p in points {
+            let (i, j): (usize, usize) = {
+                let (a, b) = p.split_once(',').unwrap();
+                (a.parse().unwrap(), b.parse().unwrap())
+            };
+            let g = j * 32 + i;
+            let d = hysph::ocean::tile::to_world(s.rotation, s.displacement[g]);
+            let want = [d[0], s.elevation[g], d[1], s.strain[g][0] + s.strain[g][1]];
+            let got: Vec<f64> = read["values"][p]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|v| v.as_f64().unwrap())
+                .collect();
+            for (w, g) in want.iter().zip(&got) {
+                // Half floats keep 11 significant bits.
+                assert!(
+                    (w - g).abs() <= 1e-3 * w.abs() + 1e-7,
+                    "cascade {c} {p}: {want:?} {got:?}"
+                );
+            }
+        }
+    }
+    // The shot's maps, one frame, made as the stage makes them (without its simulation upstream).
+    let shot = hysph::scene::load(
+        &common::root().join("assets/scenes/lighthouse_waves.toml"),
+        &[],
+    )
+    .unwrap();
+    let shot_sea = hysph::scene::ocean::sea(shot.scene.ocean.as_ref().unwrap());
+    let shot_dir = tmp.path().join("shot");
+    fs::create_dir_all(&shot_dir).unwrap();
+    let made = hysph::pipeline::ocean::make_frame(&shot, &shot_sea, 1, &shot_dir).unwrap();
+    let bytes: u64 = (0..8)
+        .map(|c| {
+            fs::metadata(shot_dir.join(format!("ocean_c{c}_0001.exr")))
+                .unwrap()
+                .len()
+        })
+        .sum();
+    assert_eq!(bytes, made.bytes);
+    eprintln!("the shot's far field: {bytes} bytes per frame");
+    assert!(bytes <= 1_000_000, "{bytes} bytes per frame");
 }

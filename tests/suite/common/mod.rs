@@ -62,6 +62,7 @@ tile_size = 2.0
 resolution = 32
 extent = 4.0
 level = 0.3
+output = "both"
 "#;
 
 /// A scene from TOML text with overrides.
