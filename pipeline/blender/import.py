@@ -1,24 +1,24 @@
-"""Builds a Blender scene from a hysph cache folder (docs/blender.md).
+"""Builds a Blender scene from a hysph cache folder (docs/blender.md). Blender 4.5 as the Python module bpy
+(pipeline/setup.sh installs it into target/blender-venv):
 
-    blender -b --factory-startup --python pipeline/blender/import.py -- \
-        --cache OUT/<scene> --blend OUT/<scene>/blend/scene.blend [--frames A-B] [--samples N] [--no-whitewater]
+    target/blender-venv/bin/python pipeline/blender/import.py -- \
+        --cache OUT/<scene> --blend OUT/<scene>/blend/scene.blend [--frames A-B] [--step S] [--samples N] \
+        [--resolution W H] [--no-whitewater] [--water stream|embed] [--volume-density D]
 
-The scene: the water surface (surface/surface_NNNN.ply) as one object `water` whose mesh is loaded from the
-cache for the current frame by a frame-change handler kept in the .blend as the text block `hysph_water.py`
-(the .blend stays small; render.py runs it, the Blender UI runs it once scripts are trusted), or with
-`--water embed` every mesh stored in the .blend, one object per frame shown on its own frame by keyed
-visibility (no Python needed, but the file is ~10× the meshes' size: 3.5 GB for the 12K dam break); the VDB
-sequence (vdb/fluid_NNNN.vdb) as one Volume object rendering its `density` grid; the far-field ocean
-(ocean/ocean_NNNN.ply, when the scene has an [ocean]) as one object `ocean` streamed by the same handler,
-with the same water material, whitened by its `foam` attribute (the foam shader `hysph_foam`) and faded over
-the relaxation band by `blend`; the whitewater (whitewater/whitewater_NNNN.ply, when the scene has a
-[whitewater]; left out with `--no-whitewater`) as one object `whitewater` streamed by the same handler, its
-points turned into spheres of half the particle radius by a Geometry Nodes modifier, spray and foam with the
-material `whitewater_foam`, bubbles with the dimmer `whitewater_bubbles`; floor, obstacles and static
-boundaries from the container, the [[obstacle]] boxes, the [[boundaries]] meshes (placed as hysph places
-them) and the [[hemisphere]] domes; a camera from [camera] (or hysph's default framing of the container);
-a sun and a world colour; Cycles on the CPU. hysph's y-up coordinates are kept: everything hangs under one
-empty, `hysph_root`, turned +90° about x so that y points up in Blender's z-up world.
+(`blender -b --factory-startup --python pipeline/blender/import.py -- …` runs it too, with a Blender 4.5.)
+The .blend needs no script to play or render: the water surface (surface/surface_NNNN.ply), the whitewater
+(whitewater/whitewater_NNNN.ply) and a PLY far field (ocean/ocean_NNNN.ply) are objects whose Geometry Nodes
+import the file of the scene frame (Import PLY, paths relative to the .blend), with the PLY's vx vy vz as the
+`velocity` attribute that Cycles motion-blurs along; with `--water embed` the surface meshes are stored in
+the .blend instead, one object per frame shown on its own frame by keyed visibility. The whitewater is a
+point cloud of spheres sized by type and age (spray and foam `whitewater_foam`, bubbles
+`whitewater_bubbles`). When the cache has ocean/cascades.json, the far field is a disc of rings out to the
+horizon displaced at render time by the EXR cascades (geometry nodes, image sequences). The VDB sequence
+(vdb/fluid_NNNN.vdb) is one Volume object; rigid bodies are keyframed objects; the set (floor, obstacles,
+[[boundaries]] meshes, [[hemisphere]] domes), a shot camera from [camera] (or hysph's default framing), a
+Nishita sky with a sun lamp matched to it, and Cycles on the CPU with OpenImageDenoise and motion blur.
+hysph's y-up coordinates are kept: everything hangs under one empty, `hysph_root`, turned +90° about x so
+that (x, y, z) in the cache is (x, −z, y) in Blender.
 """
 
 import argparse
@@ -40,8 +40,17 @@ FOAM_ROUGHNESS = 0.35
 WHITECAP_ROUGHNESS = 0.6  # the foam shader `hysph_foam` (whitecaps and whitewater): white and rough ...
 FOAM_TRANSLUCENCY = 0.25  # ... and slightly translucent: this much of it is a Translucent BSDF
 BUBBLE_DIM = 0.35  # bubbles (inside the water): FOAM_COLOUR times this, half transmissive
-WHITEWATER_RADIUS = 0.5  # a diffuse particle's sphere radius, in particle radii
-WORLD_COLOUR = (0.55, 0.62, 0.7)
+WHITEWATER_RADIUS = 0.5  # a grown foam particle's sphere radius, in particle radii ...
+WHITEWATER_SIZE = (0.7, 1.0, 0.6)  # ... times this by type (spray, foam, bubble) ...
+WHITEWATER_GROW = 0.2  # ... and times ½ at age 0, growing linearly to 1 at this age (s)
+ABSORPTION_COLOUR = (0.45, 0.8, 0.85, 1.0)  # the water's Volume Absorption: what 1/density m of water lets through
+ABSORPTION_DENSITY = 1.5  # per metre: shallow water reads lighter than deep
+SUN_ELEVATION = 35.0  # degrees above the horizon, for the Nishita sky and the sun lamp alike
+SUN_ROTATION = 140.0  # degrees: the sky's sun rotation about Blender's z (0: towards +y, 90: towards +x)
+SUN_STRENGTH = 4.0  # the sun lamp's irradiance (W/m²); the sky's own sun disc is off
+SKY_STRENGTH = 0.25  # the Nishita sky's background strength
+OCEAN_RADIUS = 5000.0  # m: the cascade far field's disc, out to the horizon
+OCEAN_SEGMENTS = 320  # vertices per ring of that disc
 DEFAULT_FOV = 40.0  # degrees, as hysph::preview::camera::DEFAULT_FOV
 
 
@@ -51,6 +60,10 @@ def parse_args(argv):
     p.add_argument("--blend", required=True, help="the .blend to write")
     p.add_argument("--frames", help="A-B: only these frames (default: every cached frame)")
     p.add_argument("--samples", type=int, default=32, help="Cycles samples (default 32)")
+    p.add_argument(
+        "--step", type=int, default=1,
+        help="the scene's frame step: render every S-th frame (only those surface and whitewater files are needed)",
+    )
     p.add_argument(
         "--water", choices=("stream", "embed"), default="stream",
         help="stream: load each frame's mesh from the cache at frame change (default); embed: store every mesh",
@@ -301,43 +314,6 @@ def whitewater_materials():
     return foam, bubbles
 
 
-def whitewater_nodes(radius, foam, bubbles):
-    """The Geometry Nodes group `hysph_whitewater`: the mesh's vertices become a point cloud of spheres of
-    `radius` (Mesh to Points; Cycles renders points as spheres), split by the `type` attribute into spray and
-    foam (type < 2, material `foam`) and bubbles (type 2, material `bubbles`), each point cloud an instance."""
-    group = new_group(
-        "hysph_whitewater", "GeometryNodeTree",
-        [("NodeSocketGeometry", "Geometry")], [("NodeSocketGeometry", "Geometry")],
-    )
-    nodes, links = group.nodes, group.links
-    points = nodes.new("GeometryNodeMeshToPoints")
-    points.name = "points"
-    points.inputs["Radius"].default_value = radius
-    links.new(nodes.new("NodeGroupInput").outputs[0], points.inputs["Mesh"])
-    kind = nodes.new("GeometryNodeInputNamedAttribute")
-    kind.data_type = "FLOAT"
-    kind.inputs["Name"].default_value = "type"
-    is_bubble = nodes.new("FunctionNodeCompare")
-    is_bubble.data_type, is_bubble.operation = "FLOAT", "GREATER_THAN"
-    # The enabled output: 3.x has one socket "Attribute" per data type.
-    links.new(next(o for o in kind.outputs if o.name == "Attribute" and o.enabled), is_bubble.inputs[0])
-    is_bubble.inputs[1].default_value = 1.5  # type 2
-    split = nodes.new("GeometryNodeSeparateGeometry")
-    split.domain = "POINT"
-    links.new(points.outputs["Points"], split.inputs["Geometry"])
-    links.new(is_bubble.outputs["Result"], split.inputs["Selection"])
-    # Two instances rather than Join Geometry, which keeps one material per point cloud (Blender 3.4).
-    join = nodes.new("GeometryNodeGeometryToInstance")
-    for output, material in (("Inverted", foam), ("Selection", bubbles)):
-        setter = nodes.new("GeometryNodeSetMaterial")
-        setter.name = material.name
-        setter.inputs["Material"].default_value = material
-        links.new(split.outputs[output], setter.inputs["Geometry"])
-        links.new(setter.outputs["Geometry"], join.inputs["Geometry"])
-    links.new(join.outputs["Instances"], nodes.new("NodeGroupOutput").inputs[0])
-    return group
-
-
 def water_material():
     """Clear water (Principled BSDF: transmission 1, IOR 1.33, roughness 0.02, slightly blue) that turns
     whiter and rougher where the surface moves fast: the mesh's `speed` attribute, mapped from
@@ -346,7 +322,8 @@ def water_material():
     without `speed` reads 0 there and stays clear. The far-field ocean shares it: its `foam` attribute (the
     Jacobian's whitecaps) mixes the water towards the foam shader `hysph_foam` (node `whitecaps`), and its
     `fade` (1 − blend) towards a transparent one (node `skirt`), so the ocean's skirt over the relaxation band
-    fades into the near-field surface; the near-field mesh has neither attribute and reads 0 for both."""
+    fades into the near-field surface; the near-field mesh has neither attribute and reads 0 for both. A
+    Volume Absorption (ABSORPTION_COLOUR, ABSORPTION_DENSITY per metre) fills the water's inside."""
     mat = bpy.data.materials.new("water")
     mat.use_nodes = True
     nodes, links = mat.node_tree.nodes, mat.node_tree.links
@@ -391,6 +368,13 @@ def water_material():
         links.new(other, mix.inputs[2])
         shader = mix.outputs["Shader"]
     links.new(shader, output.inputs["Surface"])
+    # Inside the water, Volume Absorption: light loses red first, the more the deeper it goes, so shallow
+    # water reads lighter and deep water darker and bluer.
+    absorption = nodes.new("ShaderNodeVolumeAbsorption")
+    absorption.name = "absorption"
+    absorption.inputs["Color"].default_value = ABSORPTION_COLOUR
+    absorption.inputs["Density"].default_value = ABSORPTION_DENSITY
+    links.new(absorption.outputs["Volume"], output.inputs["Volume"])
     return mat
 
 
@@ -440,109 +424,389 @@ def mesh_from_ply(name, path, material):
     return mesh
 
 
-WATER_HANDLER = '''# Written by hysph's pipeline/blender/import.py: loads the water surface, the far-field ocean and the
-# whitewater of the current frame from the cache (objects "water", "ocean" and "whitewater", custom properties hysph_surfaces (the folder),
-# hysph_prefix (the file name's), hysph_first, hysph_last). Registered when the .blend is opened with
-# trusted scripts, or when pipeline/blender/render.py runs it.
-import math
-import os
-
-import bpy
-import numpy as np
-from bpy.app.handlers import persistent
-
-PLY_TYPES = %(types)r
-
-%(read_ply)s
-
-%(mesh_from_ply)s
-
-def hysph_stream(obj, scene):
-    if obj is None or "hysph_surfaces" not in obj:
-        return
-    # The nearest frame: motion blur evaluates subframes around F (F − 1 + 0.75 …), which keep F's mesh.
-    frame = min(max(int(math.floor(scene.frame_current_final + 0.5)), obj["hysph_first"]), obj["hysph_last"])
-    name = f"{obj.get('hysph_prefix', 'surface')}_{frame:04d}"
-    if obj.data.name == name:
-        return
-    old = obj.data
-    path = os.path.join(bpy.path.abspath(obj["hysph_surfaces"]), name + ".ply")
-    obj.data = mesh_from_ply(name, path, old.materials[0] if old.materials else None)
-    if old.users == 0:
-        bpy.data.meshes.remove(old)
+# ------------------------------------------------------------------------------------- geometry-node trees
 
 
-@persistent
-def hysph_water(scene, *_):
-    for name in ("water", "ocean", "whitewater"):
-        hysph_stream(bpy.data.objects.get(name), scene)
+class Tree:
+    """A node tree being built: `node(kind, name, **properties)`, `link(a, b)`, and `math`/`vec` helpers that take
+    sockets or constants and return output sockets."""
+
+    def __init__(self, tree):
+        self.tree, self.nodes, self.links = tree, tree.nodes, tree.links
+
+    def node(self, kind, name=None, **props):
+        n = self.nodes.new(kind)
+        if name:
+            n.name = n.label = name
+        for k, v in props.items():
+            setattr(n, k, v)
+        return n
+
+    def link(self, a, b):
+        self.links.new(a, b)
+
+    def feed(self, socket, value):
+        """Connects `value` (a socket) to `socket`, or sets it as its default (a constant)."""
+        if isinstance(value, bpy.types.NodeSocket):
+            self.link(value, socket)
+        else:
+            socket.default_value = value
+
+    def math(self, op, a, b=0.0, c=0.0, clamp=False):
+        n = self.node("ShaderNodeMath", operation=op, use_clamp=clamp)
+        for i, v in enumerate((a, b, c)):
+            self.feed(n.inputs[i], v)
+        return n.outputs[0]
+
+    def vec(self, op, a, b=None):
+        n = self.node("ShaderNodeVectorMath", operation=op)
+        self.feed(n.inputs[0], a)
+        if b is not None:
+            self.feed(n.inputs["Scale"] if op == "SCALE" else n.inputs[1], b)
+        return n.outputs["Vector" if op not in ("DOT_PRODUCT", "LENGTH") else "Value"]
+
+    def xyz(self, x=0.0, y=0.0, z=0.0):
+        n = self.node("ShaderNodeCombineXYZ")
+        for s, v in zip("XYZ", (x, y, z)):
+            self.feed(n.inputs[s], v)
+        return n.outputs[0]
+
+    def separate(self, vector):
+        n = self.node("ShaderNodeSeparateXYZ")
+        self.feed(n.inputs[0], vector)
+        return n.outputs["X"], n.outputs["Y"], n.outputs["Z"]
+
+    def attribute(self, name, data_type="FLOAT"):
+        n = self.node("GeometryNodeInputNamedAttribute", data_type=data_type)
+        n.inputs["Name"].default_value = name
+        return n.outputs["Attribute"]
+
+    def store(self, geometry, name, value, data_type="FLOAT", domain="POINT"):
+        n = self.node("GeometryNodeStoreNamedAttribute", f"store_{name}", data_type=data_type, domain=domain)
+        self.link(geometry, n.inputs["Geometry"])
+        n.inputs["Name"].default_value = name
+        self.feed(n.inputs["Value"], value)
+        return n.outputs["Geometry"]
+
+    def frame(self, first, last):
+        """The scene frame rounded to the nearest whole frame and clamped to [first, last]: motion blur
+        evaluates subframes F ± shutter/2, which keep frame F's file."""
+        t = self.node("GeometryNodeInputSceneTime").outputs["Frame"]
+        return self.math("MINIMUM", self.math("MAXIMUM", self.math("ROUND", t), first), last)
+
+    def join_strings(self, parts):
+        """Join Strings over `parts` (constants or sockets) in order. Its multi-input socket takes links in the
+        reverse of the order they are made (Blender 4.5), so they are made last to first."""
+        join = self.node("GeometryNodeStringJoin")
+        for part in reversed(parts):
+            if not isinstance(part, bpy.types.NodeSocket):
+                s = self.node("FunctionNodeInputString")
+                s.string = part
+                part = s.outputs[0]
+            self.link(part, join.inputs["Strings"])
+        return join.outputs["String"]
+
+    def numbered_path(self, folder, prefix, first, last):
+        """folder + prefix + "_" + the frame as 4 digits + ".ply": the frame + 10000 as text, less its first
+        character."""
+        digits = self.node("FunctionNodeValueToString")
+        self.link(self.math("ADD", self.frame(first, last), 10000.0), digits.inputs["Value"])
+        digits.inputs["Decimals"].default_value = 0
+        sliced = self.node("FunctionNodeSliceString")
+        self.link(digits.outputs[0], sliced.inputs["String"])
+        sliced.inputs["Position"].default_value, sliced.inputs["Length"].default_value = 1, 4
+        return self.join_strings([folder.rstrip("/") + "/" + prefix + "_", sliced.outputs[0], ".ply"])
 
 
-for h in [h for h in bpy.app.handlers.frame_change_pre if getattr(h, "__name__", "") == "hysph_water"]:
-    bpy.app.handlers.frame_change_pre.remove(h)
-bpy.app.handlers.frame_change_pre.append(hysph_water)
-hysph_water(bpy.context.scene)
-'''
+def geometry_group(name):
+    group = new_group(name, "GeometryNodeTree", [("NodeSocketGeometry", "Geometry")],
+                      [("NodeSocketGeometry", "Geometry")])
+    group.is_modifier = True
+    return group, Tree(group)
 
 
-def streamed_object(scene, root, name, prefix, files, first, last, blend, material):
-    """One object `name` in a collection of that name showing files[first]; the handler swaps in each
-    frame's mesh prefix_NNNN.ply from the files' folder."""
-    coll = new_collection(scene, name)
-    obj = new_object(name, mesh_from_ply(f"{prefix}_{first:04d}", files[first], material), coll, root)
+def ply_properties(path):
+    """The vertex property names of a PLY file's header."""
+    with open(path, "rb") as f:
+        header = f.read(4096).split(b"end_header")[0].decode("ascii", "replace")
+    names, in_vertex = [], False
+    for line in header.splitlines():
+        w = line.split()
+        if w and w[0] == "element":
+            in_vertex = w[1] == "vertex"
+        elif in_vertex and len(w) == 3 and w[0] == "property":
+            names.append(w[2])
+    return names
+
+
+def sequence_tree(name, folder, prefix, first, last, properties):
+    """A Geometry Nodes group that imports folder/prefix_NNNN.ply of the scene frame (Import PLY; the PLY's
+    extra vertex properties arrive as FLOAT point attributes) and stores `velocity` (FLOAT_VECTOR, m/s) from
+    vx, vy, vz when the file has them, so that Cycles blurs the geometry along it. Returns the group, its
+    Tree and the output socket of the geometry so far."""
+    group, t = geometry_group(name)
+    importer = t.node("GeometryNodeImportPLY", "import")
+    t.link(t.numbered_path(folder, prefix, first, last), importer.inputs["Path"])
+    geometry = importer.outputs[0]
+    if all(c in properties for c in ("vx", "vy", "vz")):
+        velocity = t.xyz(t.attribute("vx"), t.attribute("vy"), t.attribute("vz"))
+        geometry = t.store(geometry, "velocity", velocity, "FLOAT_VECTOR")
+    return group, t, geometry
+
+
+def finish(t, geometry, material=None):
+    if material is not None:
+        setter = t.node("GeometryNodeSetMaterial", "material")
+        t.link(geometry, setter.inputs["Geometry"])
+        setter.inputs["Material"].default_value = material
+        geometry = setter.outputs["Geometry"]
+    t.link(geometry, t.node("NodeGroupOutput").inputs[0])
+
+
+def sequence_object(scene, root, name, group, material=None):
+    """An object `name` (in a collection of that name) whose geometry is made by the node group: an empty mesh
+    with a Geometry Nodes modifier `name`."""
+    mesh = bpy.data.meshes.new(name)
+    if material is not None:
+        mesh.materials.append(material)
+    obj = new_object(name, mesh, new_collection(scene, name), root)
+    obj.modifiers.new(name, "NODES").node_group = group
+    return obj
+
+
+def relative_folder(files, first, blend):
+    """The folder of the files, relative to the .blend ("//…"), so that a cache can move as a whole."""
     folder = os.path.dirname(files[first])
-    obj["hysph_surfaces"] = bpy.path.relpath(folder, start=os.path.dirname(blend))
-    obj["hysph_prefix"] = prefix
-    obj["hysph_first"], obj["hysph_last"] = first, last
-    return folder
+    return folder, bpy.path.relpath(folder, start=os.path.dirname(blend))
 
 
-def add_handler(scene):
-    """The text block `hysph_water.py` that streams the `water`, `ocean` and `whitewater` meshes, run once
-    here."""
-    import inspect
-
-    text = bpy.data.texts.new("hysph_water.py")
-    text.from_string(WATER_HANDLER % {
-        "types": PLY_TYPES,
-        "read_ply": inspect.getsource(read_ply),
-        "mesh_from_ply": inspect.getsource(mesh_from_ply),
-    })
-    text.use_module = True  # runs on open when the user trusts the file's scripts
-    scene.render.use_lock_interface = True  # the handler changes data while Cycles renders
-    exec(compile(text.as_string(), text.name, "exec"), {"__name__": "hysph_water"})
+def add_sequence_water(scene, root, surfaces, first, last, blend, material):
+    """The water surface: one object `water` whose Geometry Nodes import surface/surface_NNNN.ply of the scene
+    frame (group `hysph_water`); the PLY's normals become custom normals, vx vy vz the `velocity`, `speed` stays
+    a FLOAT point attribute (the foam ramp of the water material)."""
+    folder, rel = relative_folder(surfaces, first, blend)
+    group, t, geometry = sequence_tree("hysph_water", rel, "surface", first, last, ply_properties(surfaces[first]))
+    smooth = t.node("GeometryNodeSetShadeSmooth")
+    t.link(geometry, smooth.inputs["Geometry"])
+    finish(t, smooth.outputs["Geometry"], material)
+    sequence_object(scene, root, "water", group, material)
+    print(f"import.py: water: {last - first + 1} surface meshes loaded by geometry nodes from {folder}, frames "
+          f"{first}-{last}")
 
 
-def add_streamed_water(scene, root, surfaces, first, last, blend, material):
-    """One object `water`; the handler text block swaps in each frame's mesh from the cache."""
-    folder = streamed_object(scene, root, "water", "surface", surfaces, first, last, blend, material)
-    print(f"import.py: water: {last - first + 1} surface meshes streamed from {folder}, frames {first}-{last}")
+def add_sequence_ocean(scene, root, oceans, first, last, blend, material):
+    """The far field from ocean/ocean_NNNN.ply (the `ocean` stage's meshes): one object `ocean` loaded like the
+    water, with the water material; `foam` and `blend` arrive as point attributes, `fade` = 1 − blend is
+    stored for the material's skirt."""
+    folder, rel = relative_folder(oceans, first, blend)
+    props = ply_properties(oceans[first])
+    group, t, geometry = sequence_tree("hysph_ocean", rel, "ocean", first, last, props)
+    if "blend" in props:
+        geometry = t.store(geometry, "fade", t.math("SUBTRACT", 1.0, t.attribute("blend")))
+    finish(t, geometry, material)
+    sequence_object(scene, root, "ocean", group, material)
+    print(f"import.py: ocean: {last - first + 1} far-field meshes loaded by geometry nodes from {folder}, frames "
+          f"{first}-{last}")
 
 
-def add_ocean(scene, root, oceans, first, last, blend, material):
-    """The far-field ocean: one object `ocean` streamed like the water, with the same material."""
-    missing = [f for f in range(first, last + 1) if f not in oceans]
-    if missing:
-        raise ValueError(f"ocean: frames {missing} missing for the range {first}-{last} (run `hysph ocean`)")
-    folder = streamed_object(scene, root, "ocean", "ocean", oceans, first, last, blend, material)
-    print(f"import.py: ocean: {last - first + 1} far-field meshes streamed from {folder}, frames {first}-{last}")
+def whitewater_radius(t, base):
+    """The field radius = base × WHITEWATER_SIZE[type] × (½ + ½ min(age / WHITEWATER_GROW, 1)): spray, foam
+    and bubbles each their own size, and every particle grows from half its size as it ages."""
+    kind = t.attribute("type")
+    size = WHITEWATER_SIZE[0]
+    for k in (1, 2):  # + (size_k − size_0) where type == k
+        size = t.math("MULTIPLY_ADD", t.math("COMPARE", kind, float(k), 0.1), WHITEWATER_SIZE[k] - WHITEWATER_SIZE[0],
+                      size)
+    grow = t.math("MULTIPLY_ADD", t.math("DIVIDE", t.attribute("age"), WHITEWATER_GROW, clamp=True), 0.5, 0.5)
+    return t.math("MULTIPLY", t.math("MULTIPLY", size, grow), base)
 
 
-def add_whitewater(scene, root, files, first, last, blend, radius):
-    """The whitewater: one object `whitewater` streamed like the water (whitewater_NNNN.ply: the diffuse
-    particles as vertices with their `type`, `velocity`, `age` and `life`), turned into spheres of `radius`
-    by the Geometry Nodes modifier `whitewater` (whitewater_nodes)."""
-    missing = [f for f in range(first, last + 1) if f not in files]
-    if missing:
-        raise ValueError(
-            f"whitewater: frames {missing} missing for the range {first}-{last} (run `hysph whitewater`)"
-        )
-    folder = streamed_object(scene, root, "whitewater", "whitewater", files, first, last, blend, None)
-    modifier = bpy.data.objects["whitewater"].modifiers.new("whitewater", "NODES")
-    modifier.node_group = whitewater_nodes(radius, *whitewater_materials())
+def add_sequence_whitewater(scene, root, files, first, last, blend, base):
+    """The whitewater: one object `whitewater` whose Geometry Nodes (group `hysph_whitewater`) import
+    whitewater/whitewater_NNNN.ply of the scene frame and make its vertices a point cloud (Mesh to Points;
+    Cycles renders points as spheres) of radius by type and age (whitewater_radius), with `velocity` (motion
+    blur), `type` (INT: 0 spray, 1 foam, 2 bubble), `age` and `life`; split by type into two point clouds, each
+    an instance so that it keeps its material: `whitewater_foam` (spray and foam) and `whitewater_bubbles`."""
+    folder, rel = relative_folder(files, first, blend)
+    group, t, geometry = sequence_tree("hysph_whitewater", rel, "whitewater", first, last, ply_properties(files[first]))
+    geometry = t.store(geometry, "type", t.math("ROUND", t.attribute("type")), "INT")
+    points = t.node("GeometryNodeMeshToPoints", "points")
+    t.link(geometry, points.inputs["Mesh"])
+    t.link(whitewater_radius(t, base), points.inputs["Radius"])
+    split = t.node("GeometryNodeSeparateGeometry", "split", domain="POINT")
+    t.link(points.outputs["Points"], split.inputs["Geometry"])
+    t.link(t.math("GREATER_THAN", t.attribute("type"), 1.5), split.inputs["Selection"])
+    instances = t.node("GeometryNodeGeometryToInstance")
+    for output, material in zip(("Inverted", "Selection"), whitewater_materials()):
+        setter = t.node("GeometryNodeSetMaterial", material.name)
+        setter.inputs["Material"].default_value = material
+        t.link(split.outputs[output], setter.inputs["Geometry"])
+        t.link(setter.outputs["Geometry"], instances.inputs["Geometry"])
+    finish(t, instances.outputs["Instances"])
+    sequence_object(scene, root, "whitewater", group)
     print(
-        f"import.py: whitewater: {last - first + 1} diffuse particle files streamed from {folder}, frames "
-        f"{first}-{last}, spheres of radius {radius:.4g} m"
+        f"import.py: whitewater: {last - first + 1} diffuse particle files loaded by geometry nodes from {folder}, "
+        f"frames {first}-{last}, points of radius {base * min(WHITEWATER_SIZE) / 2:.4g}-{base * max(WHITEWATER_SIZE):.4g} m"
+    )
+
+
+# ------------------------------------------------------------------------ the far field from EXR cascades
+
+
+def read_cascades(cache):
+    """ocean/cascades.json (docs/blender.md, "The far field from cascades"), or None when there is none."""
+    path = os.path.join(cache, "ocean", "cascades.json")
+    if not os.path.isfile(path):
+        return None
+    with open(path) as f:
+        meta = json.load(f)
+    if meta.get("format") != 1:
+        raise ValueError(f"{path}: format {meta.get('format')}, this import.py reads format 1")
+    for c in range(len(meta["cascades"])):
+        first = os.path.join(cache, "ocean", cascade_file(meta, c, 1))
+        if not os.path.isfile(first):
+            raise ValueError(f"{path}: cascade {c}: no {first}")
+    return meta
+
+
+def cascade_file(meta, cascade, frame):
+    return meta["file"].format(cascade=cascade, frame=frame)
+
+
+def polar_grid(centre, inner, outer, segments):
+    """A disc of rings around `centre` (x, z) on y = 0, out to radius `outer`: rings `inner` apart out to the
+    radius where a segment is `inner` long, then each ring 1 + 2π/segments times the last (cells stay about
+    square), so the vertex density falls with the distance from the centre. (vertices, quads, triangles)."""
+    step = 2.0 * math.pi / segments
+    r_even = inner / step
+    radii = [inner * k for k in range(1, max(2, int(r_even / inner)) + 1)]
+    while radii[-1] < outer:
+        radii.append(radii[-1] * (1.0 + step))
+    radii[-1] = outer
+    r = np.repeat(np.array(radii), segments)
+    a = np.tile(np.arange(segments) * step, len(radii))
+    verts = np.zeros((1 + len(r), 3), np.float32)
+    verts[0] = (centre[0], 0.0, centre[1])
+    verts[1:, 0] = centre[0] + r * np.cos(a)
+    verts[1:, 2] = centre[1] + r * np.sin(a)
+    j = np.arange(segments)
+    tris = np.stack([np.zeros(segments, int), 1 + (j + 1) % segments, 1 + j], axis=1)
+    rings = np.arange(len(radii) - 1)[:, None] * segments
+    inner_ring, nxt = 1 + rings + j[None, :], 1 + rings + ((j + 1) % segments)[None, :]
+    quads = np.stack([inner_ring, nxt, nxt + segments, inner_ring + segments], axis=-1).reshape(-1, 4)
+    quads = quads[:, ::-1]  # faces up (+y)
+    return verts, quads, tris
+
+
+def grid_mesh(name, verts, quads, tris):
+    mesh = bpy.data.meshes.new(name)
+    faces = [tuple(q) for q in quads.tolist()] + [tuple(t) for t in tris.tolist()]
+    mesh.from_pydata(verts.tolist(), [], faces)
+    mesh.polygons.foreach_set("use_smooth", np.ones(len(mesh.polygons), bool))
+    mesh.update()
+    return mesh
+
+
+def band(t, v, hole_lo, hole_hi, wall_lo, wall_hi):
+    """0 inside [hole_lo, hole_hi], rising linearly to 1 at the walls and beyond (one axis)."""
+    below = t.math("DIVIDE", t.math("SUBTRACT", hole_lo, v), max(hole_lo - wall_lo, 1e-6), clamp=True)
+    above = t.math("DIVIDE", t.math("SUBTRACT", v, hole_hi), max(wall_hi - hole_hi, 1e-6), clamp=True)
+    return t.math("MAXIMUM", below, above)
+
+
+def cascade_tree(meta, images, centre, segments, fps):
+    """The Geometry Nodes group `hysph_ocean_cascades`: every vertex (x, level, z) of the far-field disc is moved
+    by the sum over the cascades of their displacement (Image Texture of the cascade's EXR sequence at
+    u = x/size + ½/N, v = z/size + ½/N, Repeat, Linear; the scene frame clamped to the cascade frames) to
+    (x + Dx, level + eta, z + Dz); each cascade is faded out with the distance from the disc's centre where the
+    disc's vertex spacing passes size/16 (to size/8), so that far vertices do not alias the waves. Stored:
+    `jacobian` = 1 + Σ A, `foam` (0 at foam_threshold, 1 at 0.1 below it), `blend` (0 over the hole, 1 at the
+    walls and beyond) and `fade` = 1 − blend, `velocity` (the central difference of the displacement between
+    the neighbouring frames, m/s). Points with blend = 0 are deleted: the hole over the tank's inner region."""
+    group, t = geometry_group("hysph_ocean_cascades")
+    geometry = t.node("NodeGroupInput").outputs[0]
+    x, _, z = t.separate(t.node("GeometryNodeInputPosition").outputs[0])
+    frames = int(meta["frames"])
+    frame = t.frame(1, frames)
+    prev_frame, next_frame = t.math("MAXIMUM", t.math("SUBTRACT", frame, 1.0), 1.0), t.math(
+        "MINIMUM", t.math("ADD", frame, 1.0), float(frames))
+    dist = t.vec("LENGTH", t.vec("SUBTRACT", t.xyz(x, 0.0, z), (centre[0], 0.0, centre[1])))
+    spacing = t.math("MULTIPLY", dist, 2.0 * math.pi / segments)
+    disp, ahead, behind, jac = None, None, None, None
+    for c, (cascade, image) in enumerate(zip(meta["cascades"], images)):
+        size, n = float(cascade["size"]), int(cascade["n"])
+        uv = t.xyz(t.math("MULTIPLY_ADD", x, 1.0 / size, 0.5 / n), t.math("MULTIPLY_ADD", z, 1.0 / size, 0.5 / n))
+        # 1 while the spacing is below size/16, 0 from size/8 on.
+        keep = t.math("DIVIDE", t.math("SUBTRACT", size / 8.0, spacing), size / 16.0, clamp=True)
+        looked = []
+        for f in (frame, next_frame, prev_frame):
+            tex = t.node("GeometryNodeImageTexture", f"cascade_{c}" if f is frame else None,
+                         interpolation="Linear", extension="REPEAT")
+            tex.inputs["Image"].default_value = image
+            t.link(uv, tex.inputs["Vector"])
+            t.link(f, tex.inputs["Frame"])
+            looked.append((t.vec("SCALE", tex.outputs["Color"], keep), tex.outputs["Alpha"]))
+        (d, a), (d_next, _), (d_prev, _) = looked
+        a = t.math("MULTIPLY", a, keep)
+        disp = d if disp is None else t.vec("ADD", disp, d)
+        ahead = d_next if ahead is None else t.vec("ADD", ahead, d_next)
+        behind = d_prev if behind is None else t.vec("ADD", behind, d_prev)
+        jac = a if jac is None else t.math("ADD", jac, a)
+    hole, walls = meta["hole"], meta["walls"]
+    blend = t.math("MAXIMUM", band(t, x, hole["min"][0], hole["max"][0], walls["min"][0], walls["max"][0]),
+                   band(t, z, hole["min"][1], hole["max"][1], walls["min"][1], walls["max"][1]))
+    geometry = t.store(geometry, "blend", blend)
+    geometry = t.store(geometry, "fade", t.math("SUBTRACT", 1.0, blend))
+    jacobian = t.math("ADD", jac, 1.0)
+    geometry = t.store(geometry, "jacobian", jacobian)
+    threshold = float(meta["foam_threshold"])
+    geometry = t.store(geometry, "foam", t.math("DIVIDE", t.math("SUBTRACT", threshold, jacobian), 0.1, clamp=True))
+    # Central difference over the frames either side (one-sided at the ends), in m/s.
+    span = t.math("SUBTRACT", next_frame, prev_frame)
+    rate = t.math("DIVIDE", fps, t.math("MAXIMUM", span, 1.0))
+    velocity = t.vec("SCALE", t.vec("SUBTRACT", ahead, behind), rate)
+    geometry = t.store(geometry, "velocity", velocity, "FLOAT_VECTOR")
+    move = t.node("GeometryNodeSetPosition", "displace")
+    t.link(geometry, move.inputs["Geometry"])
+    t.link(disp, move.inputs["Offset"])
+    delete = t.node("GeometryNodeDeleteGeometry", "hole", domain="POINT")
+    t.link(move.outputs["Geometry"], delete.inputs["Geometry"])
+    t.link(t.math("LESS_THAN", t.attribute("blend"), 1e-6), delete.inputs["Selection"])
+    return group, t, delete.outputs["Geometry"]
+
+
+def add_cascade_ocean(scene, root, cache, blend, meta, material, camera_position, resolved):
+    """The far field as render-time displacement of the `ocean` stage's EXR cascades: one object `ocean`, a disc
+    of rings (polar_grid) at the still level centred below the camera out to OCEAN_RADIUS, displaced by the
+    group `hysph_ocean_cascades` (cascade_tree), with the water material (whitecaps from `foam`, the skirt
+    from `fade`). Each cascade is one image sequence `ocean_c<C>` (relative to the .blend, Non-Color,
+    alpha channel-packed: A is the Jacobian part, not coverage)."""
+    images = []
+    for c in range(len(meta["cascades"])):
+        path = os.path.join(cache, "ocean", cascade_file(meta, c, 1))
+        image = bpy.data.images.load(path)
+        image.name = f"ocean_c{c}"
+        image.filepath = bpy.path.relpath(path, start=os.path.dirname(blend))
+        image.source = "SEQUENCE"
+        image.colorspace_settings.name = "Non-Color"
+        image.alpha_mode = "CHANNEL_PACKED"
+        images.append(image)
+    centre = (camera_position[0], camera_position[2])
+    inner = min(float(c["size"]) / int(c["n"]) for c in meta["cascades"])
+    verts, quads, tris = polar_grid(centre, inner, OCEAN_RADIUS, OCEAN_SEGMENTS)
+    verts[:, 1] = float(meta["level"])
+    group, t, geometry = cascade_tree(meta, images, centre, OCEAN_SEGMENTS, float(meta["fps"]))
+    finish(t, geometry, material)
+    mesh = grid_mesh("ocean", verts, quads, tris)
+    mesh.materials.append(material)
+    obj = new_object("ocean", mesh, new_collection(scene, "ocean"), root)
+    obj.modifiers.new("ocean", "NODES").node_group = group
+    fps = float(resolved["simulation"]["fps"])
+    if abs(float(meta["fps"]) - fps) > 1e-6:
+        print(f"import.py: warning: cascades.json fps {meta['fps']} differs from the scene's {fps}")
+    print(
+        f"import.py: ocean: {len(images)} EXR cascades × {meta['frames']} frames displacing a disc of "
+        f"{len(verts)} vertices out to {OCEAN_RADIUS:g} m (rings from {inner:.3g} m)"
     )
 
 
@@ -714,29 +978,51 @@ def add_camera(scene, root, resolved, aspect):
     data = bpy.data.cameras.new("camera")
     data.sensor_fit = "VERTICAL"
     data.angle_y = math.radians(cam.get("fov", DEFAULT_FOV))
-    data.clip_start, data.clip_end = 0.01, 1000.0
+    data.clip_start, data.clip_end = 0.01, 2.0 * OCEAN_RADIUS
+    data.dof.use_dof = False  # depth of field off (the shot camera is a pinhole unless turned on)
     obj = new_object("camera", data, scene.collection, root)
     # Blender cameras look along local −z with local +y up.
     m = Matrix((right, up, -forward)).transposed().to_4x4()
     m.translation = pos
     obj.matrix_basis = m
     scene.camera = obj
+    return pos
 
 
-def add_light_and_world(scene, root):
+def sun_direction():
+    """The unit vector towards the sun in Blender's world (z up) for SUN_ELEVATION and SUN_ROTATION, the way
+    the Nishita Sky Texture places its sun (checked on 4.5 by rendering the sky's sun disc at the centre of
+    a camera aimed along this vector)."""
+    e, r = math.radians(SUN_ELEVATION), math.radians(SUN_ROTATION)
+    return Vector((math.cos(e) * math.sin(r), math.cos(e) * math.cos(r), math.sin(e)))
+
+
+def add_light_and_world(scene):
+    """A procedural Nishita sky (Sky Texture; its own sun disc off) and a sun lamp shining from where the
+    sky puts its sun (sun_direction), with the sky's sun size as its angle: the sky lights the scene, the
+    lamp makes the sun's sharp shadows and highlights."""
     sun = bpy.data.lights.new("sun", "SUN")
-    sun.energy = 3.0
-    sun.angle = math.radians(3.0)
-    obj = new_object("sun", sun, scene.collection, root)
-    towards_sun = Vector((0.4, 1.0, 0.6)).normalized()  # y up: high, to the right and in front
+    sun.energy = SUN_STRENGTH
+    sun.angle = math.radians(0.545)
+    sun.color = (1.0, 0.97, 0.92)
+    obj = bpy.data.objects.new("sun", sun)
+    scene.collection.objects.link(obj)
     obj.rotation_mode = "QUATERNION"
-    obj.rotation_quaternion = towards_sun.to_track_quat("Z", "Y")  # a sun shines along its local −z
+    obj.rotation_quaternion = sun_direction().to_track_quat("Z", "Y")  # a sun shines along its local −z
     world = scene.world or bpy.data.worlds.new("world")
     scene.world = world
     world.use_nodes = True
-    bg = next(n for n in world.node_tree.nodes if n.type == "BACKGROUND")
-    bg.inputs["Color"].default_value = (*WORLD_COLOUR, 1.0)
-    bg.inputs["Strength"].default_value = 1.0
+    nodes = world.node_tree.nodes
+    bg = next(n for n in nodes if n.type == "BACKGROUND")
+    sky = nodes.new("ShaderNodeTexSky")
+    sky.name = "sky"
+    sky.sky_type = "NISHITA"
+    sky.sun_disc = False
+    sky.sun_size = sun.angle
+    sky.sun_elevation, sky.sun_rotation = math.radians(SUN_ELEVATION), math.radians(SUN_ROTATION)
+    sky.altitude = 10.0
+    world.node_tree.links.new(sky.outputs["Color"], bg.inputs["Color"])
+    bg.inputs["Strength"].default_value = SKY_STRENGTH
 
 
 def setup_render(scene, resolved, first, last, args):
@@ -753,9 +1039,16 @@ def setup_render(scene, resolved, first, last, args):
     scene.cycles.device = "CPU"
     scene.cycles.samples = args.samples
     scene.cycles.preview_samples = min(args.samples, 16)
-    # Motion blur (shutter ½ frame): the water from its meshes' `velocity` attribute, the volume from its
-    # velocity grid, the bodies from their keyframes.
+    scene.frame_step = args.step
+    # Motion blur (shutter ½ frame of the scene's fps): the water, the far field and the whitewater from
+    # their `velocity` attribute, the volume from its velocity grid, the bodies from their keyframes.
     scene.render.use_motion_blur = True
+    scene.render.motion_blur_shutter = 0.5
+    # OpenImageDenoise on the final render (with albedo and normal passes).
+    scene.cycles.use_denoising = True
+    scene.cycles.denoiser = "OPENIMAGEDENOISE"
+    scene.cycles.denoising_input_passes = "RGB_ALBEDO_NORMAL"
+    scene.view_settings.view_transform = "AgX"
     disable_denoising_without_oidn(scene)
 
 
@@ -818,17 +1111,21 @@ def main(argv):
     resolved = read_toml(os.path.join(cache, "scene.resolved.toml"))
     surfaces = numbered_files(os.path.join(cache, "surface"), "surface", "ply")
     vdbs = numbered_files(os.path.join(cache, "vdb"), "fluid", "vdb")
-    oceans = numbered_files(os.path.join(cache, "ocean"), "ocean", "ply")
+    cascades = read_cascades(cache)
+    oceans = {} if cascades else numbered_files(os.path.join(cache, "ocean"), "ocean", "ply")
     whitewater = numbered_files(os.path.join(cache, "whitewater"), "whitewater", "ply")
     if args.no_whitewater:
         whitewater = {}
     if not surfaces and not vdbs:
         raise ValueError(f"{cache}: no surface/surface_NNNN.ply and no vdb/fluid_NNNN.vdb")
     first, last = frame_range(args.frames, surfaces or vdbs)
-    if surfaces:
-        missing = [f for f in range(first, last + 1) if f not in surfaces]
-        if missing:
-            raise ValueError(f"{cache}/surface: frames {missing} missing for the range {first}-{last}")
+    wanted = range(first, last + 1, args.step)
+    # Every rendered frame's file must exist (with --step S, every S-th from the first).
+    for files, what in ((surfaces, "surface"), (oceans, "ocean"), (whitewater, "whitewater")):
+        missing = [f for f in wanted if f not in files]
+        if files and missing:
+            raise ValueError(f"{cache}/{what}: frames {missing} missing for the range {first}-{last} "
+                             f"(run `hysph {what}`)")
 
     os.makedirs(os.path.dirname(blend), exist_ok=True)
     clear_scene()
@@ -838,37 +1135,43 @@ def main(argv):
     scene.collection.objects.link(root)
     root.rotation_euler = (math.pi / 2, 0.0, 0.0)  # hysph y up → Blender z up: (x, y, z) ↦ (x, −z, y)
 
-    material = water_material()  # one water material for the near-field surface and the far-field ocean
-    if args.water == "stream":
-        if surfaces:
-            add_streamed_water(scene, root, surfaces, first, last, blend, material)
-        if oceans:
-            add_ocean(scene, root, oceans, first, last, blend, material)
-    else:
-        if surfaces:
+    camera = add_camera(scene, root, resolved, args.resolution[0] / args.resolution[1])
+    material = water_material()  # one water material for the near-field surface and the far field
+    if surfaces:
+        if args.water == "stream":
+            add_sequence_water(scene, root, surfaces, first, last, blend, material)
+        else:
             add_water(scene, root, surfaces, first, last, material)
-        if oceans:
+    if cascades:
+        add_cascade_ocean(scene, root, cache, blend, cascades, material, camera, resolved)
+    elif oceans:
+        if args.water == "stream":
+            add_sequence_ocean(scene, root, oceans, first, last, blend, material)
+        else:
             add_water(scene, root, oceans, first, last, material, "ocean", "ocean")
-    if whitewater:  # streamed in both modes: diffuse particles are small files, many per second of shot
-        radius = WHITEWATER_RADIUS * float(resolved["simulation"]["particle_radius"])
-        add_whitewater(scene, root, whitewater, first, last, blend, radius)
-    if (args.water == "stream" and (surfaces or oceans)) or whitewater:
-        add_handler(scene)
+    if whitewater:  # loaded by geometry nodes in both modes: many small files per second of shot
+        base = WHITEWATER_RADIUS * float(resolved["simulation"]["particle_radius"])
+        add_sequence_whitewater(scene, root, whitewater, first, last, blend, base)
     # The export's `density` grid is the water volume fraction φ (1 inside, ½ at the surface), so
     # --volume-density is the volume's density inside the water.
     add_volume(scene, root, vdbs, cache, blend, args.volume_density)
     add_set(scene, root, resolved)
     add_bodies(scene, root, cache)
-    add_camera(scene, root, resolved, args.resolution[0] / args.resolution[1])
-    add_light_and_world(scene, root)
+    add_light_and_world(scene)
     setup_render(scene, resolved, first, last, args)
     bpy.ops.wm.save_mainfile()
-    print(f"import.py: wrote {blend} (Blender {bpy.app.version_string}, frames {first}-{last})")
+    print(f"import.py: wrote {blend} (Blender {bpy.app.version_string}, frames {first}-{last}, step {args.step})")
+
+
+def script_args():
+    """The script's arguments: after `--` (blender --python script.py -- …, or python script.py -- …), else all
+    of them (python script.py …)."""
+    return sys.argv[sys.argv.index("--") + 1 :] if "--" in sys.argv else sys.argv[1:]
 
 
 if __name__ == "__main__":
     try:
-        main(sys.argv[sys.argv.index("--") + 1 :] if "--" in sys.argv else [])
+        main(script_args())
     except Exception as e:  # Blender exits 0 after a failed script unless told otherwise
         import traceback
 
