@@ -2,8 +2,9 @@
 # Installs what hysph and its tests need on a fresh Debian machine with a Rust toolchain: the OpenVDB build
 # dependencies of openvdb-sys and the tests' VDB readers (vdb_print, pyopenvdb under /usr/bin/python3), Python 3
 # with the plyfile package (the independent PLY reader of the tests), and the font libraries and a font for the
-# preview plots; Blender for pipeline/blender/ and its test; SPlisHSPlasH (pysplishsplash) for the bench's peer
-# comparison and its test. Idempotent, non-interactive.
+# preview plots; Blender 4.5 LTS as the Python module bpy (a virtual environment, target/blender-venv) and
+# ffmpeg for pipeline/blender/ and its tests; SPlisHSPlasH (pysplishsplash) for the bench's peer comparison and
+# its test. Idempotent, non-interactive.
 set -euo pipefail
 export DEBIAN_FRONTEND=noninteractive
 SUDO=""
@@ -48,15 +49,36 @@ if [ "${#missing[@]}" -gt 0 ]; then
 fi
 echo "setup: fontconfig, FreeType and a font ready for the preview plots"
 
-# Blender for pipeline/blender/ and the `blender` test: Debian's package (3.4.1; ~700 MB installed, ~1 min).
-# Cycles in it lacks OpenImageDenoise; the scripts turn denoising off for such builds.
-if ! command -v blender >/dev/null 2>&1; then
-  if ! $SUDO apt-get install -y -qq blender >/dev/null; then
+# Blender 4.5 LTS for pipeline/blender/ and the `blender` tests: the PyPI module bpy (Blender as a Python
+# module: Cycles with OpenImageDenoise, OpenVDB, the geometry-node importers) in a virtual environment of the
+# machine's python3, which must be 3.11 (bpy 4.5's wheels are for 3.11 only). The scripts run as
+# `target/blender-venv/bin/python pipeline/blender/import.py -- …`. bpy 4.5.18: 947 MB installed; 11 s to
+# install on the 2-core machine from the package registry. Skipped when the environment imports bpy already.
+venv="$(cd "$(dirname "$0")/.." && pwd)/target/blender-venv"
+if ! "$venv/bin/python" -c "import bpy" >/dev/null 2>&1; then
+  if ! python3 -c 'import sys; sys.exit(sys.version_info[:2] != (3, 11))'; then
+    echo "setup: bpy 4.5 needs Python 3.11; python3 is $(python3 --version)" >&2
+    exit 1
+  fi
+  rm -rf "$venv"
+  if ! python3 -m venv "$venv" >/dev/null 2>&1; then  # Debian's python3 needs python3-venv for ensurepip
+    rm -rf "$venv"
     $SUDO apt-get update -qq
-    $SUDO apt-get install -y -qq blender >/dev/null
+    $SUDO apt-get install -y -qq python3-venv >/dev/null
+    python3 -m venv "$venv"
+  fi
+  "$venv/bin/python" -m pip install -q --disable-pip-version-check "bpy==4.5.*"
+fi
+echo "setup: Blender $("$venv/bin/python" -c 'import bpy; print(bpy.app.version_string)') (bpy in $venv) ready"
+
+# ffmpeg assembles rendered frames into an MP4 (pipeline/blender/render.py --mp4; ~5 s with package lists).
+if ! command -v ffmpeg >/dev/null 2>&1; then
+  if ! $SUDO apt-get install -y -qq ffmpeg >/dev/null; then
+    $SUDO apt-get update -qq
+    $SUDO apt-get install -y -qq ffmpeg >/dev/null
   fi
 fi
-echo "setup: $(blender --version 2>/dev/null | head -n 1) ready"
+echo "setup: $(ffmpeg -version | head -n 1 | cut -d' ' -f1-3) ready"
 
 # SPlisHSPlasH for `hysph bench --peer splishsplash` and its test (pipeline/peers/setup.sh; ~10 s).
 bash "$(dirname "$0")/peers/setup.sh"

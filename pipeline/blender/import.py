@@ -50,7 +50,7 @@ SUN_ROTATION = 140.0  # degrees: the sky's sun rotation about Blender's z (0: to
 SUN_STRENGTH = 4.0  # the sun lamp's irradiance (W/m²); the sky's own sun disc is off
 SKY_STRENGTH = 0.25  # the Nishita sky's background strength
 OCEAN_RADIUS = 5000.0  # m: the cascade far field's disc, out to the horizon
-OCEAN_SEGMENTS = 320  # vertices per ring of that disc
+OCEAN_SEGMENTS = 256  # vertices per ring of that disc
 DEFAULT_FOV = 40.0  # degrees, as hysph::preview::camera::DEFAULT_FOV
 
 

@@ -1,13 +1,15 @@
-"""Prints, as one JSON line, what a .blend made by pipeline/blender/import.py shows on some frames.
+"""Prints, as one JSON line, what a .blend made by pipeline/blender/import.py shows on some frames, opened in a
+fresh bpy process with the file's scripts disabled (nothing in the .blend runs).
 
-    blender -b scene.blend --python tests/helpers/blend_info.py -- FRAME ...
+    target/blender-venv/bin/python tests/helpers/blend_info.py BLEND FRAME ...
 
-Per frame: the water objects Cycles would render (name, vertex and face counts, a hash of the vertex
-positions, the point attributes `velocity` and `speed` summarised: type, mean velocity, largest speed and
-the first vertex's values), the far-field ocean objects likewise (with `foam`, `blend` and `fade`, and
-the names of their material's nodes), the static set's objects (material, world bounding box), the whitewater's point clouds (material, point count, radius range,
-the `type` values in each), the rigid bodies (world position, first vertex in world coordinates) and the volume file the
-sequence points at; plus the scene settings and the camera.
+Per frame, as Cycles would see it (the evaluated depsgraph): the water objects (vertex and face counts, the
+first vertex, a hash of the vertex positions, smoothness, material, the point attributes `velocity` and
+`speed` summarised: type, mean, largest, first), the far-field objects likewise (with `foam`, `blend`, `fade`,
+`jacobian` and the names of their material's nodes), the whitewater's point clouds (material, point count,
+radius range, the `type` values in each), the rigid bodies (world position, first vertex in world
+coordinates) and the volume file the sequence points at; the static set's objects (material, world bounding
+box); the scene settings (denoising, motion blur, sky, sun), the camera, and the text blocks and handlers.
 """
 
 import hashlib
@@ -17,23 +19,32 @@ import sys
 import bpy
 import numpy as np
 
-frames = [int(a) for a in sys.argv[sys.argv.index("--") + 1 :]]
-# As render.py does: run the file's hysph text blocks (the streamed water's loader).
-for text in bpy.data.texts:
-    if text.name.startswith("hysph_"):
-        exec(compile(text.as_string(), text.name, "exec"), {"__name__": text.name[:-3]})
+args = sys.argv[sys.argv.index("--") + 1 :] if "--" in sys.argv else sys.argv[1:]
+blend, frames = args[0], [int(a) for a in args[1:]]
+bpy.context.preferences.filepaths.use_scripts_auto_execute = False
+bpy.ops.wm.open_mainfile(filepath=blend, load_ui=False, use_scripts=False)
 scene = bpy.context.scene
+world_nodes = scene.world.node_tree.nodes if scene.world and scene.world.node_tree else []
+sky = next((n for n in world_nodes if n.type == "TEX_SKY"), None)
+sun = bpy.data.objects.get("sun")
 info = {
     "blender": bpy.app.version_string,
     "frame_start": scene.frame_start,
     "frame_end": scene.frame_end,
+    "frame_step": scene.frame_step,
     "fps": scene.render.fps / scene.render.fps_base,
     "engine": scene.render.engine,
     "device": scene.cycles.device,
     "use_denoising": scene.cycles.use_denoising,
+    "denoiser": scene.cycles.denoiser,
     "use_motion_blur": scene.render.use_motion_blur,
     "motion_blur_shutter": scene.render.motion_blur_shutter,
     "text_blocks": len(bpy.data.texts),
+    "frame_change_handlers": len(bpy.app.handlers.frame_change_pre) + len(bpy.app.handlers.frame_change_post),
+    "sky": {"type": sky.sky_type, "sun_elevation": sky.sun_elevation, "sun_rotation": sky.sun_rotation}
+    if sky else None,
+    "sun_direction": list(sun.matrix_world.to_quaternion() @ __import__("mathutils").Vector((0, 0, 1)))
+    if sun else None,
     "frames": {},
 }
 cam = scene.camera
@@ -41,6 +52,7 @@ info["camera"] = {
     "sensor_fit": cam.data.sensor_fit,
     "angle_y_deg": cam.data.angle_y * 180 / 3.141592653589793,
     "world_position": list(cam.matrix_world.translation),
+    "dof": cam.data.dof.use_dof,
 }
 
 
@@ -82,6 +94,27 @@ def types(cloud):
     return sorted(int(v) for v in np.unique(t))
 
 
+def mesh_entry(obj, depsgraph, names=(("velocity", "vector", 3), ("speed", "value", 1))):
+    """An object's evaluated mesh (what its geometry nodes made on this frame)."""
+    mesh = obj.evaluated_get(depsgraph).to_mesh()
+    co = np.empty(3 * len(mesh.vertices), np.float32)
+    mesh.vertices.foreach_get("co", co)
+    material = mesh.materials[0] if len(mesh.materials) and mesh.materials[0] else None
+    entry = {
+        "name": obj.name,
+        "vertices": len(mesh.vertices),
+        "faces": len(mesh.polygons),
+        "vertex0": co[:3].tolist() if len(co) else None,
+        "smooth": all(p.use_smooth for p in mesh.polygons),
+        "material": material.name if material else None,
+        "nodes": sorted(n.name for n in material.node_tree.nodes) if material else [],
+        "hash": hashlib.blake2b(co.tobytes(), digest_size=8).hexdigest(),
+        "attributes": attributes(mesh, names),
+    }
+    obj.evaluated_get(depsgraph).to_mesh_clear()
+    return entry
+
+
 # The static set (floor, obstacles, boundary meshes, domes): vertex and face counts, material and the
 # world-space bounding box.
 info["set"] = []
@@ -96,43 +129,22 @@ for obj in bpy.data.collections["set"].objects if bpy.data.collections.get("set"
         "world_max": world.max(axis=0).tolist(),
     })
 
-water = bpy.data.collections.get("water")
 vol = bpy.data.objects.get("fluid_volume")
+ocean_attributes = (
+    tuple((a, "value", 1) for a in ("foam", "blend", "fade", "jacobian")) + (("velocity", "vector", 3),)
+)
 for f in frames:
     scene.frame_set(f)
-    shown = []
-    for obj in water.objects if water else []:
-        if obj.hide_render:
-            continue
-        co = np.empty(3 * len(obj.data.vertices), np.float32)
-        obj.data.vertices.foreach_get("co", co)
-        shown.append({
-            "name": obj.name,
-            "mesh": obj.data.name,
-            "vertices": len(obj.data.vertices),
-            "faces": len(obj.data.polygons),
-            "smooth": all(p.use_smooth for p in obj.data.polygons),
-            "material": obj.data.materials[0].name if obj.data.materials else None,
-            "hash": hashlib.blake2b(co.tobytes(), digest_size=8).hexdigest(),
-            "attributes": attributes(obj.data),
-        })
-    entry = {"water": shown}
-    ocean = bpy.data.collections.get("ocean")
-    entry["ocean"] = [
-        {
-            "name": obj.name,
-            "mesh": obj.data.name,
-            "vertices": len(obj.data.vertices),
-            "faces": len(obj.data.polygons),
-            "material": obj.data.materials[0].name if obj.data.materials else None,
-            "nodes": sorted(n.name for n in obj.data.materials[0].node_tree.nodes) if obj.data.materials else [],
-            "attributes": attributes(obj.data, tuple((a, "value", 1) for a in ("foam", "blend", "fade"))),
-        }
-        for obj in (ocean.objects if ocean else [])
-        if not obj.hide_render
-    ]
-    # The whitewater as Cycles sees it: the point clouds its Geometry Nodes modifier makes (instances).
     depsgraph = bpy.context.evaluated_depsgraph_get()
+    entry = {}
+    for name, names in (("water", None), ("ocean", ocean_attributes)):
+        coll = bpy.data.collections.get(name)
+        entry[name] = [
+            mesh_entry(obj, depsgraph, *(() if names is None else (names,)))
+            for obj in (coll.objects if coll else [])
+            if not obj.hide_render
+        ]
+    # The whitewater as Cycles sees it: the point clouds its Geometry Nodes modifier makes (instances).
     entry["whitewater"] = sorted(
         (
             {
@@ -140,6 +152,7 @@ for f in frames:
                 "points": len(inst.object.data.points),
                 "radius": radii(inst.object.data),
                 "types": types(inst.object.data),
+                "has_velocity": "velocity" in inst.object.data.attributes,
             }
             for inst in depsgraph.object_instances
             if inst.object.name == "whitewater" and inst.object.type == "POINTCLOUD"
@@ -157,7 +170,6 @@ for f in frames:
         for obj in (bodies.objects if bodies else [])
     ]
     if vol:
-        depsgraph = bpy.context.evaluated_depsgraph_get()
         v = vol.evaluated_get(depsgraph).data
         v.grids.load()
         entry["volume"] = {
