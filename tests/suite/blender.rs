@@ -1,8 +1,11 @@
 //! The Blender side (pipeline/blender/, docs/blender.md) end to end on the tiny scene: `import.py` builds a
-//! .blend from the cache, a fresh Blender process finds one water mesh per frame (a different one on frames
-//! 1 and 3) and the VDB sequence, and `render.py` renders PNGs in which the water changes the pixels where
-//! the particles project and little elsewhere; rigid bodies, the ocean, and the whitewater of the 12K dam
-//! break's impact, which brightens it in Cycles. Needs Debian's `blender` (pipeline/setup.sh installs it).
+//! .blend from the cache, a fresh bpy process that runs no script from the file finds one water mesh per
+//! frame (a different one on frames 1 and 3) loaded by geometry nodes and the VDB sequence, and `render.py`
+//! renders PNGs in which the water changes the pixels where the particles project and little elsewhere;
+//! a plain `render(animation=True)` of three frames in which the water and the far field (EXR cascades)
+//! move; OpenImageDenoise flattening a flat patch; rigid bodies, the ocean, and the whitewater of the 12K
+//! dam break's impact, which brightens it in Cycles. Needs Blender 4.5 as the Python module bpy in
+//! target/blender-venv (pipeline/setup.sh installs it).
 
 use crate::common;
 use common::{hysph, root, run};
@@ -20,23 +23,42 @@ use std::time::Instant;
 const W: u32 = 160;
 const H: u32 = 90;
 
-fn blender(args: &[&str]) -> String {
+/// The Python of the virtual environment that pipeline/setup.sh makes with `bpy==4.5.*` (Blender as a module).
+fn bpy_python() -> PathBuf {
+    root().join("target/blender-venv/bin/python")
+}
+
+/// Runs `script` (a path) with `args` under bpy; returns its standard output.
+fn bpy(script: &str, args: &[&str]) -> String {
     let t = Instant::now();
-    let out = Command::new("blender")
+    let out = Command::new(bpy_python())
+        .arg(script)
+        .arg("--")
         .args(args)
         .output()
         .unwrap_or_else(|e| {
-            panic!("cannot run `blender` ({e}): install it with pipeline/setup.sh (Debian's blender package)")
+            panic!(
+                "cannot run {} ({e}): install Blender 4.5 as bpy with pipeline/setup.sh",
+                bpy_python().display()
+            )
         });
     let text = String::from_utf8_lossy(&out.stdout).into_owned();
     assert!(
         out.status.success(),
-        "blender {args:?} failed:\n{text}\n{}",
+        "{script} {args:?} failed:\n{text}\n{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let what = args.iter().find(|a| a.ends_with(".py")).unwrap_or(&"");
-    eprintln!("blender {what}: {:.1} s", t.elapsed().as_secs_f64());
+    let name = Path::new(script).file_name().unwrap().to_string_lossy();
+    eprintln!("bpy {name}: {:.1} s", t.elapsed().as_secs_f64());
     text
+}
+
+fn helper(name: &str) -> String {
+    root()
+        .join("tests/helpers")
+        .join(name)
+        .to_string_lossy()
+        .into_owned()
 }
 
 fn script(name: &str) -> String {
@@ -50,42 +72,18 @@ fn script(name: &str) -> String {
 /// Runs `import.py` on `cache` into `blend` with `extra` arguments; returns its log.
 fn import_blend(cache: &Path, blend: &Path, extra: &[&str]) -> String {
     let (cache_s, blend_s) = (cache.to_string_lossy(), blend.to_string_lossy());
-    let import = script("import.py");
-    let mut args = vec![
-        "-b",
-        "--factory-startup",
-        "--python-exit-code",
-        "1",
-        "--python",
-        &import,
-        "--",
-        "--cache",
-        &cache_s,
-        "--blend",
-        &blend_s,
-    ];
+    let mut args = vec!["--cache", &cache_s, "--blend", &blend_s];
     args.extend_from_slice(extra);
-    blender(&args)
+    bpy(&script("import.py"), &args)
 }
 
-/// What a fresh Blender process finds in `blend` on `frames` (tests/helpers/blend_info.py).
+/// What a fresh bpy process, with the file's scripts disabled, finds in `blend` on `frames`
+/// (tests/helpers/blend_info.py).
 fn blend_info(blend: &Path, frames: &[&str]) -> Value {
     let blend_s = blend.to_string_lossy();
-    let info_script = root()
-        .join("tests/helpers/blend_info.py")
-        .to_string_lossy()
-        .into_owned();
-    let mut args = vec![
-        "-b",
-        &blend_s,
-        "--python-exit-code",
-        "1",
-        "--python",
-        &info_script,
-        "--",
-    ];
+    let mut args = vec![blend_s.as_ref()];
     args.extend_from_slice(frames);
-    let text = blender(&args);
+    let text = bpy(&helper("blend_info.py"), &args);
     let line = text
         .lines()
         .find_map(|l| l.strip_prefix("BLEND_INFO "))
@@ -159,25 +157,21 @@ fn changed(diff: &[f64], mask: &[bool], want: bool, threshold: f64) -> f64 {
     v.iter().filter(|d| **d > threshold).count() as f64 / v.len() as f64
 }
 
+/// Frame 1 of `blend` rendered by render.py at 160 × 90 with 6 samples (denoised, motion blur on), with
+/// the collections `hide` left out and `extra` arguments.
 fn render(blend: &Path, out: &Path, hide: &[&str]) -> RgbImage {
+    render_with(blend, out, hide, &["--samples", "6"])
+}
+
+fn render_with(blend: &Path, out: &Path, hide: &[&str], extra: &[&str]) -> RgbImage {
     let (blend, out) = (blend.to_string_lossy(), out.to_string_lossy());
-    let mut args = vec!["-b", &blend, "--python-exit-code", "1", "--python"];
-    let render = script("render.py");
-    args.extend([
-        render.as_str(),
-        "--",
-        "--out",
-        &out,
-        "--frames",
-        "1-1",
-        "--samples",
-        "6",
-    ]);
+    let mut args = vec!["--blend", &blend, "--out", &out, "--frames", "1-1"];
     args.extend(["--resolution", "160", "90"]);
+    args.extend_from_slice(extra);
     for h in hide {
         args.extend(["--hide", h]);
     }
-    let log = blender(&args);
+    let log = bpy(&script("render.py"), &args);
     assert!(log.contains("motion blur on"), "{log}");
     let png = PathBuf::from(out.as_ref()).join("render_0001.png");
     let img = RgbImage::read_png(&png).unwrap_or_else(|e| panic!("{}: {e}", png.display()));
@@ -188,8 +182,11 @@ fn render(blend: &Path, out: &Path, hide: &[&str]) -> RgbImage {
 #[test]
 fn import_and_render_the_tiny_scene() {
     let start = Instant::now();
-    let version = blender(&["--version"]);
-    eprintln!("{}", version.lines().next().unwrap_or_default());
+    let version = Command::new(bpy_python())
+        .args(["-c", "import bpy; print('Blender', bpy.app.version_string)"])
+        .output()
+        .expect("the bpy virtual environment (pipeline/setup.sh)");
+    eprintln!("{}", String::from_utf8_lossy(&version.stdout).trim());
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("out");
     let o = run(hysph()
@@ -209,8 +206,11 @@ fn import_and_render_the_tiny_scene() {
 
     // import.py, then what a fresh Blender process finds in the saved file.
     let blend = cache.join("blend/scene.blend");
-    let log = import_blend(&cache, &blend, &["--samples", "6", "--volume-density", "3"]);
-    assert!(log.contains("water: 7 surface meshes streamed"), "{log}");
+    let log = import_blend(&cache, &blend, &["--samples", "6", "--volume-density", "5"]);
+    assert!(
+        log.contains("water: 7 surface meshes loaded by geometry nodes"),
+        "{log}"
+    );
     assert!(blend.is_file(), "no {}", blend.display());
     let info = blend_info(&blend, &["0", "1", "3", "7", "8"]);
     assert_eq!(
@@ -223,10 +223,30 @@ fn import_and_render_the_tiny_scene() {
         (info["engine"].as_str(), info["device"].as_str()),
         (Some("CYCLES"), Some("CPU"))
     );
+    // Nothing to run: no text block, no frame-change handler; the sequences are geometry nodes.
+    assert_eq!(info["text_blocks"], 0, "no text block in the .blend");
+    assert_eq!(info["frame_change_handlers"], 0);
     assert_eq!(
-        info["text_blocks"], 1,
-        "one text block: the water loader hysph_water.py"
+        (info["use_denoising"].as_bool(), info["denoiser"].as_str()),
+        (Some(true), Some("OPENIMAGEDENOISE")),
+        "denoising on by default"
     );
+    assert_eq!(info["sky"]["type"], "NISHITA", "{info}");
+    // The sun lamp shines from where the sky has its sun: (cos e sin r, cos e cos r, sin e) in Blender's world.
+    let (e, r) = (
+        info["sky"]["sun_elevation"].as_f64().unwrap(),
+        info["sky"]["sun_rotation"].as_f64().unwrap(),
+    );
+    let towards = [e.cos() * r.sin(), e.cos() * r.cos(), e.sin()];
+    for k in 0..3 {
+        let got = info["sun_direction"][k].as_f64().unwrap();
+        assert!(
+            (got - towards[k]).abs() < 1e-4,
+            "sun lamp towards {:?}, sky's sun towards {towards:?}",
+            info["sun_direction"]
+        );
+    }
+    assert_eq!(info["camera"]["dof"], false, "depth of field off");
     assert_eq!(info["camera"]["sensor_fit"], "VERTICAL");
     assert_eq!(
         info["use_motion_blur"], true,
@@ -258,18 +278,30 @@ fn import_and_render_the_tiny_scene() {
         );
         &w[0]
     };
-    // Each frame its own mesh, loaded from the cache; the first and last held outside the range.
-    for (f, name) in [
-        ("0", "surface_0001"),
-        ("1", "surface_0001"),
-        ("3", "surface_0003"),
-        ("7", "surface_0007"),
-        ("8", "surface_0007"),
-    ] {
-        assert_eq!(shown(f)["name"], "water", "frame {f}");
-        assert_eq!(shown(f)["mesh"], name, "frame {f}");
-        assert_eq!(shown(f)["smooth"], true);
-        assert_eq!(shown(f)["material"], "water");
+    // Each frame its own mesh, loaded from the cache (its vertex count and first vertex); the first and
+    // last held outside the range.
+    for (f, file) in [(0, 1), (1, 1), (3, 3), (7, 7), (8, 7)] {
+        let ply = common::read_mesh_outside(&cache.join(format!("surface/surface_{file:04}.ply")));
+        let w = shown(&f.to_string());
+        assert_eq!(w["name"], "water", "frame {f}");
+        assert_eq!(
+            w["vertices"], ply["vertices"],
+            "frame {f}: surface_{file:04}"
+        );
+        for k in 0..3 {
+            let (got, want) = (
+                w["vertex0"][k].as_f64().unwrap(),
+                ply["vertex0"][k].as_f64().unwrap(),
+            );
+            assert!(
+                (got - want).abs() < 1e-6,
+                "frame {f}: vertex 0 {} is not surface_{file:04}'s {}",
+                w["vertex0"],
+                ply["vertex0"]
+            );
+        }
+        assert_eq!(w["smooth"], true);
+        assert_eq!(w["material"], "water");
     }
     assert_ne!(
         shown("1")["hash"],
@@ -486,11 +518,14 @@ fn the_ocean_reaches_blender_with_the_water_material() {
     let cache = out.join("oc");
     let blend = cache.join("blend/scene.blend");
     let log = import_blend(&cache, &blend, &["--samples", "4"]);
-    assert!(log.contains("ocean: 4 far-field meshes streamed"), "{log}");
+    assert!(
+        log.contains("ocean: 4 far-field meshes loaded by geometry nodes"),
+        "{log}"
+    );
     let info = blend_info(&blend, &["1", "4"]);
     assert_eq!(
-        info["text_blocks"], 1,
-        "one loader for the water and the ocean"
+        info["text_blocks"], 0,
+        "no script for the water and the ocean"
     );
     for f in ["1", "4"] {
         let frame = &info["frames"][f];
@@ -498,7 +533,11 @@ fn the_ocean_reaches_blender_with_the_water_material() {
         assert_eq!(ocean.len(), 1, "frame {f}: one ocean: {ocean:?}");
         let ocean = &ocean[0];
         assert_eq!(ocean["name"], "ocean");
-        assert_eq!(ocean["mesh"], format!("ocean_000{f}"));
+        let ply = common::read_mesh_outside(&cache.join(format!("ocean/ocean_000{f}.ply")));
+        assert_eq!(
+            ocean["vertex0"], ply["vertex0"],
+            "frame {f}: the ocean's first vertex is ocean_000{f}.ply's"
+        );
         assert_eq!(ocean["material"], "water");
         assert_eq!(frame["water"][0]["material"], "water");
         let nodes = ocean["nodes"].as_array().unwrap();
@@ -707,7 +746,7 @@ fn whitewater_brightens_the_impact_in_cycles() {
     let without = cache.join("blend/without.blend");
     let log = import_blend(&cache, &with, &common_args);
     assert!(
-        log.contains("whitewater: 2 diffuse particle files streamed"),
+        log.contains("whitewater: 2 diffuse particle files loaded by geometry nodes"),
         "{log}"
     );
     let log = import_blend(
@@ -718,10 +757,19 @@ fn whitewater_brightens_the_impact_in_cycles() {
     assert!(!log.contains("whitewater:"), "{log}");
 
     // Cycles' view of the object on frames 30 and 31: two point clouds, the counts and types of each
-    // frame's PLY, radius r/2.
+    // frame's PLY, radii by type and age: r/2 × (0.7 spray, 1 foam, 0.6 bubbles) × (½ + ½ min(age / 0.2 s, 1))
+    // (import.py's WHITEWATER_RADIUS, WHITEWATER_SIZE, WHITEWATER_GROW), and their velocity for motion blur.
     let before = (FRAME - 1).to_string();
     let info = blend_info(&with, &[&before, &frame]);
-    let r = resolved_radius(&cache) / 2.0;
+    let base = resolved_radius(&cache) / 2.0;
+    let radius = |d: &hysph::whitewater::Diffuse| -> f64 {
+        let size = match d.kind {
+            Kind::Spray => 0.7,
+            Kind::Foam => 1.0,
+            Kind::Bubble => 0.6,
+        };
+        base * size * (0.5 + 0.5 * (d.age as f64 / 0.2).min(1.0))
+    };
     for f in [FRAME - 1, FRAME] {
         let clouds = &info["frames"][f.to_string()]["whitewater"];
         let file = cache.join(format!("whitewater/whitewater_{f:04}.ply"));
@@ -747,10 +795,24 @@ fn whitewater_brightens_the_impact_in_cycles() {
                 serde_json::json!(types),
                 "frame {f}: {material}: {clouds}"
             );
+            let radii: Vec<f64> = particles
+                .iter()
+                .filter(|d| (d.kind == Kind::Bubble) == (k == 0))
+                .map(radius)
+                .collect();
+            let want = [
+                radii.iter().copied().fold(f64::MAX, f64::min),
+                radii.iter().copied().fold(f64::MIN, f64::max),
+            ];
             for bound in 0..2 {
                 let got = c["radius"][bound].as_f64().unwrap();
-                assert!((got - r).abs() < 1e-6, "{material}: radius {got}, want {r}");
+                assert!(
+                    (got - want[bound]).abs() < 1e-6,
+                    "{material}: radii {}, want {want:?}",
+                    c["radius"]
+                );
             }
+            assert_eq!(c["has_velocity"], true, "{material}: no velocity");
         }
     }
     assert_ne!(
@@ -768,20 +830,10 @@ fn whitewater_brightens_the_impact_in_cycles() {
     let picture = |blend: &Path, name: &str| -> Vec<u8> {
         let dir = tmp.path().join(name);
         let (blend_s, dir_s) = (blend.to_string_lossy(), dir.to_string_lossy());
-        let render = script("render.py");
-        let log = blender(&[
-            "-b",
-            &blend_s,
-            "--python-exit-code",
-            "1",
-            "--python",
-            &render,
-            "--",
-            "--out",
-            &dir_s,
-            "--frames",
-            &shot,
-        ]);
+        let log = bpy(
+            &script("render.py"),
+            &["--blend", &blend_s, "--out", &dir_s, "--frames", &shot],
+        );
         assert!(log.contains(&format!("render.py: frame {FRAME}")), "{log}");
         let (json, rgb) = common::read_png_outside(&dir.join(format!("render_{FRAME:04}.png")));
         assert_eq!(
@@ -823,4 +875,173 @@ fn resolved_radius(cache: &Path) -> f64 {
     resolved["simulation"]["particle_radius"]
         .as_float()
         .unwrap()
+}
+
+/// The tiny scene's cache (simulation, surfaces; without its VDBs, whose motion-blurred volume is the slow
+/// part of a render) with a far field of two EXR cascades made by tests/helpers/make_cascades.py
+/// (travelling waves 4 cm high; the hole over the tank's inner region, the walls at the container).
+fn tiny_with_cascades(tmp: &Path) -> (PathBuf, toml::Value) {
+    let out = tmp.join("out");
+    let o = run(hysph()
+        .arg("run")
+        .arg(root().join("tests/golden/tiny.toml"))
+        .arg("--out")
+        .arg(&out));
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let cache = out.join("tiny");
+    fs::remove_dir_all(cache.join("vdb")).unwrap();
+    let o = Command::new("python3")
+        .arg(helper("make_cascades.py"))
+        .arg(&cache)
+        .args(["--level", "0.1", "--fps", "20", "--frames", "7"])
+        .args(["--hole", "-0.4", "-0.15", "0.4", "0.15"])
+        .args(["--walls", "-0.5", "-0.25", "0.5", "0.25"])
+        .args(["--size", "2.0", "0.7", "--n", "64", "--amplitude", "0.02"])
+        .output()
+        .expect("python3 runs");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let resolved =
+        toml::from_str(&fs::read_to_string(cache.join("scene.resolved.toml")).unwrap()).unwrap();
+    (cache, resolved)
+}
+
+/// The .blend renders as a sequence with nothing but `bpy.ops.render.render(animation=True)` in a fresh bpy
+/// process that runs no script from the file (tests/helpers/render_plain.py): frames 1–3 at 160 × 90, 8
+/// samples. Between frames 1 and 3 the water changes most pixels where the particles project, and the far
+/// field (EXR cascades, render-time displacement in geometry nodes) changes pixels far from them. The far
+/// field itself: a hole over the tank (no vertex with `blend` 0), `fade` = 1 − blend, `jacobian` and `foam`
+/// attributes, `velocity`, and other vertex positions on frame 3 than on frame 1.
+#[test]
+fn a_plain_render_of_three_frames_moves_the_water_and_the_far_field() {
+    let start = Instant::now();
+    let tmp = tempfile::tempdir().unwrap();
+    let (cache, resolved) = tiny_with_cascades(tmp.path());
+    let blend = cache.join("blend/scene.blend");
+    let log = import_blend(&cache, &blend, &["--resolution", "160", "90"]);
+    assert!(log.contains("ocean: 2 EXR cascades × 7 frames"), "{log}");
+    let info = blend_info(&blend, &["1", "3"]);
+    assert_eq!(info["text_blocks"], 0);
+    let ocean = |f: &str| -> &Value {
+        let o = &info["frames"][f]["ocean"];
+        assert_eq!(o.as_array().map(Vec::len), Some(1), "frame {f}: {o}");
+        &o[0]
+    };
+    for f in ["1", "3"] {
+        let a = &ocean(f)["attributes"];
+        assert!(a["blend"]["min"].as_f64().unwrap() > 0.0, "a hole: {a}");
+        assert_eq!(a["blend"]["max"].as_f64(), Some(1.0), "{a}");
+        let (b, fade) = (
+            a["blend"]["mean"][0].as_f64(),
+            a["fade"]["mean"][0].as_f64(),
+        );
+        assert!((b.unwrap() + fade.unwrap() - 1.0).abs() < 1e-5, "{a}");
+        assert_eq!(a["jacobian"]["type"], "FLOAT", "{a}");
+        let foam = (a["foam"]["min"].as_f64(), a["foam"]["max"].as_f64());
+        assert!(foam.0 >= Some(0.0) && foam.1 <= Some(1.0), "{a}");
+        assert_eq!(a["velocity"]["type"], "FLOAT_VECTOR", "{a}");
+        assert!(a["velocity"]["max"].as_f64().unwrap() > 0.05, "{a}");
+        assert_eq!(ocean(f)["material"], "water");
+    }
+    assert_ne!(
+        ocean("1")["hash"],
+        ocean("3")["hash"],
+        "the far field stands still"
+    );
+
+    let dir = tmp.path().join("plain");
+    let (blend_s, dir_s) = (blend.to_string_lossy(), dir.to_string_lossy());
+    let log = bpy(
+        &helper("render_plain.py"),
+        &[&blend_s, &dir_s, "1", "3", "160", "90", "8"],
+    );
+    assert!(log.contains("RENDER_PLAIN texts=0 handlers=0"), "{log}");
+    let frame = |f: usize| {
+        let png = dir.join(format!("frame_{f:04}.png"));
+        RgbImage::read_png(&png).unwrap_or_else(|e| panic!("{}: {e}", png.display()))
+    };
+    let (one, three) = (frame(1), frame(3));
+    assert!(dir.join("frame_0002.png").is_file());
+    let camera = scene_camera(&resolved);
+    let particles = |f: usize| {
+        read_particles(&cache.join(format!("sim/frame_{f:04}.ply")))
+            .unwrap()
+            .x
+    };
+    let both: Vec<Vec3A> = [particles(1), particles(3)].concat();
+    let inside = particle_mask(&camera, &both, 1);
+    let far: Vec<bool> = particle_mask(&camera, &both, 12)
+        .iter()
+        .map(|n| !n)
+        .collect();
+    let diff = difference(&one, &three);
+    let (water, far_field) = (
+        changed(&diff, &inside, true, 10.0),
+        changed(&diff, &far, true, 10.0),
+    );
+    eprintln!(
+        "frames 1 → 3: {:.0} % of the pixels changed where the particles are, {:.0} % far from them; {:.1} s",
+        100.0 * water,
+        100.0 * far_field,
+        start.elapsed().as_secs_f64()
+    );
+    assert!(water > 0.3, "the water: {water:.3} of its pixels changed");
+    assert!(
+        far_field > 0.1,
+        "the far field: {far_field:.3} of the pixels far from the water changed"
+    );
+}
+
+/// OpenImageDenoise (on by default) flattens the noise: frame 1 of the tiny scene at 160 × 90, 16 samples,
+/// with and without denoising (`render.py --no-denoise`). Over a flat patch (5 × 5 pixels at the centre of
+/// the floor's checker square centred at (0.3125, 0, −0.84375), behind the tank, one colour and lit alike),
+/// the pixel standard deviation of the denoised render is at most a third of the noisy one's.
+#[test]
+fn denoising_flattens_a_flat_patch() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out");
+    let o = run(hysph()
+        .arg("run")
+        .arg(root().join("tests/golden/tiny.toml"))
+        .arg("--out")
+        .arg(&out));
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let cache = out.join("tiny");
+    let resolved: toml::Value =
+        toml::from_str(&fs::read_to_string(cache.join("scene.resolved.toml")).unwrap()).unwrap();
+    let blend = cache.join("blend/scene.blend");
+    import_blend(&cache, &blend, &["--resolution", "160", "90"]);
+    let args = ["--samples", "16"];
+    let clean = render_with(&blend, &tmp.path().join("clean"), &["volume"], &args);
+    let noisy = render_with(
+        &blend,
+        &tmp.path().join("noisy"),
+        &["volume"],
+        &[&args[..], &["--no-denoise"]].concat(),
+    );
+    let (x, y, _) = project(
+        &scene_camera(&resolved),
+        W,
+        H,
+        Vec3::new(0.3125, 0.0, -0.84375),
+    )
+    .expect("the patch is in front of the camera");
+    let (x, y) = (x.floor() as i64, y.floor() as i64);
+    assert!(
+        (2..W as i64 - 2).contains(&x) && (2..H as i64 - 2).contains(&y),
+        "patch at {x}, {y}"
+    );
+    let deviation = |img: &RgbImage| -> f64 {
+        let grey: Vec<f64> = (y - 2..=y + 2)
+            .flat_map(|py| (x - 2..=x + 2).map(move |px| (px as u32, py as u32)))
+            .map(|(px, py)| img.get(px, py).iter().map(|c| *c as f64).sum::<f64>() / 3.0)
+            .collect();
+        let mean = grey.iter().sum::<f64>() / grey.len() as f64;
+        (grey.iter().map(|g| (g - mean).powi(2)).sum::<f64>() / grey.len() as f64).sqrt()
+    };
+    let (d_clean, d_noisy) = (deviation(&clean), deviation(&noisy));
+    eprintln!("flat patch at ({x}, {y}): σ {d_clean:.2} denoised, {d_noisy:.2} without");
+    assert!(
+        d_clean <= d_noisy / 3.0,
+        "denoised σ {d_clean:.2}, noisy σ {d_noisy:.2}"
+    );
 }
