@@ -1159,7 +1159,7 @@ def main(argv):
     add_bodies(scene, root, cache)
     add_light_and_world(scene)
     setup_render(scene, resolved, first, last, args)
-    bpy.ops.wm.save_mainfile()
+    bpy.ops.wm.save_mainfile(compress=True)
     print(f"import.py: wrote {blend} (Blender {bpy.app.version_string}, frames {first}-{last}, step {args.step})")
 
 
