@@ -574,6 +574,10 @@ def sequence_object(scene, root, name, group, material=None):
     return obj
 
 
+def in_range(files, first, last):
+    return sum(1 for f in files if first <= f <= last)
+
+
 def relative_folder(files, first, blend):
     """The folder of the files, relative to the .blend ("//…"), so that a cache can move as a whole."""
     folder = os.path.dirname(files[first])
@@ -590,7 +594,7 @@ def add_sequence_water(scene, root, surfaces, first, last, blend, material):
     t.link(geometry, smooth.inputs["Geometry"])
     finish(t, smooth.outputs["Geometry"], material)
     sequence_object(scene, root, "water", group, material)
-    print(f"import.py: water: {last - first + 1} surface meshes loaded by geometry nodes from {folder}, frames "
+    print(f"import.py: water: {in_range(surfaces, first, last)} surface meshes loaded by geometry nodes from {folder}, frames "
           f"{first}-{last}")
 
 
@@ -605,7 +609,7 @@ def add_sequence_ocean(scene, root, oceans, first, last, blend, material):
         geometry = t.store(geometry, "fade", t.math("SUBTRACT", 1.0, t.attribute("blend")))
     finish(t, geometry, material)
     sequence_object(scene, root, "ocean", group, material)
-    print(f"import.py: ocean: {last - first + 1} far-field meshes loaded by geometry nodes from {folder}, frames "
+    print(f"import.py: ocean: {in_range(oceans, first, last)} far-field meshes loaded by geometry nodes from {folder}, frames "
           f"{first}-{last}")
 
 
@@ -645,7 +649,7 @@ def add_sequence_whitewater(scene, root, files, first, last, blend, base):
     finish(t, instances.outputs["Instances"])
     sequence_object(scene, root, "whitewater", group)
     print(
-        f"import.py: whitewater: {last - first + 1} diffuse particle files loaded by geometry nodes from {folder}, "
+        f"import.py: whitewater: {in_range(files, first, last)} diffuse particle files loaded by geometry nodes from {folder}, "
         f"frames {first}-{last}, points of radius {base * min(WHITEWATER_SIZE) / 2:.4g}-{base * max(WHITEWATER_SIZE):.4g} m"
     )
 
@@ -693,8 +697,8 @@ def polar_grid(centre, inner, outer, segments):
     tris = np.stack([np.zeros(segments, int), 1 + (j + 1) % segments, 1 + j], axis=1)
     rings = np.arange(len(radii) - 1)[:, None] * segments
     inner_ring, nxt = 1 + rings + j[None, :], 1 + rings + ((j + 1) % segments)[None, :]
+    # Both wound clockwise in (x, z), so their normals point up (+y, as x × z = −y).
     quads = np.stack([inner_ring, nxt, nxt + segments, inner_ring + segments], axis=-1).reshape(-1, 4)
-    quads = quads[:, ::-1]  # faces up (+y)
     return verts, quads, tris
 
 
