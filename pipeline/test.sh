@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# The whole test suite, as CI runs it: system packages (OpenVDB and its readers, Python's plyfile, Blender; Slurm and
-# munge for the farm test), formatting, lints, the import check, then every test in the release profile (the physics tests are
+# The whole test suite, as CI runs it: system packages (OpenVDB and its readers, Python's plyfile, Blender 4.5 as
+# bpy, ffmpeg; Slurm and munge for the farm test), formatting, lints, the import check, then every test in the release profile (the physics tests are
 # slow without optimisation).
 set -euo pipefail
 cd "$(dirname "$0")/.."

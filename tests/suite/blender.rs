@@ -994,7 +994,8 @@ fn a_plain_render_of_three_frames_moves_the_water_and_the_far_field() {
 /// OpenImageDenoise (on by default) flattens the noise: frame 1 of the tiny scene at 160 × 90, 16 samples,
 /// with and without denoising (`render.py --no-denoise`). Over a flat patch (5 × 5 pixels at the centre of
 /// the floor's checker square centred at (0.3125, 0, −0.84375), behind the tank, one colour and lit alike),
-/// the pixel standard deviation of the denoised render is at most a third of the noisy one's.
+/// the pixel standard deviation of the denoised render is at most a third of the noisy one's. The denoised
+/// frame is also assembled into an MP4 (`render.py --mp4`).
 #[test]
 fn denoising_flattens_a_flat_patch() {
     let tmp = tempfile::tempdir().unwrap();
@@ -1011,7 +1012,21 @@ fn denoising_flattens_a_flat_patch() {
     let blend = cache.join("blend/scene.blend");
     import_blend(&cache, &blend, &["--resolution", "160", "90"]);
     let args = ["--samples", "16"];
-    let clean = render_with(&blend, &tmp.path().join("clean"), &["volume"], &args);
+    // The denoised frame also goes through render.py's MP4 assembly (ffmpeg, H.264).
+    let mp4 = tmp.path().join("clean.mp4");
+    let mp4_s = mp4.to_string_lossy();
+    let clean = render_with(
+        &blend,
+        &tmp.path().join("clean"),
+        &["volume"],
+        &[&args[..], &["--mp4", &mp4_s]].concat(),
+    );
+    let video = fs::read(&mp4).unwrap_or_else(|e| panic!("{}: {e}", mp4.display()));
+    assert!(
+        video.len() > 1000 && &video[4..8] == b"ftyp",
+        "{}: not an MP4",
+        mp4.display()
+    );
     let noisy = render_with(
         &blend,
         &tmp.path().join("noisy"),
