@@ -852,7 +852,11 @@ def add_volume(scene, root, vdbs, cache, blend, density_scale):
     if "density" not in names:
         raise ValueError(f"{first_file}: no `density` grid (grids: {names}; {grids.error_message})")
     if "velocity" in names:
-        vol.velocity_grid = "velocity"  # motion blur
+        # Motion blur: the velocity grid (m/s). The name is only accepted once the original data block's
+        # own grids are loaded (4.5), not the evaluated copy's read above.
+        vol.grids.load()
+        vol.velocity_grid = "velocity"
+        vol.velocity_unit = "SECOND"
     mat = bpy.data.materials.new("fluid_volume")
     mat.use_nodes = True
     nodes = mat.node_tree.nodes
@@ -1020,7 +1024,9 @@ def add_light_and_world(scene):
     bg = next(n for n in nodes if n.type == "BACKGROUND")
     sky = nodes.new("ShaderNodeTexSky")
     sky.name = "sky"
-    sky.sky_type = "NISHITA"
+    # The Nishita model (4.x); 5.0 calls its successor MULTIPLE_SCATTERING.
+    kinds = [item.identifier for item in sky.bl_rna.properties["sky_type"].enum_items]
+    sky.sky_type = "NISHITA" if "NISHITA" in kinds else "MULTIPLE_SCATTERING"
     sky.sun_disc = False
     sky.sun_size = sun.angle
     sky.sun_elevation, sky.sun_rotation = math.radians(SUN_ELEVATION), math.radians(SUN_ROTATION)
