@@ -541,7 +541,13 @@ fn the_ocean_reaches_blender_with_the_water_material() {
         assert_eq!(ocean["material"], "water");
         assert_eq!(frame["water"][0]["material"], "water");
         let nodes = ocean["nodes"].as_array().unwrap();
-        for n in ["whitecaps", "whitecaps_foam", "skirt", "skirt_fade"] {
+        for n in [
+            "whitecaps",
+            "whitecaps_foam",
+            "skirt",
+            "skirt_fade",
+            "absorption",
+        ] {
             assert!(nodes.iter().any(|x| x == n), "no node {n}: {nodes:?}");
         }
         let ply = fs::read(cache.join(format!("ocean/ocean_000{f}.ply"))).unwrap();
