@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs what hysph and its tests need on a fresh Debian machine with a Rust toolchain: the OpenVDB build
 # dependencies of openvdb-sys and the tests' VDB readers (vdb_print, pyopenvdb under /usr/bin/python3), Python 3
-# with the plyfile package (the independent PLY reader of the tests), and the font libraries and a font for the
+# with the plyfile and OpenEXR packages (the independent PLY and EXR readers of the tests), and the font libraries and a font for the
 # preview plots; Blender 4.5 LTS as the Python module bpy (a virtual environment, target/blender-venv) and
 # ffmpeg for pipeline/blender/ and its tests; SPlisHSPlasH (pysplishsplash) for the bench's peer comparison and
 # its test. Idempotent, non-interactive.
@@ -31,11 +31,14 @@ if ! command -v python3 >/dev/null 2>&1 || ! python3 -m pip --version >/dev/null
   $SUDO apt-get update -qq
   $SUDO apt-get install -y -qq python3 python3-pip >/dev/null
 fi
-if ! python3 -c "import plyfile" >/dev/null 2>&1; then
+# plyfile reads PLY and OpenEXR (3.x, the Academy Software Foundation's bindings) the ocean's displacement
+# maps in the tests, as outside readers.
+if ! python3 -c "import plyfile, OpenEXR" >/dev/null 2>&1; then
   # Debian's own python3 refuses pip installs without --break-system-packages; other interpreters ignore it.
-  python3 -m pip install -q plyfile 2>/dev/null || python3 -m pip install -q --break-system-packages plyfile
+  python3 -m pip install -q plyfile OpenEXR 2>/dev/null ||
+    python3 -m pip install -q --break-system-packages plyfile OpenEXR
 fi
-python3 -c "import plyfile" && echo "setup: python3 with plyfile ready"
+python3 -c "import plyfile, OpenEXR" && echo "setup: python3 with plyfile and OpenEXR ready"
 
 # Preview plots: plotters' `ttf` feature finds fonts through fontconfig and rasterises them with FreeType.
 # The build links both (their -dev packages, found with pkg-config); drawing text needs an installed font.

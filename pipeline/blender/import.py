@@ -721,7 +721,7 @@ def band(t, v, hole_lo, hole_hi, wall_lo, wall_hi):
 def cascade_tree(meta, images, centre, segments, fps):
     """The Geometry Nodes group `hysph_ocean_cascades`: every vertex (x, level, z) of the far-field disc is moved
     by the sum over the cascades of their displacement (Image Texture of the cascade's EXR sequence at
-    u = x/size + ½/N, v = z/size + ½/N, Repeat, Linear; the scene frame clamped to the cascade frames) to
+    u = (x cos α + z sin α)/size + ½/N, v = (−x sin α + z cos α)/size + ½/N for its rotation α, Repeat, Linear; the scene frame clamped to the cascade frames) to
     (x + Dx, level + eta, z + Dz); each cascade is faded out with the distance from the disc's centre where the
     disc's vertex spacing passes size/16 (to size/8), so that far vertices do not alias the waves. Stored:
     `jacobian` = 1 + Σ A, `foam` (0 at foam_threshold, 1 at 0.1 below it), `blend` (0 over the hole, 1 at the
@@ -739,7 +739,12 @@ def cascade_tree(meta, images, centre, segments, fps):
     disp, ahead, behind, jac = None, None, None, None
     for c, (cascade, image) in enumerate(zip(meta["cascades"], images)):
         size, n = float(cascade["size"]), int(cascade["n"])
-        uv = t.xyz(t.math("MULTIPLY_ADD", x, 1.0 / size, 0.5 / n), t.math("MULTIPLY_ADD", z, 1.0 / size, 0.5 / n))
+        # The map's axes are turned by its rotation α: u = (x cos α + z sin α)/L + ½/N, v = (−x sin α + z cos α)/L + ½/N.
+        turn = math.radians(float(cascade.get("rotation", 0.0)))
+        cos, sin = math.cos(turn) / size, math.sin(turn) / size
+        u = t.math("MULTIPLY_ADD", x, cos, t.math("MULTIPLY_ADD", z, sin, 0.5 / n))
+        v = t.math("MULTIPLY_ADD", x, -sin, t.math("MULTIPLY_ADD", z, cos, 0.5 / n))
+        uv = t.xyz(u, v)
         # 1 while the spacing is below size/16, 0 from size/8 on.
         keep = t.math("DIVIDE", t.math("SUBTRACT", size / 8.0, spacing), size / 16.0, clamp=True)
         looked = []

@@ -508,9 +508,11 @@ density = 400.0
 fn the_ocean_reaches_blender_with_the_water_material() {
     let tmp = tempfile::tempdir().unwrap();
     let scene = tmp.path().join("scene.toml");
-    // A lower foam threshold than the default, so the mild sea has whitecaps.
-    let text =
-        common::OCEAN_TANK.replace("extent = 4.0\n", "extent = 4.0\nfoam_threshold = 0.98\n");
+    // A lower foam threshold than the default, so the mild sea has whitecaps; the mesh alone, the far
+    // field this test is about.
+    let text = common::OCEAN_TANK
+        .replace("extent = 4.0\n", "extent = 4.0\nfoam_threshold = 0.98\n")
+        .replace("output = \"both\"", "output = \"ply\"\ncascades = 1");
     fs::write(&scene, text).unwrap();
     let out = tmp.path().join("out");
     let o = run(hysph().arg("run").arg(&scene).arg("--out").arg(&out));
@@ -884,28 +886,19 @@ fn resolved_radius(cache: &Path) -> f64 {
 }
 
 /// The tiny scene's cache (simulation, surfaces; without its VDBs, whose motion-blurred volume is the slow
-/// part of a render) with a far field of two EXR cascades made by tests/helpers/make_cascades.py
-/// (travelling waves 4 cm high; the hole over the tank's inner region, the walls at the container).
+/// part of a render) with an `[ocean]` of the lighthouse shot's sea state (Hs = 0.2 m, Tp = 1.35 s) whose
+/// `ocean` stage writes eight EXR cascades of 64² (the hole over the tank, here the container itself).
 fn tiny_with_cascades(tmp: &Path) -> (PathBuf, toml::Value) {
     let out = tmp.join("out");
-    let o = run(hysph()
-        .arg("run")
-        .arg(root().join("tests/golden/tiny.toml"))
-        .arg("--out")
-        .arg(&out));
+    let text = fs::read_to_string(root().join("tests/golden/tiny.toml")).unwrap()
+        + "[ocean]\nhs = 0.2\ntp = 1.35\nlevel = 0.1\nresolution = 64\n";
+    let scene = tmp.join("tiny.toml");
+    fs::write(&scene, text).unwrap();
+    let o = run(hysph().arg("run").arg(&scene).arg("--out").arg(&out));
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let cache = out.join("tiny");
+    assert!(cache.join("ocean/cascades.json").is_file());
     fs::remove_dir_all(cache.join("vdb")).unwrap();
-    let o = Command::new("python3")
-        .arg(helper("make_cascades.py"))
-        .arg(&cache)
-        .args(["--level", "0.1", "--fps", "20", "--frames", "7"])
-        .args(["--hole", "-0.4", "-0.15", "0.4", "0.15"])
-        .args(["--walls", "-0.5", "-0.25", "0.5", "0.25"])
-        .args(["--size", "2.0", "0.7", "--n", "64", "--amplitude", "0.02"])
-        .output()
-        .expect("python3 runs");
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let resolved =
         toml::from_str(&fs::read_to_string(cache.join("scene.resolved.toml")).unwrap()).unwrap();
     (cache, resolved)
@@ -924,7 +917,7 @@ fn a_plain_render_of_three_frames_moves_the_water_and_the_far_field() {
     let (cache, resolved) = tiny_with_cascades(tmp.path());
     let blend = cache.join("blend/scene.blend");
     let log = import_blend(&cache, &blend, &["--resolution", "160", "90"]);
-    assert!(log.contains("ocean: 2 EXR cascades × 7 frames"), "{log}");
+    assert!(log.contains("ocean: 8 EXR cascades × 7 frames"), "{log}");
     let info = blend_info(&blend, &["1", "3"]);
     assert_eq!(info["text_blocks"], 0);
     let ocean = |f: &str| -> &Value {
