@@ -49,6 +49,7 @@ SUN_ELEVATION = 35.0  # degrees above the horizon, for the Nishita sky and the s
 SUN_ROTATION = 140.0  # degrees: the sky's sun rotation about Blender's z (0: towards +y, 90: towards +x)
 SUN_STRENGTH = 4.0  # the sun lamp's irradiance (W/m²); the sky's own sun disc is off
 SKY_STRENGTH = 0.25  # the Nishita sky's background strength
+SEAM_MARGIN = 3.0  # particle radii: the near-field surface's points this close to a banded wall are deleted
 OCEAN_RADIUS = 5000.0  # m: the cascade far field's disc, out to the horizon
 OCEAN_SEGMENTS = 256  # vertices per ring of that disc
 DEFAULT_FOV = 40.0  # degrees, as hysph::preview::camera::DEFAULT_FOV
@@ -584,12 +585,46 @@ def relative_folder(files, first, blend):
     return folder, bpy.path.relpath(folder, start=os.path.dirname(blend))
 
 
-def add_sequence_water(scene, root, surfaces, first, last, blend, material):
+def cross_fade(t, geometry, meta, radius):
+    """The near field's side of the seam with the cascade far field (cascades.json's `hole` and `walls`): `fade`
+    = blend (0 over the tank's inner region, rising across each relaxation band to 1 at the walls), which the
+    water material turns transparent as the far field, whose `fade` is 1 − blend, turns opaque; and the surface's
+    points within SEAM_MARGIN particle radii of a banded wall deleted, so that its faces against the container's
+    side walls (the box a tank's water makes) are never rendered. A side with no band keeps its water."""
+    x, _, z = t.separate(t.node("GeometryNodeInputPosition").outputs[0])
+    hole, walls = meta["hole"], meta["walls"]
+    margin = SEAM_MARGIN * radius
+    sides, near = [], None
+    for axis, v in ((0, x), (1, z)):
+        lo, hi, wlo, whi = hole["min"][axis], hole["max"][axis], walls["min"][axis], walls["max"][axis]
+        for width, inward, wall, sign in ((lo - wlo, lo, wlo, -1.0), (whi - hi, hi, whi, 1.0)):
+            if width <= 1e-9:
+                continue  # no band on this side: the water meets a real wall
+            # sign (v − inward)/width: 0 at the band's inner edge, 1 at the wall.
+            sides.append(t.math("DIVIDE", t.math("MULTIPLY", t.math("SUBTRACT", v, inward), sign), width, clamp=True))
+            close = t.math("LESS_THAN", t.math("MULTIPLY", t.math("SUBTRACT", wall, v), sign), margin)
+            near = close if near is None else t.math("MAXIMUM", near, close)
+    if not sides:
+        return geometry
+    blend = sides[0]
+    for other in sides[1:]:
+        blend = t.math("MAXIMUM", blend, other)
+    geometry = t.store(geometry, "fade", blend)
+    delete = t.node("GeometryNodeDeleteGeometry", "seam_trim", domain="POINT")
+    t.link(geometry, delete.inputs["Geometry"])
+    t.link(near, delete.inputs["Selection"])
+    return delete.outputs["Geometry"]
+
+
+def add_sequence_water(scene, root, surfaces, first, last, blend, material, cascades=None, radius=0.0):
     """The water surface: one object `water` whose Geometry Nodes import surface/surface_NNNN.ply of the scene
     frame (group `hysph_water`); the PLY's normals become custom normals, vx vy vz the `velocity`, `speed` stays
-    a FLOAT point attribute (the foam ramp of the water material)."""
+    a FLOAT point attribute (the foam ramp of the water material). With a cascade far field, the surface fades
+    into it over the relaxation bands and loses its faces against the walls (cross_fade)."""
     folder, rel = relative_folder(surfaces, first, blend)
     group, t, geometry = sequence_tree("hysph_water", rel, "surface", first, last, ply_properties(surfaces[first]))
+    if cascades:
+        geometry = cross_fade(t, geometry, cascades, radius)
     smooth = t.node("GeometryNodeSetShadeSmooth")
     t.link(geometry, smooth.inputs["Geometry"])
     finish(t, smooth.outputs["Geometry"], material)
@@ -1164,7 +1199,8 @@ def main(argv):
     material = water_material()  # one water material for the near-field surface and the far field
     if surfaces:
         if args.water == "stream":
-            add_sequence_water(scene, root, surfaces, first, last, blend, material)
+            radius = float(resolved["simulation"]["particle_radius"])
+            add_sequence_water(scene, root, surfaces, first, last, blend, material, cascades, radius)
         else:
             add_water(scene, root, surfaces, first, last, material)
     if cascades:

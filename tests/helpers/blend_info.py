@@ -4,8 +4,8 @@ fresh bpy process with the file's scripts disabled (nothing in the .blend runs).
     target/blender-venv/bin/python tests/helpers/blend_info.py BLEND FRAME ...
 
 Per frame, as Cycles would see it (the evaluated depsgraph): the water objects (vertex and face counts, the
-first vertex, a hash of the vertex positions, smoothness, material, the point attributes `velocity` and
-`speed` summarised: type, mean, largest, first), the far-field objects likewise (with `foam`, `blend`, `fade`,
+first vertex, the bounds of the vertices in the object's own (hysph's) coordinates, a hash of the vertex
+positions, smoothness, material, the point attributes `velocity`, `speed` and `fade` summarised: type, mean, largest, first), the far-field objects likewise (with `foam`, `blend`, `fade`,
 `jacobian` and the names of their material's nodes), the whitewater's point clouds (material, point count,
 radius range, the `type` values in each), the rigid bodies (world position, first vertex in world
 coordinates) and the volume file the sequence points at; the static set's objects (material, world bounding
@@ -105,6 +105,8 @@ def mesh_entry(obj, depsgraph, names=(("velocity", "vector", 3), ("speed", "valu
         "vertices": len(mesh.vertices),
         "faces": len(mesh.polygons),
         "vertex0": co[:3].tolist() if len(co) else None,
+        "local_min": co.reshape(-1, 3).min(axis=0).tolist() if len(co) else None,
+        "local_max": co.reshape(-1, 3).max(axis=0).tolist() if len(co) else None,
         "smooth": all(p.use_smooth for p in mesh.polygons),
         "material": material.name if material else None,
         "nodes": sorted(n.name for n in material.node_tree.nodes) if material else [],
@@ -137,10 +139,11 @@ for f in frames:
     scene.frame_set(f)
     depsgraph = bpy.context.evaluated_depsgraph_get()
     entry = {}
-    for name, names in (("water", None), ("ocean", ocean_attributes)):
+    water_attributes = (("velocity", "vector", 3), ("speed", "value", 1), ("fade", "value", 1))
+    for name, names in (("water", water_attributes), ("ocean", ocean_attributes)):
         coll = bpy.data.collections.get(name)
         entry[name] = [
-            mesh_entry(obj, depsgraph, *(() if names is None else (names,)))
+            mesh_entry(obj, depsgraph, names)
             for obj in (coll.objects if coll else [])
             if not obj.hide_render
         ]

@@ -1059,3 +1059,76 @@ fn denoising_flattens_a_flat_patch() {
         "denoised σ {d_clean:.2}, noisy σ {d_noisy:.2}"
     );
 }
+
+/// The seam (issue: "no seam"): a pool filling a 1 m tank with a 0.2 m relaxation band on +x, in a cascade far
+/// field. The near-field surface Blender renders has no points within 3 particle radii of the banded wall
+/// (the surface mesh itself reaches within 1.3 radii of it: its faces against the wall), keeps its water
+/// against the walls without bands, and carries `fade` rising from 0 in the inner region towards 1 in the
+/// band, as the far field's `fade` falls there.
+#[test]
+fn the_near_field_fades_into_the_far_field_without_its_wall_faces() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = tmp.path().join("pool.toml");
+    fs::write(
+        &scene,
+        r#"
+name = "pool"
+[simulation]
+particle_radius = 0.025
+end_time = 0.1
+fps = 20.0
+[container]
+min = [-0.5, 0.0, -0.25]
+max = [0.5, 0.8, 0.25]
+[[fluid]]
+min = [-0.5, 0.0, -0.25]
+max = [0.5, 0.3, 0.25]
+[[relaxation_zone]]
+wall = "+x"
+level = 0.3
+target = { type = "still" }
+box = { min = [0.3, 0.0, -0.25], max = [0.5, 0.8, 0.25] }
+[ocean]
+hs = 0.05
+tp = 1.0
+level = 0.3
+resolution = 32
+"#,
+    )
+    .unwrap();
+    let out = tmp.path().join("out");
+    for stage in ["surface", "ocean"] {
+        let o = run(hysph().arg(stage).arg(&scene).arg("--out").arg(&out));
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let cache = out.join("pool");
+    let raw = hysph::io::ply_mesh::read_ply_mesh(&cache.join("surface/surface_0001.ply")).unwrap();
+    let raw_max = raw.vertices.iter().map(|v| v.x).fold(f32::MIN, f32::max);
+    let raw_min = raw.vertices.iter().map(|v| v.x).fold(f32::MAX, f32::min);
+    let r = 0.025;
+    assert!(
+        raw_max > 0.5 - 1.3 * r as f32,
+        "the surface mesh reaches {raw_max}"
+    );
+    let blend = cache.join("blend/scene.blend");
+    import_blend(&cache, &blend, &["--samples", "4"]);
+    let info = blend_info(&blend, &["1", "2"]);
+    for f in ["1", "2"] {
+        let water = &info["frames"][f]["water"][0];
+        let (lo, hi) = (
+            water["local_min"][0].as_f64().unwrap(),
+            water["local_max"][0].as_f64().unwrap(),
+        );
+        eprintln!("frame {f}: the surface mesh spans x {raw_min} … {raw_max}; Blender's water {lo} … {hi}");
+        assert!(hi < 0.5 - 3.0 * r + 1e-4, "frame {f}: water at x = {hi}");
+        assert!(
+            (lo - f64::from(raw_min)).abs() < 1e-4,
+            "frame {f}: the −x wall's water went: {lo}"
+        );
+        let fade = &water["attributes"]["fade"];
+        assert_eq!(fade["min"].as_f64(), Some(0.0), "{fade}");
+        // The kept water reaches 0.5 − 3r = 0.425 m, (0.425 − 0.3)/0.2 = 0.625 into the band.
+        let top = fade["max"].as_f64().unwrap();
+        assert!(top > 0.5 && top <= 0.625 + 1e-3, "{fade}");
+    }
+}
