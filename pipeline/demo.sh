@@ -2,10 +2,10 @@
 # The demo: installs what is needed, builds hysph, runs the lighthouse ocean shot (the paper's Figure 7
 # lighthouse on a rock, hit by JONSWAP waves that relaxation bands take from an [ocean] far field, with
 # whitewater; assets/scenes/lighthouse_waves.toml) into out/ for its first END seconds (default 2: the bands
-# ramp the waves in from 0.5 s over 1 s), stage by stage: simulation, whitewater, far-field ocean meshes and
+# ramp the waves in from 0.5 s over 1 s), stage by stage: simulation, whitewater, far-field displacement maps and
 # preview pictures of every frame, the surface meshes of the frames to render; builds a Blender scene of the
 # sequence (Blender 4.5 as bpy) and renders it with Cycles: every other frame (half the scene's fps), 640 × 360,
-# 16 samples, denoised, assembled into out/lighthouse_waves/render/shot.mp4 with a strip of 6 of its frames
+# 8 samples, denoised, assembled into out/lighthouse_waves/render/shot.mp4 with a strip of 6 of its frames
 # (strip.png). HIRES=1 renders every frame at 1280 × 720 with 64 samples; END=5 HIRES=1 is the full shot.
 # Extra arguments go to every hysph stage (e.g. --threads 2).
 set -euo pipefail
@@ -29,7 +29,7 @@ last=$(ls "$cache"/sim/frame_*.ply | wc -l)
 if [ "${HIRES:-0}" = 1 ]; then
   step=1 width=1280 height=720 samples=64
 else
-  step=2 width=640 height=360 samples=16
+  step=2 width=640 height=360 samples=8
 fi
 t=$SECONDS
 for f in $(seq 1 "$step" "$last"); do  # only the frames that are rendered
@@ -57,7 +57,7 @@ demo done in $((SECONDS - built)) s after $((built - start)) s of setup and buil
   particle frames  $cache/sim/frame_*.ply  (per-step figures: $cache/sim/stats.csv)
   whitewater       $cache/whitewater/whitewater_*.ply  (per-frame counts: $cache/whitewater/counts.csv)
   surface meshes   $cache/surface/surface_*.ply  (every ${step}th frame; all: hysph surface $scene --out out --set simulation.end_time=${END:-2})
-  far-field ocean  $cache/ocean/ocean_*.ply
+  far-field ocean  $cache/ocean/ocean_c*_*.exr (displacement maps per cascade), cascades.json
   pictures         $cache/preview/frame_*.png, contact_sheet.png, density_error.png, iterations.png,
                    whitewater_counts.png
   Blender scene    $cache/blend/scene.blend

@@ -46,15 +46,6 @@ pub struct Sample {
     pub velocity: [f64; 3],
 }
 
-/// cosh(k(y + d))/sinh(kd) and sinh(k(y + d))/sinh(kd), written with e^{ky} and decaying exponentials so
-/// that neither overflows for large kd (and d = ∞ gives e^{ky} for both).
-fn profiles(k: f64, y: f64, depth: f64) -> (f64, f64) {
-    let e = (k * y).exp();
-    let bottom = (-2.0 * k * (y + depth)).exp();
-    let denom = 1.0 - (-2.0 * k * depth).exp();
-    (e * (1.0 + bottom) / denom, e * (1.0 - bottom) / denom)
-}
-
 impl Kinematics {
     /// Every wave of the tile (its nonzero h0), in the tile's index order: at the grid points and any
     /// time the components' elevation is the tile's.
@@ -120,17 +111,68 @@ impl Kinematics {
             elevation: 0.0,
             velocity: [0.0; 3],
         };
-        for c in &self.components {
-            let (s, co) = psi(c, p[0], p[2], t).sin_cos();
-            let km = c.k[0].hypot(c.k[1]);
-            let (ch, sh) = profiles(km, p[1], self.depth);
-            let horizontal = c.amplitude * c.omega * ch * co / km;
-            out.elevation += c.amplitude * co;
-            out.velocity[0] += horizontal * c.k[0];
-            out.velocity[1] += c.amplitude * c.omega * sh * s;
-            out.velocity[2] += horizontal * c.k[1];
+        let column = self.column(p[0], p[2], t);
+        out.elevation = column.elevation;
+        out.velocity = column.velocity(p[1]);
+        out
+    }
+}
+
+/// The components' phases at one (x, z) and time, for velocities at many depths there: what a column of
+/// points shares is computed once ([`Kinematics::column`]).
+pub struct Column<'a> {
+    kinematics: &'a Kinematics,
+    /// Per component: |k|, a ω cos ψ / |k|, a ω sin ψ, e^{−2kd}, 1/(1 − e^{−2kd}).
+    terms: Vec<[f64; 5]>,
+    /// η above the column, Σ a cos ψ.
+    pub elevation: f64,
+}
+
+impl Column<'_> {
+    /// The velocity (u_x, v, u_z) at height y of the column, summed in component order, with one
+    /// exponential per component: cosh(k(y + d))/sinh(kd) and sinh(k(y + d))/sinh(kd) written as
+    /// (e ± e^{−2kd}/e)/(1 − e^{−2kd}), e = e^{ky}, so that neither overflows for large kd (and d = ∞
+    /// gives e^{ky} for both).
+    pub fn velocity(&self, y: f64) -> [f64; 3] {
+        let mut out = [0.0; 3];
+        for (c, t) in self.kinematics.components.iter().zip(&self.terms) {
+            let e = (t[0] * y).exp();
+            let reflected = if t[3] > 0.0 { t[3] / e } else { 0.0 };
+            let (ch, sh) = ((e + reflected) * t[4], (e - reflected) * t[4]);
+            out[0] += t[1] * ch * c.k[0];
+            out[1] += t[2] * sh;
+            out[2] += t[1] * ch * c.k[1];
         }
         out
+    }
+}
+
+impl Kinematics {
+    /// The column at (x, z) and time t: η there, and each component's phase terms.
+    pub fn column(&self, x: f64, z: f64, t: f64) -> Column<'_> {
+        let mut elevation = 0.0;
+        let terms = self
+            .components
+            .iter()
+            .map(|c| {
+                let (s, co) = psi(c, x, z, t).sin_cos();
+                let km = c.k[0].hypot(c.k[1]);
+                elevation += c.amplitude * co;
+                let bottom = (-2.0 * km * self.depth).exp();
+                [
+                    km,
+                    c.amplitude * c.omega * co / km,
+                    c.amplitude * c.omega * s,
+                    bottom,
+                    1.0 / (1.0 - bottom),
+                ]
+            })
+            .collect();
+        Column {
+            kinematics: self,
+            terms,
+            elevation,
+        }
     }
 }
 

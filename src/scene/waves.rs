@@ -69,24 +69,35 @@ impl Sea {
 
 impl Target for Sea {
     fn velocity(&self, x: Vec3A, t: f64) -> Vec3A {
+        let mut out = [Vec3A::ZERO];
+        self.column(x.x, x.z, &[x.y], t, &mut out);
+        out[0]
+    }
+
+    /// The ramped sea's velocity at each height: η and the phases once for the column, then Wheeler's
+    /// stretching y' = (y − η) d/(d + η) (y clamped at the crest) at each height.
+    fn column(&self, x: f32, z: f32, ys: &[f32], t: f64, out: &mut [Vec3A]) {
         let s = ramp_factor(t, self.start, self.ramp);
         if s == 0.0 {
-            return Vec3A::ZERO;
+            out.iter_mut().for_each(|o| *o = Vec3A::ZERO);
+            return;
         }
-        let (px, pz) = (x.x as f64, x.z as f64);
-        let eta = s * self.kinematics.elevation(px, pz, t);
+        let column = self.kinematics.column(x as f64, z as f64, t);
+        let eta = s * column.elevation;
         let d = self.kinematics.depth;
-        let y = (x.y as f64 - self.level).min(eta);
-        let stretched = match d.is_finite() {
-            true => (y - eta) * d / (d + eta),
-            false => y - eta,
-        };
-        let u = self.kinematics.sample([px, stretched, pz], t).velocity;
-        let (ux, uz) = (
-            s * u[0] + s * s * self.current[0],
-            s * u[2] + s * s * self.current[1],
-        );
-        Vec3A::new(ux as f32, (s * u[1]) as f32, uz as f32)
+        for (o, &y) in out.iter_mut().zip(ys) {
+            let y = (y as f64 - self.level).min(eta);
+            let stretched = match d.is_finite() {
+                true => (y - eta) * d / (d + eta),
+                false => y - eta,
+            };
+            let u = column.velocity(stretched);
+            let (ux, uz) = (
+                s * u[0] + s * s * self.current[0],
+                s * u[2] + s * s * self.current[1],
+            );
+            *o = Vec3A::new(ux as f32, (s * u[1]) as f32, uz as f32);
+        }
     }
 }
 

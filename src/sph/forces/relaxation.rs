@@ -23,6 +23,14 @@ use std::sync::Arc;
 pub trait Target: Send + Sync {
     /// u_target(x, t), m/s.
     fn velocity(&self, x: Vec3A, t: f64) -> Vec3A;
+
+    /// u_target at the heights `ys` of the vertical line through (x, z), into `out`: for targets whose
+    /// points on one vertical share work (a sea's phases). Default: [`Target::velocity`] at each.
+    fn column(&self, x: f32, z: f32, ys: &[f32], t: f64, out: &mut [Vec3A]) {
+        for (o, &y) in out.iter_mut().zip(ys) {
+            *o = self.velocity(Vec3A::new(x, y, z), t);
+        }
+    }
 }
 
 /// One band: the box from `min` to `max`, leaning on the wall at `axis`'s `min` (sign −1) or `max`
@@ -152,16 +160,35 @@ impl Relaxation {
                     }
                 }
             }
-            *lattice = (0..used.len())
+            // Column by column (node (i, j, k) at index i + n0 (j + n1 k), j the height), each column's
+            // used nodes in one call: a sea's phases are shared by every height of a column.
+            let columns: Vec<Vec<Vec3A>> = (0..n[0] * n[2])
                 .into_par_iter()
-                .map(|idx| match used[idx] {
-                    true => {
-                        let ijk = [idx % n[0], (idx / n[0]) % n[1], idx / (n[0] * n[1])];
-                        zone.target.velocity(zone.node(n, ijk), time)
+                .map(|col| {
+                    let (i, k) = (col % n[0], col / n[0]);
+                    let index = |j: usize| i + n[0] * (j + n[1] * k);
+                    let js: Vec<usize> = (0..n[1]).filter(|&j| used[index(j)]).collect();
+                    let mut values = vec![Vec3A::ZERO; js.len()];
+                    if let Some(&j0) = js.first() {
+                        let p = zone.node(n, [i, j0, k]);
+                        let ys: Vec<f32> = js.iter().map(|&j| zone.node(n, [i, j, k]).y).collect();
+                        zone.target.column(p.x, p.z, &ys, time, &mut values);
                     }
-                    false => Vec3A::ZERO,
+                    let mut full = vec![Vec3A::ZERO; n[1]];
+                    for (&j, v) in js.iter().zip(values) {
+                        full[j] = v;
+                    }
+                    full
                 })
                 .collect();
+            let mut values = vec![Vec3A::ZERO; used.len()];
+            for (col, column) in columns.iter().enumerate() {
+                let (i, k) = (col % n[0], col / n[0]);
+                for (j, &v) in column.iter().enumerate() {
+                    values[i + n[0] * (j + n[1] * k)] = v;
+                }
+            }
+            *lattice = values;
             let values = &lattice[..];
             v.par_iter_mut().zip(x.par_iter()).for_each(|(v, &x)| {
                 if let Some(chi) = zone.chi(x) {
