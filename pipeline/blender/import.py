@@ -49,6 +49,7 @@ SUN_ELEVATION = 35.0  # degrees above the horizon, for the Nishita sky and the s
 SUN_ROTATION = 140.0  # degrees: the sky's sun rotation about Blender's z (0: towards +y, 90: towards +x)
 SUN_STRENGTH = 4.0  # the sun lamp's irradiance (W/m²); the sky's own sun disc is off
 SKY_STRENGTH = 0.25  # the Nishita sky's background strength
+SURFACE_FOAM_REACH = 3.0  # particle radii: the surface is foam this close to the whitewater's foam particles
 SEAM_MARGIN = 3.0  # particle radii: the near-field surface's points this close to a banded wall are deleted
 OCEAN_RADIUS = 5000.0  # m: the cascade far field's disc, out to the horizon
 OCEAN_SEGMENTS = 256  # vertices per ring of that disc
@@ -616,15 +617,38 @@ def cross_fade(t, geometry, meta, radius):
     return delete.outputs["Geometry"]
 
 
-def add_sequence_water(scene, root, surfaces, first, last, blend, material, cascades=None, radius=0.0):
+def surface_foam(t, geometry, whitewater, first, last, blend, radius):
+    """Foam on the water surface: the frame's whitewater file imported beside the surface, its foam particles
+    (type 1) kept, and each surface point's `foam` = 1 − d/(SURFACE_FOAM_REACH r), clamped to [0, 1], d the
+    distance to the nearest foam particle (Geometry Proximity): the water material's whitecap mix
+    (`whitecaps`, as on the far field) whitens the surface where the whitewater's foam floats."""
+    _, rel = relative_folder(whitewater, first, blend)
+    importer = t.node("GeometryNodeImportPLY", "foam_import")
+    t.link(t.numbered_path(rel, "whitewater", first, last), importer.inputs["Path"])
+    keep = t.node("GeometryNodeSeparateGeometry", "foam_only", domain="POINT")
+    t.link(importer.outputs[0], keep.inputs["Geometry"])
+    is_foam = t.math("LESS_THAN", t.math("ABSOLUTE", t.math("SUBTRACT", t.attribute("type"), 1.0)), 0.5)
+    t.link(is_foam, keep.inputs["Selection"])
+    near = t.node("GeometryNodeProximity", "foam_proximity", target_element="POINTS")
+    t.link(keep.outputs["Selection"], near.inputs[0])
+    reach = SURFACE_FOAM_REACH * radius
+    foam = t.math("SUBTRACT", 1.0, t.math("DIVIDE", near.outputs["Distance"], reach), clamp=True)
+    return t.store(geometry, "foam", foam)
+
+
+def add_sequence_water(scene, root, surfaces, first, last, blend, material, cascades=None, radius=0.0,
+                       whitewater=None):
     """The water surface: one object `water` whose Geometry Nodes import surface/surface_NNNN.ply of the scene
     frame (group `hysph_water`); the PLY's normals become custom normals, vx vy vz the `velocity`, `speed` stays
     a FLOAT point attribute (the foam ramp of the water material). With a cascade far field, the surface fades
-    into it over the relaxation bands and loses its faces against the walls (cross_fade)."""
+    into it over the relaxation bands and loses its faces against the walls (cross_fade); with whitewater, its
+    foam particles whiten the surface (surface_foam)."""
     folder, rel = relative_folder(surfaces, first, blend)
     group, t, geometry = sequence_tree("hysph_water", rel, "surface", first, last, ply_properties(surfaces[first]))
     if cascades:
         geometry = cross_fade(t, geometry, cascades, radius)
+    if whitewater:
+        geometry = surface_foam(t, geometry, whitewater, first, last, blend, radius)
     smooth = t.node("GeometryNodeSetShadeSmooth")
     t.link(geometry, smooth.inputs["Geometry"])
     finish(t, smooth.outputs["Geometry"], material)
@@ -1200,7 +1224,7 @@ def main(argv):
     if surfaces:
         if args.water == "stream":
             radius = float(resolved["simulation"]["particle_radius"])
-            add_sequence_water(scene, root, surfaces, first, last, blend, material, cascades, radius)
+            add_sequence_water(scene, root, surfaces, first, last, blend, material, cascades, radius, whitewater)
         else:
             add_water(scene, root, surfaces, first, last, material)
     if cascades:

@@ -5,7 +5,7 @@ fresh bpy process with the file's scripts disabled (nothing in the .blend runs).
 
 Per frame, as Cycles would see it (the evaluated depsgraph): the water objects (vertex and face counts, the
 first vertex, the bounds of the vertices in the object's own (hysph's) coordinates, a hash of the vertex
-positions, smoothness, material, the point attributes `velocity`, `speed` and `fade` summarised: type, mean, largest, first), the far-field objects likewise (with `foam`, `blend`, `fade`,
+positions, smoothness, material, the point attributes `velocity`, `speed`, `fade` and `foam` summarised: type, mean, largest, first), the far-field objects likewise (with `foam`, `blend`, `fade`,
 `jacobian` and the names of their material's nodes), the whitewater's point clouds (material, point count,
 radius range, the `type` values in each), the rigid bodies (world position, first vertex in world
 coordinates) and the volume file the sequence points at; the static set's objects (material, world bounding
@@ -139,7 +139,7 @@ for f in frames:
     scene.frame_set(f)
     depsgraph = bpy.context.evaluated_depsgraph_get()
     entry = {}
-    water_attributes = (("velocity", "vector", 3), ("speed", "value", 1), ("fade", "value", 1))
+    water_attributes = (("velocity", "vector", 3), ("speed", "value", 1), ("fade", "value", 1), ("foam", "value", 1))
     for name, names in (("water", water_attributes), ("ocean", ocean_attributes)):
         coll = bpy.data.collections.get(name)
         entry[name] = [

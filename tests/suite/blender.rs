@@ -828,11 +828,22 @@ fn whitewater_brightens_the_impact_in_cycles() {
         info["frames"][&frame]["whitewater"][1]["points"],
         "frames 30 and 31 show as many spray and foam particles"
     );
+    let plain_info = blend_info(&without, &[&frame]);
     assert_eq!(
-        blend_info(&without, &[&frame])["frames"][&frame]["whitewater"],
+        plain_info["frames"][&frame]["whitewater"],
         serde_json::json!([]),
         "--no-whitewater"
     );
+    // Foam on the water surface: where the foam particles float the surface's `foam` (1 − d/3r, d the
+    // distance to the nearest one) reaches 1; without whitewater the surface has none.
+    let foam = &info["frames"][&frame]["water"][0]["attributes"]["foam"];
+    let (top, mean) = (
+        foam["max"].as_f64().unwrap(),
+        foam["mean"][0].as_f64().unwrap(),
+    );
+    eprintln!("frame {FRAME}: the surface's foam reaches {top:.3}, mean {mean:.4}");
+    assert!(top > 0.9 && mean > 0.0 && mean < 0.5, "{foam}");
+    assert!(plain_info["frames"][&frame]["water"][0]["attributes"]["foam"].is_null());
 
     let shot = format!("{FRAME}-{FRAME}");
     let picture = |blend: &Path, name: &str| -> Vec<u8> {
@@ -1060,7 +1071,7 @@ fn denoising_flattens_a_flat_patch() {
     );
 }
 
-/// The seam (issue: "no seam"): a pool filling a 1 m tank with a 0.2 m relaxation band on +x, in a cascade far
+/// The seam: a pool filling a 1 m tank with a 0.2 m relaxation band on +x (r = 0.02 m), in a cascade far
 /// field. The near-field surface Blender renders has no points within 3 particle radii of the banded wall
 /// (the surface mesh itself reaches within 1.3 radii of it: its faces against the wall), keeps its water
 /// against the walls without bands, and carries `fade` rising from 0 in the inner region towards 1 in the
@@ -1069,43 +1080,22 @@ fn denoising_flattens_a_flat_patch() {
 fn the_near_field_fades_into_the_far_field_without_its_wall_faces() {
     let tmp = tempfile::tempdir().unwrap();
     let scene = tmp.path().join("pool.toml");
-    fs::write(
-        &scene,
-        r#"
-name = "pool"
-[simulation]
-particle_radius = 0.025
-end_time = 0.1
-fps = 20.0
-[container]
-min = [-0.5, 0.0, -0.25]
-max = [0.5, 0.8, 0.25]
-[[fluid]]
-min = [-0.5, 0.0, -0.25]
-max = [0.5, 0.3, 0.25]
-[[relaxation_zone]]
-wall = "+x"
-level = 0.3
-target = { type = "still" }
-box = { min = [0.3, 0.0, -0.25], max = [0.5, 0.8, 0.25] }
-[ocean]
-hs = 0.05
-tp = 1.0
-level = 0.3
-resolution = 32
-"#,
-    )
-    .unwrap();
+    // The ocean tank with its water filling the tank to the band's level, as a sea would.
+    let pool = common::OCEAN_TANK
+        .replace("min = [-0.5, 0.0, -0.2]", "min = [-0.5, 0.0, -0.25]")
+        .replace("max = [-0.1, 0.4, 0.2]", "max = [0.5, 0.3, 0.25]")
+        .replace("output = \"both\"", "output = \"exr\"");
+    fs::write(&scene, pool).unwrap();
     let out = tmp.path().join("out");
     for stage in ["surface", "ocean"] {
         let o = run(hysph().arg(stage).arg(&scene).arg("--out").arg(&out));
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     }
-    let cache = out.join("pool");
+    let cache = out.join("oc");
     let raw = hysph::io::ply_mesh::read_ply_mesh(&cache.join("surface/surface_0001.ply")).unwrap();
     let raw_max = raw.vertices.iter().map(|v| v.x).fold(f32::MIN, f32::max);
     let raw_min = raw.vertices.iter().map(|v| v.x).fold(f32::MAX, f32::min);
-    let r = 0.025;
+    let r = 0.02;
     assert!(
         raw_max > 0.5 - 1.3 * r as f32,
         "the surface mesh reaches {raw_max}"
@@ -1127,8 +1117,8 @@ resolution = 32
         );
         let fade = &water["attributes"]["fade"];
         assert_eq!(fade["min"].as_f64(), Some(0.0), "{fade}");
-        // The kept water reaches 0.5 − 3r = 0.425 m, (0.425 − 0.3)/0.2 = 0.625 into the band.
+        // The kept water reaches 0.5 − 3r = 0.44 m, (0.44 − 0.3)/0.2 = 0.7 into the band.
         let top = fade["max"].as_f64().unwrap();
-        assert!(top > 0.5 && top <= 0.625 + 1e-3, "{fade}");
+        assert!(top > 0.5 && top <= 0.7 + 1e-3, "{fade}");
     }
 }
