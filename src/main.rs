@@ -49,7 +49,8 @@ enum Command {
     /// OUT/<scene>/preview/frame_0001.png … coloured by speed, then contact_sheet.png and plots of stats.csv.
     Preview(FramesArgs),
     /// Ocean stage (after sim, run or resumed first if needed; scenes with an [ocean] only): the far-field
-    /// sea OUT/<scene>/ocean/ocean_0001.ply … with a hole over the tank, foam and blend per vertex.
+    /// sea's displacement maps OUT/<scene>/ocean/ocean_c0_0001.exr … per cascade and cascades.json, or with
+    /// ocean.output = "ply" meshes ocean_0001.ply … with a hole over the tank.
     Ocean(FramesArgs),
     /// The earlier name of `sim`.
     #[command(hide = true)]
