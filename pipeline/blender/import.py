@@ -595,21 +595,16 @@ def cross_fade(t, geometry, meta, radius):
     x, _, z = t.separate(t.node("GeometryNodeInputPosition").outputs[0])
     hole, walls = meta["hole"], meta["walls"]
     margin = SEAM_MARGIN * radius
-    sides, near = [], None
+    near = None
     for axis, v in ((0, x), (1, z)):
         lo, hi, wlo, whi = hole["min"][axis], hole["max"][axis], walls["min"][axis], walls["max"][axis]
-        for width, inward, wall, sign in ((lo - wlo, lo, wlo, -1.0), (whi - hi, hi, whi, 1.0)):
-            if width <= 1e-9:
-                continue  # no band on this side: the water meets a real wall
-            # sign (v − inward)/width: 0 at the band's inner edge, 1 at the wall.
-            sides.append(t.math("DIVIDE", t.math("MULTIPLY", t.math("SUBTRACT", v, inward), sign), width, clamp=True))
-            close = t.math("LESS_THAN", t.math("MULTIPLY", t.math("SUBTRACT", wall, v), sign), margin)
-            near = close if near is None else t.math("MAXIMUM", near, close)
-    if not sides:
+        for width, wall, sign in ((lo - wlo, wlo, -1.0), (whi - hi, whi, 1.0)):
+            if width > 1e-9:  # a side with no band: the water meets a real wall
+                close = t.math("LESS_THAN", t.math("MULTIPLY", t.math("SUBTRACT", wall, v), sign), margin)
+                near = close if near is None else t.math("MAXIMUM", near, close)
+    if near is None:
         return geometry
-    blend = sides[0]
-    for other in sides[1:]:
-        blend = t.math("MAXIMUM", blend, other)
+    blend = blend_field(t, x, z, meta)
     geometry = t.store(geometry, "fade", blend)
     delete = t.node("GeometryNodeDeleteGeometry", "seam_trim", domain="POINT")
     t.link(geometry, delete.inputs["Geometry"])
@@ -777,6 +772,14 @@ def band(t, v, hole_lo, hole_hi, wall_lo, wall_hi):
     return t.math("MAXIMUM", below, above)
 
 
+def blend_field(t, x, z, meta):
+    """`blend` of cascades.json's layout at (x, z): per axis 0 over the `hole`, rising to 1 at the `walls` and
+    beyond (band), the larger of x's and z's."""
+    hole, walls = meta["hole"], meta["walls"]
+    return t.math("MAXIMUM", band(t, x, hole["min"][0], hole["max"][0], walls["min"][0], walls["max"][0]),
+                  band(t, z, hole["min"][1], hole["max"][1], walls["min"][1], walls["max"][1]))
+
+
 def cascade_tree(meta, images, centre, segments, fps):
     """The Geometry Nodes group `hysph_ocean_cascades`: every vertex (x, level, z) of the far-field disc is moved
     by the sum over the cascades of their displacement (Image Texture of the cascade's EXR sequence at
@@ -820,9 +823,7 @@ def cascade_tree(meta, images, centre, segments, fps):
         ahead = d_next if ahead is None else t.vec("ADD", ahead, d_next)
         behind = d_prev if behind is None else t.vec("ADD", behind, d_prev)
         jac = a if jac is None else t.math("ADD", jac, a)
-    hole, walls = meta["hole"], meta["walls"]
-    blend = t.math("MAXIMUM", band(t, x, hole["min"][0], hole["max"][0], walls["min"][0], walls["max"][0]),
-                   band(t, z, hole["min"][1], hole["max"][1], walls["min"][1], walls["max"][1]))
+    blend = blend_field(t, x, z, meta)
     geometry = t.store(geometry, "blend", blend)
     geometry = t.store(geometry, "fade", t.math("SUBTRACT", 1.0, blend))
     jacobian = t.math("ADD", jac, 1.0)

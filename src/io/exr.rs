@@ -67,29 +67,29 @@ pub fn write(path: &Path, c: &Channels) -> io::Result<()> {
     atomic::write_bytes(path, &encode(c)?)
 }
 
-/// The four channels of an EXR written by [`write`] (as f32, in the grid's index order), for tests.
-pub fn read(path: &Path) -> anyhow::Result<(usize, [Vec<f32>; 4])> {
-    let image = read_first_rgba_layer_from_file(
-        path,
-        |size, _| {
-            let n = size.width();
-            (n, vec![[0f32; 4]; n * size.height()])
-        },
-        |(n, px): &mut (usize, Vec<[f32; 4]>),
-         p: Vec2<usize>,
-         (r, g, b, a): (f32, f32, f32, f32)| {
-            let rows = px.len() / *n;
-            px[(rows - 1 - p.y()) * *n + p.x()] = [r, g, b, a];
-        },
-    )?;
-    let (n, px) = image.layer_data.channel_data.pixels;
-    let channel = |k: usize| px.iter().map(|p| p[k]).collect::<Vec<_>>();
-    Ok((n, [channel(0), channel(1), channel(2), channel(3)]))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The four channels of an EXR written by [`write`] (as f32, in the grid's index order).
+    fn read(path: &Path) -> anyhow::Result<(usize, [Vec<f32>; 4])> {
+        let image = read_first_rgba_layer_from_file(
+            path,
+            |size, _| {
+                let n = size.width();
+                (n, vec![[0f32; 4]; n * size.height()])
+            },
+            |(n, px): &mut (usize, Vec<[f32; 4]>),
+             p: Vec2<usize>,
+             (r, g, b, a): (f32, f32, f32, f32)| {
+                let rows = px.len() / *n;
+                px[(rows - 1 - p.y()) * *n + p.x()] = [r, g, b, a];
+            },
+        )?;
+        let (n, px) = image.layer_data.channel_data.pixels;
+        let channel = |k: usize| px.iter().map(|p| p[k]).collect::<Vec<_>>();
+        Ok((n, [channel(0), channel(1), channel(2), channel(3)]))
+    }
 
     #[test]
     fn channels_come_back_in_grid_order_within_half_precision() {

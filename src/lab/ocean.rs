@@ -83,11 +83,10 @@ pub fn measure(loaded: &LoadedScene, frames: usize, dir: &Path) -> anyhow::Resul
         .build()?
         .install(|| make_frame(loaded, &sea, 1, &single))?;
     let files = frame_files(o, 1);
-    let same = |f: &String| -> anyhow::Result<bool> {
-        Ok(std::fs::read(dir.join(f))? == std::fs::read(single.join(f))?)
-    };
-    let deterministic = files.iter().map(same).collect::<anyhow::Result<Vec<_>>>()?;
-    let deterministic = deterministic.iter().all(|&d| d);
+    let mut deterministic = true;
+    for f in &files {
+        deterministic &= std::fs::read(dir.join(f))? == std::fs::read(single.join(f))?;
+    }
     let mesh = crate::pipeline::layout::ocean_name(1);
     let f = match o.output.ply() {
         true => crate::pipeline::ocean::frame_mesh_counts(&std::fs::read(dir.join(mesh))?),

@@ -258,14 +258,6 @@ impl Sea {
         }
         all
     }
-
-    /// The smallest grid spacing of the cascades, L_c/N (m).
-    pub fn finest_spacing(&self) -> f64 {
-        self.tiles
-            .iter()
-            .map(|t| t.params.size / t.params.n as f64)
-            .fold(f64::INFINITY, f64::min)
-    }
 }
 
 #[cfg(test)]

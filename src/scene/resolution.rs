@@ -64,31 +64,36 @@ impl LoadedScene {
             WaveSpec::Ocean => s.ocean.as_ref().map(|o| (o.hs, o.tp)),
             WaveSpec::Still => None,
         };
-        let mut out = Vec::new();
-        for (k, m) in s.wave_maker.iter().enumerate() {
-            if let Some((height, period)) = height_period(&m.wave) {
-                out.push(Wave {
-                    key: format!("wave_maker[{k}].wave"),
+        let makers = (s.wave_maker.iter().enumerate()).map(|(k, m)| {
+            (
+                format!("wave_maker[{k}].wave"),
+                &m.wave,
+                m.level,
+                m.direction,
+            )
+        });
+        let zones = (s.relaxation_zone.iter().enumerate()).map(|(k, z)| {
+            (
+                format!("relaxation_zone[{k}].target"),
+                &z.target,
+                z.level,
+                z.wall,
+            )
+        });
+        makers
+            .chain(zones)
+            .filter_map(|(key, wave, level, side)| {
+                let (height, period) = height_period(wave)?;
+                Some(Wave {
+                    key,
                     height,
                     period,
-                    depth: m.level - c.min[1],
-                    length: along(m.direction),
-                });
-            }
-        }
-        for (k, z) in s.relaxation_zone.iter().enumerate() {
-            if let Some((height, period)) = height_period(&z.target) {
-                out.push(Wave {
-                    key: format!("relaxation_zone[{k}].target"),
-                    height,
-                    period,
-                    depth: z.level - c.min[1],
-                    length: along(z.wall),
-                });
-            }
-        }
-        out.retain(|w| w.height > 0.0 && w.period > 0.0 && w.depth > 0.0);
-        out
+                    depth: level - c.min[1],
+                    length: along(side),
+                })
+            })
+            .filter(|w| w.height > 0.0 && w.period > 0.0 && w.depth > 0.0)
+            .collect()
     }
 
     /// One warning per wave that loses more than [`ACCEPTED_LOSS`] of its height crossing its tank at

@@ -507,16 +507,14 @@ density = 400.0
 #[test]
 fn the_ocean_reaches_blender_with_the_water_material() {
     let tmp = tempfile::tempdir().unwrap();
-    let scene = tmp.path().join("scene.toml");
     // A lower foam threshold than the default, so the mild sea has whitecaps; the mesh alone, the far
     // field this test is about.
     let text = common::OCEAN_TANK
         .replace("extent = 4.0\n", "extent = 4.0\nfoam_threshold = 0.98\n")
         .replace("output = \"both\"", "output = \"ply\"\ncascades = 1");
-    fs::write(&scene, text).unwrap();
+    let scene = common::write_scene(tmp.path(), &text);
     let out = tmp.path().join("out");
-    let o = run(hysph().arg("run").arg(&scene).arg("--out").arg(&out));
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    common::run_stage("run", &scene, &out, "2", &[]);
     let cache = out.join("oc");
     let blend = cache.join("blend/scene.blend");
     let log = import_blend(&cache, &blend, &["--samples", "4"]);
@@ -903,10 +901,8 @@ fn tiny_with_cascades(tmp: &Path) -> (PathBuf, toml::Value) {
     let out = tmp.join("out");
     let text = fs::read_to_string(root().join("tests/golden/tiny.toml")).unwrap()
         + "[ocean]\nhs = 0.2\ntp = 1.35\nlevel = 0.1\nresolution = 64\n";
-    let scene = tmp.join("tiny.toml");
-    fs::write(&scene, text).unwrap();
-    let o = run(hysph().arg("run").arg(&scene).arg("--out").arg(&out));
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let scene = common::write_scene(tmp, &text);
+    common::run_stage("run", &scene, &out, "2", &[]);
     let cache = out.join("tiny");
     assert!(cache.join("ocean/cascades.json").is_file());
     fs::remove_dir_all(cache.join("vdb")).unwrap();
@@ -1079,17 +1075,15 @@ fn denoising_flattens_a_flat_patch() {
 #[test]
 fn the_near_field_fades_into_the_far_field_without_its_wall_faces() {
     let tmp = tempfile::tempdir().unwrap();
-    let scene = tmp.path().join("pool.toml");
     // The ocean tank with its water filling the tank to the band's level, as a sea would.
     let pool = common::OCEAN_TANK
         .replace("min = [-0.5, 0.0, -0.2]", "min = [-0.5, 0.0, -0.25]")
         .replace("max = [-0.1, 0.4, 0.2]", "max = [0.5, 0.3, 0.25]")
         .replace("output = \"both\"", "output = \"exr\"");
-    fs::write(&scene, pool).unwrap();
+    let scene = common::write_scene(tmp.path(), &pool);
     let out = tmp.path().join("out");
     for stage in ["surface", "ocean"] {
-        let o = run(hysph().arg(stage).arg(&scene).arg("--out").arg(&out));
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        common::run_stage(stage, &scene, &out, "2", &[]);
     }
     let cache = out.join("oc");
     let raw = hysph::io::ply_mesh::read_ply_mesh(&cache.join("surface/surface_0001.ply")).unwrap();

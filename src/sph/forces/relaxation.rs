@@ -162,30 +162,26 @@ impl Relaxation {
             }
             // Column by column (node (i, j, k) at index i + n0 (j + n1 k), j the height), each column's
             // used nodes in one call: a sea's phases are shared by every height of a column.
-            let columns: Vec<Vec<Vec3A>> = (0..n[0] * n[2])
+            let index = |i: usize, j: usize, k: usize| i + n[0] * (j + n[1] * k);
+            let columns: Vec<(Vec<usize>, Vec<Vec3A>)> = (0..n[0] * n[2])
                 .into_par_iter()
                 .map(|col| {
                     let (i, k) = (col % n[0], col / n[0]);
-                    let index = |j: usize| i + n[0] * (j + n[1] * k);
-                    let js: Vec<usize> = (0..n[1]).filter(|&j| used[index(j)]).collect();
+                    let js: Vec<usize> = (0..n[1]).filter(|&j| used[index(i, j, k)]).collect();
                     let mut values = vec![Vec3A::ZERO; js.len()];
                     if let Some(&j0) = js.first() {
                         let p = zone.node(n, [i, j0, k]);
                         let ys: Vec<f32> = js.iter().map(|&j| zone.node(n, [i, j, k]).y).collect();
                         zone.target.column(p.x, p.z, &ys, time, &mut values);
                     }
-                    let mut full = vec![Vec3A::ZERO; n[1]];
-                    for (&j, v) in js.iter().zip(values) {
-                        full[j] = v;
-                    }
-                    full
+                    (js, values)
                 })
                 .collect();
             let mut values = vec![Vec3A::ZERO; used.len()];
-            for (col, column) in columns.iter().enumerate() {
+            for (col, (js, column)) in columns.into_iter().enumerate() {
                 let (i, k) = (col % n[0], col / n[0]);
-                for (j, &v) in column.iter().enumerate() {
-                    values[i + n[0] * (j + n[1] * k)] = v;
+                for (j, v) in js.into_iter().zip(column) {
+                    values[index(i, j, k)] = v;
                 }
             }
             *lattice = values;
