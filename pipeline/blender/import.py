@@ -44,7 +44,9 @@ WHITEWATER_RADIUS = 0.5  # a grown foam particle's sphere radius, in particle ra
 WHITEWATER_SIZE = (0.7, 1.0, 0.6)  # ... times this by type (spray, foam, bubble) ...
 WHITEWATER_GROW = 0.2  # ... and times ½ at age 0, growing linearly to 1 at this age (s)
 ABSORPTION_COLOUR = (0.45, 0.8, 0.85, 1.0)  # the water's Volume Absorption: what 1/density m of water lets through
-ABSORPTION_DENSITY = 1.5  # per metre: shallow water reads lighter than deep
+ABSORPTION_DENSITY = 1.5  # per metre: shallow water reads lighter than deep (a tank of clear water) ...
+SEA_ABSORPTION_DENSITY = 10.0  # ... and with a far field: a model sea seen at full scale, whose floor fades out
+DEEP_COLOUR = (0.008, 0.016, 0.022, 1.0)  # the far field's water body (`deep_water`): what deep water sends back
 SUN_ELEVATION = 35.0  # degrees above the horizon, for the Nishita sky and the sun lamp alike
 SUN_ROTATION = 140.0  # degrees: the sky's sun rotation about Blender's z (0: towards +y, 90: towards +x)
 SUN_STRENGTH = 4.0  # the sun lamp's irradiance (W/m²); the sky's own sun disc is off
@@ -316,22 +318,32 @@ def whitewater_materials():
     return foam, bubbles
 
 
-def water_material():
+def water_material(deep=False, absorption=ABSORPTION_DENSITY):
     """Clear water (Principled BSDF: transmission 1, IOR 1.33, roughness 0.02, slightly blue) that turns
     whiter and rougher where the surface moves fast: the mesh's `speed` attribute, mapped from
     FOAM_SPEED[0]..[1] m/s to 0..1 (clamped), mixes in FOAM_COLOUR, lowers the transmission by up to
     FOAM_MIX and raises the roughness to FOAM_ROUGHNESS, as aerated water in splashes and jets is. A mesh
     without `speed` reads 0 there and stays clear. The far-field ocean shares it: its `foam` attribute (the
-    Jacobian's whitecaps) mixes the water towards the foam shader `hysph_foam` (node `whitecaps`), and its
-    `fade` (1 − blend) towards a transparent one (node `skirt`), so the ocean's skirt over the relaxation band
-    fades into the near-field surface; the near-field mesh has neither attribute and reads 0 for both. A
-    Volume Absorption (ABSORPTION_COLOUR, ABSORPTION_DENSITY per metre) fills the water's inside."""
-    mat = bpy.data.materials.new("water")
+    Jacobian's whitecaps) mixes the water towards the foam shader `hysph_foam` (node `whitecaps`). A
+    Volume Absorption (ABSORPTION_COLOUR, `absorption` per metre) fills the water's inside.
+
+    With `deep`, the far field's `deep_water`: the same surface and whitecaps, but opaque. Its body is
+    DEEP_COLOUR, what light that enters deep water sends back, in place of refraction into a volume with no
+    floor: refracted rays under an open sheet only ever reach that colour (or the floor beyond the tank), and
+    they were half of a frame's render time.
+
+    The seam (node `skirt`, by the mesh's `fade`, 0 where it has none): over the relaxation band the far
+    field's skirt turns transparent towards the tank, while the near-field surface turns into the far
+    field's opaque deep water (node `skirt_deep`) towards the walls. Wherever one surface lies over the
+    other, what shows through the upper one's skirt is the lower one shaded alike, and no ray passes both:
+    two complementary transparencies would let f(1 − f) of the rays through both, a dark band of the floor."""
+    mat = bpy.data.materials.new("deep_water" if deep else "water")
     mat.use_nodes = True
     nodes, links = mat.node_tree.nodes, mat.node_tree.links
     bsdf = next(n for n in nodes if n.type == "BSDF_PRINCIPLED")
-    set_input(bsdf, ["Base Color"], WATER_COLOUR)
-    set_input(bsdf, ["Transmission Weight", "Transmission"], 1.0)  # 4.x, 3.x
+    clear = 0.0 if deep else 1.0  # the clear water's transmission
+    set_input(bsdf, ["Base Color"], DEEP_COLOUR if deep else WATER_COLOUR)
+    set_input(bsdf, ["Transmission Weight", "Transmission"], clear)  # 4.x, 3.x
     set_input(bsdf, ["IOR"], 1.33)
     set_input(bsdf, ["Roughness"], 0.02)
     speed = nodes.new("ShaderNodeAttribute")
@@ -342,12 +354,12 @@ def water_material():
     links.new(speed.outputs["Fac"], ramp.inputs["Value"])
     foam = ramp.outputs["Result"]
     colour = nodes.new("ShaderNodeMixRGB")
-    colour.inputs["Color1"].default_value = WATER_COLOUR
+    colour.inputs["Color1"].default_value = DEEP_COLOUR if deep else WATER_COLOUR
     colour.inputs["Color2"].default_value = FOAM_COLOUR
     links.new(foam, colour.inputs["Fac"])
     links.new(colour.outputs["Color"], bsdf.inputs["Base Color"])
     for socket, clear, foamy in (
-        (next(n for n in ("Transmission Weight", "Transmission") if n in bsdf.inputs), 1.0, 1.0 - FOAM_MIX),
+        (next(n for n in ("Transmission Weight", "Transmission") if n in bsdf.inputs), clear, clear * (1.0 - FOAM_MIX)),
         ("Roughness", 0.02, FOAM_ROUGHNESS),
     ):
         blend = nodes.new("ShaderNodeMapRange")
@@ -363,19 +375,29 @@ def water_material():
         attr.name, attr.attribute_name = f"{name}_{attribute}", attribute
         mix = nodes.new("ShaderNodeMixShader")
         mix.name = name
-        if other is None:
+        if other is None and deep:
             other = nodes.new("ShaderNodeBsdfTransparent").outputs["BSDF"]
+        elif other is None:
+            other = nodes.new("ShaderNodeBsdfPrincipled")
+            other.name = "skirt_deep"
+            set_input(other, ["Base Color"], DEEP_COLOUR)
+            set_input(other, ["Transmission Weight", "Transmission"], 0.0)
+            set_input(other, ["IOR"], 1.33)
+            set_input(other, ["Roughness"], 0.02)
+            other = other.outputs["BSDF"]
         links.new(attr.outputs["Fac"], mix.inputs["Fac"])
         links.new(shader, mix.inputs[1])
         links.new(other, mix.inputs[2])
         shader = mix.outputs["Shader"]
     links.new(shader, output.inputs["Surface"])
+    if deep:
+        return mat
     # Inside the water, Volume Absorption: light loses red first, the more the deeper it goes, so shallow
     # water reads lighter and deep water darker and bluer.
-    absorption = nodes.new("ShaderNodeVolumeAbsorption")
+    density, absorption = absorption, nodes.new("ShaderNodeVolumeAbsorption")
     absorption.name = "absorption"
     absorption.inputs["Color"].default_value = ABSORPTION_COLOUR
-    absorption.inputs["Density"].default_value = ABSORPTION_DENSITY
+    absorption.inputs["Density"].default_value = density
     links.new(absorption.outputs["Volume"], output.inputs["Volume"])
     return mat
 
@@ -1126,7 +1148,7 @@ def setup_render(scene, resolved, first, last, args):
     scene.view_settings.view_transform = "AgX"
     # Light paths: up to 8 bounces (2 diffuse, 3 glossy, 8 transmission, 4 transparent) and no caustics
     # (diffuse → glossy or refractive paths): 20 % less time per sample on the lighthouse shot than Cycles'
-    # defaults; the sea bed under the far field then reads dark, as deep water does.
+    # defaults.
     cycles = scene.cycles
     cycles.max_bounces, cycles.diffuse_bounces, cycles.glossy_bounces = 8, 2, 3
     cycles.transmission_bounces, cycles.volume_bounces, cycles.transparent_max_bounces = 8, 0, 4
@@ -1221,7 +1243,9 @@ def main(argv):
     root.rotation_euler = (math.pi / 2, 0.0, 0.0)  # hysph y up → Blender z up: (x, y, z) ↦ (x, −z, y)
 
     camera = add_camera(scene, root, resolved, args.resolution[0] / args.resolution[1])
-    material = water_material()  # one water material for the near-field surface and the far field
+    # The near-field surface's material; with a far field, the sea's darker water, and the far field's own.
+    material = water_material(absorption=SEA_ABSORPTION_DENSITY if cascades or oceans else ABSORPTION_DENSITY)
+    deep = water_material(deep=True)  # the far field's
     if surfaces:
         if args.water == "stream":
             radius = float(resolved["simulation"]["particle_radius"])
@@ -1229,12 +1253,12 @@ def main(argv):
         else:
             add_water(scene, root, surfaces, first, last, material)
     if cascades:
-        add_cascade_ocean(scene, root, cache, blend, cascades, material, camera, resolved)
+        add_cascade_ocean(scene, root, cache, blend, cascades, deep, camera, resolved)
     elif oceans:
         if args.water == "stream":
-            add_sequence_ocean(scene, root, oceans, first, last, blend, material)
+            add_sequence_ocean(scene, root, oceans, first, last, blend, deep)
         else:
-            add_water(scene, root, oceans, first, last, material, "ocean", "ocean")
+            add_water(scene, root, oceans, first, last, deep, "ocean", "ocean")
     if whitewater:  # loaded by geometry nodes in both modes: many small files per second of shot
         base = WHITEWATER_RADIUS * float(resolved["simulation"]["particle_radius"])
         add_sequence_whitewater(scene, root, whitewater, first, last, blend, base)

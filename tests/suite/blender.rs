@@ -502,10 +502,10 @@ density = 400.0
 }
 
 /// A scene with an `[ocean]`: import.py streams the far-field sequence as the object `ocean` beside the
-/// water, with the same material (its whitecap and skirt mixes), and the PLY's `foam` and `blend` as point
+/// water, with the far field's deep-water material (its whitecap and skirt mixes), and the PLY's `foam` and `blend` as point
 /// attributes (`fade` = 1 − blend), on each frame its own mesh.
 #[test]
-fn the_ocean_reaches_blender_with_the_water_material() {
+fn the_ocean_reaches_blender_with_the_deep_water_material() {
     let tmp = tempfile::tempdir().unwrap();
     // A lower foam threshold than the default, so the mild sea has whitecaps; the mesh alone, the far
     // field this test is about.
@@ -538,17 +538,18 @@ fn the_ocean_reaches_blender_with_the_water_material() {
             ocean["vertex0"], ply["vertex0"],
             "frame {f}: the ocean's first vertex is ocean_000{f}.ply's"
         );
-        assert_eq!(ocean["material"], "water");
+        // The far field's opaque deep water; the near field's clear water, which turns into it over the
+        // band (its skirt) and holds the absorbing volume.
+        assert_eq!(ocean["material"], "deep_water");
         assert_eq!(frame["water"][0]["material"], "water");
         let nodes = ocean["nodes"].as_array().unwrap();
-        for n in [
-            "whitecaps",
-            "whitecaps_foam",
-            "skirt",
-            "skirt_fade",
-            "absorption",
-        ] {
+        for n in ["whitecaps", "whitecaps_foam", "skirt", "skirt_fade"] {
             assert!(nodes.iter().any(|x| x == n), "no node {n}: {nodes:?}");
+        }
+        assert!(!nodes.iter().any(|x| x == "absorption"), "{nodes:?}");
+        let water = frame["water"][0]["nodes"].as_array().unwrap();
+        for n in ["skirt", "skirt_fade", "skirt_deep", "absorption"] {
+            assert!(water.iter().any(|x| x == n), "no node {n}: {water:?}");
         }
         let ply = fs::read(cache.join(format!("ocean/ocean_000{f}.ply"))).unwrap();
         let header = String::from_utf8_lossy(&ply[..400]);
@@ -946,7 +947,7 @@ fn a_plain_render_of_three_frames_moves_the_water_and_the_far_field() {
         assert!(foam.0 >= Some(0.0) && foam.1 <= Some(1.0), "{a}");
         assert_eq!(a["velocity"]["type"], "FLOAT_VECTOR", "{a}");
         assert!(a["velocity"]["max"].as_f64().unwrap() > 0.05, "{a}");
-        assert_eq!(ocean(f)["material"], "water");
+        assert_eq!(ocean(f)["material"], "deep_water");
     }
     assert_ne!(
         ocean("1")["hash"],
