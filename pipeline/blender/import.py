@@ -638,7 +638,9 @@ def surface_foam(t, geometry, whitewater, first, last, blend, radius):
     """Foam on the water surface: the frame's whitewater file imported beside the surface, its foam particles
     (type 1) kept, and each surface point's `foam` = 1 − d/(SURFACE_FOAM_REACH r), clamped to [0, 1], d the
     distance to the nearest foam particle (Geometry Proximity): the water material's whitecap mix
-    (`whitecaps`, as on the far field) whitens the surface where the whitewater's foam floats."""
+    (`whitecaps`, as on the far field) whitens the surface where the whitewater's foam floats. A frame with no
+    foam particle has no foam: Geometry Proximity to an empty point set reads distance 0, so the ramp is
+    multiplied by its `Is Valid`."""
     _, rel = relative_folder(whitewater, first, blend)
     importer = t.node("GeometryNodeImportPLY", "foam_import")
     t.link(t.numbered_path(rel, "whitewater", first, last), importer.inputs["Path"])
@@ -650,7 +652,7 @@ def surface_foam(t, geometry, whitewater, first, last, blend, radius):
     t.link(keep.outputs["Selection"], near.inputs[0])
     reach = SURFACE_FOAM_REACH * radius
     foam = t.math("SUBTRACT", 1.0, t.math("DIVIDE", near.outputs["Distance"], reach), clamp=True)
-    return t.store(geometry, "foam", foam)
+    return t.store(geometry, "foam", t.math("MULTIPLY", foam, near.outputs["Is Valid"]))
 
 
 def add_sequence_water(scene, root, surfaces, first, last, blend, material, cascades=None, radius=0.0,

@@ -10,7 +10,8 @@
 //! solve's. Energies (J) at the end of each step close the row (src/sph/diagnostics.rs); the preview plots
 //! every `*energy*` column.
 //!
-//! `frames.csv`: one row per frame with the energies, enstrophy Σ m|∇×v|² and mean |∇×v| and |ω|.
+//! `frames.csv`: one row per frame with the energies, enstrophy Σ m|∇×v|² and mean |∇×v| and |ω|, and
+//! last `enstrophy_fluid`, the enstrophy of the curl over fluid–fluid pairs only (no walls' term).
 
 use crate::sph::StepStats;
 use std::fmt::Write;
@@ -21,7 +22,7 @@ solver_max_density_error_pct,density_iterations,divergence_iterations,divergence
 pushed_out,pushed_out_depth,kinetic_energy,rotational_energy,potential_energy,total_energy,mean_omega";
 
 pub const FRAMES_HEADER: &str = "frame,time,kinetic_energy,rotational_energy,potential_energy,\
-total_energy,enstrophy,mean_vorticity,mean_omega";
+total_energy,enstrophy,mean_vorticity,mean_omega,enstrophy_fluid";
 
 /// The figures of one frame for `frames.csv`.
 #[derive(Clone, Copy, Debug, Default)]
@@ -29,8 +30,10 @@ pub struct FrameFigures {
     pub frame: usize,
     pub time: f64,
     pub energy: crate::sph::diagnostics::Energies,
-    /// Σ m |∇×v|², kg/s².
+    /// Σ m |∇×v|², kg/s² (the curl over fluid and boundary neighbours).
     pub enstrophy: f64,
+    /// Σ m |∇×v|² of the curl over fluid neighbours only, kg/s².
+    pub enstrophy_fluid: f64,
     /// Mean |∇×v|, 1/s.
     pub mean_vorticity: f64,
 }
@@ -62,7 +65,7 @@ pub fn write_frame_row(out: &mut String, f: &FrameFigures) {
     let e = &f.energy;
     writeln!(
         out,
-        "{},{:.9},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e}",
+        "{},{:.9},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e}",
         f.frame,
         f.time,
         e.kinetic,
@@ -71,7 +74,8 @@ pub fn write_frame_row(out: &mut String, f: &FrameFigures) {
         e.total(),
         f.enstrophy,
         f.mean_vorticity,
-        e.mean_omega
+        e.mean_omega,
+        f.enstrophy_fluid
     )
     .expect("writing to a String");
 }

@@ -329,13 +329,15 @@ fn write_frame(
     path: &Path,
     frame: usize,
 ) -> anyhow::Result<stats::FrameFigures> {
-    let (density, curl) = sim.current_density_and_vorticity();
+    let fields = sim.current_density_and_vorticity();
+    let (density, curl) = (fields.density, fields.curl);
     let mass = sim.particle_mass();
     let figures = stats::FrameFigures {
         frame,
         time: sim.time,
         energy: sim.energies(),
         enstrophy: diagnostics::enstrophy(&curl, mass),
+        enstrophy_fluid: diagnostics::enstrophy(&fields.fluid_curl, mass),
         mean_vorticity: diagnostics::mean_vorticity(&curl),
     };
     let kind = sim.config.turbulence.kind;

@@ -843,6 +843,26 @@ fn whitewater_brightens_the_impact_in_cycles() {
     eprintln!("frame {FRAME}: the surface's foam reaches {top:.3}, mean {mean:.4}");
     assert!(top > 0.9 && mean > 0.0 && mean < 0.5, "{foam}");
     assert!(plain_info["frames"][&frame]["water"][0]["attributes"]["foam"].is_null());
+    // Frame 1, before any foam (its whitewater file holds no foam particle): the surface has none. (Geometry
+    // Proximity to an empty point set reads distance 0, which once whitened all the water.)
+    let first = hysph::io::diffuse::read(&cache.join("whitewater/whitewater_0001.ply")).unwrap();
+    assert!(
+        first.iter().all(|d| d.kind != Kind::Foam),
+        "frame 1 has foam"
+    );
+    let mut cmd = hysph();
+    cmd.args(["surface", "--frames", "1"])
+        .arg(&scene)
+        .arg("--out")
+        .arg(&out);
+    for s in sets {
+        cmd.args(["--set", s]);
+    }
+    assert!(run(&mut cmd).status.success());
+    let early = cache.join("blend/early.blend");
+    import_blend(&cache, &early, &["--frames", "1-1"]);
+    let foam = &blend_info(&early, &["1"])["frames"]["1"]["water"][0]["attributes"]["foam"];
+    assert_eq!(foam["max"].as_f64(), Some(0.0), "frame 1: {foam}");
 
     let shot = format!("{FRAME}-{FRAME}");
     let picture = |blend: &Path, name: &str| -> Vec<u8> {

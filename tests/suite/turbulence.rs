@@ -13,7 +13,7 @@ fn difference_curl_of_a_rigid_rotation_is_twice_its_angular_velocity() {
     for (v, x) in sim.fluid.v.iter_mut().zip(&sim.fluid.x) {
         *v = omega.cross(*x);
     }
-    let (_, curl) = sim.current_density_and_vorticity();
+    let curl = sim.current_density_and_vorticity().curl;
     let h = sim.config.support;
     let mut checked = 0;
     let mut worst = 0.0f32;
@@ -103,7 +103,7 @@ fn taylor_green(sets: &[&str]) -> VortexRun {
     };
     let mass = sim.particle_mass();
     let e0 = energy(&sim);
-    let w0 = diagnostics::enstrophy(&sim.current_density_and_vorticity().1, mass);
+    let w0 = diagnostics::enstrophy(&sim.current_density_and_vorticity().curl, mass);
     let mut max_rise = 0.0f64;
     let (mut steps, mut iterations) = (0, 0);
     let t = std::time::Instant::now();
@@ -118,7 +118,7 @@ fn taylor_green(sets: &[&str]) -> VortexRun {
         sim.fluid.len(),
         t.elapsed().as_secs_f64()
     );
-    let w1 = diagnostics::enstrophy(&sim.current_density_and_vorticity().1, mass);
+    let w1 = diagnostics::enstrophy(&sim.current_density_and_vorticity().curl, mass);
     let run = VortexRun {
         max_rise,
         final_energy: energy(&sim) / e0,
@@ -196,7 +196,7 @@ fn dam_break_12k(sets: &[&str]) -> DamBreak {
         max_rise = max_rise.max((total(&sim) - e0) / e0);
     }
     let mass = sim.particle_mass();
-    let enstrophy = diagnostics::enstrophy(&sim.current_density_and_vorticity().1, mass);
+    let enstrophy = diagnostics::enstrophy(&sim.current_density_and_vorticity().curl, mass);
     eprintln!(
         "dam break 12K {sets:?}: E0 {e0:.1} J, max rise {:.3} %, E(1.5 s) {:.1} J, enstrophy {enstrophy:.4e}",
         100.0 * max_rise,
@@ -368,6 +368,7 @@ fn micropolar_frames_carry_omega_and_resume_bit_exact() {
     let frames = std::fs::read_to_string(sim.join("frames.csv")).unwrap();
     assert_eq!(frames.lines().count(), 1 + 7);
     assert!(frames.starts_with("frame,time,kinetic_energy,rotational_energy,potential_energy"));
+    assert!(frames.lines().next().unwrap().ends_with(",enstrophy_fluid"));
 
     // Lose the last three frames: the run resumes from the checkpoint of frame 4.
     let out = tmp.path().join("out");
@@ -384,6 +385,56 @@ fn micropolar_frames_carry_omega_and_resume_bit_exact() {
     assert_eq!(
         std::fs::read_to_string(out.join("tiny/sim/frames.csv")).unwrap(),
         frames
+    );
+}
+
+/// frames.csv's `enstrophy_fluid` is the enstrophy of the curl over fluid–fluid pairs: an outside measure
+/// (pipeline/peers/micropolar.py, NumPy from the frames' positions, velocities and densities, the measure the
+/// SPlisHSPlasH comparison uses) gives the same figure on every frame, while `enstrophy` (with the walls'
+/// term) is another.
+#[test]
+fn frames_fluid_enstrophy_is_the_outside_measure() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out");
+    simulate(&out, &["simulation.turbulence=micropolar"]);
+    let sim = out.join("tiny/sim");
+    let outside = tmp.path().join("outside.csv");
+    let o = std::process::Command::new("python3")
+        .arg(common::root().join("pipeline/peers/micropolar.py"))
+        .arg("frames")
+        .arg(&sim)
+        .arg(&outside)
+        .output()
+        .expect("python3 runs (pipeline/setup.sh)");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let table = |path: &std::path::Path, column: &str| -> Vec<f64> {
+        let text = std::fs::read_to_string(path).unwrap();
+        let mut lines = text.lines();
+        let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let k = header.iter().position(|h| *h == column).unwrap();
+        lines
+            .map(|l| l.split(',').nth(k).unwrap().parse().unwrap())
+            .collect()
+    };
+    let fluid = table(&sim.join("frames.csv"), "enstrophy_fluid");
+    let walls = table(&sim.join("frames.csv"), "enstrophy");
+    let measured = table(&outside, "enstrophy");
+    assert_eq!(fluid.len(), 7);
+    assert_eq!(measured.len(), fluid.len());
+    for (f, (ours, theirs)) in fluid.iter().zip(&measured).enumerate().skip(1) {
+        assert!(
+            (ours - theirs).abs() <= 1e-3 * theirs,
+            "frame {}: enstrophy_fluid {ours:.6e}, outside measure {theirs:.6e}",
+            f + 1
+        );
+    }
+    assert!(
+        fluid
+            .iter()
+            .zip(&walls)
+            .skip(1)
+            .all(|(f, w)| (f - w).abs() > 1e-3 * w),
+        "fluid {fluid:?} and walls {walls:?} measures coincide"
     );
 }
 

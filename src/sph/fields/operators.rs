@@ -71,7 +71,9 @@ impl Pairs<'_> {
     }
 
     /// The difference curl (Eq. 29) of one field, as [`Self::difference_curls`] computes its first field,
-    /// bit for bit. `scratch` is reused.
+    /// bit for bit. `scratch` is reused; after the call its second fields hold the fluid neighbours' part
+    /// of the same curl, (ρ_0/ρ_i) Σ_j V_j (A_i − A_j) × ∇W_ij times `scale` (the curl over fluid–fluid
+    /// pairs, without the walls' term).
     pub fn difference_curl(
         &self,
         at: At,
@@ -96,7 +98,7 @@ impl Pairs<'_> {
             },
             |i, s, sb| {
                 let f = scale * rho0 / density[i];
-                CurlPair(f * (self.volume * s.0 + sb.0), Vec3A::ZERO)
+                CurlPair(f * (self.volume * s.0 + sb.0), f * (self.volume * s.0))
             },
         );
         for (o, c) in out.iter_mut().zip(scratch.iter()) {

@@ -175,6 +175,16 @@ pub struct Simulation {
     colliders: Colliders,
 }
 
+/// The fields of [`Simulation::current_density_and_vorticity`] (slot order).
+pub struct CurrentFields {
+    /// ρ_i.
+    pub density: Vec<f32>,
+    /// ∇×v_i, the difference curl of Eq. 29 over fluid and boundary neighbours.
+    pub curl: Vec<Vec3A>,
+    /// The same curl over fluid neighbours only (frames.csv's `enstrophy_fluid`).
+    pub fluid_curl: Vec<Vec3A>,
+}
+
 impl Simulation {
     /// A simulation of fluid particles at `x` with velocities `v` beside static boundary particles with
     /// their volumes V_b (from the lattice cells of walls, [`boundary::volumes`], or Akinci's sums on
@@ -331,8 +341,8 @@ impl Simulation {
     }
 
     /// ρ_i and the vorticity ∇×v (difference curl, Eq. 29) at the current positions (slot order), for a
-    /// frame and its diagnostics.
-    pub fn current_density_and_vorticity(&mut self) -> (Vec<f32>, Vec<Vec3A>) {
+    /// frame and its diagnostics, with the curl's fluid–fluid part.
+    pub fn current_density_and_vorticity(&mut self) -> CurrentFields {
         let density = self.current_density();
         let mut curl = vec![Vec3A::ZERO; self.fluid.len()];
         let mut scratch = Vec::new();
@@ -344,7 +354,12 @@ impl Simulation {
             &mut scratch,
             &mut curl,
         );
-        (density, curl)
+        let fluid_curl = scratch.iter().map(|c| c.1).collect();
+        CurrentFields {
+            density,
+            curl,
+            fluid_curl,
+        }
     }
 
     /// The micro-rotation ω_i of the run's force units (slot order), if one carries it (micropolar).
