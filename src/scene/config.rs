@@ -77,6 +77,7 @@ fn convert<E>(scene: &Scene, err: impl Fn(&str, String) -> E) -> Result<SimConfi
                 microinertia: f.positive(&key("microinertia"), s.microinertia)?,
                 rotational_viscosity: f
                     .finite(&key("rotational_viscosity"), s.rotational_viscosity)?,
+                smoothing_time: f.positive(&key("omega_smoothing_time"), s.omega_smoothing_time)?,
             },
             confinement: f.finite(&key("confinement"), s.confinement)?,
         },

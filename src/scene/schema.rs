@@ -87,7 +87,8 @@ pub struct SimulationSettings {
     /// Turbulence model: "none", "vorticity_confinement" or "micropolar".
     pub turbulence: crate::sph::forces::TurbulenceKind,
     /// Micropolar discretisation: "adjoint" (default; energy-neutral exchange), "paper" (Eq. 29 for both
-    /// curls, as written; gains energy) or "conservative" (momentum-conserving pair form, a viscosity).
+    /// curls, as written; gains energy), "smoothed" (the paper's terms with SPlisHSPlasH's smoothing of ω)
+    /// or "conservative" (momentum-conserving pair form, a viscosity).
     pub micropolar_form: crate::sph::forces::micropolar::Form,
     /// Micropolar ν_t, kinematic transfer coefficient (Eqs. 25–28).
     pub transfer_coefficient: f64,
@@ -95,6 +96,9 @@ pub struct SimulationSettings {
     pub microinertia: f64,
     /// Micropolar ζ, kinematic rotational viscosity.
     pub rotational_viscosity: f64,
+    /// The smoothed micropolar form's τ_ω, s: the time in which its XSPH smoothing relaxes ω to its
+    /// neighbours'.
+    pub omega_smoothing_time: f64,
     /// Vorticity confinement ε, m/s.
     pub confinement: f64,
     /// Simulated seconds.
@@ -149,6 +153,7 @@ impl Default for SimulationSettings {
             transfer_coefficient: 0.5,
             microinertia: 2.0,
             rotational_viscosity: 0.0,
+            omega_smoothing_time: 0.002,
             confinement: 0.5,
             end_time: 2.0,
             fps: 30.0,

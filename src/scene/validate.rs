@@ -314,6 +314,11 @@ fn simulation(out: &mut Checks, sim: &SimulationSettings) {
         "must be a finite number ≥ 0 (micropolar ζ)",
     );
     out.check(
+        pos(sim.omega_smoothing_time),
+        "simulation.omega_smoothing_time".into(),
+        "must be a finite number > 0 (s; the smoothed micropolar form's τ_ω, default 0.002)",
+    );
+    out.check(
         sim.confinement.is_finite() && sim.confinement >= 0.0,
         "simulation.confinement".into(),
         "must be a finite number ≥ 0 (vorticity confinement ε, m/s; the paper uses 0.5)",
@@ -875,6 +880,18 @@ impl LoadedScene {
                  never adds energy",
                 self.file.display(),
                 s.transfer_coefficient
+            ));
+        }
+        if s.turbulence == TurbulenceKind::Micropolar
+            && s.micropolar_form == Form::Smoothed
+            && s.transfer_coefficient + s.viscosity > 0.0
+        {
+            w.push(format!(
+                "{}: simulation.turbulence = \"micropolar\" with micropolar_form = \"smoothed\" adds energy \
+                 where the flow dissipates little: its smoothing of ω only damps the short wavelengths (the \
+                 12K dam break stays below its start, a closed vortex box ends with 4.4 times its energy; \
+                 docs/turbulence.md); the default micropolar_form = \"adjoint\" never adds energy",
+                self.file.display()
             ));
         }
         w.extend(self.resolution_warnings());

@@ -177,11 +177,31 @@ fn paper_micropolar_vortex_box_enstrophy_comes_with_energy_gain() {
     );
 }
 
+/// The smoothed form's limit: its smoothing damps ω's short wavelengths only, and the paper's terms still gain
+/// energy at the long ones, so a closed vortex box, which dissipates little, ends with more energy than it
+/// started with (measured: 4.4 times, against 211 times without the smoothing) — the reason it is not the
+/// default (docs/turbulence.md).
+#[test]
+fn smoothed_micropolar_vortex_box_gains_energy() {
+    let smoothed = taylor_green(&[
+        "simulation.turbulence=micropolar",
+        "simulation.micropolar_form=smoothed",
+    ]);
+    assert!(
+        smoothed.final_energy > 1.0,
+        "the smoothed form no longer gains energy in the vortex box (E(2 s)/E(0) = {:.3}): revisit \
+         docs/turbulence.md and the default form",
+        smoothed.final_energy
+    );
+}
+
 /// The 12K dam break (assets/scenes/dam_break_12k.toml) over 1.5 s: the largest rise of the total energy
-/// (kinetic + rotational + potential, after every step) over its start, and the enstrophy Σ m|∇×v|² at 1.5 s.
+/// (kinetic + rotational + potential, after every step) over its start, and the enstrophy Σ m|∇×v|² at 1.5 s
+/// of the curl over fluid–fluid pairs (`enstrophy_fluid`, the measure the targets use; the one with the
+/// walls' term is printed beside it).
 struct DamBreak {
     max_rise: f64,
-    enstrophy: f64,
+    enstrophy_fluid: f64,
 }
 
 fn dam_break_12k(sets: &[&str]) -> DamBreak {
@@ -196,15 +216,18 @@ fn dam_break_12k(sets: &[&str]) -> DamBreak {
         max_rise = max_rise.max((total(&sim) - e0) / e0);
     }
     let mass = sim.particle_mass();
-    let enstrophy = diagnostics::enstrophy(&sim.current_density_and_vorticity().curl, mass);
+    let fields = sim.current_density_and_vorticity();
+    let enstrophy = diagnostics::enstrophy(&fields.curl, mass);
+    let enstrophy_fluid = diagnostics::enstrophy(&fields.fluid_curl, mass);
     eprintln!(
-        "dam break 12K {sets:?}: E0 {e0:.1} J, max rise {:.3} %, E(1.5 s) {:.1} J, enstrophy {enstrophy:.4e}",
+        "dam break 12K {sets:?}: E0 {e0:.1} J, max rise {:.3} %, E(1.5 s) {:.1} J, enstrophy {enstrophy:.4e}, \
+         fluid {enstrophy_fluid:.4e}",
         100.0 * max_rise,
         total(&sim)
     );
     DamBreak {
         max_rise,
-        enstrophy,
+        enstrophy_fluid,
     }
 }
 
@@ -229,19 +252,43 @@ fn micropolar_dam_break_energy_never_rises() {
     );
 }
 
-/// The paper's claim (more enstrophy than plain SPH) on the default form. It does not hold: the adjoint
-/// exchange moves vortical energy into ω (rotational energy 790 J at 1.5 s) instead of adding energy,
-/// and ends with 0.48 times plain SPH's enstrophy (docs/turbulence.md, "Energy and enstrophy").
+/// The issue's target on the default form: fluid enstrophy at 1.5 s at least 1.5 times plain SPH's. It does
+/// not hold: the adjoint exchange is energy-neutral and linear, so it can only move vortical energy between
+/// v and ω at the same scale, never create it (docs/turbulence.md, "Energy and enstrophy"): 0.97 times.
 #[test]
-#[ignore = "physics disagrees: an energy-neutral exchange stores vortical energy in omega; enstrophy at 1.5 s is 0.48 x plain SPH's (docs/turbulence.md)"]
+#[ignore = "physics disagrees: an energy-neutral linear exchange cannot add enstrophy; fluid enstrophy at 1.5 s is 0.97 x plain SPH's (docs/turbulence.md)"]
 fn micropolar_dam_break_enstrophy_beats_plain_sph() {
     let plain = dam_break_12k(&[]);
     let default = dam_break_12k(&["simulation.turbulence=micropolar"]);
     assert!(
-        default.enstrophy > plain.enstrophy,
-        "enstrophy at 1.5 s: micropolar {:.4e}, plain {:.4e}",
-        default.enstrophy,
-        plain.enstrophy
+        default.enstrophy_fluid >= 1.5 * plain.enstrophy_fluid,
+        "fluid enstrophy at 1.5 s: micropolar {:.4e}, plain {:.4e}",
+        default.enstrophy_fluid,
+        plain.enstrophy_fluid
+    );
+}
+
+/// The smoothed form (the paper's terms with SPlisHSPlasH's smoothing of ω at τ_ω = 2 ms) meets both of the
+/// dam break's targets, as SPlisHSPlasH's model does there: the energy never rises more than 0.5 % above
+/// its start (measured: never above it) and the fluid enstrophy at 1.5 s is at least 1.5 times plain SPH's
+/// (measured: 2.36 times).
+#[test]
+fn smoothed_micropolar_dam_break_adds_detail_below_its_start_energy() {
+    let plain = dam_break_12k(&[]);
+    let smoothed = dam_break_12k(&[
+        "simulation.turbulence=micropolar",
+        "simulation.micropolar_form=smoothed",
+    ]);
+    assert!(
+        smoothed.max_rise <= 0.005,
+        "smoothed form: total energy rose {:.3} % above its start",
+        100.0 * smoothed.max_rise
+    );
+    assert!(
+        smoothed.enstrophy_fluid >= 1.5 * plain.enstrophy_fluid,
+        "fluid enstrophy at 1.5 s: smoothed {:.4e}, plain {:.4e}",
+        smoothed.enstrophy_fluid,
+        plain.enstrophy_fluid
     );
 }
 
@@ -453,6 +500,17 @@ fn bad_turbulence_settings_are_named() {
         e.contains("simulation.microinertia") && e.contains("> 0"),
         "{e}"
     );
+    let e = err(&format!(
+        "[simulation]\nomega_smoothing_time = -1.0\n{base}"
+    ));
+    assert!(
+        e.contains("simulation.omega_smoothing_time") && e.contains("> 0"),
+        "{e}"
+    );
+    let e = err(&format!(
+        "[simulation]\nmicropolar_form = \"smooth\"\n{base}"
+    ));
+    assert!(e.starts_with("s.toml:2:") && e.contains("smoothed"), "{e}");
     let e = err(&format!(
         "{base}[[hemisphere]]\ncenter = [0.9, 0, 0.5]\nradius = 0.3\n"
     ));

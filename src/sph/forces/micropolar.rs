@@ -19,6 +19,11 @@
 //! - `Paper`: both curls by the difference formula of Eq. 29 ([`Pairs::difference_curls`]), exactly as
 //!   the paper writes it and as SPlisHSPlasH's MicropolarModel_Bender2017 does. It conserves neither
 //!   linear nor angular momentum and its energy grows (docs/turbulence.md).
+//! - `Smoothed`: the paper's terms plus SPlisHSPlasH's XSPH smoothing of ω, made independent of Δt: after
+//!   each step ω_i ← ω_i + (1 − e^(−Δt/τ_ω)) Σ_j V_j (ω_j − ω_i) W_ij over fluid neighbours, τ_ω =
+//!   `omega_smoothing_time`. The smoothing damps the short wavelengths where the paper form's growth is
+//!   fastest. The long ones still gain energy: it stays below its start only in flows that dissipate more
+//!   than that (a dam break does, a closed vortex box does not; docs/turbulence.md).
 //! - `Conservative`: ∇×v by Eq. 29, −2ω and ∇×ω in pair form plus the tangential pair friction
 //!   that balances the ∇×v torque ([`Pairs::micropolar_pair_sums`]): linear and angular momentum are
 //!   conserved exactly and the model can only remove energy; but its friction is a viscosity of ν + ν_t,
@@ -43,6 +48,7 @@ pub enum Form {
     Adjoint,
     Conservative,
     Paper,
+    Smoothed,
 }
 
 /// ν_t, Θ, ζ (Section 3.3). Defaults: the paper's sea water, ν_t = 0.5, Θ = 2, ζ = 0.
@@ -55,6 +61,8 @@ pub struct Parameters {
     pub microinertia: f32,
     /// ζ, kinematic rotational viscosity.
     pub rotational_viscosity: f32,
+    /// τ_ω, s: the smoothed form's XSPH smoothing of ω relaxes it to its neighbours' at the rate 1/τ_ω.
+    pub smoothing_time: f32,
 }
 
 impl Default for Parameters {
@@ -64,6 +72,7 @@ impl Default for Parameters {
             transfer: 0.5,
             microinertia: 2.0,
             rotational_viscosity: 0.0,
+            smoothing_time: 0.002,
         }
     }
 }
@@ -114,7 +123,7 @@ impl Force for Micropolar {
             self.curls.resize(n, CurlPair::default());
             match p.form {
                 Form::Adjoint => {}
-                Form::Paper => {
+                Form::Paper | Form::Smoothed => {
                     pairs.difference_curls(
                         at,
                         flow.curl_scale,
@@ -158,13 +167,23 @@ impl Force for Micropolar {
         self.bound
     }
 
-    /// ω(t + Δt) = ω(t) + Δt Dω/Dt (Algorithm 2, last line: Δt τ / (m Θ)). The adjoint form, with
-    /// c = ν + ν_t: ω(t + Δt) = e^(−2cΔt/Θ) (ω + Δt (Dω/Dt + (c/Θ) G v)), then v −= Δt c Gᵀ ω(t + Δt).
+    /// ω(t + Δt) = ω(t) + Δt Dω/Dt (Algorithm 2, last line: Δt τ / (m Θ)); the smoothed form then
+    /// smooths ω by the fraction 1 − e^(−Δt/τ_ω). The adjoint form, with c = ν + ν_t:
+    /// ω(t + Δt) = e^(−2cΔt/Θ) (ω + Δt (Dω/Dt + (c/Θ) G v)), then v −= Δt c Gᵀ ω(t + Δt).
     fn commit(&mut self, flow: &Flow, v: &mut [Vec3A], dt: f32) {
         let transfer = self.nu + self.p.transfer;
         if self.p.form != Form::Adjoint || transfer == 0.0 {
             for (w, dw) in self.omega.iter_mut().zip(&self.angular) {
                 *w += dt * *dw;
+            }
+            if self.p.form == Form::Smoothed && transfer != 0.0 {
+                let fraction = 1.0 - (-dt / self.p.smoothing_time).exp();
+                let sum = &mut self.laplacian;
+                sum.resize(v.len(), Vec3A::ZERO);
+                flow.pairs.xsph_sum(flow.at, &self.omega, sum);
+                for (w, s) in self.omega.iter_mut().zip(sum.iter()) {
+                    *w += fraction * *s;
+                }
             }
             return;
         }
