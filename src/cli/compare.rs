@@ -21,6 +21,15 @@ pub struct CompareArgs {
     /// Micropolar ν_t values: one micropolar run each.
     #[arg(long, value_delimiter = ',', default_value = "0.5")]
     pub transfer: Vec<f64>,
+    /// Micropolar forms (adjoint, paper, smoothed, conservative): one micropolar run each per ν_t
+    /// (default: the scene's form).
+    #[arg(long, value_delimiter = ',')]
+    pub forms: Vec<String>,
+    /// Also run SPlisHSPlasH on the same scene (the bench's peer spec): plain DFSPH and its
+    /// MicropolarModel_Bender2017 at the first ν_t, with their energies and fluid enstrophy
+    /// (pipeline/peers/setup.sh installs it).
+    #[arg(long)]
+    pub peer: bool,
     /// Cache root of the runs.
     #[arg(long, default_value = "out/compare")]
     pub out: PathBuf,
@@ -53,7 +62,8 @@ pub fn run(a: &CompareArgs, log: LogFormat) -> anyhow::Result<()> {
         "--transfer: every ν_t must be a finite number"
     );
     let kinds = compare::parse_kinds(&a.turbulence)?;
-    let variants = compare::Variant::list(&kinds, &a.transfer);
+    let forms = compare::parse_forms(&a.forms)?;
+    let variants = compare::Variant::list(&kinds, &a.transfer, &forms);
     let options = compare::Options {
         scene: &a.scene.scene,
         sets: &a.scene.sets,
@@ -62,6 +72,7 @@ pub fn run(a: &CompareArgs, log: LogFormat) -> anyhow::Result<()> {
         report: &a.report,
         picture_time: a.picture_time,
         picture_size: (size[0], size[1]),
+        peer: a.peer,
     };
     let (_, lines) = compare::run(&options, |label, p| {
         if log == LogFormat::Text {

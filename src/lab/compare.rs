@@ -1,14 +1,16 @@
-//! `hysph compare`: one scene run with several turbulence models (and micropolar ν_t values), each into its
-//! own cache folder `OUT/<scene>-<variant>/` through the simulation stage (so a killed comparison resumes),
-//! then plots of `frames.csv` (total and kinetic energy, enstrophy, mean |ω|) per variant, a speed-coloured
-//! picture of the same frame per variant (the preview renderer) and a table, written as a section of a
-//! Markdown report (docs/turbulence.md) with the pictures beside it.
+//! `hysph compare`: one scene run with several turbulence models (and micropolar forms and ν_t values), each
+//! into its own cache folder `OUT/<scene>-<variant>/` through the simulation stage (so a killed comparison
+//! resumes), optionally SPlisHSPlasH's plain DFSPH and its MicropolarModel_Bender2017 on the same scene
+//! (`pipeline/peers/micropolar.py`, rerun each time), then plots of `frames.csv` (total and kinetic energy,
+//! fluid enstrophy, mean |ω|) per variant, a speed-coloured picture of the same frame per hysph variant (the
+//! preview renderer) and a table, written as a section of a Markdown report (docs/turbulence.md) with the
+//! pictures beside it.
 
 use super::report::Table;
 use crate::pipeline::{layout, sim};
 use crate::preview::{self, plots, RenderSettings, Splats};
 use crate::scene::{self, LoadedScene};
-use crate::sph::forces::TurbulenceKind;
+use crate::sph::forces::{micropolar::Form, TurbulenceKind};
 use anyhow::Context;
 use std::fmt::Write;
 use std::path::Path;
@@ -19,43 +21,71 @@ pub struct Variant {
     pub kind: TurbulenceKind,
     /// ν_t for micropolar variants.
     pub transfer: Option<f64>,
+    /// The micropolar form, for micropolar variants (None: the scene's).
+    pub form: Option<Form>,
 }
 
 impl Variant {
-    /// The variants of `kinds`, micropolar once per value of `transfers` (the first is the plain label).
-    pub fn list(kinds: &[TurbulenceKind], transfers: &[f64]) -> Vec<Variant> {
+    /// The variants of `kinds`, micropolar once per form of `forms` (none: the scene's) and value of
+    /// `transfers` (the first is the plain label).
+    pub fn list(kinds: &[TurbulenceKind], transfers: &[f64], forms: &[Form]) -> Vec<Variant> {
+        let forms: Vec<Option<Form>> = if forms.is_empty() {
+            vec![None]
+        } else {
+            forms.iter().copied().map(Some).collect()
+        };
         let mut out = Vec::new();
         for &kind in kinds {
             if kind == TurbulenceKind::Micropolar {
-                for &t in transfers {
-                    out.push(Variant {
-                        kind,
-                        transfer: Some(t),
-                    });
+                for &form in &forms {
+                    for &t in transfers {
+                        out.push(Variant {
+                            kind,
+                            transfer: Some(t),
+                            form,
+                        });
+                    }
                 }
             } else {
                 out.push(Variant {
                     kind,
                     transfer: None,
+                    form: None,
                 });
             }
         }
         out
     }
 
-    /// Folder and file label: `none`, `micropolar`, `micropolar-nu_t-1` (ν_t other than 0.5).
+    /// A form other than the default adjoint one, as its name.
+    fn form_name(&self) -> Option<String> {
+        self.form
+            .filter(|f| *f != Form::Adjoint)
+            .map(|f| format!("{f:?}").to_lowercase())
+    }
+
+    /// Folder and file label: `none`, `micropolar`, `micropolar-smoothed` (a form other than adjoint),
+    /// `micropolar-nu_t-1` (ν_t other than 0.5).
     pub fn label(&self) -> String {
+        let mut label = self.kind.name().to_string();
+        if let Some(f) = self.form_name() {
+            label = format!("{label}-{f}");
+        }
         match self.transfer {
-            Some(t) if t != 0.5 => format!("{}-nu_t-{t}", self.kind.name()),
-            _ => self.kind.name().to_string(),
+            Some(t) if t != 0.5 => format!("{label}-nu_t-{t}"),
+            _ => label,
         }
     }
 
     /// The legend and table name.
     pub fn title(&self) -> String {
-        match self.transfer {
+        let title = match self.transfer {
             Some(t) => format!("{} ν_t = {t}", self.kind.name()),
             None => self.kind.name().to_string(),
+        };
+        match self.form_name() {
+            Some(f) => format!("{title}, {f}"),
+            None => title,
         }
     }
 
@@ -64,6 +94,12 @@ impl Variant {
         let mut s = vec![format!("simulation.turbulence={}", self.kind.name())];
         if let Some(t) = self.transfer {
             s.push(format!("simulation.transfer_coefficient={t}"));
+        }
+        if let Some(f) = self.form {
+            s.push(format!(
+                "simulation.micropolar_form={}",
+                format!("{f:?}").to_lowercase()
+            ));
         }
         s
     }
@@ -81,6 +117,9 @@ pub struct Options<'a> {
     pub picture_time: Option<f64>,
     /// Picture size, pixels.
     pub picture_size: (u32, u32),
+    /// Also run SPlisHSPlasH on the scene: plain DFSPH and its micropolar model at the first micropolar
+    /// variant's ν_t (0.5 without one).
+    pub peer: bool,
 }
 
 /// The figures of one variant.
@@ -95,11 +134,15 @@ pub struct Figures {
     pub total_end: f64,
     pub kinetic_end: f64,
     pub rotational_end: f64,
+    /// `enstrophy` (the curl with the walls' term; NaN for a peer, which has no such measure).
     pub enstrophy_max: f64,
     pub enstrophy_end: f64,
+    /// `enstrophy_fluid` (the curl over fluid–fluid pairs).
+    pub enstrophy_fluid_max: f64,
+    pub enstrophy_fluid_end: f64,
     pub mean_omega_end: f64,
     pub max_speed_end: f64,
-    /// (time, value) per frame: total, kinetic, enstrophy, mean |ω|.
+    /// (time, value) per frame: total, kinetic, fluid enstrophy, mean |ω|.
     pub series: [Vec<(f64, f64)>; 4],
 }
 
@@ -113,7 +156,11 @@ const SERIES: [(&str, &str, &str); 4] = [
         "energy (J)",
     ),
     ("kinetic_energy", "Linear kinetic energy", "energy (J)"),
-    ("enstrophy", "Enstrophy Σ m |∇×v|²", "enstrophy (kg/s²)"),
+    (
+        "enstrophy_fluid",
+        "Enstrophy Σ m |∇×v|², fluid–fluid pairs",
+        "enstrophy (kg/s²)",
+    ),
     ("mean_omega", "Mean micro-rotation |ω|", "|ω| (1/s)"),
 ];
 
@@ -152,8 +199,34 @@ pub fn run(
             o.picture_size,
             &pictures.join(&name),
         )?;
-        picture_files.push(name);
+        picture_files.push((label, name));
         figs.push(f);
+    }
+    if o.peer {
+        let s = &base.scene.simulation;
+        let transfer = o.variants.iter().find_map(|v| v.transfer).unwrap_or(0.5);
+        let work = o.out.join(format!("{stem}-splishsplash"));
+        // SPlisHSPlasH steps by CFL alone: its spec is the scene's with that rule (hysph's own runs keep the
+        // scene's, which differs only while a density solve takes more than 10 iterations a step).
+        let mut sets = o.sets.to_vec();
+        sets.push("simulation.time_step=cfl".into());
+        let peer_scene = scene::load(o.scene, &sets)?;
+        for (t, title) in [
+            (0.0, "SPlisHSPlasH DFSPH, none".to_string()),
+            (
+                transfer,
+                format!("SPlisHSPlasH MicropolarModel_Bender2017 ν_t = {transfer}"),
+            ),
+        ] {
+            figs.push(peer_figures(
+                &peer_scene,
+                &work,
+                t,
+                s.end_time,
+                s.fps,
+                &title,
+            )?);
+        }
     }
     let mut plot_files = Vec::new();
     for (k, (key, title, unit)) in SERIES.iter().enumerate() {
@@ -169,6 +242,8 @@ pub fn run(
         plot_files.push(name);
     }
     let lines = figure_lines(&figs);
+    let (picture_titles, picture_files): (Vec<String>, Vec<String>) =
+        picture_files.into_iter().unzip();
     let dir_name = pictures
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
@@ -177,6 +252,7 @@ pub fn run(
         dir: &dir_name,
         plots: &plot_files,
         pictures: &picture_files,
+        picture_titles: &picture_titles,
         frame: picture_frame,
     };
     let body = section(&base, o, &figs, &lines, &files);
@@ -206,6 +282,7 @@ fn figures(dir: &Path, title: &str) -> anyhow::Result<Figures> {
     };
     let ms = col(&timings, "ms_step")?;
     let rotational = col(&frames, "rotational_energy")?;
+    let walls = col(&frames, "enstrophy")?;
     let speed = col(&stats, "max_speed")?;
     let particles = crate::io::ply::read_particles(&dir.join(layout::frame_name(1)))?
         .x
@@ -220,11 +297,88 @@ fn figures(dir: &Path, title: &str) -> anyhow::Result<Figures> {
         total_end: last(0),
         kinetic_end: last(1),
         rotational_end: rotational.last().copied().unwrap_or(f64::NAN),
-        enstrophy_max: max(2),
-        enstrophy_end: last(2),
+        enstrophy_max: walls.iter().copied().fold(f64::NAN, f64::max),
+        enstrophy_end: walls.last().copied().unwrap_or(f64::NAN),
+        enstrophy_fluid_max: max(2),
+        enstrophy_fluid_end: last(2),
         mean_omega_end: last(3),
         max_speed_end: speed.last().copied().unwrap_or(f64::NAN),
         series: series.try_into().expect("four series"),
+    })
+}
+
+/// pipeline/peers/micropolar.py and the bench driver it imports, written into the peer's work folder.
+const PEER_MICROPOLAR: &str = include_str!("../../pipeline/peers/micropolar.py");
+
+/// SPlisHSPlasH on `scene` (the bench's peer spec: DFSPH, the same tolerances, CFL and walls) to `end` s,
+/// sampled at `fps`, with its MicropolarModel_Bender2017 at ν_t = `transfer` (0: no model), in
+/// `work/nu_t-<transfer>/`: its energies and fluid enstrophy per sample (pipeline/peers/micropolar.py).
+fn peer_figures(
+    scene: &LoadedScene,
+    work: &Path,
+    transfer: f64,
+    end: f64,
+    fps: f64,
+    title: &str,
+) -> anyhow::Result<Figures> {
+    let python = super::peer::python();
+    super::peer::prepare(&python, work)?;
+    let script = work.join("micropolar.py");
+    crate::io::atomic::write_bytes(&script, PEER_MICROPOLAR.as_bytes())?;
+    let spec = super::peer::PeerSpec::of(&scene.scene, 2)?;
+    let spec_file = work.join("spec.json");
+    crate::io::atomic::write_bytes(&spec_file, serde_json::to_string_pretty(&spec)?.as_bytes())?;
+    let dir = work.join(format!("nu_t-{transfer}"));
+    let out = std::process::Command::new(&python)
+        .arg(&script)
+        .arg("run")
+        .arg(&spec_file)
+        .arg(&dir)
+        .args(["--end", &end.to_string(), "--fps", &fps.to_string()])
+        .args(["--transfer", &transfer.to_string(), "--threads", "2"])
+        .output()
+        .with_context(|| format!("running {}", python.display()))?;
+    anyhow::ensure!(
+        out.status.success(),
+        "the SPlisHSPlasH run failed: {} (its log: {})",
+        String::from_utf8_lossy(&out.stderr).trim(),
+        dir.join("log.txt").display()
+    );
+    let samples = plots::Table::read(&dir.join("samples.csv"))?;
+    let series = ["total", "kinetic", "enstrophy"]
+        .iter()
+        .map(|k| samples.points("time", k))
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    let col = |k: &str| -> anyhow::Result<Vec<f64>> {
+        Ok(samples
+            .points("time", k)?
+            .into_iter()
+            .map(|p| p.1)
+            .collect())
+    };
+    let mass = col("mass")?.first().copied().unwrap_or(f64::NAN);
+    let r = scene.scene.simulation.particle_radius;
+    let particle = scene.scene.simulation.rest_density * (2.0 * r).powi(3);
+    let [total, kinetic, enstrophy]: [Vec<(f64, f64)>; 3] =
+        series.try_into().expect("three series");
+    let last = |s: &[(f64, f64)]| s.last().map_or(f64::NAN, |p| p.1);
+    Ok(Figures {
+        title: title.to_string(),
+        particles: (mass / particle).round() as usize,
+        steps: 0,
+        ms_per_step: f64::NAN,
+        total_start: total.first().map_or(f64::NAN, |p| p.1),
+        total_max: total.iter().map(|p| p.1).fold(f64::NAN, f64::max),
+        total_end: last(&total),
+        kinetic_end: last(&kinetic),
+        rotational_end: col("rotational")?.last().copied().unwrap_or(f64::NAN),
+        enstrophy_max: f64::NAN,
+        enstrophy_end: f64::NAN,
+        enstrophy_fluid_max: enstrophy.iter().map(|p| p.1).fold(f64::NAN, f64::max),
+        enstrophy_fluid_end: last(&enstrophy),
+        mean_omega_end: f64::NAN,
+        max_speed_end: f64::NAN,
+        series: [total, kinetic, enstrophy, Vec::new()],
     })
 }
 
@@ -252,24 +406,26 @@ pub fn figure_lines(figs: &[Figures]) -> Vec<String> {
     figs.iter()
         .map(|f| {
             format!(
-                "{}: {} particles, {} steps, {:.1} ms/step; \
+                "{}: {} particles, {} steps, {} ms/step; \
                  total energy {:.1} J → max {:.1} J → {:.1} J ({:+.1} %); \
                  kinetic {:.1} J, rotational {:.1} J at the end; \
-                 enstrophy max {:.4e}, end {:.4e}; mean |ω| {:.3} 1/s; max speed {:.2} m/s",
+                 enstrophy max {}, end {}; fluid enstrophy max {}, end {}; mean |ω| {} 1/s; max speed {} m/s",
                 f.title,
                 f.particles,
-                f.steps,
-                f.ms_per_step,
+                steps(f),
+                figure(f.ms_per_step, 1, false),
                 f.total_start,
                 f.total_max,
                 f.total_end,
                 100.0 * (f.total_end / f.total_start - 1.0),
                 f.kinetic_end,
                 f.rotational_end,
-                f.enstrophy_max,
-                f.enstrophy_end,
-                f.mean_omega_end,
-                f.max_speed_end
+                figure(f.enstrophy_max, 4, true),
+                figure(f.enstrophy_end, 4, true),
+                figure(f.enstrophy_fluid_max, 4, true),
+                figure(f.enstrophy_fluid_end, 4, true),
+                figure(f.mean_omega_end, 3, false),
+                figure(f.max_speed_end, 2, false)
             )
         })
         .collect()
@@ -281,7 +437,27 @@ struct ReportFiles<'a> {
     dir: &'a str,
     plots: &'a [String],
     pictures: &'a [String],
+    /// The variant of each picture (the peers have none).
+    picture_titles: &'a [String],
     frame: usize,
+}
+
+/// The run's step count, or "–" for a peer's (which counts none).
+fn steps(f: &Figures) -> String {
+    if f.ms_per_step.is_nan() {
+        "–".to_string()
+    } else {
+        f.steps.to_string()
+    }
+}
+
+/// `x` with `decimals` decimals (`scientific`: in e-notation), or "–" where there is no figure (NaN).
+fn figure(x: f64, decimals: usize, scientific: bool) -> String {
+    match (x.is_nan(), scientific) {
+        (true, _) => "–".to_string(),
+        (false, true) => format!("{x:.decimals$e}"),
+        (false, false) => format!("{x:.decimals$}"),
+    }
 }
 
 /// The report section of one scene's comparison: settings, the table, the plots and pictures, the lines.
@@ -297,7 +473,8 @@ fn section(
     let _ = writeln!(
         md,
         "## Comparison: {} ({} s at {} fps)\n\nWritten by `hysph compare {}{}` ({} fluid particles; \
-         solver {}; micropolar form \"{}\"). Energies and enstrophy per frame from each run's `frames.csv`.\n",
+         solver {}; micropolar form \"{}\"). Energies and enstrophy per frame from each run's `frames.csv` (enstrophy: the curl with the \
+         walls' term; fluid enstrophy: over fluid–fluid pairs, the measure SPlisHSPlasH's runs have too).\n",
         base.name,
         s.end_time,
         s.fps,
@@ -319,24 +496,28 @@ fn section(
         "rotational end J",
         "enstrophy max",
         "enstrophy end",
+        "fluid enstrophy max",
+        "fluid enstrophy end",
         "mean abs ω end 1/s",
         "max speed end m/s",
     ]);
     for f in figs {
         table.row(&[
             f.title.clone(),
-            f.steps.to_string(),
-            format!("{:.1}", f.ms_per_step),
+            steps(f),
+            figure(f.ms_per_step, 1, false),
             format!("{:.1}", f.total_start),
             format!("{:.1}", f.total_max),
             format!("{:.1}", f.total_end),
             format!("{:+.1} %", 100.0 * (f.total_end / f.total_start - 1.0)),
             format!("{:.1}", f.kinetic_end),
             format!("{:.1}", f.rotational_end),
-            format!("{:.3e}", f.enstrophy_max),
-            format!("{:.3e}", f.enstrophy_end),
-            format!("{:.3}", f.mean_omega_end),
-            format!("{:.2}", f.max_speed_end),
+            figure(f.enstrophy_max, 3, true),
+            figure(f.enstrophy_end, 3, true),
+            figure(f.enstrophy_fluid_max, 3, true),
+            figure(f.enstrophy_fluid_end, 3, true),
+            figure(f.mean_omega_end, 3, false),
+            figure(f.max_speed_end, 2, false),
         ]);
     }
     md.push_str(&table.finish());
@@ -352,11 +533,24 @@ fn section(
         (files.frame - 1) as f64 / s.fps,
         crate::pipeline::preview::speed_max(base)
     );
-    for (p, f) in files.pictures.iter().zip(figs) {
-        let _ = writeln!(md, "{}:\n\n![{}]({dir}/{p})\n", f.title, f.title);
+    for (p, title) in files.pictures.iter().zip(files.picture_titles) {
+        let _ = writeln!(md, "{title}:\n\n![{title}]({dir}/{p})\n");
     }
     let _ = writeln!(md, "Figure lines:\n\n```\n{}\n```", lines.join("\n"));
     md
+}
+
+/// Parses `--forms adjoint,smoothed` (micropolar forms by their scene names).
+pub fn parse_forms(list: &[String]) -> anyhow::Result<Vec<Form>> {
+    list.iter()
+        .map(|s| {
+            serde_json::from_value(serde_json::Value::String(s.trim().to_string())).map_err(|_| {
+                anyhow::anyhow!(
+                    "--forms {s}: expected one of adjoint, conservative, paper, smoothed"
+                )
+            })
+        })
+        .collect()
 }
 
 /// Parses `--turbulence none,vorticity_confinement,micropolar`.
@@ -384,6 +578,7 @@ mod tests {
         let v = Variant::list(
             &[TurbulenceKind::None, TurbulenceKind::Micropolar],
             &[0.5, 1.0],
+            &[],
         );
         let labels: Vec<String> = v.iter().map(|v| v.label()).collect();
         assert_eq!(labels, ["none", "micropolar", "micropolar-nu_t-1"]);
@@ -393,6 +588,21 @@ mod tests {
                 "simulation.turbulence=micropolar",
                 "simulation.transfer_coefficient=1"
             ]
+        );
+        let forms = parse_forms(&["adjoint".into(), " smoothed".into()]).unwrap();
+        let v = Variant::list(&[TurbulenceKind::Micropolar], &[0.5], &forms);
+        let labels: Vec<String> = v.iter().map(|v| v.label()).collect();
+        assert_eq!(labels, ["micropolar", "micropolar-smoothed"]);
+        assert_eq!(v[1].title(), "micropolar ν_t = 0.5, smoothed");
+        assert_eq!(
+            v[1].sets()[2],
+            "simulation.micropolar_form=smoothed",
+            "{:?}",
+            v[1].sets()
+        );
+        assert_eq!(
+            parse_forms(&["smooth".into()]).unwrap_err().to_string(),
+            "--forms smooth: expected one of adjoint, conservative, paper, smoothed"
         );
         assert_eq!(
             parse_kinds(&["swirl".into()]).unwrap_err().to_string(),
@@ -425,6 +635,8 @@ mod tests {
             rotational_end: 0.12,
             enstrophy_max: 1234.5 * k,
             enstrophy_end: 0.00123,
+            enstrophy_fluid_max: 234.5 * k,
+            enstrophy_fluid_end: 0.000123,
             mean_omega_end: 0.1234,
             max_speed_end: 2.345,
             series: Default::default(),
@@ -439,13 +651,16 @@ mod tests {
             report: Path::new("docs/t.md"),
             picture_time: None,
             picture_size: (1, 1),
+            peer: false,
         };
         let plots = ["a.png".to_string(), "b.png".into()];
         let pictures = ["c.png".to_string(), "d.png".into()];
+        let titles = ["none".to_string(), "micropolar ν_t = 0.5".into()];
         let files = ReportFiles {
             dir: "t",
             plots: &plots,
             pictures: &pictures,
+            picture_titles: &titles,
             frame: 7,
         };
         assert_eq!(
