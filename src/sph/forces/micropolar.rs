@@ -7,7 +7,7 @@
 //! [`super::viscosity`] applied to ω. Algorithm 2: these transfer terms are computed with the other
 //! non-pressure forces, before the pressure solve; ω is advanced with the step's Δt.
 //!
-//! Three discretisations ([`Form`]):
+//! Four discretisations ([`Form`]):
 //! - `Adjoint` (default): the exchange pair is energy-neutral. The torque on ω is ν_t G v with G the pair
 //!   difference curl ([`Pairs::pair_difference_curl`], Eq. 29 without its ρ_0/ρ_i factor) and the force
 //!   on v is −ν_t Gᵀ ω with Gᵀ its exact transpose ([`Pairs::transposed_difference_curl`]), so that
