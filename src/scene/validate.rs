@@ -889,7 +889,8 @@ impl LoadedScene {
             w.push(format!(
                 "{}: simulation.turbulence = \"micropolar\" with micropolar_form = \"smoothed\" adds energy \
                  where the flow dissipates little: its smoothing of ω only damps the short wavelengths (the \
-                 12K dam break stays below its start, a closed vortex box ends with 4.4 times its energy; \
+                 12K dam break stays below its start, the 60K baffle and hemisphere rise 6.5 % and 34 % above \
+                 it, a closed vortex box ends with 4.4 times its energy; \
                  docs/turbulence.md); the default micropolar_form = \"adjoint\" never adds energy",
                 self.file.display()
             ));

@@ -23,7 +23,8 @@
 //!   each step ω_i ← ω_i + (1 − e^(−Δt/τ_ω)) Σ_j V_j (ω_j − ω_i) W_ij over fluid neighbours, τ_ω =
 //!   `omega_smoothing_time`. The smoothing damps the short wavelengths where the paper form's growth is
 //!   fastest. The long ones still gain energy: it stays below its start only in flows that dissipate more
-//!   than that (a dam break does, a closed vortex box does not; docs/turbulence.md).
+//!   than that (the 12K dam break does; the 60K baffle and hemisphere and a closed vortex box do not;
+//!   docs/turbulence.md).
 //! - `Conservative`: ∇×v by Eq. 29, −2ω and ∇×ω in pair form plus the tangential pair friction
 //!   that balances the ∇×v torque ([`Pairs::micropolar_pair_sums`]): linear and angular momentum are
 //!   conserved exactly and the model can only remove energy; but its friction is a viscosity of ν + ν_t,
