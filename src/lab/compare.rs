@@ -2,8 +2,8 @@
 //! into its own cache folder `OUT/<scene>-<variant>/` through the simulation stage (so a killed comparison
 //! resumes), optionally SPlisHSPlasH's plain DFSPH and its MicropolarModel_Bender2017 on the same scene
 //! (`pipeline/peers/micropolar.py`, rerun each time), then plots of `frames.csv` (total and kinetic energy,
-//! fluid enstrophy, mean |ω|) per variant, a speed-coloured picture of the same frame per hysph variant (the
-//! preview renderer) and a table, written as a section of a Markdown report (docs/turbulence.md) with the
+//! fluid enstrophy, mean |ω|) per variant, a picture of the same frame per hysph variant coloured by speed
+//! and one coloured by |∇×v| (the preview renderer) and a table, written as a section of a Markdown report (docs/turbulence.md) with the
 //! pictures beside it.
 
 use super::report::Table;
@@ -177,6 +177,7 @@ pub fn run(
         .with_context(|| format!("cannot create {}", pictures.display()))?;
     let mut figs = Vec::new();
     let mut picture_files = Vec::new();
+    let mut vorticities = Vec::new();
     let mut picture_frame = 0;
     for v in o.variants {
         let mut sets = o.sets.to_vec();
@@ -193,14 +194,35 @@ pub fn run(
             None => frames,
         };
         let name = format!("{stem}_{}.png", v.label());
-        picture(
-            &loaded,
-            &summary.dir.join(layout::frame_name(picture_frame)),
+        let ply = summary.dir.join(layout::frame_name(picture_frame));
+        picture(&loaded, &ply, o.picture_size, &pictures.join(&name))?;
+        vorticities.push((
+            loaded.clone(),
+            ply,
+            vorticity(&loaded, &summary.dir, picture_frame)?,
+        ));
+        picture_files.push((label, name));
+        figs.push(f);
+    }
+    // The same frames coloured by |∇×v| on one range for all variants: the largest of their 99th
+    // percentiles.
+    let vorticity_max = vorticities
+        .iter()
+        .map(|(_, _, w)| percentile(w, 0.99))
+        .fold(0.0f32, f32::max)
+        .max(1e-6);
+    let mut vorticity_files = Vec::new();
+    for ((loaded, ply, w), v) in vorticities.iter().zip(o.variants) {
+        let name = format!("{stem}_{}_vorticity.png", v.label());
+        render_picture(
+            loaded,
+            ply,
+            w,
+            (0.0, vorticity_max),
             o.picture_size,
             &pictures.join(&name),
         )?;
-        picture_files.push((label, name));
-        figs.push(f);
+        vorticity_files.push(name);
     }
     if o.peer {
         let s = &base.scene.simulation;
@@ -253,6 +275,8 @@ pub fn run(
         plots: &plot_files,
         pictures: &picture_files,
         picture_titles: &picture_titles,
+        vorticity_pictures: &vorticity_files,
+        vorticity_max,
         frame: picture_frame,
     };
     let body = section(&base, o, &figs, &lines, &files);
@@ -386,19 +410,65 @@ fn peer_figures(
 fn picture(scene: &LoadedScene, ply: &Path, size: (u32, u32), path: &Path) -> anyhow::Result<()> {
     let p = crate::io::ply::read_particles(ply)?;
     let speed = preview::render::speeds(&p.v);
+    let range = (0.0, crate::pipeline::preview::speed_max(scene));
+    render_picture(scene, ply, &speed, range, size, path)
+}
+
+/// The frame `ply` from the scene's camera, its particles coloured by `values` (scene order) on `range`.
+fn render_picture(
+    scene: &LoadedScene,
+    ply: &Path,
+    values: &[f32],
+    range: (f32, f32),
+    size: (u32, u32),
+    path: &Path,
+) -> anyhow::Result<()> {
+    let p = crate::io::ply::read_particles(ply)?;
     let mut settings = RenderSettings::new(
         size.0,
         size.1,
         scene.scene.simulation.particle_radius as f32,
     );
-    settings.range = (0.0, crate::pipeline::preview::speed_max(scene));
+    settings.range = range;
     settings.colormap = scene.scene.preview.colormap;
     let camera = scene.scene.camera.expect("the loader fills in the camera");
-    let image = preview::render(&Splats::new(&p.x, &speed), &camera, &settings)
+    let image = preview::render(&Splats::new(&p.x, values), &camera, &settings)
         .with_context(|| format!("cannot render {}", ply.display()))?;
     image
         .write_png(path)
         .with_context(|| format!("cannot write {}", path.display()))
+}
+
+/// |∇×v| per particle (scene order) of frame `frame` of the run in `dir`: the difference curl over fluid
+/// neighbours (frames.csv's `enstrophy_fluid` curl) at the frame's positions and velocities, in the scene's
+/// own boundaries, so that a run without a turbulence model, whose frames carry no `vorticity`, has it too.
+fn vorticity(scene: &LoadedScene, dir: &Path, frame: usize) -> anyhow::Result<Vec<f32>> {
+    let p = crate::io::ply::read_particles(&dir.join(layout::frame_name(frame)))?;
+    let mut sim = scene.build()?;
+    anyhow::ensure!(
+        sim.fluid.len() == p.x.len(),
+        "frame {frame} of {} has {} particles, the scene {}",
+        dir.display(),
+        p.x.len(),
+        sim.fluid.len()
+    );
+    for (slot, &id) in sim.fluid.id.iter().enumerate() {
+        sim.fluid.x[slot] = p.x[id as usize];
+        sim.fluid.v[slot] = p.v[id as usize];
+    }
+    let fields = sim.current_density_and_vorticity();
+    let magnitude: Vec<f32> = fields.fluid_curl.iter().map(|c| c.length()).collect();
+    Ok(sim.fluid.in_scene_order(&magnitude))
+}
+
+/// The `q` quantile of `values` (0 for none).
+fn percentile(values: &[f32], q: f64) -> f32 {
+    let mut v: Vec<f32> = values.iter().copied().filter(|x| x.is_finite()).collect();
+    if v.is_empty() {
+        return 0.0;
+    }
+    v.sort_by(f32::total_cmp);
+    v[((v.len() - 1) as f64 * q).round() as usize]
 }
 
 /// One line per variant.
@@ -439,6 +509,9 @@ struct ReportFiles<'a> {
     pictures: &'a [String],
     /// The variant of each picture (the peers have none).
     picture_titles: &'a [String],
+    /// The same frames coloured by |∇×v| over fluid neighbours, on 0..`vorticity_max` 1/s.
+    vorticity_pictures: &'a [String],
+    vorticity_max: f32,
     frame: usize,
 }
 
@@ -535,6 +608,15 @@ fn section(
     );
     for (p, title) in files.pictures.iter().zip(files.picture_titles) {
         let _ = writeln!(md, "{title}:\n\n![{title}]({dir}/{p})\n");
+    }
+    let _ = writeln!(
+        md,
+        "The same frame coloured by |∇×v| (the curl over fluid neighbours; 0 to {:.1} 1/s, the largest \
+         variant's 99th percentile), per variant:\n",
+        files.vorticity_max
+    );
+    for (p, title) in files.vorticity_pictures.iter().zip(files.picture_titles) {
+        let _ = writeln!(md, "{title}:\n\n![{title}, |∇×v|]({dir}/{p})\n");
     }
     let _ = writeln!(md, "Figure lines:\n\n```\n{}\n```", lines.join("\n"));
     md
@@ -661,6 +743,8 @@ mod tests {
             plots: &plots,
             pictures: &pictures,
             picture_titles: &titles,
+            vorticity_pictures: &["e.png".to_string(), "f.png".into()],
+            vorticity_max: 12.34,
             frame: 7,
         };
         assert_eq!(
