@@ -81,11 +81,24 @@ fn read_manifest(m: &Path) -> Option<serde_json::Value> {
 
 /// Waits (at most [`QUEUE_WAIT`]) until every manifest says complete; on a timeout names what `submit.sh` said
 /// and the jobs' logs.
+/// Waits until every manifest says complete and no job from `scripts` is left in the queue: a manifest is
+/// complete once all its frames are there, and the job that brought the last frame then writes the stage's
+/// whole-run files (contact sheet, plots) and ends.
 fn wait_complete(manifests: &[PathBuf], scripts: &Path, said: &str) {
     let start = Instant::now();
+    let queued = || {
+        let out = std::process::Command::new("squeue")
+            .args(["-h", "-o", "%o"])
+            .output()
+            .expect("squeue runs");
+        let list = String::from_utf8_lossy(&out.stdout).into_owned();
+        list.lines()
+            .any(|l| l.contains(&*scripts.to_string_lossy()))
+    };
     while !manifests
         .iter()
         .all(|m| read_manifest(m).is_some_and(|v| v["complete"] == true))
+        || queued()
     {
         let logs: Vec<String> = fs::read_dir(scripts.join("logs"))
             .map(|d| {
