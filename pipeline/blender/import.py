@@ -318,19 +318,28 @@ def whitewater_materials():
     return foam, bubbles
 
 
-def water_material(deep=False, absorption=ABSORPTION_DENSITY):
+def water_surface(bsdf, deep):
+    """A Principled BSDF as water's surface (IOR 1.33, roughness 0.02): clear (transmission 1, WATER_COLOUR)
+    or, with `deep`, opaque deep water (DEEP_COLOUR)."""
+    set_input(bsdf, ["Base Color"], DEEP_COLOUR if deep else WATER_COLOUR)
+    set_input(bsdf, ["Transmission Weight", "Transmission"], 0.0 if deep else 1.0)  # 4.x, 3.x
+    set_input(bsdf, ["IOR"], 1.33)
+    set_input(bsdf, ["Roughness"], 0.02)
+
+
+def water_material(deep=False, absorption_density=ABSORPTION_DENSITY):
     """Clear water (Principled BSDF: transmission 1, IOR 1.33, roughness 0.02, slightly blue) that turns
     whiter and rougher where the surface moves fast: the mesh's `speed` attribute, mapped from
     FOAM_SPEED[0]..[1] m/s to 0..1 (clamped), mixes in FOAM_COLOUR, lowers the transmission by up to
     FOAM_MIX and raises the roughness to FOAM_ROUGHNESS, as aerated water in splashes and jets is. A mesh
     without `speed` reads 0 there and stays clear. The far-field ocean shares it: its `foam` attribute (the
     Jacobian's whitecaps) mixes the water towards the foam shader `hysph_foam` (node `whitecaps`). A
-    Volume Absorption (ABSORPTION_COLOUR, `absorption` per metre) fills the water's inside.
+    Volume Absorption (ABSORPTION_COLOUR, `absorption_density` per metre) fills the water's inside.
 
     With `deep`, the far field's `deep_water`: the same surface and whitecaps, but opaque. Its body is
     DEEP_COLOUR, what light that enters deep water sends back, in place of refraction into a volume with no
     floor: refracted rays under an open sheet only ever reach that colour (or the floor beyond the tank), and
-    they were half of a frame's render time.
+    they were a third of a frame's render time (12.1 s against 8.3 s on the shot's frame 25).
 
     The seam (node `skirt`, by the mesh's `fade`, 0 where it has none): over the relaxation band the far
     field's skirt turns transparent towards the tank, while the near-field surface turns into the far
@@ -341,11 +350,8 @@ def water_material(deep=False, absorption=ABSORPTION_DENSITY):
     mat.use_nodes = True
     nodes, links = mat.node_tree.nodes, mat.node_tree.links
     bsdf = next(n for n in nodes if n.type == "BSDF_PRINCIPLED")
+    water_surface(bsdf, deep)
     clear = 0.0 if deep else 1.0  # the clear water's transmission
-    set_input(bsdf, ["Base Color"], DEEP_COLOUR if deep else WATER_COLOUR)
-    set_input(bsdf, ["Transmission Weight", "Transmission"], clear)  # 4.x, 3.x
-    set_input(bsdf, ["IOR"], 1.33)
-    set_input(bsdf, ["Roughness"], 0.02)
     speed = nodes.new("ShaderNodeAttribute")
     speed.name = speed.attribute_name = "speed"
     ramp = nodes.new("ShaderNodeMapRange")  # clamps by default
@@ -380,10 +386,7 @@ def water_material(deep=False, absorption=ABSORPTION_DENSITY):
         elif other is None:
             other = nodes.new("ShaderNodeBsdfPrincipled")
             other.name = "skirt_deep"
-            set_input(other, ["Base Color"], DEEP_COLOUR)
-            set_input(other, ["Transmission Weight", "Transmission"], 0.0)
-            set_input(other, ["IOR"], 1.33)
-            set_input(other, ["Roughness"], 0.02)
+            water_surface(other, deep=True)
             other = other.outputs["BSDF"]
         links.new(attr.outputs["Fac"], mix.inputs["Fac"])
         links.new(shader, mix.inputs[1])
@@ -394,10 +397,10 @@ def water_material(deep=False, absorption=ABSORPTION_DENSITY):
         return mat
     # Inside the water, Volume Absorption: light loses red first, the more the deeper it goes, so shallow
     # water reads lighter and deep water darker and bluer.
-    density, absorption = absorption, nodes.new("ShaderNodeVolumeAbsorption")
+    absorption = nodes.new("ShaderNodeVolumeAbsorption")
     absorption.name = "absorption"
     absorption.inputs["Color"].default_value = ABSORPTION_COLOUR
-    absorption.inputs["Density"].default_value = density
+    absorption.inputs["Density"].default_value = absorption_density
     links.new(absorption.outputs["Volume"], output.inputs["Volume"])
     return mat
 
@@ -1246,7 +1249,7 @@ def main(argv):
 
     camera = add_camera(scene, root, resolved, args.resolution[0] / args.resolution[1])
     # The near-field surface's material; with a far field, the sea's darker water, and the far field's own.
-    material = water_material(absorption=SEA_ABSORPTION_DENSITY if cascades or oceans else ABSORPTION_DENSITY)
+    material = water_material(absorption_density=SEA_ABSORPTION_DENSITY if cascades or oceans else ABSORPTION_DENSITY)
     deep = water_material(deep=True)  # the far field's
     if surfaces:
         if args.water == "stream":

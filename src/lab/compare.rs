@@ -59,9 +59,7 @@ impl Variant {
 
     /// A form other than the default adjoint one, as its name.
     fn form_name(&self) -> Option<String> {
-        self.form
-            .filter(|f| *f != Form::Adjoint)
-            .map(|f| format!("{f:?}").to_lowercase())
+        self.form.filter(|f| *f != Form::Adjoint).map(Form::name)
     }
 
     /// Folder and file label: `none`, `micropolar`, `micropolar-smoothed` (a form other than adjoint),
@@ -96,10 +94,7 @@ impl Variant {
             s.push(format!("simulation.transfer_coefficient={t}"));
         }
         if let Some(f) = self.form {
-            s.push(format!(
-                "simulation.micropolar_form={}",
-                format!("{f:?}").to_lowercase()
-            ));
+            s.push(format!("simulation.micropolar_form={}", f.name()));
         }
         s
     }
@@ -195,12 +190,13 @@ pub fn run(
         };
         let name = format!("{stem}_{}.png", v.label());
         let ply = summary.dir.join(layout::frame_name(picture_frame));
-        picture(&loaded, &ply, o.picture_size, &pictures.join(&name))?;
-        vorticities.push((
-            loaded.clone(),
-            ply,
-            vorticity(&loaded, &summary.dir, picture_frame)?,
-        ));
+        let particles = crate::io::ply::read_particles(&ply)?;
+        let speed = preview::render::speeds(&particles.v);
+        let range = (0.0, crate::pipeline::preview::speed_max(&loaded));
+        let path = pictures.join(&name);
+        render_picture(&loaded, &particles.x, &speed, range, o.picture_size, &path)?;
+        let w = vorticity(&loaded, &particles, &ply)?;
+        vorticities.push((loaded.clone(), particles.x, w));
         picture_files.push((label, name));
         figs.push(f);
     }
@@ -212,11 +208,11 @@ pub fn run(
         .fold(0.0f32, f32::max)
         .max(1e-6);
     let mut vorticity_files = Vec::new();
-    for ((loaded, ply, w), v) in vorticities.iter().zip(o.variants) {
+    for ((loaded, x, w), v) in vorticities.iter().zip(o.variants) {
         let name = format!("{stem}_{}_vorticity.png", v.label());
         render_picture(
             loaded,
-            ply,
+            x,
             w,
             (0.0, vorticity_max),
             o.picture_size,
@@ -233,6 +229,7 @@ pub fn run(
         let mut sets = o.sets.to_vec();
         sets.push("simulation.time_step=cfl".into());
         let peer_scene = scene::load(o.scene, &sets)?;
+        let peer = PeerSetup::write(&peer_scene, &work)?;
         for (t, title) in [
             (0.0, "SPlisHSPlasH DFSPH, none".to_string()),
             (
@@ -240,14 +237,7 @@ pub fn run(
                 format!("SPlisHSPlasH MicropolarModel_Bender2017 ν_t = {transfer}"),
             ),
         ] {
-            figs.push(peer_figures(
-                &peer_scene,
-                &work,
-                t,
-                s.end_time,
-                s.fps,
-                &title,
-            )?);
+            figs.push(peer.figures(&peer_scene, t, s.end_time, s.fps, &title)?);
         }
     }
     let mut plot_files = Vec::new();
@@ -334,40 +324,67 @@ fn figures(dir: &Path, title: &str) -> anyhow::Result<Figures> {
 /// pipeline/peers/micropolar.py and the bench driver it imports, written into the peer's work folder.
 const PEER_MICROPOLAR: &str = include_str!("../../pipeline/peers/micropolar.py");
 
-/// SPlisHSPlasH on `scene` (the bench's peer spec: DFSPH, the same tolerances, CFL and walls) to `end` s,
-/// sampled at `fps`, with its MicropolarModel_Bender2017 at ν_t = `transfer` (0: no model), in
-/// `work/nu_t-<transfer>/`: its energies and fluid enstrophy per sample (pipeline/peers/micropolar.py).
-fn peer_figures(
-    scene: &LoadedScene,
-    work: &Path,
-    transfer: f64,
-    end: f64,
-    fps: f64,
-    title: &str,
-) -> anyhow::Result<Figures> {
-    let python = super::peer::python();
-    super::peer::prepare(&python, work)?;
-    let script = work.join("micropolar.py");
-    crate::io::atomic::write_bytes(&script, PEER_MICROPOLAR.as_bytes())?;
-    let spec = super::peer::PeerSpec::of(&scene.scene, 2)?;
-    let spec_file = work.join("spec.json");
-    crate::io::atomic::write_bytes(&spec_file, serde_json::to_string_pretty(&spec)?.as_bytes())?;
-    let dir = work.join(format!("nu_t-{transfer}"));
-    let out = std::process::Command::new(&python)
-        .arg(&script)
-        .arg("run")
-        .arg(&spec_file)
-        .arg(&dir)
-        .args(["--end", &end.to_string(), "--fps", &fps.to_string()])
-        .args(["--transfer", &transfer.to_string(), "--threads", "2"])
-        .output()
-        .with_context(|| format!("running {}", python.display()))?;
-    anyhow::ensure!(
-        out.status.success(),
-        "the SPlisHSPlasH run failed: {} (its log: {})",
-        String::from_utf8_lossy(&out.stderr).trim(),
-        dir.join("log.txt").display()
-    );
+/// SPlisHSPlasH's runs of one comparison: the Python that has it, and the driver and the scene's peer spec
+/// written into the work folder.
+struct PeerSetup {
+    python: std::path::PathBuf,
+    script: std::path::PathBuf,
+    spec: std::path::PathBuf,
+    work: std::path::PathBuf,
+}
+
+impl PeerSetup {
+    /// Checks the installation and writes the drivers and `scene`'s peer spec (DFSPH, the same tolerances,
+    /// CFL and walls) into `work`.
+    fn write(scene: &LoadedScene, work: &Path) -> anyhow::Result<Self> {
+        let python = super::peer::python();
+        super::peer::prepare(&python, work)?;
+        let script = work.join("micropolar.py");
+        crate::io::atomic::write_bytes(&script, PEER_MICROPOLAR.as_bytes())?;
+        let spec = work.join("spec.json");
+        let text = serde_json::to_string_pretty(&super::peer::PeerSpec::of(&scene.scene, 2)?)?;
+        crate::io::atomic::write_bytes(&spec, text.as_bytes())?;
+        Ok(Self {
+            python,
+            script,
+            spec,
+            work: work.to_path_buf(),
+        })
+    }
+
+    /// SPlisHSPlasH to `end` s, sampled at `fps`, with its MicropolarModel_Bender2017 at ν_t = `transfer`
+    /// (0: no model), in `work/nu_t-<transfer>/`: its energies and fluid enstrophy per sample
+    /// (pipeline/peers/micropolar.py).
+    fn figures(
+        &self,
+        scene: &LoadedScene,
+        transfer: f64,
+        end: f64,
+        fps: f64,
+        title: &str,
+    ) -> anyhow::Result<Figures> {
+        let dir = self.work.join(format!("nu_t-{transfer}"));
+        let out = std::process::Command::new(&self.python)
+            .arg(&self.script)
+            .arg("run")
+            .arg(&self.spec)
+            .arg(&dir)
+            .args(["--end", &end.to_string(), "--fps", &fps.to_string()])
+            .args(["--transfer", &transfer.to_string(), "--threads", "2"])
+            .output()
+            .with_context(|| format!("running {}", self.python.display()))?;
+        anyhow::ensure!(
+            out.status.success(),
+            "the SPlisHSPlasH run failed: {} (its log: {})",
+            String::from_utf8_lossy(&out.stderr).trim(),
+            dir.join("log.txt").display()
+        );
+        peer_figures(scene, &dir, title)
+    }
+}
+
+/// A peer run's figures from its `dir/samples.csv`.
+fn peer_figures(scene: &LoadedScene, dir: &Path, title: &str) -> anyhow::Result<Figures> {
     let samples = plots::Table::read(&dir.join("samples.csv"))?;
     let series = ["total", "kinetic", "enstrophy"]
         .iter()
@@ -406,24 +423,16 @@ fn peer_figures(
     })
 }
 
-/// The frame `ply` from the scene's camera, coloured by speed on the preview stage's fixed range.
-fn picture(scene: &LoadedScene, ply: &Path, size: (u32, u32), path: &Path) -> anyhow::Result<()> {
-    let p = crate::io::ply::read_particles(ply)?;
-    let speed = preview::render::speeds(&p.v);
-    let range = (0.0, crate::pipeline::preview::speed_max(scene));
-    render_picture(scene, ply, &speed, range, size, path)
-}
-
-/// The frame `ply` from the scene's camera, its particles coloured by `values` (scene order) on `range`.
+/// A frame's particles at `x` from the scene's camera, coloured by `values` on `range` (both in scene
+/// order), into `path`.
 fn render_picture(
     scene: &LoadedScene,
-    ply: &Path,
+    x: &[glam::Vec3A],
     values: &[f32],
     range: (f32, f32),
     size: (u32, u32),
     path: &Path,
 ) -> anyhow::Result<()> {
-    let p = crate::io::ply::read_particles(ply)?;
     let mut settings = RenderSettings::new(
         size.0,
         size.1,
@@ -432,23 +441,26 @@ fn render_picture(
     settings.range = range;
     settings.colormap = scene.scene.preview.colormap;
     let camera = scene.scene.camera.expect("the loader fills in the camera");
-    let image = preview::render(&Splats::new(&p.x, values), &camera, &settings)
-        .with_context(|| format!("cannot render {}", ply.display()))?;
+    let image = preview::render(&Splats::new(x, values), &camera, &settings)
+        .with_context(|| format!("cannot render {}", path.display()))?;
     image
         .write_png(path)
         .with_context(|| format!("cannot write {}", path.display()))
 }
 
-/// |∇×v| per particle (scene order) of frame `frame` of the run in `dir`: the difference curl over fluid
+/// |∇×v| per particle (scene order) of the frame `p` (read from `ply`): the difference curl over fluid
 /// neighbours (frames.csv's `enstrophy_fluid` curl) at the frame's positions and velocities, in the scene's
 /// own boundaries, so that a run without a turbulence model, whose frames carry no `vorticity`, has it too.
-fn vorticity(scene: &LoadedScene, dir: &Path, frame: usize) -> anyhow::Result<Vec<f32>> {
-    let p = crate::io::ply::read_particles(&dir.join(layout::frame_name(frame)))?;
+fn vorticity(
+    scene: &LoadedScene,
+    p: &crate::io::ply::ParticleFrame,
+    ply: &Path,
+) -> anyhow::Result<Vec<f32>> {
     let mut sim = scene.build()?;
     anyhow::ensure!(
         sim.fluid.len() == p.x.len(),
-        "frame {frame} of {} has {} particles, the scene {}",
-        dir.display(),
+        "{} has {} particles, the scene {}",
+        ply.display(),
         p.x.len(),
         sim.fluid.len()
     );
@@ -555,7 +567,7 @@ fn section(
         o.sets.iter().map(|x| format!(" --set {x}")).collect::<String>(),
         figs.first().map_or(0, |f| f.particles),
         s.solver.name(),
-        format!("{:?}", s.micropolar_form).to_lowercase()
+        s.micropolar_form.name()
     );
     let mut table = Table::new(&[
         "variant",

@@ -455,12 +455,11 @@ fn frames_fluid_enstrophy_is_the_outside_measure() {
         .expect("python3 runs (pipeline/setup.sh)");
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let table = |path: &std::path::Path, column: &str| -> Vec<f64> {
-        let text = std::fs::read_to_string(path).unwrap();
-        let mut lines = text.lines();
-        let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-        let k = header.iter().position(|h| *h == column).unwrap();
-        lines
-            .map(|l| l.split(',').nth(k).unwrap().parse().unwrap())
+        let t = hysph::preview::plots::Table::read(path).unwrap();
+        t.points("time", column)
+            .unwrap()
+            .into_iter()
+            .map(|p| p.1)
             .collect()
     };
     let fluid = table(&sim.join("frames.csv"), "enstrophy_fluid");

@@ -52,6 +52,13 @@ pub enum Form {
     Smoothed,
 }
 
+impl Form {
+    /// The scene name (`simulation.micropolar_form`): the variant's name in snake case, as serde spells it.
+    pub fn name(self) -> String {
+        format!("{self:?}").to_lowercase()
+    }
+}
+
 /// ν_t, Θ, ζ (Section 3.3). Defaults: the paper's sea water, ν_t = 0.5, Θ = 2, ζ = 0.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Parameters {
