@@ -3,7 +3,7 @@
 
     target/blender-venv/bin/python pipeline/blender/import.py -- \
         --cache OUT/<scene> --blend OUT/<scene>/blend/scene.blend [--frames A-B] [--step S] [--samples N] \
-        [--resolution W H] [--no-whitewater] [--water stream|embed] [--volume-density D]
+        [--resolution W H] [--no-whitewater] [--water stream|embed] [--volume-density D] [--particles]
 
 (`blender -b --factory-startup --python pipeline/blender/import.py -- …` runs it too, with a Blender 4.5.)
 The .blend needs no script to play or render: the water surface (surface/surface_NNNN.ply), the whitewater
@@ -76,6 +76,11 @@ def parse_args(argv):
     p.add_argument(
         "--no-whitewater", action="store_true",
         help="leave the whitewater (whitewater/whitewater_NNNN.ply) out of the scene",
+    )
+    p.add_argument(
+        "--particles", action="store_true",
+        help="also bring the simulation's particles (sim/frame_NNNN.ply) as a point cloud `particles` with every "
+        "frame property (density, guide_weight, vorticity, omega_x …) as a point attribute; viewport only",
     )
     p.add_argument(
         "--volume-density",
@@ -599,6 +604,7 @@ def sequence_object(scene, root, name, group, material=None):
     obj = new_object(name, mesh, new_collection(scene, name), root)
     obj.modifiers.new(name, "NODES").node_group = group
     return obj
+    return obj
 
 
 def in_range(files, first, last):
@@ -732,6 +738,28 @@ def add_sequence_whitewater(scene, root, files, first, last, blend, base):
     print(
         f"import.py: whitewater: {in_range(files, first, last)} diffuse particle files loaded by geometry nodes from {folder}, "
         f"frames {first}-{last}, points of radius {base * min(WHITEWATER_SIZE) / 2:.4g}-{base * max(WHITEWATER_SIZE):.4g} m"
+    )
+
+
+def add_sequence_particles(scene, root, files, first, last, blend, radius):
+    """The simulation's particles: one object `particles` whose Geometry Nodes (group `hysph_particles`) import
+    sim/frame_NNNN.ply of the scene frame as a point cloud of spheres of the particle radius, every PLY property
+    a FLOAT point attribute (density, and guide_weight, vorticity, omega_x … where the frames carry them) and
+    vx vy vz the `velocity`. It shows in the viewport and is left out of renders: a look at the guide's weight
+    or the vorticity, which a material's Attribute node can read."""
+    folder, rel = relative_folder(files, first, blend)
+    properties = ply_properties(files[first])
+    group, t, geometry = sequence_tree("hysph_particles", rel, "frame", first, last, properties)
+    points = t.node("GeometryNodeMeshToPoints", "points")
+    t.link(geometry, points.inputs["Mesh"])
+    points.inputs["Radius"].default_value = radius
+    finish(t, points.outputs["Points"])
+    obj = sequence_object(scene, root, "particles", group)
+    obj.hide_render = True
+    extra = [p for p in properties if p not in ("x", "y", "z", "vx", "vy", "vz")]
+    print(
+        f"import.py: particles: {in_range(files, first, last)} frames loaded by geometry nodes from {folder}, "
+        f"frames {first}-{last}, attributes {', '.join(extra)} (viewport only)"
     )
 
 
@@ -1267,6 +1295,13 @@ def main(argv):
     if whitewater:  # loaded by geometry nodes in both modes: many small files per second of shot
         base = WHITEWATER_RADIUS * float(resolved["simulation"]["particle_radius"])
         add_sequence_whitewater(scene, root, whitewater, first, last, blend, base)
+    if args.particles:
+        frames = numbered_files(os.path.join(cache, "sim"), "frame", "ply")
+        missing = [f for f in wanted if f not in frames]
+        if missing:
+            raise ValueError(f"{cache}/sim: frames {missing} missing for the range {first}-{last} (run `hysph sim`)")
+        radius = float(resolved["simulation"]["particle_radius"])
+        add_sequence_particles(scene, root, frames, first, last, blend, radius)
     # The export's `density` grid is the water volume fraction φ (1 inside, ½ at the surface), so
     # --volume-density is the volume's density inside the water.
     add_volume(scene, root, vdbs, cache, blend, args.volume_density)

@@ -27,6 +27,7 @@ pub struct BenchArgs {
     #[arg(long, default_value = "out/bench")]
     pub out: PathBuf,
     /// Solvers to compare, in order; `SOLVER+MODEL` adds a turbulence model (e.g. hysph+micropolar),
+    /// a last `-guide` runs the scene without its `[guide]` (e.g. hysph-guide),
     /// `hysph/PROJECTION` sets HYSPH's `hysph_projection` (e.g. hysph/paper)
     /// [default: dfsph,hysph,hysph+vorticity_confinement,hysph+micropolar; waves: hysph,hysph/paper,dfsph,wcsph].
     #[arg(long, value_delimiter = ',')]

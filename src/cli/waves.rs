@@ -13,13 +13,21 @@ pub struct WavesArgs {
     #[arg(
         long = "probe",
         value_delimiter = ',',
-        required_unless_present = "seam"
+        required_unless_present_any = ["seam", "follow", "runup"]
     )]
     pub probes: Vec<f64>,
     /// Measure the seam instead: the SPH surface against the `[ocean]` along the inner edges of the
     /// bands that follow it.
     #[arg(long)]
     pub seam: bool,
+    /// Measure how the SPH surface follows the `[ocean]` at X,Z (repeatable): RMS(η_SPH − η_ocean) from
+    /// the target's start + ramp on.
+    #[arg(long, value_name = "X,Z", value_parser = parse_point)]
+    pub follow: Vec<[f64; 2]>,
+    /// Measure the run-up on the guide's solids (all static solids without a guide) from --from s on
+    /// (default: the start of the record).
+    #[arg(long)]
+    pub runup: bool,
     /// Start of the analysis window, s (default: paddle start + ramp + group travel to the farthest probe).
     #[arg(long)]
     pub from: Option<f64>,
@@ -40,8 +48,16 @@ pub fn run(a: &WavesArgs) -> anyhow::Result<()> {
         a.half_width.is_finite() && a.half_width > 0.0,
         "--half-width must be > 0"
     );
-    if a.seam {
-        print!("{}", waves::seam(&a.dir)?);
+    if a.seam || !a.follow.is_empty() || a.runup {
+        if a.seam {
+            print!("{}", waves::seam(&a.dir)?);
+        }
+        if !a.follow.is_empty() {
+            print!("{}", waves::follow(&a.dir, &a.follow)?);
+        }
+        if a.runup {
+            print!("{}", waves::runup(&a.dir, a.from.unwrap_or(0.0))?);
+        }
         return Ok(());
     }
     let report = waves::measure(&waves::Options {
@@ -54,4 +70,17 @@ pub fn run(a: &WavesArgs) -> anyhow::Result<()> {
     })?;
     print!("{}", report.text);
     Ok(())
+}
+
+/// `X,Z` as two finite numbers.
+fn parse_point(s: &str) -> Result<[f64; 2], String> {
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|t| t.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|e| format!("\"{s}\" is not X,Z in metres: {e}"))?;
+    match v[..] {
+        [x, z] if x.is_finite() && z.is_finite() => Ok([x, z]),
+        _ => Err(format!("\"{s}\" is not X,Z: two finite numbers in metres")),
+    }
 }

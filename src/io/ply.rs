@@ -92,11 +92,22 @@ pub fn write_particles(
     })
 }
 
-/// A particle frame read back: positions, velocities and densities in file order.
+/// A particle frame read back: positions, velocities and densities in file order, and the frame's other
+/// float properties (`omega_x`, `vorticity`, `guide_weight`, …) by name, in file order.
 pub struct ParticleFrame {
     pub x: Vec<Vec3A>,
     pub v: Vec<Vec3A>,
     pub density: Vec<f32>,
+    pub extras: Vec<(String, Vec<f32>)>,
+}
+
+impl ParticleFrame {
+    /// The values of the extra property `name`, if the frame has it.
+    pub fn property(&self, name: &str) -> Option<&[f32]> {
+        (self.extras.iter())
+            .find(|(n, _)| n == name)
+            .map(|(_, v)| &v[..])
+    }
 }
 
 /// The error for a PLY file at `path` that is not what was asked for.
@@ -149,15 +160,22 @@ fn read_own_frame(bytes: &[u8]) -> Option<ParticleFrame> {
         return None;
     }
     let f = |c: &[u8], k: usize| f32::from_le_bytes(c[4 * k..4 * k + 4].try_into().unwrap());
+    let first = PARTICLE_PROPERTIES.len();
     let mut frame = ParticleFrame {
         x: Vec::with_capacity(count),
         v: Vec::with_capacity(count),
         density: Vec::with_capacity(count),
+        extras: (names[first..].iter())
+            .map(|n| (n.to_string(), Vec::with_capacity(count)))
+            .collect(),
     };
     for c in body.chunks_exact(per) {
         frame.x.push(Vec3A::new(f(c, 0), f(c, 1), f(c, 2)));
         frame.v.push(Vec3A::new(f(c, 3), f(c, 4), f(c, 5)));
         frame.density.push(f(c, 6));
+        for (k, (_, values)) in frame.extras.iter_mut().enumerate() {
+            values.push(f(c, first + k));
+        }
     }
     Some(frame)
 }
@@ -179,12 +197,34 @@ fn read_particles_generally(path: &Path) -> io::Result<ParticleFrame> {
         .payload
         .get("vertex")
         .ok_or_else(|| bad("has no vertex element".into()))?;
+    // The other float properties, in the header's order.
+    let extra_names: Vec<String> = (ply.header.elements.get("vertex"))
+        .map(|e| {
+            (e.properties.iter())
+                .filter(|(n, p)| {
+                    !PARTICLE_PROPERTIES.contains(&n.as_str())
+                        && p.data_type
+                            == ply_rs_bw::ply::PropertyType::Scalar(
+                                ply_rs_bw::ply::ScalarType::Float,
+                            )
+                })
+                .map(|(n, _)| n.clone())
+                .collect()
+        })
+        .unwrap_or_default();
     let mut frame = ParticleFrame {
         x: Vec::with_capacity(vertices.len()),
         v: Vec::with_capacity(vertices.len()),
         density: Vec::with_capacity(vertices.len()),
+        extras: extra_names.into_iter().map(|n| (n, Vec::new())).collect(),
     };
     for (i, e) in vertices.iter().enumerate() {
+        for (name, values) in frame.extras.iter_mut() {
+            values.push(match e.get(name.as_str()) {
+                Some(Property::Float(f)) => *f,
+                _ => return Err(bad(format!("vertex {i} has no float property {name}"))),
+            });
+        }
         let mut values = [0.0f32; 7];
         for (value, name) in values.iter_mut().zip(PARTICLE_PROPERTIES) {
             *value = match e.get(name) {
@@ -218,10 +258,11 @@ mod tests {
         let direct = read_own_frame(&std::fs::read(&path).unwrap()).expect("our own layout");
         let general = read_particles_generally(&path).unwrap();
         assert_eq!(
-            (&direct.x, &direct.v, &direct.density),
-            (&general.x, &general.v, &general.density)
+            (&direct.x, &direct.v, &direct.density, &direct.extras),
+            (&general.x, &general.v, &general.density, &general.extras)
         );
         assert_eq!(direct.x, x);
+        assert_eq!(direct.property("vorticity"), Some(&omega[..]));
         // A truncated file is not read directly (and the general parser says why).
         let bytes = std::fs::read(&path).unwrap();
         assert!(read_own_frame(&bytes[..bytes.len() - 4]).is_none());

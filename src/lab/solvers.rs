@@ -232,6 +232,21 @@ pub fn figure_lines(figs: &[SolverFigures]) -> Vec<String> {
             h.ms_per_step / d.ms_per_step
         ));
     }
+    // Guided rows against the same solver without the scene's guide (`SOLVER-guide`).
+    for u in figs {
+        if let Some(g) =
+            (u.solver.strip_suffix(UNGUIDED)).and_then(|b| figs.iter().find(|f| f.solver == b))
+        {
+            lines.push(format!(
+                "overhead of the guide on {}: {:.2} per step ({:+.1} %), forces phase {:.2} → {:.2} ms",
+                g.solver,
+                g.ms_per_step / u.ms_per_step,
+                100.0 * (g.ms_per_step / u.ms_per_step - 1.0),
+                u.phase_ms[3],
+                g.phase_ms[3]
+            ));
+        }
+    }
     // Turbulence rows `SOLVER+MODEL` against the same solver without a model.
     for t in figs {
         if let Some((base, model)) = t.solver.split_once('+') {
@@ -467,9 +482,13 @@ pub fn bench_sets(sets: &[String]) -> Vec<String> {
     [vec!["simulation.time_step=cfl".to_string()], sets.to_vec()].concat()
 }
 
+/// The suffix of a bench solver that runs the scene without its `[guide]` (e.g. `hysph-guide`).
+pub const UNGUIDED: &str = "-guide";
+
 /// What a bench child runs: `scene` with the one solver of `solvers` (`SOLVER+MODEL` adds a turbulence
-/// model, e.g. `hysph+micropolar`; `hysph/PROJECTION` sets `hysph_projection`, e.g. `hysph/paper`) until
-/// `end_time`, with `sets`; and that solver's name.
+/// model, e.g. `hysph+micropolar`; `hysph/PROJECTION` sets `hysph_projection`, e.g. `hysph/paper`; a
+/// last `-guide` leaves the scene's `[guide]` out, e.g. `hysph-guide`) until `end_time`, with `sets`;
+/// and that solver's name.
 pub fn child_scene(
     scene: &Path,
     end_time: f64,
@@ -479,9 +498,13 @@ pub fn child_scene(
     anyhow::ensure!(solvers.len() == 1, "--child runs exactly one solver");
     let solver = &solvers[0];
     let mut all = sets.to_vec();
-    let (name, model) = match solver.split_once('+') {
+    let (name, unguided) = match solver.strip_suffix(UNGUIDED) {
+        Some(s) => (s, true),
+        None => (solver.as_str(), false),
+    };
+    let (name, model) = match name.split_once('+') {
         Some((s, m)) => (s, Some(m)),
-        None => (solver.as_str(), None),
+        None => (name, None),
     };
     let name = match name.split_once('/') {
         Some((s, projection)) => {
@@ -495,7 +518,15 @@ pub fn child_scene(
         all.push(format!("simulation.turbulence={m}"));
     }
     all.push(format!("simulation.end_time={end_time}"));
-    let loaded = scene::load(scene, &all)?;
+    let mut loaded = scene::load(scene, &all)?;
+    if unguided {
+        anyhow::ensure!(
+            loaded.scene.guide.is_some(),
+            "{solver}: {} has no [guide] to leave out",
+            scene.display()
+        );
+        loaded.scene.guide = None;
+    }
     eprintln!("[bench] {} with {solver} for {end_time} s …", loaded.name);
     Ok((loaded, solver.clone()))
 }

@@ -419,36 +419,139 @@ pub fn measure(o: &Options) -> anyhow::Result<Report> {
     Ok(Report { text })
 }
 
-/// The seam between the near and the far field (docs/waves.md's target: RMS ≤ 10 % of Hs). Along the inner
-/// edges of the bands that follow the `[ocean]` (the edges of scene::ocean::inner_region), at points
-/// every 2h, the SPH surface's elevation (the highest particle within 2r in x and z, plus r, about the
-/// level the point saw before the bands started: the settled water) is compared with the elevation of
-/// the waves the bands follow (scene::ocean::kinematics, ramped as the bands ramp them), over the frames
-/// from the bands' start + ramp on. Returns the report's lines.
-pub fn seam(dir: &Path) -> anyhow::Result<String> {
-    use crate::scene::schema::WaveSpec;
+/// The scene of a cache folder `dir` (its resolved scene file).
+fn resolved_scene(dir: &Path) -> anyhow::Result<crate::scene::LoadedScene> {
     use anyhow::Context;
     let resolved = dir.join(crate::pipeline::layout::RESOLVED_SCENE);
-    let scene = crate::scene::load(&resolved, &[])
-        .with_context(|| format!("cannot read {}", resolved.display()))?
-        .scene;
+    crate::scene::load(&resolved, &[])
+        .with_context(|| format!("cannot read {}", resolved.display()))
+}
+
+/// Every frame of the run in `dir` with its time, read in order.
+fn for_each_frame(
+    dir: &Path,
+    mut f: impl FnMut(f64, &crate::io::ply::ParticleFrame),
+) -> anyhow::Result<()> {
+    use anyhow::Context;
+    let sim = dir.join(crate::pipeline::layout::SIM);
+    for (frame, time) in frame_times(&sim)? {
+        let path = sim.join(crate::pipeline::layout::frame_name(frame));
+        let p = crate::io::ply::read_particles(&path)
+            .with_context(|| format!("cannot read {}", path.display()))?;
+        f(time, &p);
+    }
+    Ok(())
+}
+
+/// The SPH surface against the `[ocean]` at points (x, z), over one run.
+struct AgainstOcean {
+    /// Per point, RMS(η_SPH − η_ocean), m, and the samples it is over.
+    rms: Vec<(f64, usize)>,
+    /// RMS over all points' samples, m.
+    all: f64,
+    count: usize,
+    /// When the comparison starts (the target's start + ramp), s; the frames before the start that gave
+    /// the settled level.
+    from: f64,
+    start: f64,
+    settled_frames: usize,
+    hs: f64,
+}
+
+/// At each of `points`, the SPH surface's elevation (the highest particle within 2r in x and z, plus r,
+/// about the level the point saw before the target started: the settled water) against the elevation
+/// of the waves the bands or the guide follow (scene::ocean::kinematics, ramped as they ramp them), over
+/// the frames from the target's start + ramp on.
+fn against_ocean(dir: &Path, points: &[[f64; 2]]) -> anyhow::Result<AgainstOcean> {
+    use crate::scene::schema::WaveSpec;
+    use anyhow::Context;
+    let scene = resolved_scene(dir)?.scene;
     let ocean = scene.ocean.as_ref().context("the scene has no [ocean]")?;
-    let zones: Vec<_> = scene
+    let (start, ramp) = match scene
         .relaxation_zone
         .iter()
-        .filter(|z| z.target == WaveSpec::Ocean)
-        .collect();
-    let first = zones
-        .first()
-        .context("no [[relaxation_zone]] follows the ocean")?;
-    let (start, ramp) = (first.start, first.ramp);
+        .find(|z| z.target == WaveSpec::Ocean)
+    {
+        Some(z) => (z.start, z.ramp),
+        None => match &scene.guide {
+            Some(g) if crate::scene::guide::follows_ocean(&scene) => (g.start, g.ramp),
+            _ => anyhow::bail!("neither a [[relaxation_zone]] nor the [guide] follows the ocean"),
+        },
+    };
     let kin = crate::scene::ocean::kinematics(ocean);
     let hs = crate::scene::ocean::spectrum(ocean).hs();
     let r = scene.simulation.particle_radius;
-    let h = scene.simulation.support_factor * r;
+    let mut records: Vec<Vec<(f64, f64)>> = vec![Vec::new(); points.len()];
+    for_each_frame(dir, |time, p| {
+        for (k, q) in points.iter().enumerate() {
+            let top =
+                p.x.iter()
+                    .filter(|x| {
+                        (x.x as f64 - q[0]).abs() <= 2.0 * r && (x.z as f64 - q[1]).abs() <= 2.0 * r
+                    })
+                    .map(|x| x.y as f64)
+                    .fold(f64::NAN, f64::max);
+            records[k].push((time, top + r - ocean.level));
+        }
+    })?;
+    let (mut sum, mut count, mut settled_frames) = (0.0, 0usize, 0usize);
+    let mut rms = Vec::new();
+    for (q, rec) in points.iter().zip(&records) {
+        let before: Vec<f64> = rec
+            .iter()
+            .filter(|(t, e)| *t < start && e.is_finite())
+            .map(|&(_, e)| e)
+            .collect();
+        anyhow::ensure!(
+            !before.is_empty(),
+            "no frame before the target starts at {start} s to measure the settled level"
+        );
+        settled_frames = before.len();
+        let settled = before.iter().sum::<f64>() / before.len() as f64;
+        let (mut own, mut n) = (0.0, 0usize);
+        for &(t, e) in rec
+            .iter()
+            .filter(|(t, e)| *t >= start + ramp && e.is_finite())
+        {
+            let s = crate::scene::waves::ramp_factor(t, start, ramp);
+            let d = (e - settled) - s * kin.elevation(q[0], q[1], t);
+            own += d * d;
+            n += 1;
+        }
+        sum += own;
+        count += n;
+        rms.push(((own / n.max(1) as f64).sqrt(), n));
+    }
+    anyhow::ensure!(
+        count > 0,
+        "no frame after the target's ramp ({} s)",
+        start + ramp
+    );
+    Ok(AgainstOcean {
+        rms,
+        all: (sum / count as f64).sqrt(),
+        count,
+        from: start + ramp,
+        start,
+        settled_frames,
+        hs,
+    })
+}
+
+/// The seam between the near and the far field (docs/waves.md's target: RMS ≤ 5 % of Hs with a guide,
+/// 10 % with bands alone): [`against_ocean`] at points every 2h along the inner edges of the bands that
+/// follow the `[ocean]` (the edges of scene::ocean::inner_region). Returns the report's line.
+pub fn seam(dir: &Path) -> anyhow::Result<String> {
+    use crate::scene::schema::WaveSpec;
+    let scene = resolved_scene(dir)?.scene;
+    let h = scene.simulation.support_factor * scene.simulation.particle_radius;
     let inner = crate::scene::ocean::inner_region(&scene);
     let mut points = Vec::new();
-    for z in &zones {
+    for z in scene
+        .relaxation_zone
+        .iter()
+        .filter(|z| z.target == WaveSpec::Ocean)
+    {
         let (axis, sign) = z.wall.axis_sign();
         // The edge: the inner rectangle's side towards this wall, across the other horizontal axis.
         let (a, b) = if axis == 0 { (0, 1) } else { (1, 0) };
@@ -463,62 +566,84 @@ pub fn seam(dir: &Path) -> anyhow::Result<String> {
             points.push(if axis == 0 { [at, s] } else { [s, at] });
         }
     }
-    let sim = dir.join(crate::pipeline::layout::SIM);
-    let frames = frame_times(&sim)?;
-    let mut records: Vec<Vec<(f64, f64)>> = vec![Vec::new(); points.len()];
-    for &(f, time) in &frames {
-        let path = sim.join(crate::pipeline::layout::frame_name(f));
-        let p = crate::io::ply::read_particles(&path)
-            .with_context(|| format!("cannot read {}", path.display()))?;
-        for (k, q) in points.iter().enumerate() {
-            let top =
-                p.x.iter()
-                    .filter(|x| {
-                        (x.x as f64 - q[0]).abs() <= 2.0 * r && (x.z as f64 - q[1]).abs() <= 2.0 * r
-                    })
-                    .map(|x| x.y as f64)
-                    .fold(f64::NAN, f64::max);
-            records[k].push((time, top + r - ocean.level));
-        }
-    }
-    let (mut sum, mut count, mut settled_frames) = (0.0, 0usize, 0usize);
-    for (q, rec) in points.iter().zip(&records) {
-        let before: Vec<f64> = rec
-            .iter()
-            .filter(|(t, e)| *t < start && e.is_finite())
-            .map(|&(_, e)| e)
-            .collect();
-        anyhow::ensure!(
-            !before.is_empty(),
-            "no frame before the bands start at {start} s to measure the settled level"
-        );
-        settled_frames = before.len();
-        let settled = before.iter().sum::<f64>() / before.len() as f64;
-        for &(t, e) in rec
-            .iter()
-            .filter(|(t, e)| *t >= start + ramp && e.is_finite())
-        {
-            let s = crate::scene::waves::ramp_factor(t, start, ramp);
-            let d = (e - settled) - s * kin.elevation(q[0], q[1], t);
-            sum += d * d;
-            count += 1;
-        }
-    }
     anyhow::ensure!(
-        count > 0,
-        "no frame after the bands' ramp ({} s)",
-        start + ramp
+        !points.is_empty(),
+        "no [[relaxation_zone]] follows the ocean"
     );
-    let rms = (sum / count as f64).sqrt();
+    let m = against_ocean(dir, &points)?;
     Ok(format!(
         "seam: {} points along the bands' inner edges, {} samples from t = {} s; settled level from {} \
-         frames before {start} s; RMS(η_SPH − η_ocean) = {:.4} m = {:.1} % of Hs = {hs:.3} m (target ≤ 10 %)\n",
+         frames before {} s; RMS(η_SPH − η_ocean) = {:.4} m = {:.1} % of Hs = {:.3} m\n",
         points.len(),
-        count,
-        start + ramp,
-        settled_frames,
-        rms,
-        100.0 * rms / hs
+        m.count,
+        m.from,
+        m.settled_frames,
+        m.start,
+        m.all,
+        100.0 * m.all / m.hs,
+        m.hs
+    ))
+}
+
+/// How well the SPH surface follows the `[ocean]` at the points (x, z) (the guide's target: RMS within
+/// 5 % of Hs upstream of the rock): [`against_ocean`] there. Returns a line per point.
+pub fn follow(dir: &Path, points: &[[f64; 2]]) -> anyhow::Result<String> {
+    let m = against_ocean(dir, points)?;
+    let mut out = String::new();
+    for (q, (rms, n)) in points.iter().zip(&m.rms) {
+        let _ = writeln!(
+            out,
+            "follow ({}, {}): {n} samples from t = {} s; RMS(η_SPH − η_ocean) = {rms:.4} m = {:.1} % of \
+             Hs = {:.3} m",
+            q[0],
+            q[1],
+            m.from,
+            100.0 * rms / m.hs,
+            m.hs
+        );
+    }
+    Ok(out)
+}
+
+/// The run-up on the solids: in each frame from `from` s on, the top of the highest fluid particle
+/// within 3r of the guide's static solids (all static solids without a guide), above the still level
+/// (the `[ocean]`'s, or the guide's). Returns the line: the largest and the mean of the frames' run-ups.
+pub fn runup(dir: &Path, from: f64) -> anyhow::Result<String> {
+    use anyhow::Context;
+    let ls = resolved_scene(dir)?;
+    let scene = &ls.scene;
+    let names = scene.guide.as_ref().and_then(|g| g.solids.clone());
+    let solids = crate::scene::guide::select(scene, names.as_deref())
+        .map_err(|(k, what)| anyhow::anyhow!("guide.solids[{k}]: {what}"))?;
+    let level = (scene.guide.as_ref())
+        .and_then(|g| crate::scene::guide::level(scene, g))
+        .or(scene.ocean.as_ref().map(|o| o.level))
+        .context("neither the [guide] nor the [ocean] gives a still level")?;
+    let r = scene.simulation.particle_radius;
+    let near = (3.0 * r) as f32;
+    let distance = crate::scene::guide::static_distance(&ls, &solids, 2.0 * near)?;
+    let mut tops = Vec::new();
+    for_each_frame(dir, |time, p| {
+        if time >= from {
+            let top = (p.x.iter())
+                .filter(|&&x| distance(x) <= near)
+                .map(|x| x.y as f64)
+                .fold(f64::NAN, f64::max);
+            tops.push(top + r - level);
+        }
+    })?;
+    let tops: Vec<f64> = tops.into_iter().filter(|t| t.is_finite()).collect();
+    anyhow::ensure!(
+        !tops.is_empty(),
+        "no frame from {from} s on has water at the solids"
+    );
+    let max = tops.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+    let mean = tops.iter().sum::<f64>() / tops.len() as f64;
+    Ok(format!(
+        "run-up: {} frames from t = {from} s, water within 3r of {} solids; highest {max:.4} m above the \
+         still level, mean of the frames' highest {mean:.4} m\n",
+        tops.len(),
+        solids.len()
     ))
 }
 

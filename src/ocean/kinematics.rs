@@ -145,6 +145,42 @@ impl Column<'_> {
         }
         out
     }
+
+    /// [`Self::velocity`] at each of the heights `ys` into `out`, each height summed in component order
+    /// as there. Along a run of equally spaced heights (to 10⁻⁹ of the spacing, as a lattice column's
+    /// are) e^{ky} is carried by one factor e^{kΔy} per step instead of an exponential per height; each
+    /// change of spacing takes a new exponential.
+    pub fn velocities(&self, ys: &[f64], out: &mut [[f64; 3]]) {
+        out.iter_mut().for_each(|o| *o = [0.0; 3]);
+        let Some(&first) = ys.first() else { return };
+        for (c, t) in self.kinematics.components.iter().zip(&self.terms) {
+            let (mut e, mut inv) = {
+                let e = (t[0] * first).exp();
+                (e, 1.0 / e)
+            };
+            let (mut step, mut q, mut inv_q) = (f64::NAN, 1.0, 1.0);
+            for (j, (o, &y)) in out.iter_mut().zip(ys).enumerate() {
+                if j > 0 {
+                    let dy = y - ys[j - 1];
+                    if (dy - step).abs() <= 1e-9 * step.abs() {
+                        e *= q;
+                        inv *= inv_q;
+                    } else {
+                        step = dy;
+                        q = (t[0] * dy).exp();
+                        inv_q = 1.0 / q;
+                        e = (t[0] * y).exp();
+                        inv = 1.0 / e;
+                    }
+                }
+                let reflected = if t[3] > 0.0 { t[3] * inv } else { 0.0 };
+                let (ch, sh) = ((e + reflected) * t[4], (e - reflected) * t[4]);
+                o[0] += t[1] * ch * c.k[0];
+                o[1] += t[2] * sh;
+                o[2] += t[1] * ch * c.k[1];
+            }
+        }
+    }
 }
 
 impl Kinematics {
@@ -335,5 +371,37 @@ mod tests {
         };
         let v = deep.sample([0.0, -2.0, 0.0], 0.0).velocity;
         assert!((v[0].hypot(v[2]) - 0.2 * omega * (-2.0 * k).exp()).abs() < 1e-14);
+    }
+
+    /// The lattice column's pass gives each height's velocity as the one-height sum does, to rounding.
+    #[test]
+    fn a_column_of_heights_is_each_heights_velocity() {
+        let kin = Kinematics {
+            components: (1..=40)
+                .map(|i| Component {
+                    amplitude: 0.1 / i as f64,
+                    k: [0.5 * i as f64, 0.1 * (i % 7) as f64],
+                    omega: (9.81 * 0.5 * i as f64).sqrt(),
+                    phase: 0.37 * i as f64,
+                })
+                .collect(),
+            depth: 0.48,
+        };
+        let column = kin.column(0.7, -0.2, 3.1);
+        let ys: Vec<f64> = (0..12)
+            .map(|j| -0.48 + 0.04 * j as f64)
+            .chain([0.0, 0.013, 0.05])
+            .collect();
+        let mut out = vec![[0.0; 3]; ys.len()];
+        column.velocities(&ys, &mut out);
+        for (y, o) in ys.iter().zip(&out) {
+            let want = column.velocity(*y);
+            for a in 0..3 {
+                assert!(
+                    (o[a] - want[a]).abs() <= 1e-12 * (1.0 + want[a].abs()),
+                    "at y = {y}: {o:?} against {want:?}"
+                );
+            }
+        }
     }
 }

@@ -1,5 +1,5 @@
 //! The `preview` stage: `preview/frame_0001.png …`, each simulation frame's particles from the scene's camera,
-//! coloured by speed with a colour bar (one fixed range for the whole run, so colours compare between
+//! coloured by speed (or by a frame property, `preview.color_by`) with a colour bar (one fixed range for the whole run, so colours compare between
 //! frames), and once every frame is there `contact_sheet.png` and the plots of `sim/stats.csv`
 //! (`density_error.png`, `iterations.png`). A per-frame stage ([`super::frames`]) drawn by
 //! [`crate::preview`].
@@ -133,13 +133,24 @@ impl FrameStage for Preview {
     ) -> anyhow::Result<()> {
         let particles = ply::read_particles(input)?;
         let p = &scene.scene.preview;
-        let speed = preview::render::speeds(&particles.v);
         let mut settings = RenderSettings::new(
             p.width,
             p.height,
             scene.scene.simulation.particle_radius as f32,
         );
-        settings.range = (0.0, speed_max(scene));
+        let scalar = match p.property() {
+            None => {
+                settings.range = (0.0, speed_max(scene));
+                preview::render::speeds(&particles.v)
+            }
+            Some(name) => {
+                let [lo, hi] = p.range.unwrap_or([0.0, 1.0]);
+                settings.range = (lo as f32, hi as f32);
+                (particles.property(name))
+                    .with_context(|| format!("{} has no property {name}", input.display()))?
+                    .to_vec()
+            }
+        };
         settings.colormap = p.colormap;
         let diffuse = if uses_whitewater(scene) {
             Some(diffuse_positions(dir, frame)?)
@@ -163,7 +174,7 @@ impl FrameStage for Preview {
             })
             .collect();
         let image = preview::render_with_dots(
-            &Splats::new(&particles.x, &speed),
+            &Splats::new(&particles.x, &scalar),
             &dots,
             &camera(scene),
             &settings,

@@ -56,17 +56,16 @@ fn write_bodies(sim: &Simulation, path: &Path) -> anyhow::Result<()> {
 /// label), the checkpoint interval (which does not change the frames) and the sections of the stages after
 /// it in [`super::stage::STAGES`] (`[surface]`, `[export]`, `[preview]`, `[camera]`, `[ocean]`): only what
 /// the simulation reads, so a new or changed downstream setting never re-runs a bake. `[ocean]` stays
-/// when a relaxation zone's target is the ocean, which the simulation then reads. (It covers everything
+/// when a relaxation zone's or the guide's target is the ocean, which the simulation then reads. (It covers everything
 /// the import key covers.)
 pub fn cache_key(scene: &LoadedScene) -> String {
     let mut s = scene.keyed_scene();
     s.simulation.checkpoint_every = 0;
     let mut table = toml::Table::try_from(&s).expect("scene serialises");
     table.remove("name");
-    let follows_ocean = s
-        .relaxation_zone
-        .iter()
-        .any(|z| z.target == crate::scene::schema::WaveSpec::Ocean);
+    let follows_ocean = (s.relaxation_zone.iter())
+        .any(|z| z.target == crate::scene::schema::WaveSpec::Ocean)
+        || crate::scene::guide::follows_ocean(&s);
     for later in super::stage::sections_after(STAGE) {
         if !(later == "ocean" && follows_ocean) {
             table.remove(later);

@@ -164,6 +164,7 @@ impl LoadedScene {
     ) -> Result<Simulation, SceneError> {
         let mut config = self.sim_config()?;
         config.zones = super::waves::zones(self)?;
+        config.guide = super::guide::spec(self, &config.zones)?;
         self.assemble(config, p, mesh_cache, Bodies::Free)
     }
 

@@ -107,6 +107,7 @@ fn convert<E>(scene: &Scene, err: impl Fn(&str, String) -> E) -> Result<SimConfi
         wcsph_gamma: f.finite(&key("tait_gamma"), s.tait_gamma)?,
         hysph_projection: s.hysph_projection,
         zones: Vec::new(),
+        guide: None,
     })
 }
 

@@ -5,7 +5,8 @@
 //! paths and their lines), [`loaded`] ([`LoadedScene`]), [`prepared`], [`waves`] (relaxation zones and
 //! their target seas), [`config`] (the solver's
 //! `SimConfig`, by `TryFrom`); then the builders [`geometry`] (meshes) → [`sampling`] (particles) →
-//! [`bodies`], [`colliders`], each taking what it needs as arguments; then [`build`] (the scene at t = 0)
+//! [`bodies`], [`colliders`], [`guide`] (the `[guide]` as the solver's guidance), each taking what it
+//! needs as arguments; then [`build`] (the scene at t = 0)
 //! on top of them, and [`settle`] (the import stage's settled start, which builds a simulation the same way);
 //! and `ocean` (the `[ocean]` section into the spectral ocean's types, and its rules), `validate` (each section checks itself) and `overrides` (`--set`), which this
 //! file's [`load`] uses. No file uses this one: it declares the files and re-exports their types.
@@ -16,6 +17,7 @@ pub mod colliders;
 pub mod config;
 pub mod error;
 pub mod geometry;
+pub mod guide;
 mod keys;
 pub mod loaded;
 pub mod ocean;

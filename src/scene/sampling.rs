@@ -91,6 +91,18 @@ impl Solid {
             || self.trimesh.distance_to_local_point(p, false) < margin
     }
 
+    /// The distance from `p` to the solid (0 inside a closed mesh; to the surface for an open one), or
+    /// `cap` where it is at least that.
+    pub fn distance(&self, p: Vec3, cap: f32) -> f32 {
+        if p.cmplt(self.lo - cap).any() || p.cmpgt(self.hi + cap).any() {
+            return cap;
+        }
+        if self.closed && self.trimesh.contains_local_point(p) {
+            return 0.0;
+        }
+        self.trimesh.distance_to_local_point(p, false).min(cap)
+    }
+
     /// Whether `p` is inside (for a closed mesh).
     pub fn contains(&self, p: Vec3) -> bool {
         p.cmpge(self.lo).all() && p.cmple(self.hi).all() && self.trimesh.contains_local_point(p)

@@ -41,6 +41,9 @@ pub struct Scene {
     /// Bands at tank sides where the water is blended towards a target wave (or still water).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub relaxation_zone: Vec<RelaxationZoneSpec>,
+    /// The near field guided towards a target sea everywhere but near the solids; none by default.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub guide: Option<GuideSpec>,
     /// The spectral far-field ocean (the `ocean` stage) around the tank; none by default.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub ocean: Option<OceanSettings>,
@@ -401,6 +404,14 @@ pub struct PreviewSettings {
     pub speed_max: f64,
     /// "ocean" (blue to white) or "viridis".
     pub colormap: crate::preview::Colormap,
+    /// What colours the particles: "speed" (default) or a float property of the frames ("density",
+    /// "guide_weight" with a `[guide]`, "vorticity" with a turbulence model, "omega_x" … with micropolar).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub color_by: Option<String>,
+    /// The values at the colour bar's ends for a `color_by` property; default [0, 1] for "guide_weight",
+    /// required for the others.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub range: Option<[f64; 2]>,
 }
 
 impl Default for PreviewSettings {
@@ -410,7 +421,16 @@ impl Default for PreviewSettings {
             height: 540,
             speed_max: 0.0,
             colormap: crate::preview::Colormap::Ocean,
+            color_by: None,
+            range: None,
         }
+    }
+}
+
+impl PreviewSettings {
+    /// The property `color_by` names, or `None` for speed.
+    pub fn property(&self) -> Option<&str> {
+        self.color_by.as_deref().filter(|&p| p != "speed")
     }
 }
 
@@ -543,6 +563,53 @@ pub struct RelaxationZoneSpec {
     /// When the target's waves start, s.
     #[serde(default)]
     pub start: f64,
+}
+
+/// The `[guide]` section: every fluid particle's velocity relaxes towards `target` at the rate w/τ, the
+/// weight w rising from 0 within `free_distance` of the `solids` to 1 over `blend_distance`
+/// (crate::sph::forces::guide; docs/waves.md, "Guidance").
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct GuideSpec {
+    /// What the water is guided towards: "ocean" (the `[ocean]`'s strongest waves), "regular",
+    /// "jonswap" or "still", as a relaxation zone's target. Required.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub target: Option<WaveSpec>,
+    /// τ, s: the relaxation time (not per step).
+    #[serde(default = "default_guide_tau")]
+    pub tau: f64,
+    /// Within this distance of a guided solid the water is free (w = 0), m.
+    #[serde(default)]
+    pub free_distance: f64,
+    /// The distance over which w rises from 0 to 1, m; default 10 r.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub blend_distance: Option<f64>,
+    /// Leave the top layer of this depth below the free surface free, m; default: guided up to the
+    /// surface.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub free_depth: Option<f64>,
+    /// The solids the water is free near: section names ("obstacle", "hemisphere", "boundaries",
+    /// "beach", "rigid_bodies", "wave_maker") for all of a section, one item ("hemisphere[0]") or a
+    /// body's name; default all of them. The container's walls and floor are never solids here.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub solids: Option<Vec<String>>,
+    /// The still water level y, m; default the `[ocean]`'s level (required for other targets).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub level: Option<f64>,
+    /// The direction regular and JONSWAP targets travel towards, degrees in the x–z plane from +x
+    /// towards +z.
+    #[serde(default)]
+    pub direction: f64,
+    /// Ramp-up time of the target's waves from still water, s.
+    #[serde(default = "default_ramp")]
+    pub ramp: f64,
+    /// When the target's waves start, s.
+    #[serde(default)]
+    pub start: f64,
+}
+
+fn default_guide_tau() -> f64 {
+    0.25
 }
 
 /// A `[[beach]]`: a plane rising at `slope` (rise over run) from the floor at `toe` (the coordinate along

@@ -4,8 +4,7 @@
 use super::loaded::LoadedScene;
 use super::sampling;
 use super::schema::{
-    BoxSpec, ExportSettings, MeshBoundary, PaddleKind, PreviewSettings, Scale, Scene,
-    SimulationSettings, WaveSpec,
+    BoxSpec, ExportSettings, MeshBoundary, PaddleKind, Scale, Scene, SimulationSettings, WaveSpec,
 };
 
 /// The problems found so far, in the order they were checked.
@@ -61,7 +60,7 @@ pub(super) fn validate(s: &Scene, name: &str) -> Vec<(String, String)> {
     self::name(&mut out, name);
     surface(&mut out, &s.surface);
     whitewater(&mut out, s.whitewater.as_ref());
-    preview(&mut out, &s.preview);
+    preview(&mut out, s);
     export(&mut out, &s.export);
     simulation(&mut out, &s.simulation);
     settle(&mut out, &s.settle);
@@ -74,6 +73,7 @@ pub(super) fn validate(s: &Scene, name: &str) -> Vec<(String, String)> {
     wave_makers(&mut out, s);
     beaches(&mut out, s);
     relaxation_zones(&mut out, s);
+    guide(&mut out, s);
     grid(&mut out, s);
     ocean(&mut out, s);
     out.0
@@ -213,8 +213,50 @@ fn surface(out: &mut Checks, surface: &crate::surface::Parameters) {
     }
 }
 
-/// `[preview]`: image size and colour scale.
-fn preview(out: &mut Checks, pv: &PreviewSettings) {
+/// The float properties the scene's frames carry besides x y z vx vy vz: `density`, and those of its force
+/// units (crate::sph::forces::Force::frame_properties).
+pub fn frame_properties(s: &Scene) -> Vec<&'static str> {
+    use crate::sph::forces::TurbulenceKind;
+    let mut names = vec!["density"];
+    match s.simulation.turbulence {
+        TurbulenceKind::Micropolar => names.extend(["omega_x", "omega_y", "omega_z", "vorticity"]),
+        TurbulenceKind::VorticityConfinement => names.push("vorticity"),
+        TurbulenceKind::None => {}
+    }
+    if s.guide.is_some() {
+        names.push("guide_weight");
+    }
+    names
+}
+
+/// `[preview]`: image size and colour scale, and a `color_by` the frames carry with its range.
+fn preview(out: &mut Checks, s: &Scene) {
+    let pv = &s.preview;
+    if let Some(p) = pv.property() {
+        let names = frame_properties(s);
+        out.check(
+            names.contains(&p),
+            "preview.color_by".into(),
+            &format!(
+                "\"{p}\" is not a property of this scene's frames: allowed are \"speed\", \"{}\"",
+                names.join("\", \"")
+            ),
+        );
+        match pv.range {
+            Some([lo, hi]) => out.check(
+                lo.is_finite() && hi.is_finite() && lo < hi,
+                "preview.range".into(),
+                "must be two finite numbers [low, high] with low < high",
+            ),
+            None => out.check(
+                p == "guide_weight",
+                "preview.range".into(),
+                &format!(
+                    "colouring by \"{p}\" needs the values at the colour bar's ends, [low, high]"
+                ),
+            ),
+        }
+    }
     out.check(
         (16..=8192).contains(&pv.width) && (16..=8192).contains(&pv.height),
         "preview.width".into(),
@@ -807,6 +849,100 @@ fn relaxation_zones(out: &mut Checks, s: &Scene) {
             ),
         }
     }
+}
+
+/// `[guide]`: a target (the `[ocean]` at its level, or a wave SPH can carry over a level inside the
+/// container), τ > 0, a free distance ≥ 0 smaller than the tank, a blend distance > 0, a free depth
+/// within the water, and solids the scene has.
+fn guide(out: &mut Checks, s: &Scene) {
+    let Some(g) = &s.guide else { return };
+    let (c, r) = (&s.container, s.simulation.particle_radius);
+    if !(box_ok(c) && pos(r)) {
+        return;
+    }
+    out.check(
+        pos(g.tau),
+        "guide.tau".into(),
+        "must be a finite time > 0, seconds: the velocity relaxes towards the target at the rate w/τ",
+    );
+    let longest = (c.max[0] - c.min[0]).max(c.max[2] - c.min[2]);
+    out.check(
+        g.free_distance.is_finite() && g.free_distance >= 0.0 && g.free_distance < longest,
+        "guide.free_distance".into(),
+        &format!(
+            "must be a distance ≥ 0 and smaller than the tank's longest side, {longest} m (metres from \
+             the solids within which the water is free)"
+        ),
+    );
+    if let Some(b) = g.blend_distance {
+        out.check(
+            pos(b),
+            "guide.blend_distance".into(),
+            "must be a distance > 0, metres (over which the weight rises from 0 to 1)",
+        );
+    }
+    out.check(
+        g.ramp.is_finite() && g.ramp >= 0.0,
+        "guide.ramp".into(),
+        "must be a finite number ≥ 0 (seconds)",
+    );
+    out.check(
+        g.start.is_finite() && g.start >= 0.0,
+        "guide.start".into(),
+        "must be a finite number ≥ 0 (seconds)",
+    );
+    out.check(
+        g.direction.is_finite(),
+        "guide.direction".into(),
+        "must be a finite angle (degrees from +x towards +z)",
+    );
+    if let Err((k, what)) = super::guide::select(s, g.solids.as_deref()) {
+        out.check(false, format!("guide.solids[{k}]"), &what);
+    }
+    let Some(target) = &g.target else {
+        out.check(
+            false,
+            "guide.target".into(),
+            "a [guide] needs a target: { type = \"ocean\" } (the [ocean]'s waves), \"regular\", \
+             \"jonswap\" or \"still\"",
+        );
+        return;
+    };
+    match (target, &s.ocean, g.level) {
+        (WaveSpec::Ocean, None, _) => out.check(
+            false,
+            "guide.target.type".into(),
+            "an \"ocean\" target needs an [ocean] section",
+        ),
+        (WaveSpec::Ocean, Some(o), Some(level)) => out.check(
+            (o.level - level).abs() <= 1e-9,
+            "guide.level".into(),
+            &format!("must be the [ocean]'s level, {} m (or left out)", o.level),
+        ),
+        (_, None, None) => out.check(
+            false,
+            "guide.level".into(),
+            "a regular, JONSWAP or still target needs the still water level y, metres",
+        ),
+        _ => {}
+    }
+    let Some(level) = super::guide::level(s, g) else {
+        return;
+    };
+    out.check(
+        level.is_finite() && level > c.min[1] && level < c.max[1],
+        "guide.level".into(),
+        "the still water level must lie between the container's floor and top (y, metres)",
+    );
+    let depth = level - c.min[1];
+    if let Some(d) = g.free_depth {
+        out.check(
+            d.is_finite() && d >= 0.0 && d < depth,
+            "guide.free_depth".into(),
+            &format!("must be a depth ≥ 0 and less than the water's, {depth} m"),
+        );
+    }
+    wave(out, "guide.target", target, depth, 2.0 * r);
 }
 
 /// The neighbour grid the radius and container make must stay below 2·10⁸ cells.

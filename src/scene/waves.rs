@@ -75,7 +75,8 @@ impl Target for Sea {
     }
 
     /// The ramped sea's velocity at each height: η and the phases once for the column, then Wheeler's
-    /// stretching y' = (y − η) d/(d + η) (y clamped at the crest) at each height.
+    /// stretching y' = (y − η) d/(d + η) (y clamped at the crest) at each height, the heights of a
+    /// lattice column in one pass (ocean::kinematics::Column::velocities).
     fn column(&self, x: f32, z: f32, ys: &[f32], t: f64, out: &mut [Vec3A]) {
         let s = ramp_factor(t, self.start, self.ramp);
         if s == 0.0 {
@@ -85,13 +86,18 @@ impl Target for Sea {
         let column = self.kinematics.column(x as f64, z as f64, t);
         let eta = s * column.elevation;
         let d = self.kinematics.depth;
-        for (o, &y) in out.iter_mut().zip(ys) {
-            let y = (y as f64 - self.level).min(eta);
-            let stretched = match d.is_finite() {
-                true => (y - eta) * d / (d + eta),
-                false => y - eta,
-            };
-            let u = column.velocity(stretched);
+        let stretched: Vec<f64> = (ys.iter())
+            .map(|&y| {
+                let y = (y as f64 - self.level).min(eta);
+                match d.is_finite() {
+                    true => (y - eta) * d / (d + eta),
+                    false => y - eta,
+                }
+            })
+            .collect();
+        let mut velocities = vec![[0.0; 3]; ys.len()];
+        column.velocities(&stretched, &mut velocities);
+        for (o, u) in out.iter_mut().zip(velocities) {
             let (ux, uz) = (
                 s * u[0] + s * s * self.current[0],
                 s * u[2] + s * s * self.current[1],
@@ -122,18 +128,19 @@ pub fn away_from(wall: Side) -> f64 {
     }
 }
 
-/// Zone `k`'s target: still water, or a sea over its level.
-fn target(
+/// The target `spec` over still water at `level` travelling towards `direction` (radians; regular and
+/// JONSWAP waves), ramped in from `start` over `ramp`: still water, or a sea. `key` names the target in
+/// errors.
+pub fn sea(
     ls: &LoadedScene,
-    k: usize,
-    z: &RelaxationZoneSpec,
+    key: &str,
+    spec: &WaveSpec,
+    level: f64,
+    direction: f64,
+    (start, ramp): (f64, f64),
 ) -> Result<Arc<dyn Target>, SceneError> {
-    let depth = z.level - ls.scene.container.min[1];
-    let direction = z
-        .direction
-        .map(f64::to_radians)
-        .unwrap_or_else(|| away_from(z.wall));
-    let kinematics = match &z.target {
+    let depth = level - ls.scene.container.min[1];
+    let kinematics = match spec {
         WaveSpec::Still => return Ok(Arc::new(Still)),
         WaveSpec::Regular {
             height,
@@ -159,13 +166,33 @@ fn target(
             Some(o) => super::ocean::kinematics(o),
             None => {
                 return Err(ls.error_at(
-                    &format!("relaxation_zone[{k}].target.type"),
+                    &format!("{key}.type"),
                     "an \"ocean\" target needs an [ocean] section".into(),
                 ))
             }
         },
     };
-    Ok(Arc::new(Sea::new(kinematics, z.level, z.start, z.ramp)))
+    Ok(Arc::new(Sea::new(kinematics, level, start, ramp)))
+}
+
+/// Zone `k`'s target: still water, or a sea over its level.
+fn target(
+    ls: &LoadedScene,
+    k: usize,
+    z: &RelaxationZoneSpec,
+) -> Result<Arc<dyn Target>, SceneError> {
+    let direction = z
+        .direction
+        .map(f64::to_radians)
+        .unwrap_or_else(|| away_from(z.wall));
+    sea(
+        ls,
+        &format!("relaxation_zone[{k}].target"),
+        &z.target,
+        z.level,
+        direction,
+        (z.start, z.ramp),
+    )
 }
 
 /// The scene's relaxation zones, their targets sampled on a lattice of the kernel support h.

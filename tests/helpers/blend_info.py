@@ -162,6 +162,23 @@ for f in frames:
         ),
         key=lambda c: str(c["material"]),
     )
+    # The simulation's particles (import.py --particles): the point cloud, its attributes and whether it
+    # renders.
+    particles = bpy.data.objects.get("particles")
+    entry["particles"] = [
+        {
+            "points": len(inst.object.data.points),
+            "radius": radii(inst.object.data),
+            "attributes": sorted(a.name for a in inst.object.data.attributes),
+            "guide_weight": (
+                [float(v.value) for v in inst.object.data.attributes["guide_weight"].data]
+                if "guide_weight" in inst.object.data.attributes else None
+            ),
+            "hide_render": particles.hide_render,
+        }
+        for inst in depsgraph.object_instances
+        if particles and inst.object.name == "particles" and inst.object.type == "POINTCLOUD"
+    ]
     bodies = bpy.data.collections.get("bodies")
     entry["bodies"] = [
         {

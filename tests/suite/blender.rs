@@ -1137,3 +1137,33 @@ fn the_near_field_fades_into_the_far_field_without_its_wall_faces() {
         assert!(top > 0.5 && top <= 0.7 + 1e-3, "{fade}");
     }
 }
+
+/// `--particles` brings the simulation's particles with their frame properties: a guided tank's
+/// `guide_weight` reaches Blender as a point attribute, the frame's values, on a cloud of the particle
+/// radius that is left out of renders.
+#[test]
+fn particles_bring_the_guide_weight_to_blender() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = common::write_scene(tmp.path(), &crate::guide::tank(crate::guide::GUIDE));
+    let out = tmp.path().join("out");
+    common::run_stage("surface", &scene, &out, "2", &["simulation.end_time=0.1"]);
+    let cache = out.join("scene");
+    let blend = cache.join("blend/scene.blend");
+    let log = import_blend(&cache, &blend, &["--samples", "1", "--particles"]);
+    assert!(log.contains("attributes density, guide_weight"), "{log}");
+    let info = blend_info(&blend, &["2"]);
+    let p = &info["frames"]["2"]["particles"][0];
+    let frame = hysph::io::ply::read_particles(&cache.join("sim/frame_0002.ply")).unwrap();
+    assert_eq!(p["points"].as_u64().unwrap() as usize, frame.x.len());
+    assert!(p["hide_render"].as_bool().unwrap(), "the particles render");
+    let radius = p["radius"][1].as_f64().unwrap();
+    assert!((radius - 0.02).abs() < 1e-6, "sphere radius {radius}");
+    let w: Vec<f32> = (p["guide_weight"]
+        .as_array()
+        .expect("guide_weight in Blender")
+        .iter())
+    .map(|v| v.as_f64().unwrap() as f32)
+    .collect();
+    assert_eq!(&w[..], frame.property("guide_weight").unwrap());
+    assert!(w.contains(&0.0) && w.iter().any(|&w| w > 0.999));
+}

@@ -15,6 +15,7 @@ mod dam_break;
 mod export;
 mod faults;
 mod golden;
+mod guide;
 mod hydrostatic;
 mod meshes;
 mod momentum;

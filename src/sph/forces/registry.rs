@@ -2,7 +2,7 @@
 //! units, which also defines the scene's turbulence names ([`TurbulenceKind`]) (docs/architecture.md).
 
 use super::force::Force;
-use super::{micropolar, relaxation, viscosity, vorticity_confinement, xsph};
+use super::{guide, micropolar, relaxation, viscosity, vorticity_confinement, xsph};
 
 /// What the units' constructors read of the run: the non-pressure part of crate::sph::SimConfig and
 /// the number of fluid particles.
@@ -18,6 +18,8 @@ pub struct ForceConfig<'a> {
     pub particles: usize,
     /// The relaxation zones (crate::sph::forces::relaxation).
     pub zones: &'a [relaxation::Zone],
+    /// The guidance (crate::sph::forces::guide), if any.
+    pub guide: Option<&'a guide::Spec>,
 }
 
 /// A unit's constructor from the run's config: the unit, or `None` where the run leaves it off (a zero
@@ -102,7 +104,9 @@ registry! {
             => |c| micropolar::build(&c.turbulence.micropolar, c.viscosity, c.support, c.particles),
     ],
     last: [
-        // After the turbulence models: the blend towards the target has the last word on the velocities.
+        // After the turbulence models: the blends towards the targets have the last word on the
+        // velocities, the bands' after the guidance's.
+        "guide" => |c| guide::build(c.guide, c.particles),
         "relaxation_zone" => |c| relaxation::build(c.zones),
     ],
 }

@@ -8,30 +8,19 @@
 //! absorbs what comes back, since whatever differs from the target is blended away. Only velocities are
 //! blended: the water level follows through the density solve (continuity).
 //!
-//! The target is evaluated on a lattice over the band once per step and interpolated at the particles
-//! (trilinear), so a target of many waves (the spectral ocean) costs per lattice node, not per particle;
-//! only the nodes of cells holding water are evaluated.
+//! The target is sampled on a lattice over the band and interpolated at the particles (trilinear, and
+//! linearly between samples every 20 ms, [`super::lattice::Sampled`]), so a target of many waves (the
+//! spectral ocean) costs per lattice node and sample time, not per particle and step; only the nodes of
+//! cells holding water are evaluated.
 //! The blend is a function of the positions, the velocities and the time only: the unit has no state of
 //! its own to checkpoint, and each particle is written by itself (the same bytes on any thread count).
 
 use super::force::{Flow, Force};
+use super::lattice::{Lattice, Sampled};
+pub use super::target::Target;
 use glam::Vec3A;
 use rayon::prelude::*;
 use std::sync::Arc;
-
-/// The velocity a zone blends towards, at a point and a time.
-pub trait Target: Send + Sync {
-    /// u_target(x, t), m/s.
-    fn velocity(&self, x: Vec3A, t: f64) -> Vec3A;
-
-    /// u_target at the heights `ys` of the vertical line through (x, z), into `out`: for targets whose
-    /// points on one vertical share work (a sea's phases). Default: [`Target::velocity`] at each.
-    fn column(&self, x: f32, z: f32, ys: &[f32], t: f64, out: &mut [Vec3A]) {
-        for (o, &y) in out.iter_mut().zip(ys) {
-            *o = self.velocity(Vec3A::new(x, y, z), t);
-        }
-    }
-}
 
 /// One band: the box from `min` to `max`, leaning on the wall at `axis`'s `min` (sign −1) or `max`
 /// (sign +1) side, with the target and the lattice spacing it is sampled on.
@@ -77,24 +66,16 @@ impl Zone {
         Some(if self.sign > 0.0 { s } else { 1.0 - s })
     }
 
-    /// Nodes per axis of the target lattice (at least 2).
-    fn nodes(&self) -> [usize; 3] {
-        let e = self.max - self.min;
-        [0, 1, 2].map(|a| ((e[a] / self.spacing).ceil() as usize).max(1) + 1)
-    }
-
-    /// The lattice's node `[i, j, k]`.
-    fn node(&self, n: [usize; 3], ijk: [usize; 3]) -> Vec3A {
-        let e = self.max - self.min;
-        let f = |a: usize| self.min[a] + e[a] * ijk[a] as f32 / (n[a] - 1) as f32;
-        Vec3A::new(f(0), f(1), f(2))
+    /// The target lattice over the band.
+    pub fn lattice(&self) -> Lattice {
+        Lattice::new(self.min, self.max, self.spacing)
     }
 }
 
-/// The zones of a run and their target lattices of the current step.
+/// The zones of a run and their targets' samples.
 pub struct Relaxation {
     zones: Vec<Zone>,
-    lattices: Vec<Vec<Vec3A>>,
+    lattices: Vec<Sampled>,
 }
 
 /// The unit for `zones`; none for no zones.
@@ -102,94 +83,23 @@ pub fn build(zones: &[Zone]) -> Option<Box<dyn Force>> {
     (!zones.is_empty()).then(|| {
         Box::new(Relaxation {
             zones: zones.to_vec(),
-            lattices: vec![Vec::new(); zones.len()],
+            lattices: zones.iter().map(|z| Sampled::new(z.lattice())).collect(),
         }) as Box<dyn Force>
     })
-}
-
-/// The lattice cell holding `x` (its lowest node) and `x`'s place in it, each coordinate in [0, 1].
-fn cell(zone: &Zone, n: [usize; 3], x: Vec3A) -> ([usize; 3], [f32; 3]) {
-    let e = zone.max - zone.min;
-    let mut base = [0usize; 3];
-    let mut frac = [0f32; 3];
-    for a in 0..3 {
-        let s = ((x[a] - zone.min[a]) / e[a]).clamp(0.0, 1.0) * (n[a] - 1) as f32;
-        let i = (s.floor() as usize).min(n[a] - 2);
-        base[a] = i;
-        frac[a] = s - i as f32;
-    }
-    (base, frac)
-}
-
-/// Corner `c` (bit a set: +1 along axis a) of the cell at `base`, as a node index (x fastest).
-fn corner(n: [usize; 3], base: [usize; 3], c: usize) -> usize {
-    let d = [c & 1, (c >> 1) & 1, (c >> 2) & 1];
-    (base[0] + d[0]) + n[0] * ((base[1] + d[1]) + n[1] * (base[2] + d[2]))
-}
-
-/// Trilinear interpolation of `values` (x fastest, then y, then z) on `zone`'s lattice at `x`.
-fn interpolate(zone: &Zone, n: [usize; 3], values: &[Vec3A], x: Vec3A) -> Vec3A {
-    let (base, frac) = cell(zone, n, x);
-    (0..8)
-        .map(|c| {
-            let w: f32 = (0..3)
-                .map(|a| match (c >> a) & 1 {
-                    1 => frac[a],
-                    _ => 1.0 - frac[a],
-                })
-                .product();
-            w * values[corner(n, base, c)]
-        })
-        .fold(Vec3A::ZERO, |u, t| u + t)
 }
 
 impl Relaxation {
     /// u ← α u + (1 − α) u_target at positions `x` and `time` (Eq. 4). Where bands overlap (a corner)
     /// the zones apply in the scene's order.
     pub fn relax(&mut self, x: &[Vec3A], v: &mut [Vec3A], time: f64) {
-        for (zone, lattice) in self.zones.iter().zip(self.lattices.iter_mut()) {
-            let n = zone.nodes();
-            // Only the nodes of cells that hold a particle are evaluated (the air above the water and
-            // the inside of solids cost nothing); which nodes that is depends on the positions alone.
-            let mut used = vec![false; n[0] * n[1] * n[2]];
-            for &p in x {
-                if zone.chi(p).is_some() {
-                    let (base, _) = cell(zone, n, p);
-                    for c in 0..8 {
-                        used[corner(n, base, c)] = true;
-                    }
-                }
-            }
-            // Column by column (node (i, j, k) at index i + n0 (j + n1 k), j the height), each column's
-            // used nodes in one call: a sea's phases are shared by every height of a column.
-            let index = |i: usize, j: usize, k: usize| i + n[0] * (j + n[1] * k);
-            let columns: Vec<(Vec<usize>, Vec<Vec3A>)> = (0..n[0] * n[2])
-                .into_par_iter()
-                .map(|col| {
-                    let (i, k) = (col % n[0], col / n[0]);
-                    let js: Vec<usize> = (0..n[1]).filter(|&j| used[index(i, j, k)]).collect();
-                    let mut values = vec![Vec3A::ZERO; js.len()];
-                    if let Some(&j0) = js.first() {
-                        let p = zone.node(n, [i, j0, k]);
-                        let ys: Vec<f32> = js.iter().map(|&j| zone.node(n, [i, j, k]).y).collect();
-                        zone.target.column(p.x, p.z, &ys, time, &mut values);
-                    }
-                    (js, values)
-                })
-                .collect();
-            let mut values = vec![Vec3A::ZERO; used.len()];
-            for (col, (js, column)) in columns.into_iter().enumerate() {
-                let (i, k) = (col % n[0], col / n[0]);
-                for (j, v) in js.into_iter().zip(column) {
-                    values[index(i, j, k)] = v;
-                }
-            }
-            *lattice = values;
-            let values = &lattice[..];
+        for (zone, sampled) in self.zones.iter().zip(self.lattices.iter_mut()) {
+            let grid = sampled.lattice;
+            let used = grid.used_by(x.iter().copied().filter(|&p| zone.chi(p).is_some()));
+            let values = &sampled.at(zone.target.as_ref(), &used, time)[..];
             v.par_iter_mut().zip(x.par_iter()).for_each(|(v, &x)| {
                 if let Some(chi) = zone.chi(x) {
                     let a = alpha(chi);
-                    *v = a * *v + (1.0 - a) * interpolate(zone, n, values, x);
+                    *v = a * *v + (1.0 - a) * grid.interpolate(values, x);
                 }
             });
         }
@@ -252,26 +162,12 @@ mod tests {
     }
 
     #[test]
-    fn the_lattice_reproduces_a_linear_target_and_the_blend_follows_eq_4() {
+    fn the_blend_follows_eq_4_with_the_target_from_the_lattice() {
         let z = zone(1.0);
-        let n = z.nodes();
-        let mut values = vec![Vec3A::ZERO; n[0] * n[1] * n[2]];
-        for (idx, v) in values.iter_mut().enumerate() {
-            let ijk = [idx % n[0], (idx / n[0]) % n[1], idx / (n[0] * n[1])];
-            *v = Linear.velocity(z.node(n, ijk), 0.7);
-        }
-        for p in [
-            Vec3A::new(1.01, 0.13, -0.42),
-            Vec3A::new(1.77, 0.91, 0.33),
-            Vec3A::new(2.0, 1.0, 0.5),
-        ] {
-            let u = interpolate(&z, n, &values, p);
-            assert!((u - Linear.velocity(p, 0.7)).length() < 1e-5, "{u} at {p}");
-        }
         // The unit blends with α(χ) at each particle and leaves the rest alone.
         let mut unit = Relaxation {
             zones: vec![z.clone()],
-            lattices: vec![Vec::new()],
+            lattices: vec![Sampled::new(z.lattice())],
         };
         let x = vec![
             Vec3A::new(0.5, 0.5, 0.0),

@@ -60,6 +60,8 @@ pub struct SimConfig {
     pub hysph_projection: crate::sph::pressure::hysph::Projection,
     /// Relaxation zones at the tank sides (crate::sph::forces::relaxation); none by default.
     pub zones: Vec<forces::relaxation::Zone>,
+    /// The guidance towards a target sea (crate::sph::forces::guide); none by default.
+    pub guide: Option<forces::guide::Spec>,
 }
 
 /// Figures of one time step, as stats.csv records them.
@@ -238,6 +240,7 @@ impl Simulation {
                 support: config.support,
                 particles: n,
                 zones: &config.zones,
+                guide: config.guide.as_ref(),
             }),
             solids: None,
             first_body_particle: 0,
