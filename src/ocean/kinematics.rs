@@ -183,24 +183,49 @@ impl Column<'_> {
     }
 }
 
+/// The time-independent part of a component's velocity profile: |k|, e^{−2kd} and 1/(1 − e^{−2kd}).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Profile {
+    k: f64,
+    bottom: f64,
+    scale: f64,
+}
+
 impl Kinematics {
+    /// Each component's [`Profile`], for [`Self::column_with`].
+    pub fn profiles(&self) -> Vec<Profile> {
+        (self.components.iter())
+            .map(|c| {
+                let k = c.k[0].hypot(c.k[1]);
+                let bottom = (-2.0 * k * self.depth).exp();
+                Profile {
+                    k,
+                    bottom,
+                    scale: 1.0 / (1.0 - bottom),
+                }
+            })
+            .collect()
+    }
+
     /// The column at (x, z) and time t: η there, and each component's phase terms.
     pub fn column(&self, x: f64, z: f64, t: f64) -> Column<'_> {
+        self.column_with(&self.profiles(), x, z, t)
+    }
+
+    /// [`Self::column`] with the components' `profiles` computed once ([`Self::profiles`]), for a
+    /// caller that asks for many columns: only the phases are left per column.
+    pub fn column_with(&self, profiles: &[Profile], x: f64, z: f64, t: f64) -> Column<'_> {
         let mut elevation = 0.0;
-        let terms = self
-            .components
-            .iter()
-            .map(|c| {
+        let terms = (self.components.iter().zip(profiles))
+            .map(|(c, p)| {
                 let (s, co) = psi(c, x, z, t).sin_cos();
-                let km = c.k[0].hypot(c.k[1]);
                 elevation += c.amplitude * co;
-                let bottom = (-2.0 * km * self.depth).exp();
                 [
-                    km,
-                    c.amplitude * c.omega * co / km,
+                    p.k,
+                    c.amplitude * c.omega * co / p.k,
                     c.amplitude * c.omega * s,
-                    bottom,
-                    1.0 / (1.0 - bottom),
+                    p.bottom,
+                    p.scale,
                 ]
             })
             .collect();

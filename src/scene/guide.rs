@@ -169,7 +169,12 @@ pub fn spec(ls: &LoadedScene, zones: &[Zone]) -> Result<Option<Spec>, SceneError
         bodies: Vec::new(),
         body_spacing: (2.0 * r) as f32,
         bands: zones.iter().map(|z| (z.min, z.max)).collect(),
-        target_spacing: (scene.simulation.support_factor * r) as f32,
+        target_spacing: {
+            // 2h across and h up: a sea costs per column (its phases), and its velocities change over
+            // a wavelength across but over the depth's decay upwards.
+            let h = (scene.simulation.support_factor * r) as f32;
+            Vec3A::new(2.0 * h, h, 2.0 * h)
+        },
     };
     let reach = spec.free_distance + spec.blend_distance + 2.0 * weights.spacing().length();
     let distance = static_distance(ls, &solids, reach)?;

@@ -32,6 +32,8 @@ pub fn ramp_factor(t: f64, start: f64, ramp: f64) -> f64 {
 /// deep water M = 0.
 pub struct Sea {
     kinematics: Kinematics,
+    /// The components' time-independent profile terms, computed once.
+    profiles: Vec<crate::ocean::kinematics::Profile>,
     level: f64,
     start: f64,
     ramp: f64,
@@ -53,6 +55,7 @@ impl Sea {
             }
         }
         Sea {
+            profiles: kinematics.profiles(),
             kinematics,
             level,
             start,
@@ -83,7 +86,7 @@ impl Target for Sea {
             out.iter_mut().for_each(|o| *o = Vec3A::ZERO);
             return;
         }
-        let column = self.kinematics.column(x as f64, z as f64, t);
+        let column = (self.kinematics).column_with(&self.profiles, x as f64, z as f64, t);
         let eta = s * column.elevation;
         let d = self.kinematics.depth;
         let stretched: Vec<f64> = (ys.iter())

@@ -20,8 +20,8 @@
 //! - g_band = s(1 − d_band/d_blend), d_band the distance to the nearest relaxation band: w reaches 1 at
 //!   the bands' inner edges, so guidance and bands meet without a seam.
 //!
-//! The target is sampled on its own lattice (spacing h) at the nodes of cells holding a guided particle,
-//! every 20 ms and linearly in between ([`Sampled`]). The unit is a function of the positions, velocities, body poses and time only: it
+//! The target is sampled on its own lattice (spacing 2h across, h up: its cost is per column) at the nodes
+//! of cells holding water, every 20 ms and linearly in between ([`Sampled`]). The unit is a function of the positions, velocities, body poses and time only: it
 //! has no state to checkpoint, and each particle is written by itself (the same bytes on any thread
 //! count). Frames carry the weight as `guide_weight`.
 
@@ -53,8 +53,8 @@ pub struct Spec {
     pub body_spacing: f32,
     /// The relaxation bands, as boxes.
     pub bands: Vec<(Vec3A, Vec3A)>,
-    /// The target lattice's spacing, m.
-    pub target_spacing: f32,
+    /// The target lattice's spacing along x, y and z, m.
+    pub target_spacing: Vec3A,
 }
 
 impl std::fmt::Debug for Spec {
@@ -173,7 +173,7 @@ impl Guide {
         let band = (0..l.len())
             .map(|i| spec.band_weight(l.node(l.ijk(i))))
             .collect();
-        let target = Sampled::new(Lattice::new(l.min, l.max, spec.target_spacing));
+        let target = Sampled::new(Lattice::with_spacings(l.min, l.max, spec.target_spacing));
         Guide {
             spec,
             static_solid,
@@ -259,26 +259,20 @@ impl Guide {
         self.weigh(x, bodies);
         let l = self.spec.weights;
         let nodes = &self.node_weight;
-        self.weight.resize(v.len(), 0.0);
-        self.weight
-            .par_iter_mut()
-            .zip(x.par_iter())
-            .for_each(|(w, &x)| *w = l.interpolate(nodes, x).clamp(0.0, 1.0));
-        let weight = &self.weight;
+        // The target at the nodes of cells that hold water (those of the free zones too: the target is
+        // sampled once in Δτ, while a pass over the weights first would cost every step).
         let lattice = self.target.lattice;
-        let used = lattice.used_by(
-            (x.iter().zip(weight))
-                .filter(|(_, &w)| w > 0.0)
-                .map(|(&p, _)| p),
-        );
+        let used = lattice.used_by(x.iter().copied());
         let u = self.target.at(self.spec.target.as_ref(), &used, time);
         let rate = dt / self.spec.tau;
-        v.par_iter_mut()
-            .zip(x.par_iter().zip(weight.par_iter()))
-            .for_each(|(v, (&x, &w))| {
-                if w > 0.0 {
+        self.weight.resize(v.len(), 0.0);
+        (v.par_iter_mut().zip(self.weight.par_iter_mut()))
+            .zip(x.par_iter())
+            .for_each(|((v, w), &x)| {
+                *w = l.interpolate(nodes, x).clamp(0.0, 1.0);
+                if *w > 0.0 {
                     let u = lattice.interpolate(&u, x);
-                    *v = u + (-w * rate).exp() * (*v - u);
+                    *v = u + (-*w * rate).exp() * (*v - u);
                 }
             });
     }
@@ -336,7 +330,7 @@ mod tests {
             bodies: Vec::new(),
             body_spacing: 0.05,
             bands: Vec::new(),
-            target_spacing: 0.1,
+            target_spacing: Vec3A::splat(0.1),
         }
     }
 

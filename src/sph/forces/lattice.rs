@@ -22,8 +22,13 @@ pub struct Lattice {
 impl Lattice {
     /// The lattice of spacing at most `spacing` over `[min, max]`.
     pub fn new(min: Vec3A, max: Vec3A, spacing: f32) -> Self {
+        Self::with_spacings(min, max, Vec3A::splat(spacing))
+    }
+
+    /// The lattice of spacing at most `spacing[a]` along each axis a over `[min, max]`.
+    pub fn with_spacings(min: Vec3A, max: Vec3A, spacing: Vec3A) -> Self {
         let e = max - min;
-        let nodes = [0, 1, 2].map(|a| ((e[a] / spacing).ceil() as usize).max(1) + 1);
+        let nodes = [0, 1, 2].map(|a| ((e[a] / spacing[a]).ceil() as usize).max(1) + 1);
         Self { min, max, nodes }
     }
 
