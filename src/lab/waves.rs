@@ -447,6 +447,8 @@ fn for_each_frame(
 struct AgainstOcean {
     /// Per point, RMS(η_SPH − η_ocean), m, and the samples it is over.
     rms: Vec<(f64, usize)>,
+    /// Per point, RMS(η_SPH) and RMS(η_ocean) over the same samples, m.
+    heights: Vec<(f64, f64)>,
     /// RMS over all points' samples, m.
     all: f64,
     count: usize,
@@ -495,7 +497,7 @@ fn against_ocean(dir: &Path, points: &[[f64; 2]]) -> anyhow::Result<AgainstOcean
         }
     })?;
     let (mut sum, mut count, mut settled_frames) = (0.0, 0usize, 0usize);
-    let mut rms = Vec::new();
+    let (mut rms, mut heights) = (Vec::new(), Vec::new());
     for (q, rec) in points.iter().zip(&records) {
         let before: Vec<f64> = rec
             .iter()
@@ -508,19 +510,24 @@ fn against_ocean(dir: &Path, points: &[[f64; 2]]) -> anyhow::Result<AgainstOcean
         );
         settled_frames = before.len();
         let settled = before.iter().sum::<f64>() / before.len() as f64;
-        let (mut own, mut n) = (0.0, 0usize);
+        let (mut own, mut n, mut sph, mut sea) = (0.0, 0usize, 0.0, 0.0);
         for &(t, e) in rec
             .iter()
             .filter(|(t, e)| *t >= start + ramp && e.is_finite())
         {
             let s = crate::scene::waves::ramp_factor(t, start, ramp);
-            let d = (e - settled) - s * kin.elevation(q[0], q[1], t);
+            let target = s * kin.elevation(q[0], q[1], t);
+            let d = (e - settled) - target;
             own += d * d;
+            sph += (e - settled) * (e - settled);
+            sea += target * target;
             n += 1;
         }
         sum += own;
         count += n;
-        rms.push(((own / n.max(1) as f64).sqrt(), n));
+        let mean = |x: f64| (x / n.max(1) as f64).sqrt();
+        rms.push((mean(own), n));
+        heights.push((mean(sph), mean(sea)));
     }
     anyhow::ensure!(
         count > 0,
@@ -529,6 +536,7 @@ fn against_ocean(dir: &Path, points: &[[f64; 2]]) -> anyhow::Result<AgainstOcean
     );
     Ok(AgainstOcean {
         rms,
+        heights,
         all: (sum / count as f64).sqrt(),
         count,
         from: start + ramp,
@@ -586,15 +594,16 @@ pub fn seam(dir: &Path) -> anyhow::Result<String> {
 }
 
 /// How well the SPH surface follows the `[ocean]` at the points (x, z) (the guide's target: RMS within
-/// 5 % of Hs upstream of the rock): [`against_ocean`] there. Returns a line per point.
+/// 5 % of Hs upstream of the rock): [`against_ocean`] there, with the RMS elevation of each (4 RMS η is
+/// the wave's significant height there). Returns a line per point.
 pub fn follow(dir: &Path, points: &[[f64; 2]]) -> anyhow::Result<String> {
     let m = against_ocean(dir, points)?;
     let mut out = String::new();
-    for (q, (rms, n)) in points.iter().zip(&m.rms) {
+    for ((q, (rms, n)), (sph, sea)) in points.iter().zip(&m.rms).zip(&m.heights) {
         let _ = writeln!(
             out,
             "follow ({}, {}): {n} samples from t = {} s; RMS(η_SPH − η_ocean) = {rms:.4} m = {:.1} % of \
-             Hs = {:.3} m",
+             Hs = {:.3} m; RMS η_SPH {sph:.4} m, RMS η_ocean {sea:.4} m",
             q[0],
             q[1],
             m.from,

@@ -285,3 +285,107 @@ fn the_preview_colours_by_the_guide_weight() {
         &["preview.range", "needs the values"],
     );
 }
+
+/// `hysph waves --follow X,Z --runup` on a guided tank with a dome: a line per point with the RMS
+/// difference and both RMS elevations (the ocean's is the ramped linear sea at the frame times), and the
+/// run-up on the dome; a point that is not X,Z is an error naming it.
+#[test]
+fn waves_follow_and_runup_report_the_guided_tank() {
+    let text = r#"
+name = "gt"
+[simulation]
+particle_radius = 0.02
+end_time = 0.5
+fps = 30.0
+[container]
+min = [0.0, 0.0, 0.0]
+max = [1.0, 0.6, 0.3]
+[[fluid]]
+min = [0.0, 0.0, 0.0]
+max = [1.0, 0.3, 0.3]
+[[hemisphere]]
+center = [0.6, 0.0, 0.15]
+radius = 0.15
+[guide]
+target = { type = "ocean" }
+tau = 0.05
+free_distance = 0.04
+start = 0.1
+ramp = 0.1
+[ocean]
+hs = 0.05
+tp = 1.0
+tile_size = 2.0
+resolution = 32
+extent = 4.0
+level = 0.3
+"#;
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = common::write_scene(tmp.path(), text);
+    let out = tmp.path().join("out");
+    common::run_stage("sim", &scene, &out, "2", &[]);
+    let dir = out.join("gt");
+    let o = common::run(
+        common::hysph()
+            .arg("waves")
+            .arg(&dir)
+            .args(["--follow", "0.2,0.15", "--runup", "--from", "0.2"]),
+    );
+    let said = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert!(
+        o.status.success(),
+        "{said}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let line = said
+        .lines()
+        .find(|l| l.starts_with("follow (0.2, 0.15)"))
+        .unwrap_or_else(|| panic!("no follow line: {said}"));
+    let number_after = |key: &str| -> f64 {
+        let rest = &line[line.find(key).unwrap_or_else(|| panic!("{key} in {line}")) + key.len()..];
+        rest.trim_start()
+            .split(' ')
+            .next()
+            .unwrap()
+            .parse()
+            .unwrap()
+    };
+    // The ocean's RMS elevation at the point, from the library's sea at the frames' times from 0.2 s.
+    let ls = hysph::scene::load(&scene, &[]).unwrap();
+    let kin = hysph::scene::ocean::kinematics(ls.scene.ocean.as_ref().unwrap());
+    let times: Vec<f64> = (0..16)
+        .map(|f| f as f64 / 30.0)
+        .filter(|&t| t >= 0.2)
+        .collect();
+    let sea = (times.iter())
+        .map(|&t| {
+            let s = hysph::scene::waves::ramp_factor(t, 0.1, 0.1);
+            (s * kin.elevation(0.2, 0.15, t)).powi(2)
+        })
+        .sum::<f64>()
+        / times.len() as f64;
+    let printed = number_after("RMS η_ocean");
+    assert!(
+        (printed - sea.sqrt()).abs() < 1e-4,
+        "RMS η_ocean {printed} against {}",
+        sea.sqrt()
+    );
+    assert!(number_after("RMS η_SPH").is_finite() && number_after("=").is_finite());
+    assert!(
+        said.contains(&format!("follow (0.2, 0.15): {} samples", times.len())),
+        "{said}"
+    );
+    let runup = said
+        .lines()
+        .find(|l| l.starts_with("run-up:"))
+        .expect("a run-up line");
+    assert!(runup.contains("of 1 solids"), "{runup}");
+    let bad = common::run(
+        common::hysph()
+            .arg("waves")
+            .arg(&dir)
+            .args(["--follow", "0.2"]),
+    );
+    assert!(!bad.status.success());
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("\"0.2\" is not X,Z"));
+}
