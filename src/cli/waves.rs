@@ -50,13 +50,13 @@ pub fn run(a: &WavesArgs) -> anyhow::Result<()> {
     );
     if a.seam || !a.follow.is_empty() || a.runup {
         if a.seam {
-            print!("{}", waves::seam(&a.dir)?);
+            print!("{}", waves::seam(&a.dir, a.to)?);
         }
         if !a.follow.is_empty() {
-            print!("{}", waves::follow(&a.dir, &a.follow)?);
+            print!("{}", waves::follow(&a.dir, &a.follow, a.to)?);
         }
         if a.runup {
-            print!("{}", waves::runup(&a.dir, a.from.unwrap_or(0.0))?);
+            print!("{}", waves::runup(&a.dir, a.from.unwrap_or(0.0), a.to)?);
         }
         return Ok(());
     }

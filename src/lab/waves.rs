@@ -463,8 +463,8 @@ struct AgainstOcean {
 /// At each of `points`, the SPH surface's elevation (the highest particle within 2r in x and z, plus r,
 /// about the level the point saw before the target started: the settled water) against the elevation
 /// of the waves the bands or the guide follow (scene::ocean::kinematics, ramped as they ramp them), over
-/// the frames from the target's start + ramp on.
-fn against_ocean(dir: &Path, points: &[[f64; 2]]) -> anyhow::Result<AgainstOcean> {
+/// the frames from the target's start + ramp on (up to `to`, s, if given).
+fn against_ocean(dir: &Path, points: &[[f64; 2]], to: Option<f64>) -> anyhow::Result<AgainstOcean> {
     use crate::scene::schema::WaveSpec;
     use anyhow::Context;
     let scene = resolved_scene(dir)?.scene;
@@ -511,9 +511,10 @@ fn against_ocean(dir: &Path, points: &[[f64; 2]]) -> anyhow::Result<AgainstOcean
         settled_frames = before.len();
         let settled = before.iter().sum::<f64>() / before.len() as f64;
         let (mut own, mut n, mut sph, mut sea) = (0.0, 0usize, 0.0, 0.0);
+        let to = to.unwrap_or(f64::INFINITY);
         for &(t, e) in rec
             .iter()
-            .filter(|(t, e)| *t >= start + ramp && e.is_finite())
+            .filter(|(t, e)| *t >= start + ramp && *t <= to && e.is_finite())
         {
             let s = crate::scene::waves::ramp_factor(t, start, ramp);
             let target = s * kin.elevation(q[0], q[1], t);
@@ -549,7 +550,7 @@ fn against_ocean(dir: &Path, points: &[[f64; 2]]) -> anyhow::Result<AgainstOcean
 /// The seam between the near and the far field (docs/waves.md's target: RMS ≤ 5 % of Hs with a guide,
 /// 10 % with bands alone): [`against_ocean`] at points every 2h along the inner edges of the bands that
 /// follow the `[ocean]` (the edges of scene::ocean::inner_region). Returns the report's line.
-pub fn seam(dir: &Path) -> anyhow::Result<String> {
+pub fn seam(dir: &Path, to: Option<f64>) -> anyhow::Result<String> {
     use crate::scene::schema::WaveSpec;
     let scene = resolved_scene(dir)?.scene;
     let h = scene.simulation.support_factor * scene.simulation.particle_radius;
@@ -578,7 +579,7 @@ pub fn seam(dir: &Path) -> anyhow::Result<String> {
         !points.is_empty(),
         "no [[relaxation_zone]] follows the ocean"
     );
-    let m = against_ocean(dir, &points)?;
+    let m = against_ocean(dir, &points, to)?;
     Ok(format!(
         "seam: {} points along the bands' inner edges, {} samples from t = {} s; settled level from {} \
          frames before {} s; RMS(η_SPH − η_ocean) = {:.4} m = {:.1} % of Hs = {:.3} m\n",
@@ -596,8 +597,8 @@ pub fn seam(dir: &Path) -> anyhow::Result<String> {
 /// How well the SPH surface follows the `[ocean]` at the points (x, z) (the guide's target: RMS within
 /// 5 % of Hs upstream of the rock): [`against_ocean`] there, with the RMS elevation of each (4 RMS η is
 /// the wave's significant height there). Returns a line per point.
-pub fn follow(dir: &Path, points: &[[f64; 2]]) -> anyhow::Result<String> {
-    let m = against_ocean(dir, points)?;
+pub fn follow(dir: &Path, points: &[[f64; 2]], to: Option<f64>) -> anyhow::Result<String> {
+    let m = against_ocean(dir, points, to)?;
     let mut out = String::new();
     for ((q, (rms, n)), (sph, sea)) in points.iter().zip(&m.rms).zip(&m.heights) {
         let _ = writeln!(
@@ -614,10 +615,10 @@ pub fn follow(dir: &Path, points: &[[f64; 2]]) -> anyhow::Result<String> {
     Ok(out)
 }
 
-/// The run-up on the solids: in each frame from `from` s on, the top of the highest fluid particle
+/// The run-up on the solids: in each frame from `from` s on (up to `to`, s, if given), the top of the highest fluid particle
 /// within 3r of the guide's static solids (all static solids without a guide), above the still level
 /// (the `[ocean]`'s, or the guide's). Returns the line: the largest and the mean of the frames' run-ups.
-pub fn runup(dir: &Path, from: f64) -> anyhow::Result<String> {
+pub fn runup(dir: &Path, from: f64, to: Option<f64>) -> anyhow::Result<String> {
     use anyhow::Context;
     let ls = resolved_scene(dir)?;
     let scene = &ls.scene;
@@ -633,7 +634,7 @@ pub fn runup(dir: &Path, from: f64) -> anyhow::Result<String> {
     let distance = crate::scene::guide::static_distance(&ls, &solids, 2.0 * near)?;
     let mut tops = Vec::new();
     for_each_frame(dir, |time, p| {
-        if time >= from {
+        if time >= from && time <= to.unwrap_or(f64::INFINITY) {
             let top = (p.x.iter())
                 .filter(|&&x| distance(x) <= near)
                 .map(|x| x.y as f64)

@@ -380,6 +380,19 @@ level = 0.3
         .find(|l| l.starts_with("run-up:"))
         .expect("a run-up line");
     assert!(runup.contains("of 1 solids"), "{runup}");
+    // --to ends the window: the frames from 0.2 to 0.3 s.
+    let window = common::run(
+        common::hysph()
+            .arg("waves")
+            .arg(&dir)
+            .args(["--follow", "0.2,0.15", "--to", "0.3"]),
+    );
+    let within = times.iter().filter(|&&t| t <= 0.3).count();
+    let window = String::from_utf8_lossy(&window.stdout).into_owned();
+    assert!(
+        within < times.len() && window.contains(&format!("follow (0.2, 0.15): {within} samples")),
+        "{window}"
+    );
     let bad = common::run(
         common::hysph()
             .arg("waves")
