@@ -21,9 +21,9 @@
 //!   the bands' inner edges, so guidance and bands meet without a seam.
 //!
 //! The target is sampled on its own lattice (spacing 2h across, h up: its cost is per column) at the nodes
-//! of cells holding water, every 20 ms and linearly in between ([`Sampled`]). The unit is a function of the positions, velocities, body poses and time only: it
-//! has no state to checkpoint, and each particle is written by itself (the same bytes on any thread
-//! count). Frames carry the weight as `guide_weight`.
+//! of cells holding water, every 20 ms and linearly in between ([`Sampled`]). The unit is a function of
+//! the positions, velocities, body poses and time only: it has no state to checkpoint, and each particle
+//! is written by itself (the same bytes on any thread count). Frames carry the weight as `guide_weight`.
 
 use super::force::{Flow, Force, FrameFields, FrameProperty};
 use super::lattice::{Lattice, Sampled};

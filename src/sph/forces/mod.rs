@@ -1,7 +1,9 @@
 //! Non-pressure forces (Algorithm 1's F^non-pre / m, Algorithm 2's F^trans / m) as units behind one
 //! interface, [`Force`], one file each: XSPH smoothing, explicit viscosity and the two turbulence
-//! models, the relaxation zones that make and absorb waves, and the guidance towards a target sea. Gravity starts every step's acceleration. The [`REGISTRY`] lists the units in the order the
-//! step applies them and builds a run's units from its config (docs/architecture.md).
+//! models, the relaxation zones that make and absorb waves, and the guidance towards a target sea
+//! (these two sample their [`target`] on a [`lattice`]). Gravity starts every step's acceleration. The
+//! [`REGISTRY`] lists the units in the order the step applies them and builds a run's units from its
+//! config (docs/architecture.md).
 //!
 //! The step calls each phase on every unit, in registry order, before the pressure solve:
 //! 1. [`Force::filter_velocity`] on the velocity the divergence-free solve left (XSPH);
