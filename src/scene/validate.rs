@@ -1031,6 +1031,19 @@ impl LoadedScene {
                 self.file.display()
             ));
         }
+        if let Some(g) = &self.scene.guide {
+            let solids = super::guide::select(&self.scene, g.solids.as_deref()).unwrap_or_default();
+            if g.free_distance == 0.0 && !solids.is_empty() {
+                w.push(format!(
+                    "{}: guide.free_distance = 0 guides the water right up to the {} solid(s) it names: \
+                     the waves they reflect and the run-up on them are relaxed away at the rate 1/τ; \
+                     set free_distance (metres) to leave the water near them free (docs/waves.md, \
+                     \"Guidance\")",
+                    self.file.display(),
+                    solids.len()
+                ));
+            }
+        }
         w.extend(self.resolution_warnings());
         if let Some(o) = &self.scene.ocean {
             w.extend(super::ocean::hs_warning(o).map(|m| format!("{}: {m}", self.file.display())));

@@ -402,3 +402,24 @@ level = 0.3
     assert!(!bad.status.success());
     assert!(String::from_utf8_lossy(&bad.stderr).contains("\"0.2\" is not X,Z"));
 }
+
+/// A guide that leaves no water free near the scene's solids is warned about (naming the key), and one
+/// with a free distance, or with no solids named, is not.
+#[test]
+fn a_guide_without_a_free_distance_is_warned_about() {
+    let warned = |text: &str| {
+        let tmp = tempfile::tempdir().unwrap();
+        let scene = common::write_scene(tmp.path(), text);
+        let o = common::run(common::hysph().arg("check").arg(&scene));
+        assert!(o.status.success());
+        String::from_utf8_lossy(&o.stderr).contains("guide.free_distance = 0")
+    };
+    assert!(warned(&tank(
+        &GUIDE.replace("free_distance = 0.06", "free_distance = 0.0")
+    )));
+    assert!(!warned(&tank(GUIDE)));
+    assert!(!warned(&tank(&GUIDE.replace(
+        "free_distance = 0.06",
+        "free_distance = 0.0\nsolids = []"
+    ))));
+}
