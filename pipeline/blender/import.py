@@ -1255,12 +1255,15 @@ def main(argv):
     whitewater = numbered_files(os.path.join(cache, "whitewater"), "whitewater", "ply")
     if args.no_whitewater:
         whitewater = {}
+    frames = numbered_files(os.path.join(cache, "sim"), "frame", "ply") if args.particles else {}
+    if args.particles and not frames:
+        raise ValueError(f"{cache}/sim: no frame_NNNN.ply for --particles (run `hysph sim`)")
     if not surfaces and not vdbs:
         raise ValueError(f"{cache}: no surface/surface_NNNN.ply and no vdb/fluid_NNNN.vdb")
     first, last = frame_range(args.frames, surfaces or vdbs)
     wanted = range(first, last + 1, args.step)
     # Every rendered frame's file must exist (with --step S, every S-th from the first).
-    for files, what in ((surfaces, "surface"), (oceans, "ocean"), (whitewater, "whitewater")):
+    for files, what in ((surfaces, "surface"), (oceans, "ocean"), (whitewater, "whitewater"), (frames, "sim")):
         missing = [f for f in wanted if f not in files]
         if files and missing:
             raise ValueError(f"{cache}/{what}: frames {missing} missing for the range {first}-{last} "
@@ -1295,11 +1298,7 @@ def main(argv):
     if whitewater:  # loaded by geometry nodes in both modes: many small files per second of shot
         base = WHITEWATER_RADIUS * float(resolved["simulation"]["particle_radius"])
         add_sequence_whitewater(scene, root, whitewater, first, last, blend, base)
-    if args.particles:
-        frames = numbered_files(os.path.join(cache, "sim"), "frame", "ply")
-        missing = [f for f in wanted if f not in frames]
-        if missing:
-            raise ValueError(f"{cache}/sim: frames {missing} missing for the range {first}-{last} (run `hysph sim`)")
+    if frames:
         radius = float(resolved["simulation"]["particle_radius"])
         add_sequence_particles(scene, root, frames, first, last, blend, radius)
     # The export's `density` grid is the water volume fraction φ (1 inside, ½ at the surface), so

@@ -241,10 +241,7 @@ fn frame_times(sim: &Path) -> anyhow::Result<Vec<(usize, f64)>> {
 /// Reads every frame of `o.dir`, writes the probes' time series and returns the figures as text.
 pub fn measure(o: &Options) -> anyhow::Result<Report> {
     use anyhow::Context;
-    let resolved = o.dir.join(crate::pipeline::layout::RESOLVED_SCENE);
-    let scene = crate::scene::load(&resolved, &[])
-        .with_context(|| format!("cannot read {}", resolved.display()))?
-        .scene;
+    let scene = resolved_scene(&o.dir)?.scene;
     let wm = scene
         .wave_maker
         .first()
@@ -265,10 +262,7 @@ pub fn measure(o: &Options) -> anyhow::Result<Report> {
     let mut t = Vec::new();
     let mut eta: Vec<Vec<f64>> = vec![Vec::new(); o.probes.len()];
     let mut still = Vec::new();
-    for &(f, time) in &frames {
-        let path = sim.join(crate::pipeline::layout::frame_name(f));
-        let p = crate::io::ply::read_particles(&path)
-            .with_context(|| format!("cannot read {}", path.display()))?;
+    for_each_frame(&o.dir, |time, p| {
         t.push(time);
         for (k, &x) in o.probes.iter().enumerate() {
             eta[k].push(elevation(&p.x, axis, x, o.half_width * r, r, level).unwrap_or(f64::NAN));
@@ -277,7 +271,7 @@ pub fn measure(o: &Options) -> anyhow::Result<Report> {
             let mean = p.v.iter().map(|v| v.length() as f64).sum::<f64>() / p.v.len() as f64;
             still.push((time, mean));
         }
-    }
+    })?;
     let omega = 2.0 * PI / target_t;
     let k = wavenumber(omega, depth);
     let cg = crate::ocean::dispersion(k, depth).1;

@@ -134,16 +134,9 @@ impl Column<'_> {
     /// (e ± e^{−2kd}/e)/(1 − e^{−2kd}), e = e^{ky}, so that neither overflows for large kd (and d = ∞
     /// gives e^{ky} for both).
     pub fn velocity(&self, y: f64) -> [f64; 3] {
-        let mut out = [0.0; 3];
-        for (c, t) in self.kinematics.components.iter().zip(&self.terms) {
-            let e = (t[0] * y).exp();
-            let reflected = if t[3] > 0.0 { t[3] / e } else { 0.0 };
-            let (ch, sh) = ((e + reflected) * t[4], (e - reflected) * t[4]);
-            out[0] += t[1] * ch * c.k[0];
-            out[1] += t[2] * sh;
-            out[2] += t[1] * ch * c.k[1];
-        }
-        out
+        let mut out = [[0.0; 3]];
+        self.velocities(&[y], &mut out);
+        out[0]
     }
 
     /// [`Self::velocity`] at each of the heights `ys` into `out`, each height summed in component order

@@ -6,7 +6,7 @@
 
 use super::error::SceneError;
 use super::loaded::LoadedScene;
-use super::sampling::{Beach, Solid as MeshSolid};
+use super::sampling::{vec3, Beach, Solid as MeshSolid};
 use super::schema::{BoxSpec, GuideSpec, HemisphereSpec, Scene, WaveSpec};
 use crate::sph::forces::guide::Spec;
 use crate::sph::forces::lattice::Lattice;
@@ -43,12 +43,23 @@ fn count(scene: &Scene, k: usize) -> usize {
     ][k]
 }
 
-/// Item `s`'s name as a body, if it is one.
-fn body_name(scene: &Scene, s: Solid) -> Option<String> {
-    match SECTIONS[s.section] {
-        "rigid_bodies" => Some(super::bodies::body_name(scene, s.index)),
-        "wave_maker" => Some(super::bodies::wave_maker_name(scene, s.index)),
-        _ => None,
+impl Solid {
+    /// Its index among the run's moving solids (the rigid bodies, then the wave makers), if it is one.
+    fn body(self, scene: &Scene) -> Option<usize> {
+        match SECTIONS[self.section] {
+            "rigid_bodies" => Some(self.index),
+            "wave_maker" => Some(scene.rigid_bodies.len() + self.index),
+            _ => None,
+        }
+    }
+
+    /// Its name as a body, if it is one.
+    fn body_name(self, scene: &Scene) -> Option<String> {
+        match SECTIONS[self.section] {
+            "rigid_bodies" => Some(super::bodies::body_name(scene, self.index)),
+            "wave_maker" => Some(super::bodies::wave_maker_name(scene, self.index)),
+            _ => None,
+        }
     }
 }
 
@@ -68,7 +79,7 @@ pub fn select(scene: &Scene, names: Option<&[String]>) -> Result<Vec<Solid>, (us
                 let section = SECTIONS[s.section];
                 name == section
                     || *name == format!("{section}[{}]", s.index)
-                    || body_name(scene, s).as_deref() == Some(name.as_str())
+                    || s.body_name(scene).as_deref() == Some(name.as_str())
             })
             .collect();
         if found.is_empty() {
@@ -109,15 +120,15 @@ pub fn level(scene: &Scene, g: &GuideSpec) -> Option<f64> {
 
 /// The distance from `p` to the outside of the box `b` (0 inside).
 fn box_distance(b: &BoxSpec, p: Vec3A) -> f32 {
-    let lo = Vec3A::new(b.min[0] as f32, b.min[1] as f32, b.min[2] as f32);
-    let hi = Vec3A::new(b.max[0] as f32, b.max[1] as f32, b.max[2] as f32);
-    (lo - p).max(p - hi).max(Vec3A::ZERO).length()
+    (vec3(b.min) - p)
+        .max(p - vec3(b.max))
+        .max(Vec3A::ZERO)
+        .length()
 }
 
 /// The distance from `p` to the dome `h` (0 inside).
 fn hemisphere_distance(h: &HemisphereSpec, p: Vec3A) -> f32 {
-    let c = Vec3A::new(h.center[0] as f32, h.center[1] as f32, h.center[2] as f32);
-    ((p - c).length() - h.radius as f32).max(0.0)
+    ((p - vec3(h.center)).length() - h.radius as f32).max(0.0)
 }
 
 /// The distance from `p` to the plane of the beach's slope, from above (0 below it): at most the distance
@@ -156,8 +167,7 @@ pub fn spec(ls: &LoadedScene, zones: &[Zone]) -> Result<Option<Spec>, SceneError
         .map_err(|(k, what)| ls.error_at(&format!("guide.solids[{k}]"), what))?;
     let r = scene.simulation.particle_radius;
     let c = &scene.container;
-    let v = |a: [f64; 3]| Vec3A::new(a[0] as f32, a[1] as f32, a[2] as f32);
-    let weights = Lattice::new(v(c.min), v(c.max), (2.0 * r) as f32);
+    let weights = Lattice::new(vec3(c.min), vec3(c.max), (2.0 * r) as f32);
     let mut spec = Spec {
         target,
         tau: g.tau as f32,
@@ -176,14 +186,11 @@ pub fn spec(ls: &LoadedScene, zones: &[Zone]) -> Result<Option<Spec>, SceneError
             Vec3A::new(2.0 * h, h, 2.0 * h)
         },
     };
-    let reach = spec.free_distance + spec.blend_distance + 2.0 * weights.spacing().length();
-    let distance = static_distance(ls, &solids, reach)?;
-    for s in solids.iter().filter(|s| s.section >= 4) {
-        spec.bodies.push(match SECTIONS[s.section] {
-            "rigid_bodies" => s.index as u32,
-            _ => (scene.rigid_bodies.len() + s.index) as u32,
-        });
-    }
+    let distance = static_distance(ls, &solids, spec.reach())?;
+    spec.bodies = (solids.iter())
+        .filter_map(|s| s.body(scene))
+        .map(|b| b as u32)
+        .collect();
     spec.static_distance = (0..weights.len())
         .into_par_iter()
         .map(|n| distance(weights.node(weights.ijk(n))))

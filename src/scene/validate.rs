@@ -216,15 +216,17 @@ fn surface(out: &mut Checks, surface: &crate::surface::Parameters) {
 /// The float properties the scene's frames carry besides x y z vx vy vz: `density`, and those of its force
 /// units (crate::sph::forces::Force::frame_properties).
 pub fn frame_properties(s: &Scene) -> Vec<&'static str> {
-    use crate::sph::forces::TurbulenceKind;
+    use crate::sph::forces::{guide, micropolar, TurbulenceKind, VORTICITY};
     let mut names = vec!["density"];
     match s.simulation.turbulence {
-        TurbulenceKind::Micropolar => names.extend(["omega_x", "omega_y", "omega_z", "vorticity"]),
-        TurbulenceKind::VorticityConfinement => names.push("vorticity"),
+        TurbulenceKind::Micropolar => {
+            names.extend(micropolar::OMEGA.into_iter().chain([VORTICITY]))
+        }
+        TurbulenceKind::VorticityConfinement => names.push(VORTICITY),
         TurbulenceKind::None => {}
     }
     if s.guide.is_some() {
-        names.push("guide_weight");
+        names.push(guide::WEIGHT);
     }
     names
 }
@@ -249,7 +251,7 @@ fn preview(out: &mut Checks, s: &Scene) {
                 "must be two finite numbers [low, high] with low < high",
             ),
             None => out.check(
-                p == "guide_weight",
+                p == crate::sph::forces::guide::WEIGHT,
                 "preview.range".into(),
                 &format!(
                     "colouring by \"{p}\" needs the values at the colour bar's ends, [low, high]"

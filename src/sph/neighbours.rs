@@ -394,6 +394,19 @@ impl UniformGrid {
         });
     }
 
+    /// The distance from `p` to the nearest binned point, or `cap` where none is closer (`cap` at most the
+    /// support the grid was made for).
+    pub fn nearest(&self, p: Vec3A, cap: f32) -> f32 {
+        let mut best = cap * cap;
+        self.for_each_row(p, |start, end| {
+            for k in start..end {
+                let d = Vec3A::new(self.xs[k], self.ys[k], self.zs[k]) - p;
+                best = best.min(d.length_squared());
+            }
+        });
+        best.sqrt()
+    }
+
     /// Neighbour lists of `queries` among the binned points within `radius` (strictly closer). With
     /// `skip_self`, query i never lists point i (queries == points).
     pub fn neighbours(&self, queries: &[Vec3A], radius: f32, skip_self: bool, out: &mut Csr) {
@@ -660,5 +673,25 @@ mod tests {
         assert_eq!(morton([0, 1, 0]), 2);
         assert_eq!(morton([0, 0, 1]), 4);
         assert_eq!(morton([3, 3, 3]), 63);
+    }
+
+    /// The nearest binned point's distance matches a brute-force search, capped, also for queries
+    /// outside the points' box.
+    #[test]
+    fn nearest_matches_brute_force() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let points: Vec<Vec3A> = (0..300)
+            .map(|_| Vec3A::new(rng.gen(), rng.gen(), rng.gen()))
+            .collect();
+        let cap = 0.15;
+        let mut grid = UniformGrid::new(cap);
+        grid.build(&points);
+        for _ in 0..500 {
+            let q = Vec3A::new(rng.gen(), rng.gen(), rng.gen()) * 1.6 - Vec3A::splat(0.3);
+            let brute = (points.iter())
+                .map(|p| (*p - q).length())
+                .fold(cap, f32::min);
+            assert_eq!(grid.nearest(q, cap), brute, "at {q}");
+        }
     }
 }

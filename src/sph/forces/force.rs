@@ -36,10 +36,13 @@ pub struct FrameProperty {
     pub values: Vec<f32>,
 }
 
+/// The name of the |∇×v| frame property.
+pub const VORTICITY: &str = "vorticity";
+
 /// The `vorticity` frame property, |∇×v|_i, which both turbulence models write.
 pub fn vorticity_property(frame: &FrameFields) -> FrameProperty {
     FrameProperty {
-        name: "vorticity",
+        name: VORTICITY,
         values: frame.curl.iter().map(|c| c.length()).collect(),
     }
 }

@@ -28,10 +28,14 @@
 use super::force::{Flow, Force, FrameFields, FrameProperty};
 use super::lattice::{Lattice, Sampled};
 use super::target::Target;
+use crate::sph::neighbours::UniformGrid;
 use crate::sph::particles::permute;
 use glam::Vec3A;
 use rayon::prelude::*;
 use std::sync::Arc;
+
+/// The name of the weight's frame property.
+pub const WEIGHT: &str = "guide_weight";
 
 /// The guidance of a run, in solver units.
 #[derive(Clone)]
@@ -84,7 +88,7 @@ impl Spec {
     }
 
     /// The distance beyond which g_solid is 1.
-    fn reach(&self) -> f32 {
+    pub fn reach(&self) -> f32 {
         self.free_distance + self.blend_distance + self.weights.spacing().length()
     }
 
@@ -103,7 +107,7 @@ impl Spec {
 /// The guidance unit: its spec, the static part of the node weights, and this step's weights.
 pub struct Guide {
     spec: Spec,
-    /// g_solid of the static solids, and g_band, per node.
+    /// g_solid of the static solids, and g_band (with a free depth only), per node.
     static_solid: Vec<f32>,
     band: Vec<f32>,
     /// This step's w per node, and per particle (slot order).
@@ -119,38 +123,13 @@ pub fn build(spec: Option<&Spec>, particles: usize) -> Option<Box<dyn Force>> {
     spec.map(|s| Box::new(Guide::new(s.clone(), particles)) as Box<dyn Force>)
 }
 
-/// The distance from each node of `lattice` to the nearest of `points`, capped at `cap`: the points binned
-/// in cells of size `cap`, each node reading the 27 cells around it.
+/// The distance from each node of `lattice` to the nearest of `points`, capped at `cap`.
 pub fn nearest_distance(lattice: &Lattice, points: &[Vec3A], cap: f32) -> Vec<f32> {
-    let key = |p: Vec3A| {
-        let c = ((p - lattice.min) / cap).floor();
-        (c.x as i64, c.y as i64, c.z as i64)
-    };
-    let mut binned: Vec<((i64, i64, i64), u32)> = points
-        .iter()
-        .enumerate()
-        .map(|(i, &p)| (key(p), i as u32))
-        .collect();
-    binned.sort_unstable();
+    let mut grid = UniformGrid::new(cap);
+    grid.build(points);
     (0..lattice.len())
         .into_par_iter()
-        .map(|n| {
-            let x = lattice.node(lattice.ijk(n));
-            let (i, j, k) = key(x);
-            let mut best = cap;
-            for di in -1..=1 {
-                for dj in -1..=1 {
-                    for dk in -1..=1 {
-                        let c = (i + di, j + dj, k + dk);
-                        let first = binned.partition_point(|e| e.0 < c);
-                        for e in binned[first..].iter().take_while(|e| e.0 == c) {
-                            best = best.min((points[e.1 as usize] - x).length());
-                        }
-                    }
-                }
-            }
-            best
-        })
+        .map(|n| grid.nearest(lattice.node(lattice.ijk(n)), cap))
         .collect()
 }
 
@@ -170,9 +149,13 @@ impl Guide {
         let static_solid = (spec.static_distance.iter())
             .map(|&d| spec.solid_weight(d))
             .collect();
-        let band = (0..l.len())
-            .map(|i| spec.band_weight(l.node(l.ijk(i))))
-            .collect();
+        // g_band only lifts g_surface: without a free depth it never counts.
+        let band = match spec.free_depth {
+            Some(_) => (0..l.len())
+                .map(|i| spec.band_weight(l.node(l.ijk(i))))
+                .collect(),
+            None => Vec::new(),
+        };
         let target = Sampled::new(Lattice::with_spacings(l.min, l.max, spec.target_spacing));
         Guide {
             spec,
@@ -195,11 +178,10 @@ impl Guide {
         let (spec, l) = (&self.spec, self.spec.weights);
         let moving = !spec.bodies.is_empty() && bodies.is_some();
         if !moving && spec.free_depth.is_none() {
-            // Static solids and bands only: the weights do not change from step to step.
+            // Static solids only (g_surface = 1, so g_band does not count): the weights do not change
+            // from step to step.
             if !self.fixed {
-                self.node_weight = (self.static_solid.iter().zip(&self.band))
-                    .map(|(s, b)| s * 1f32.max(*b))
-                    .collect();
+                self.node_weight = self.static_solid.clone();
                 self.fixed = true;
             }
             return;
@@ -219,8 +201,8 @@ impl Guide {
                 }
             }
         }
-        let surface: Vec<f32> = match spec.free_depth {
-            None => vec![1.0; l.len()],
+        self.node_weight = match spec.free_depth {
+            None => solid,
             Some(depth) => {
                 let n = l.nodes;
                 let mut top = vec![f32::NEG_INFINITY; n[0] * n[2]];
@@ -232,18 +214,16 @@ impl Guide {
                     }
                 }
                 let dy = l.spacing().y;
-                (0..l.len())
-                    .map(|i| {
-                        let [a, _, c] = l.ijk(i);
-                        let below = top[a + n[0] * c] - l.node(l.ijk(i)).y;
-                        smoothstep((below - depth - dy) / spec.blend_distance)
+                (solid.iter().zip(&self.band).enumerate())
+                    .map(|(i, (s, b))| {
+                        let ijk = l.ijk(i);
+                        let below = top[ijk[0] + n[0] * ijk[2]] - l.node(ijk).y;
+                        let surface = smoothstep((below - depth - dy) / spec.blend_distance);
+                        s * surface.max(*b)
                     })
                     .collect()
             }
         };
-        self.node_weight = (solid.iter().zip(&surface).zip(&self.band))
-            .map(|((s, f), b)| s * f.max(*b))
-            .collect();
     }
 
     /// v ← u + e^(−w Δt/τ)(v − u) at the start-of-step positions `x` and `time`, for a step of `dt`
@@ -295,7 +275,7 @@ impl Force for Guide {
     /// `guide_weight`: the w each particle was guided with in the step that ended at the frame.
     fn frame_properties(&self, _frame: &FrameFields, out: &mut Vec<FrameProperty>) {
         out.push(FrameProperty {
-            name: "guide_weight",
+            name: WEIGHT,
             values: self.weight.clone(),
         });
     }

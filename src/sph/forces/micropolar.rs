@@ -41,6 +41,9 @@ use crate::sph::fields::CurlPair;
 use crate::sph::particles::permute;
 use glam::Vec3A;
 
+/// The names of the frame properties of ω's components.
+pub const OMEGA: [&str; 3] = ["omega_x", "omega_y", "omega_z"];
+
 /// Which discretisation of the transfer terms (module doc).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -220,7 +223,7 @@ impl Force for Micropolar {
 
     /// `omega_x omega_y omega_z`, then `vorticity` (|∇×v|).
     fn frame_properties(&self, frame: &FrameFields, out: &mut Vec<FrameProperty>) {
-        for (k, name) in ["omega_x", "omega_y", "omega_z"].into_iter().enumerate() {
+        for (k, name) in OMEGA.into_iter().enumerate() {
             out.push(FrameProperty {
                 name,
                 values: self.omega.iter().map(|w| w[k]).collect(),

@@ -29,7 +29,7 @@ pub mod xsph;
 
 pub use force::{
     gravity, vectors_from_bytes, vectors_to_bytes, vorticity_property, Flow, Force, FrameFields,
-    FrameProperty,
+    FrameProperty, VORTICITY,
 };
 pub use registry::{
     units, Build, ForceConfig, Registration, Turbulence, TurbulenceKind, Unit, REGISTRY,
